@@ -1,0 +1,43 @@
+# rcm-hil default bench: virtual bus, three emulated drives (nodes 5, 6, 7), the paper's Table I
+# plant, Table II gains, a trajectory within the paper's envelope (< 3 Hz, < π/3 rad/s,
+# < 30 mm/s). Every key is checked strictly: see docs/conventions.md. Units SI.
+duration: 10.0                     # s
+
+bus:
+  interface: rcm_virtual           # the bench's virtual CAN bus; socketcan (+ channel can0) for
+  channel: bench                   # real drives, then set emulate: false
+  bitrate: 1000000                 # bit/s
+  emulate: true
+
+clock:
+  mode: realtime                   # realtime | lockstep
+  period: 0.001                    # s: SYNC and control period (1 kHz)
+  realtime_deadline: 0.8           # TPDOs due within this fraction of the period
+  lockstep_timeout: 0.02           # s of wall time to wait for one cycle's TPDOs
+
+controller: {include: controllers/fsmcc.yaml}
+trajectory: {include: trajectories/sinusoid.yaml}
+
+model:                             # the controller's nominal model (rcm_hil.model.ModelParams)
+  mass_scale: 1.0                  # 0.8 = the model thinks the links are 20 % lighter
+
+joints:
+  - name: joint 5
+    drive: {node: 5, max_torque_permille: 2000}
+    transmission: {counts_per_rev: 4096, ratio: 350.0, lead: 0.0, rated_torque: 0.2}
+  - name: joint 6
+    drive: {node: 6, max_torque_permille: 2000}
+    transmission: {counts_per_rev: 4096, ratio: 370.0, lead: 0.0, rated_torque: 0.2}
+  - name: joint 7
+    drive: {node: 7, max_torque_permille: 2000}
+    transmission: {counts_per_rev: 4096, ratio: 132.0, lead: 0.1, rated_torque: 0.05}
+
+safety: {}                          # rcm_hil.loop.safety.SafetyLimits defaults
+
+emulator:
+  plant: {include: plant/rcm_paper.yaml}
+  drives: {include: drives/emulated.yaml}
+
+recording:
+  out_dir: logs
+  flush_interval: 0.25             # s

@@ -1,0 +1,3 @@
+# PID baseline with anti-windup and a filtered derivative.
+type: pid
+params: {}

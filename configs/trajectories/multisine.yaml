@@ -1,0 +1,3 @@
+# Multi-sine excitation per joint.
+type: multisine
+params: {}

@@ -1,0 +1,3 @@
+# Point to point: quintic from rest to rest.
+type: quintic
+params: {}

@@ -1,0 +1,1 @@
+"""Master side of the CAN wire: sans-IO CANopen codecs, CiA 402 profile, transport, master."""

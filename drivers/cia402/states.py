@@ -1,0 +1,89 @@
+"""The CiA 402 power state machine as both sides of the wire see it (reference/cia402.md)."""
+
+from enum import Enum, IntEnum
+
+
+class PowerState(Enum):
+    """Power states of a CiA 402 drive."""
+
+    NOT_READY_TO_SWITCH_ON = "not ready to switch on"
+    SWITCH_ON_DISABLED = "switch on disabled"
+    READY_TO_SWITCH_ON = "ready to switch on"
+    SWITCHED_ON = "switched on"
+    OPERATION_ENABLED = "operation enabled"
+    QUICK_STOP_ACTIVE = "quick stop active"
+    FAULT_REACTION_ACTIVE = "fault reaction active"
+    FAULT = "fault"
+
+
+class Controlword(IntEnum):
+    """Device-control commands (controlword values with the other bits clear)."""
+
+    SHUTDOWN = 0x0006
+    SWITCH_ON = 0x0007
+    ENABLE_OPERATION = 0x000F
+    DISABLE_VOLTAGE = 0x0000
+    QUICK_STOP = 0x0002
+    DISABLE_OPERATION = 0x0007
+    FAULT_RESET = 0x0080
+
+
+class Statusword(IntEnum):
+    """Statusword bits beyond the state code."""
+
+    VOLTAGE_ENABLED = 1 << 4
+    QUICK_STOP = 1 << 5  # 0 = quick stop active
+    WARNING = 1 << 7
+    REMOTE = 1 << 9
+    TARGET_REACHED = 1 << 10
+    INTERNAL_LIMIT = 1 << 11
+    FOLLOWS_COMMAND = 1 << 12  # CSP/CSV/CST: the drive follows the command value
+
+
+# (mask, value) per state, checked in order: the 0x6F states first.
+_DECODE = (
+    (0x6F, 0x21, PowerState.READY_TO_SWITCH_ON),
+    (0x6F, 0x23, PowerState.SWITCHED_ON),
+    (0x6F, 0x27, PowerState.OPERATION_ENABLED),
+    (0x6F, 0x07, PowerState.QUICK_STOP_ACTIVE),
+    (0x4F, 0x00, PowerState.NOT_READY_TO_SWITCH_ON),
+    (0x4F, 0x40, PowerState.SWITCH_ON_DISABLED),
+    (0x4F, 0x0F, PowerState.FAULT_REACTION_ACTIVE),
+    (0x4F, 0x08, PowerState.FAULT),
+)
+
+# The state code a device puts in its statusword (bit 5 quick stop = 1 except in quick stop).
+STATE_CODES: dict[PowerState, int] = {
+    PowerState.NOT_READY_TO_SWITCH_ON: 0x00,
+    PowerState.SWITCH_ON_DISABLED: 0x40,
+    PowerState.READY_TO_SWITCH_ON: 0x21,
+    PowerState.SWITCHED_ON: 0x23,
+    PowerState.OPERATION_ENABLED: 0x27,
+    PowerState.QUICK_STOP_ACTIVE: 0x07,
+    PowerState.FAULT_REACTION_ACTIVE: 0x0F,
+    PowerState.FAULT: 0x08,
+}
+
+
+def decode_statusword(statusword: int) -> PowerState | None:
+    """The power state a statusword reports, None for a code no state has."""
+    for mask, value, state in _DECODE:
+        if statusword & mask == value:
+            return state
+    return None
+
+
+# The next controlword on the way to operation enabled, from each state (CiA 402 transitions).
+_TOWARDS_ENABLED = {
+    PowerState.SWITCH_ON_DISABLED: Controlword.SHUTDOWN,  # 2
+    PowerState.READY_TO_SWITCH_ON: Controlword.SWITCH_ON,  # 3
+    PowerState.SWITCHED_ON: Controlword.ENABLE_OPERATION,  # 4
+    PowerState.QUICK_STOP_ACTIVE: Controlword.ENABLE_OPERATION,  # 16
+    PowerState.OPERATION_ENABLED: Controlword.ENABLE_OPERATION,
+}
+
+
+def command_towards_enabled(state: PowerState) -> Controlword | None:
+    """Controlword for the next step towards operation enabled; None where no command leads
+    there without an operator's fault reset (fault, fault reaction, not ready)."""
+    return _TOWARDS_ENABLED.get(state)

@@ -1,0 +1,273 @@
+"""One CiA 402 drive as the master sees it: its configuration, its SDO boot-time set-up, and the
+controlword it gets each cycle from the state it reports.
+
+State changes are requests, never blocking calls: `request_enable()` and friends set a target, and
+each cycle `next_controlword()` picks the one command that moves the drive from the power state
+its last statusword (TPDO2) confirmed one step towards that target. A drive that leaves operation
+enabled without being asked is latched to quick stop and never re-enabled without a new request.
+"""
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from enum import Enum
+
+from drivers.cia402 import objects as od
+from drivers.cia402.states import (
+    Controlword,
+    PowerState,
+    command_towards_enabled,
+    decode_statusword,
+)
+from drivers.codec.frame import Frame
+from drivers.codec.pdo import (
+    RPDO_COMM,
+    RPDO_MAP,
+    TPDO_COMM,
+    TPDO_MAP,
+    TRANSMISSION_EVENT_PROFILE,
+    PdoCodec,
+    rpdo_cob_id,
+    tpdo_cob_id,
+)
+from drivers.master.errors import BootError, SdoError, object_name
+from drivers.master.events import LeftOperation, NetworkEvent, PowerStateChanged
+from drivers.master.remap import PdoSetup, RemapMismatch, verify_pdo, write_pdo
+from drivers.master.sdo_client import SdoClient
+
+# PDO transmission type 1: RPDO applied at, TPDO sampled at, every SYNC (DESIGN §3).
+TRANSMISSION_EVERY_SYNC = 1
+_FAULT_RESET_BIT = int(Controlword.FAULT_RESET)
+
+
+def _doc(text: str, low: float | None = None, high: float | None = None) -> dict[str, object]:
+    meta: dict[str, object] = {"doc": text}
+    if low is not None:
+        meta["min"] = low
+    if high is not None:
+        meta["max"] = high
+    return meta
+
+
+@dataclass(frozen=True, slots=True)
+class DriveConfig:
+    """What the master writes to and expects from one drive at boot."""
+
+    node: int = field(metadata=_doc("CANopen node id", 1, 127))
+    device_type: int = field(
+        default=od.DEVICE_TYPE_SERVO,
+        metadata=_doc("expected 0x1000 device type (0x00020192: CiA 402 servo)", 0, 0xFFFFFFFF),
+    )
+    producer_heartbeat_ms: int = field(
+        default=100, metadata=_doc("drive's heartbeat period written to 0x1017, ms", 1, 65535)
+    )
+    heartbeat_timeout_ms: int = field(
+        default=300,
+        metadata=_doc("master declares the drive lost after this silence, ms", 1, 65535),
+    )
+    consumer_heartbeat_ms: int = field(
+        default=300,
+        metadata=_doc("drive's timeout for the master's heartbeat, 0x1016:01, ms", 1, 65535),
+    )
+    abort_connection_option: int = field(
+        default=od.ABORT_QUICK_STOP,
+        metadata=_doc("0x6007 reaction to communication loss (EPOS4: 3 quick stop)", -32768, 32767),
+    )
+    max_torque_permille: int = field(
+        default=1000, metadata=_doc("0x6072 max torque, ‰ of rated torque 0x6076", 0, 65535)
+    )
+    tpdo2_event_timer_ms: int = field(
+        default=50, metadata=_doc("TPDO2 (statusword, torque) event timer, ms", 0, 65535)
+    )
+    tpdo2_inhibit_100us: int = field(
+        default=10, metadata=_doc("TPDO2 inhibit time, 100 µs units", 0, 65535)
+    )
+    boot_timeout_s: float = field(
+        default=2.0, metadata=_doc("wait for the boot-up after NMT reset communication, s", 0.0)
+    )
+    sdo_timeout_s: float = field(default=0.5, metadata=_doc("wait for each SDO response, s", 0.0))
+    enable_timeout_s: float = field(
+        default=1.0, metadata=_doc("wait for operation enabled once requested, s", 0.0)
+    )
+
+    def __post_init__(self) -> None:
+        if not 1 <= self.node <= 127:
+            raise ValueError(f"node id {self.node} outside 1..127")
+        if self.heartbeat_timeout_ms <= self.producer_heartbeat_ms:
+            raise ValueError(
+                f"node {self.node}: heartbeat timeout {self.heartbeat_timeout_ms} ms must exceed "
+                f"the producer period {self.producer_heartbeat_ms} ms"
+            )
+
+
+@dataclass(frozen=True, slots=True)
+class Identity:
+    """The drive's 0x1018 identity record."""
+
+    vendor_id: int
+    product_code: int
+    revision: int
+    serial: int
+
+
+class Target(Enum):
+    """Where the master wants the drive's power state machine."""
+
+    DISABLED = "disabled"  # switch on disabled (disable voltage)
+    ENABLED = "enabled"  # operation enabled
+    QUICK_STOP = "quick stop"  # quick stop, then switch on disabled
+
+
+class Cia402Drive:
+    """One drive: boot-time SDO set-up, power-state tracking and the controlword of each cycle."""
+
+    def __init__(self, config: DriveConfig) -> None:
+        self.config = config
+        self.node = config.node
+        self.rpdo1_cob_id = rpdo_cob_id(1, self.node)
+        self.tpdo1_cob_id = tpdo_cob_id(1, self.node)
+        self.tpdo2_cob_id = tpdo_cob_id(2, self.node)
+        self.rpdo1 = PdoCodec(od.RPDO1_MAPPING)
+        self.tpdo1 = PdoCodec(od.TPDO1_MAPPING)
+        self.tpdo2 = PdoCodec(od.TPDO2_MAPPING)
+        self.identity: Identity | None = None
+        self.target = Target.DISABLED
+        self.statusword: int | None = None
+        self.state: PowerState | None = None
+        self.controlword = int(Controlword.DISABLE_VOLTAGE)  # the last one sent
+        self._operating = False  # reached operation enabled since the last enable request
+        self._fault_reset_due = False
+
+    # --- boot ------------------------------------------------------------------------------
+
+    def pdo_setups(self) -> tuple[PdoSetup, ...]:
+        """RPDO1, TPDO1 and TPDO2 as DESIGN §3 maps them."""
+        cfg = self.config
+        return (
+            PdoSetup(
+                RPDO_COMM, RPDO_MAP, self.rpdo1_cob_id, od.RPDO1_MAPPING, TRANSMISSION_EVERY_SYNC
+            ),
+            PdoSetup(
+                TPDO_COMM, TPDO_MAP, self.tpdo1_cob_id, od.TPDO1_MAPPING, TRANSMISSION_EVERY_SYNC
+            ),
+            PdoSetup(
+                TPDO_COMM + 1,
+                TPDO_MAP + 1,
+                self.tpdo2_cob_id,
+                od.TPDO2_MAPPING,
+                TRANSMISSION_EVENT_PROFILE,
+                inhibit_100us=cfg.tpdo2_inhibit_100us,
+                event_timer_ms=cfg.tpdo2_event_timer_ms,
+            ),
+        )
+
+    def configure(self, sdo: SdoClient, master_node: int) -> Identity:
+        """The SDO part of the boot (DESIGN §3), in order: device type (checked), identity
+        (recorded), PDO mapping (written and read back), CST mode, max torque, producer
+        heartbeat, consumer heartbeat of `master_node`, abort connection option. Raises
+        BootError naming the node and the object."""
+        cfg = self.config
+        with self._naming_failures():
+            device_type = sdo.read_u32(od.DEVICE_TYPE, 0)
+            if device_type != cfg.device_type:
+                raise BootError(
+                    self.node,
+                    f"device type 0x{device_type:08X}, expected 0x{cfg.device_type:08X}",
+                    object_name(od.DEVICE_TYPE, 0),
+                )
+            self.identity = Identity(*(sdo.read_u32(od.IDENTITY, sub) for sub in (1, 2, 3, 4)))
+            for setup in self.pdo_setups():
+                write_pdo(sdo, setup)
+                verify_pdo(sdo, setup)
+            sdo.write_i8(od.MODES_OF_OPERATION, 0, od.MODE_CST)
+            sdo.write_u16(od.MAX_TORQUE, 0, cfg.max_torque_permille)
+            sdo.write_u16(od.PRODUCER_HEARTBEAT, 0, cfg.producer_heartbeat_ms)
+            sdo.write_u32(od.CONSUMER_HEARTBEAT, 1, master_node << 16 | cfg.consumer_heartbeat_ms)
+            sdo.write_i16(od.ABORT_CONNECTION_OPTION, 0, cfg.abort_connection_option)
+        return self.identity
+
+    def read_statusword(self, sdo: SdoClient, now: float) -> list[NetworkEvent]:
+        """Seed the power state from 0x6041 over SDO (the event-driven TPDO2 may be quiet)."""
+        with self._naming_failures():
+            return self.on_statusword(sdo.read_u16(od.STATUSWORD, 0), now)
+
+    @contextmanager
+    def _naming_failures(self) -> Iterator[None]:
+        try:
+            yield
+        except SdoError as error:
+            raise BootError(
+                self.node, error.reason, object_name(error.index, error.subindex)
+            ) from error
+        except RemapMismatch as mismatch:
+            raise BootError(self.node, str(mismatch), mismatch.obj) from None
+
+    # --- requests --------------------------------------------------------------------------
+
+    def request_enable(self) -> None:
+        """Go to operation enabled (0x06 → 0x07 → 0x0F, each after the statusword confirms)."""
+        self.target = Target.ENABLED
+        self._operating = False
+
+    def request_quick_stop(self) -> None:
+        """Quick stop (0x02): the drive ramps down and ends in switch on disabled."""
+        self.target = Target.QUICK_STOP
+
+    def request_disable(self) -> None:
+        """Disable voltage (0x00): straight to switch on disabled, the bench's resting state."""
+        self.target = Target.DISABLED
+
+    def request_fault_reset(self) -> None:
+        """One rising edge of controlword bit 7 on the next cycle that can give it, then back.
+        The target is unchanged: a reset drive stays disabled until enable is requested."""
+        self._fault_reset_due = True
+
+    # --- each cycle ------------------------------------------------------------------------
+
+    @property
+    def enabled(self) -> bool:
+        """Whether the last statusword reports operation enabled."""
+        return self.state is PowerState.OPERATION_ENABLED
+
+    def on_statusword(self, statusword: int, now: float) -> list[NetworkEvent]:
+        """Account a statusword (TPDO2 or SDO); the events it causes."""
+        self.statusword = statusword
+        previous, self.state = self.state, decode_statusword(statusword)
+        if self.state is previous:
+            return []
+        events: list[NetworkEvent] = [PowerStateChanged(self.node, previous, self.state, now)]
+        if self.target is Target.ENABLED:
+            if self.enabled:
+                self._operating = True
+            elif self._operating or self.state in (
+                PowerState.FAULT,
+                PowerState.FAULT_REACTION_ACTIVE,
+            ):
+                # Never follow the drive back up on our own: latch a quick stop.
+                self.target = Target.QUICK_STOP
+                self._operating = False
+                events.append(LeftOperation(self.node, self.state, now))
+        return events
+
+    def next_controlword(self) -> int:
+        """The controlword for this cycle (call once per cycle, it advances the fault reset)."""
+        if self._fault_reset_due and not self.controlword & _FAULT_RESET_BIT:
+            self._fault_reset_due = False
+            self.controlword = _FAULT_RESET_BIT
+            return self.controlword
+        if self.target is Target.ENABLED:
+            step = command_towards_enabled(self.state) if self.state else None
+            command = step if step is not None else Controlword.DISABLE_VOLTAGE
+        elif self.target is Target.QUICK_STOP:
+            command = Controlword.QUICK_STOP
+        else:
+            command = Controlword.DISABLE_VOLTAGE
+        self.controlword = int(command)
+        return self.controlword
+
+    def rpdo(self, torque_permille: int) -> Frame:
+        """RPDO1 of this cycle: the next controlword and the target torque (‰ of 0x6076),
+        forced to 0 unless the drive is asked to and confirmed in operation enabled."""
+        controlword = self.next_controlword()
+        torque = torque_permille if self.target is Target.ENABLED and self.enabled else 0
+        return self.rpdo1.encode(self.rpdo1_cob_id, controlword, torque)

@@ -1,0 +1,383 @@
+"""The drives on one bus: boot them all, then run one SYNC/RPDO/TPDO exchange per cycle.
+
+`cycle()` runs at 1 kHz, so it does no allocation it can avoid beyond the result: one burst of
+the RPDOs and SYNC, then a receive loop that dispatches each frame by COB-ID through one dict
+lookup until every TPDO1 is in or the deadline passes. Values stay in wire units (increments, ‰,
+the drive's velocity unit); converting to SI is the bench's transmission module's job.
+"""
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+from drivers.cia402.states import PowerState
+from drivers.codec.emcy import EMCY_BASE, decode_emcy
+from drivers.codec.frame import Frame, FrameError
+from drivers.codec.nmt import HEARTBEAT_BASE, decode_heartbeat
+from drivers.codec.sync import encode_sync
+from drivers.master.drive import Cia402Drive, DriveConfig, Identity, Target
+from drivers.master.errors import BootError
+from drivers.master.events import (
+    BadFrame,
+    BootTimeout,
+    BusErrorSeen,
+    EmcyReceived,
+    NetworkEvent,
+)
+from drivers.master.heartbeat import HeartbeatConsumer, HeartbeatProducer
+from drivers.master.nmt_master import NmtMaster
+from drivers.master.sdo_client import SdoClient
+from drivers.transport.can_port import BusError, CanPort
+
+_SYNC = encode_sync()
+
+
+@dataclass(frozen=True, slots=True)
+class MasterConfig:
+    """The master's own settings."""
+
+    node: int = field(
+        default=1, metadata={"doc": "master's node id in its heartbeat", "min": 1, "max": 127}
+    )
+    heartbeat_period_ms: int = field(
+        default=100, metadata={"doc": "master's heartbeat period, ms", "min": 1, "max": 65535}
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class DriveSample:
+    """One drive after a cycle, in wire units; the latest value received per COB-ID.
+
+    `fresh`: its TPDO1 of this cycle came by the deadline; `misses`: consecutive cycles without.
+    """
+
+    node: int
+    position: int  # increments (0x6064)
+    velocity: int  # drive velocity unit (0x606C)
+    torque: int  # ‰ of rated torque (0x6077)
+    statusword: int | None  # 0x6041; None before the first
+    state: PowerState | None
+    controlword: int  # sent this cycle
+    fresh: bool
+    misses: int
+
+
+@dataclass(frozen=True, slots=True)
+class CycleResult:
+    """What one cycle brought: per drive samples (configuration order), which nodes missed the
+    deadline, which delivered the previous cycle's TPDO1 after it, and the events in between."""
+
+    index: int  # 1 for the first cycle
+    sync_time: float  # monotonic s the burst was sent
+    latency: float | None  # s from the burst to the last TPDO1; None when one is missing
+    samples: tuple[DriveSample, ...]
+    missing: tuple[int, ...]
+    late: tuple[int, ...]
+    events: tuple[NetworkEvent, ...]
+
+
+class _Node:
+    """The mutable per-drive bookkeeping of the receive path."""
+
+    __slots__ = ("consumer", "drive", "fresh", "late", "misses", "position", "torque", "velocity")
+
+    def __init__(self, drive: Cia402Drive) -> None:
+        cfg = drive.config
+        self.drive = drive
+        self.consumer = HeartbeatConsumer(
+            drive.node, cfg.boot_timeout_s, cfg.heartbeat_timeout_ms / 1e3
+        )
+        self.position = 0
+        self.velocity = 0
+        self.torque = 0
+        self.fresh = False
+        self.late = False
+        self.misses = 0
+
+
+class DriveNetwork:
+    """The bench's drives on one port (which it owns and closes).
+
+    `period` (s) is the cycle period; `deadline` (s after the burst) bounds the wait for the
+    TPDO1s: a fraction of the period in realtime, a generous wall-clock bound in lockstep.
+    """
+
+    def __init__(
+        self,
+        port: CanPort,
+        configs: Sequence[DriveConfig],
+        period: float,
+        *,
+        deadline: float | None = None,
+        master: MasterConfig = MasterConfig(),
+    ) -> None:
+        nodes = [c.node for c in configs]
+        if len(set(nodes)) != len(nodes) or master.node in nodes:
+            raise ValueError(f"node ids must be distinct (drives {nodes}, master {master.node})")
+        if period <= 0:
+            raise ValueError(f"cycle period {period} s must be positive")
+        self.port = port
+        self.period = period
+        self.deadline = 0.5 * period if deadline is None else deadline
+        self.master = master
+        self.drives = tuple(Cia402Drive(c) for c in configs)
+        self.nmt = NmtMaster(port)
+        self.heartbeat = HeartbeatProducer(port, master.node, master.heartbeat_period_ms / 1e3)
+        # Events of the cycles the network runs itself (boot, enable, waiting stops).
+        self.log: list[NetworkEvent] = []
+        self.bad_frames = 0
+        self.foreign_frames = 0  # frames on no COB-ID of ours, ignored
+        self._nodes = tuple(_Node(d) for d in self.drives)
+        self._events: list[NetworkEvent] = []
+        self._collecting = False
+        self._outstanding = 0
+        self._index = 0
+        self._handlers: dict[int, Callable[[Frame, float], None]] = {}
+        for node in self._nodes:
+            n = node.drive.node
+            self._handlers[node.drive.tpdo1_cob_id] = self._tpdo1_handler(node)
+            self._handlers[node.drive.tpdo2_cob_id] = self._tpdo2_handler(node)
+            self._handlers[HEARTBEAT_BASE + n] = self._heartbeat_handler(node)
+            self._handlers[EMCY_BASE + n] = self._on_emcy
+
+    # --- boot ------------------------------------------------------------------------------
+
+    def boot(self) -> tuple[Identity, ...]:
+        """Boot every drive (DESIGN §3) and enable them; the identities in configuration order.
+
+        NMT reset communication → boot-ups (each within its boot timeout) → SDO set-up of each
+        drive → NMT start → 0x06 → 0x07 → 0x0F confirmed by the statusword. A failure raises
+        BootError naming node, object and reason; no drive is enabled then (a drive enabled
+        before another failed to enable is disabled again)."""
+        self.heartbeat.start()
+        now = time.monotonic()
+        for node in self._nodes:
+            node.consumer.expect_boot(now)
+            self.nmt.reset_communication(node.drive.node)
+        self._await_boot_ups()
+        identities = []
+        for drive in self.drives:
+            sdo = SdoClient(self.port, drive.node, self._dispatch, drive.config.sdo_timeout_s)
+            identities.append(drive.configure(sdo, self.master.node))
+        for drive in self.drives:
+            self.nmt.start(drive.node)
+        for drive in self.drives:
+            sdo = SdoClient(self.port, drive.node, self._dispatch, drive.config.sdo_timeout_s)
+            self._events.extend(drive.read_statusword(sdo, time.monotonic()))
+        self.enable()
+        return tuple(identities)
+
+    def _await_boot_ups(self) -> None:
+        while not all(n.consumer.booted for n in self._nodes):
+            item = self.port.recv(0.01)
+            if item is not None:
+                self._dispatch(item)
+            now = time.monotonic()
+            for node in self._nodes:
+                event = node.consumer.check(now)
+                if isinstance(event, BootTimeout):
+                    self._events.append(event)
+                    raise BootError(node.drive.node, f"no boot-up within {event.timeout:g} s")
+
+    def enable(self) -> None:
+        """Request operation enabled on every drive and cycle (zero torque, paced at the period)
+        until the statusword of each confirms it; BootError (all disabled) if one does not."""
+        for drive in self.drives:
+            drive.request_enable()
+        zero = (0,) * len(self.drives)
+        start = time.monotonic()
+        cycles = 0
+        while not all(d.enabled for d in self.drives):
+            self.log.extend(self.cycle(zero).events)
+            cycles += 1
+            elapsed = time.monotonic() - start
+            for drive in self.drives:
+                failed = drive.target is not Target.ENABLED
+                if failed or (not drive.enabled and elapsed > drive.config.enable_timeout_s):
+                    self.disable_all(wait=max(d.config.enable_timeout_s for d in self.drives))
+                    state = drive.state.value if drive.state else "unknown"
+                    why = "fault" if failed else f"no confirmation within {elapsed:.2f} s"
+                    raise BootError(
+                        drive.node,
+                        f"enable failed ({why}): state {state}, statusword "
+                        f"0x{drive.statusword or 0:04X}, "
+                        f"last controlword 0x{drive.controlword:04X}",
+                    )
+            self._pace(start, cycles)
+
+    def _pace(self, start: float, cycles: int) -> None:
+        # The network's own cycles (enable, settle) run at the cycle rate, as the bench's would.
+        delay = start + cycles * self.period - time.monotonic()
+        if delay > 0:
+            time.sleep(delay)
+
+    # --- the cycle -------------------------------------------------------------------------
+
+    def cycle(self, torques: Sequence[int]) -> CycleResult:
+        """One exchange: the RPDOs (controlword, target torque ‰ per drive) and SYNC in one burst,
+        then the TPDOs until every TPDO1 is in or the deadline passes."""
+        if len(torques) != len(self._nodes):
+            raise ValueError(f"{len(torques)} torques for {len(self._nodes)} drives")
+        self._index += 1
+        nodes = self._nodes
+        for node in nodes:
+            node.late = False
+        self._drain()  # what came after the previous deadline: late samples, events
+        frames = [node.drive.rpdo(t) for node, t in zip(nodes, torques, strict=True)]
+        frames.append(_SYNC)
+        for node in nodes:
+            node.fresh = False
+        self._outstanding = len(nodes)
+        sync_time = time.monotonic()
+        self.port.send_many(frames)
+        latency = self._collect(sync_time)
+        now = time.monotonic()
+        samples = []
+        for node in nodes:
+            node.misses = 0 if node.fresh else node.misses + 1
+            event = node.consumer.check(now)
+            if event is not None:
+                self._events.append(event)
+            drive = node.drive
+            samples.append(
+                DriveSample(
+                    drive.node,
+                    node.position,
+                    node.velocity,
+                    node.torque,
+                    drive.statusword,
+                    drive.state,
+                    drive.controlword,
+                    node.fresh,
+                    node.misses,
+                )
+            )
+        events, self._events = tuple(self._events), []
+        return CycleResult(
+            self._index,
+            sync_time,
+            latency,
+            tuple(samples),
+            tuple(n.drive.node for n in nodes if not n.fresh),
+            tuple(n.drive.node for n in nodes if n.late),
+            events,
+        )
+
+    def _collect(self, sync_time: float) -> float | None:
+        """Receive until every TPDO1 is in (then also what is already queued, e.g. TPDO2s of the
+        same bursts) or the deadline passes; the latency to the last TPDO1 or None."""
+        deadline = sync_time + self.deadline
+        recv, dispatch = self.port.recv, self._dispatch
+        latency = None
+        self._collecting = True
+        try:
+            while self._outstanding:
+                remaining = deadline - time.monotonic()
+                if remaining <= 0:
+                    return None
+                item = recv(remaining)
+                if item is not None:
+                    dispatch(item)
+            latency = time.monotonic() - sync_time
+            self._drain()
+        finally:
+            self._collecting = False
+        return latency
+
+    def _drain(self) -> None:
+        recv, dispatch = self.port.recv, self._dispatch
+        item = recv(0.0)
+        while item is not None:
+            dispatch(item)
+            item = recv(0.0)
+
+    # --- dispatch --------------------------------------------------------------------------
+
+    def _dispatch(self, item: Frame | BusError) -> None:
+        if isinstance(item, BusError):
+            self._events.append(BusErrorSeen(item, time.monotonic()))
+            return
+        handler = self._handlers.get(item.can_id)
+        if handler is None:
+            self.foreign_frames += 1
+            return
+        try:
+            handler(item, time.monotonic())
+        except FrameError as bad:
+            self.bad_frames += 1
+            self._events.append(BadFrame(item, bad.reason, time.monotonic()))
+
+    def _tpdo1_handler(self, node: _Node) -> Callable[[Frame, float], None]:
+        decode = node.drive.tpdo1.decode
+
+        def on_tpdo1(frame: Frame, now: float) -> None:
+            node.position, node.velocity = decode(frame)
+            if not self._collecting:
+                node.late = True
+            elif not node.fresh:
+                node.fresh = True
+                self._outstanding -= 1
+
+        return on_tpdo1
+
+    def _tpdo2_handler(self, node: _Node) -> Callable[[Frame, float], None]:
+        decode, drive = node.drive.tpdo2.decode, node.drive
+
+        def on_tpdo2(frame: Frame, now: float) -> None:
+            statusword, node.torque = decode(frame)
+            if statusword != drive.statusword:
+                self._events.extend(drive.on_statusword(statusword, now))
+
+        return on_tpdo2
+
+    def _heartbeat_handler(self, node: _Node) -> Callable[[Frame, float], None]:
+        def on_heartbeat(frame: Frame, now: float) -> None:
+            _, state = decode_heartbeat(frame)
+            event = node.consumer.on_heartbeat(state, now)
+            if event is not None:
+                self._events.append(event)
+
+        return on_heartbeat
+
+    def _on_emcy(self, frame: Frame, now: float) -> None:
+        node, emcy = decode_emcy(frame)
+        self._events.append(EmcyReceived(node, emcy, now))
+
+    # --- stopping --------------------------------------------------------------------------
+
+    def quick_stop_all(self, wait: float = 0.0) -> bool:
+        """Request quick stop of every drive; with `wait` > 0 (s), cycle at zero torque until
+        none is in operation enabled or quick stop active. Whether all confirmed."""
+        for drive in self.drives:
+            drive.request_quick_stop()
+        return self._settle(wait)
+
+    def disable_all(self, wait: float = 0.0) -> bool:
+        """Request disable voltage on every drive; with `wait` > 0 (s), cycle at zero torque
+        until none is in operation enabled or quick stop active. Whether all confirmed."""
+        for drive in self.drives:
+            drive.request_disable()
+        return self._settle(wait)
+
+    def _settle(self, wait: float) -> bool:
+        powered = (PowerState.OPERATION_ENABLED, PowerState.QUICK_STOP_ACTIVE)
+        start = time.monotonic()
+        zero = (0,) * len(self.drives)
+        cycles = 0
+        while any(d.state in powered for d in self.drives):
+            if time.monotonic() - start >= wait:
+                return False
+            self.log.extend(self.cycle(zero).events)
+            cycles += 1
+            self._pace(start, cycles)
+        return True
+
+    def stop(self) -> None:
+        """NMT stop to every drive (PDOs cease; heartbeats go on)."""
+        for drive in self.drives:
+            self.nmt.stop(drive.node)
+
+    def close(self) -> None:
+        """Stop the master's heartbeat and close the port (idempotent)."""
+        self.heartbeat.stop()
+        self.port.close()

@@ -1,0 +1,137 @@
+"""Binary encoding of a burst of classical CAN frames into one Zenoh payload.
+
+Layout, little endian (``struct``):
+
+- header, 28 bytes: magic ``0xCA`` (u8), version ``1`` (u8), frame count (u16), sender id
+  (u64, random per bus), sequence number of the first frame (u64, per sender, +1 per frame),
+  sender time (f64, ``time.time()`` seconds when the burst was sent);
+- then per frame, 14 bytes: arbitration id (u32), flags (u8: bit 0 extended id, bit 1 remote,
+  bit 2 error frame), dlc (u8), data (8 bytes, zero padded).
+
+Fixed-size frame records let the receiver walk a burst with one ``struct.iter_unpack`` instead
+of parsing lengths in Python. Sequence numbers count frames, not bursts, so a receiver can tell
+how many frames a gap lost.
+"""
+
+import struct
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+
+import can
+
+MAGIC = 0xCA
+VERSION = 1
+HEADER = struct.Struct("<BBHQQd")
+FRAME = struct.Struct("<IBB8s")
+MAX_FRAMES_PER_BURST = 0xFFFF
+
+FLAG_EXTENDED = 0x01
+FLAG_REMOTE = 0x02
+FLAG_ERROR = 0x04
+
+_MAX_STANDARD_ID = 0x7FF
+_MAX_EXTENDED_ID = 0x1FFFFFFF
+
+
+class BurstDecodeError(ValueError):
+    """A payload that is not a burst of this codec's version."""
+
+
+@dataclass(frozen=True, slots=True)
+class BurstHeader:
+    """What a burst says about its sender (ids, sequence and sender time in s)."""
+
+    sender: int
+    first_seq: int
+    count: int
+    sender_time: float
+
+
+def check_frame(msg: can.Message) -> None:
+    """Refuse what classical CAN cannot carry, naming the problem.
+
+    :raises ValueError: CAN FD, more than 8 data bytes, or an id beyond its format.
+    """
+    if msg.is_fd:
+        raise ValueError("CAN FD frames are not supported: the virtual bus is classical CAN")
+    if len(msg.data) > 8 or not 0 <= msg.dlc <= 8:
+        raise ValueError(f"classical CAN carries 0..8 data bytes, got dlc {msg.dlc}, "
+                         f"{len(msg.data)} bytes")
+    # An error frame's "id" is its error class (SocketCAN CAN_ERR_MASK), not a wire id.
+    wide = msg.is_extended_id or msg.is_error_frame
+    limit = _MAX_EXTENDED_ID if wide else _MAX_STANDARD_ID
+    if not 0 <= msg.arbitration_id <= limit:
+        kind = "29-bit" if wide else "11-bit"
+        raise ValueError(f"arbitration id 0x{msg.arbitration_id:X} does not fit a {kind} id")
+
+
+def encode_burst(sender: int, first_seq: int, sender_time: float,
+                 frames: Sequence[can.Message]) -> bytes:
+    """Encode ``frames`` (already checked with :func:`check_frame`) as one payload.
+
+    :param sender: sender id (u64).
+    :param first_seq: sequence number of ``frames[0]`` (u64).
+    :param sender_time: send time, s since the epoch.
+    """
+    count = len(frames)
+    if count > MAX_FRAMES_PER_BURST:
+        raise ValueError(f"a burst holds at most {MAX_FRAMES_PER_BURST} frames, got {count}")
+    buf = bytearray(HEADER.size + FRAME.size * count)
+    HEADER.pack_into(buf, 0, MAGIC, VERSION, count, sender, first_seq, sender_time)
+    offset = HEADER.size
+    pack_into = FRAME.pack_into
+    for msg in frames:
+        flags = ((FLAG_EXTENDED if msg.is_extended_id else 0)
+                 | (FLAG_REMOTE if msg.is_remote_frame else 0)
+                 | (FLAG_ERROR if msg.is_error_frame else 0))
+        pack_into(buf, offset, msg.arbitration_id, flags, msg.dlc, msg.data)
+        offset += FRAME.size
+    return bytes(buf)
+
+
+def decode_header(payload: bytes) -> BurstHeader:
+    """The header of a burst payload.
+
+    :raises BurstDecodeError: wrong magic or version, or a length that does not match the count.
+    """
+    if len(payload) < HEADER.size:
+        raise BurstDecodeError(f"payload of {len(payload)} bytes is shorter than a header")
+    magic, version, count, sender, first_seq, sender_time = HEADER.unpack_from(payload)
+    if magic != MAGIC or version != VERSION:
+        raise BurstDecodeError(f"not a version-{VERSION} burst (magic 0x{magic:02X}, "
+                               f"version {version})")
+    if len(payload) != HEADER.size + FRAME.size * count:
+        raise BurstDecodeError(f"{count} frames need {HEADER.size + FRAME.size * count} bytes, "
+                               f"payload has {len(payload)}")
+    return BurstHeader(sender, first_seq, count, sender_time)
+
+
+def iter_frames(payload: bytes) -> Iterator[tuple[int, int, int, bytes]]:
+    """The raw frame records of a payload whose header was decoded, in send order.
+
+    Yields ``(arbitration_id, flags, dlc, data8)``; ``data8`` is zero padded to 8 bytes, the
+    frame's data is ``data8[:dlc]`` unless the frame is a remote frame (no data).
+    """
+    return FRAME.iter_unpack(memoryview(payload)[HEADER.size:])
+
+
+def decode_burst(payload: bytes) -> tuple[BurstHeader, list[can.Message]]:
+    """Decode a whole payload into python-can messages stamped with the sender time.
+
+    The bus's receive path uses :func:`decode_header` and :func:`iter_frames` directly so that
+    it can filter before building messages; this is the reference decoding for everyone else.
+    """
+    header = decode_header(payload)
+    messages = [
+        can.Message(
+            timestamp=header.sender_time,
+            arbitration_id=arbitration_id,
+            is_extended_id=bool(flags & FLAG_EXTENDED),
+            is_remote_frame=bool(flags & FLAG_REMOTE),
+            is_error_frame=bool(flags & FLAG_ERROR),
+            dlc=dlc,
+            data=b"" if flags & FLAG_REMOTE else data8[:dlc],
+        )
+        for arbitration_id, flags, dlc, data8 in iter_frames(payload)
+    ]
+    return header, messages

@@ -1,0 +1,265 @@
+"""The device side of the CiA 402 power state machine, in cyclic synchronous torque mode.
+
+Transitions (reference/cia402.md; CiA 402 numbering in the comments) follow the controlword,
+whoever writes it (SDO or RPDO): the dictionary tells this class through an observer. Torque is
+produced only in operation enabled with 0x6061 = 10 (CST): target torque 0x6071 plus torque
+offset 0x60B2, clamped to ±0x6072 (statusword bit 11 while clamped). Quick stop active and fault
+reaction active ramp the torque from its last value to zero at the drive's stop slope; every
+other state produces zero torque, so the emulated joints come to rest. A fault is left only by a
+rising edge of controlword bit 7 in the fault state.
+"""
+
+from enum import Enum
+
+from drivers.cia402 import objects as obj
+from drivers.cia402.states import STATE_CODES, PowerState, Statusword
+from plant_emulator.firmware.drive_objects import SUPPORTED_MODES
+from plant_emulator.firmware.emcy import EmcyProducer
+from plant_emulator.firmware.object_dictionary import (
+    ABORT_DEVICE_STATE,
+    ABORT_INVALID_VALUE,
+    ObjectDictionary,
+    SdoAbortError,
+    Value,
+)
+from plant_emulator.firmware.params import DriveParams
+
+CONNECTION_LOST = 0x8100  # EMCY code of a fault by 0x6007 = 1 after an NMT stop or reset
+_FAULT_RESET_BIT = 0x0080
+_TARGET_TORQUE, _TORQUE_OFFSET, _MAX_TORQUE = (
+    (obj.TARGET_TORQUE, 0), (obj.TORQUE_OFFSET, 0), (obj.MAX_TORQUE, 0)
+)
+
+
+class Command(Enum):
+    """Device-control commands a controlword encodes (CiA 402 Table 27)."""
+
+    SHUTDOWN = "shutdown"
+    SWITCH_ON = "switch on / disable operation"
+    ENABLE_OPERATION = "enable operation"
+    DISABLE_VOLTAGE = "disable voltage"
+    QUICK_STOP = "quick stop"
+
+
+def decode_command(controlword: int) -> Command | None:
+    """The command of a controlword; None when bit 7 (fault reset) is set or no command fits."""
+    if controlword & 0x82 == 0x00:
+        return Command.DISABLE_VOLTAGE
+    if controlword & 0x86 == 0x02:
+        return Command.QUICK_STOP
+    if controlword & 0x87 == 0x06:
+        return Command.SHUTDOWN
+    if controlword & 0x8F == 0x07:
+        return Command.SWITCH_ON
+    if controlword & 0x8F == 0x0F:
+        return Command.ENABLE_OPERATION
+    return None
+
+
+_S = PowerState
+_C = Command
+# (state, command) → next state, for the transitions a command causes directly.
+_TRANSITIONS: dict[tuple[PowerState, Command], PowerState] = {
+    (_S.SWITCH_ON_DISABLED, _C.SHUTDOWN): _S.READY_TO_SWITCH_ON,  # 2
+    (_S.READY_TO_SWITCH_ON, _C.SWITCH_ON): _S.SWITCHED_ON,  # 3
+    (_S.READY_TO_SWITCH_ON, _C.ENABLE_OPERATION): _S.OPERATION_ENABLED,  # 3 + 4
+    (_S.READY_TO_SWITCH_ON, _C.DISABLE_VOLTAGE): _S.SWITCH_ON_DISABLED,  # 7
+    (_S.READY_TO_SWITCH_ON, _C.QUICK_STOP): _S.SWITCH_ON_DISABLED,  # 7
+    (_S.SWITCHED_ON, _C.ENABLE_OPERATION): _S.OPERATION_ENABLED,  # 4
+    (_S.SWITCHED_ON, _C.SHUTDOWN): _S.READY_TO_SWITCH_ON,  # 6
+    (_S.SWITCHED_ON, _C.DISABLE_VOLTAGE): _S.SWITCH_ON_DISABLED,  # 10
+    (_S.SWITCHED_ON, _C.QUICK_STOP): _S.SWITCH_ON_DISABLED,  # 10
+    (_S.OPERATION_ENABLED, _C.SWITCH_ON): _S.SWITCHED_ON,  # 5
+    (_S.OPERATION_ENABLED, _C.SHUTDOWN): _S.READY_TO_SWITCH_ON,  # 8
+    (_S.OPERATION_ENABLED, _C.DISABLE_VOLTAGE): _S.SWITCH_ON_DISABLED,  # 9
+    (_S.OPERATION_ENABLED, _C.QUICK_STOP): _S.QUICK_STOP_ACTIVE,  # 11
+    (_S.QUICK_STOP_ACTIVE, _C.DISABLE_VOLTAGE): _S.SWITCH_ON_DISABLED,  # 12
+}
+_POWERED = frozenset({
+    _S.SWITCHED_ON, _S.OPERATION_ENABLED, _S.QUICK_STOP_ACTIVE, _S.FAULT_REACTION_ACTIVE
+})
+_ACTIVE = frozenset({
+    _S.READY_TO_SWITCH_ON, _S.SWITCHED_ON, _S.OPERATION_ENABLED, _S.QUICK_STOP_ACTIVE
+})
+_RAMPING = frozenset({_S.QUICK_STOP_ACTIVE, _S.FAULT_REACTION_ACTIVE})
+_STAY_IN_QUICK_STOP = frozenset({5, 6, 7, 8})  # 0x605A codes that do not leave quick stop
+
+
+class Cia402Device:
+    """Power state, torque demand and statusword of one drive."""
+
+    def __init__(self, od: ObjectDictionary, emcy: EmcyProducer, params: DriveParams) -> None:
+        self._od = od
+        self._emcy = emcy
+        self._slope = params.stop_torque_slope_permille_per_s
+        self.state = PowerState.SWITCH_ON_DISABLED  # transitions 0 and 1 are immediate
+        self.torque_permille = 0.0
+        """The torque demand held since the last `sample_torque`, ‰ of 0x6076."""
+        self.enabled_since: float | None = None
+        """Monotonic time (s) operation enabled was entered; None outside it."""
+        self._now = 0.0
+        self._previous_controlword = 0
+        self._internal_limit = False
+        self._ramp_from = 0.0
+        self._ramp_start = 0.0
+        od.watch(obj.CONTROLWORD, observer=self._on_controlword)
+        od.watch(obj.MODES_OF_OPERATION, guard=self._check_mode, observer=self._on_mode)
+        self._publish()
+
+    def reset(self) -> None:
+        """Back to the power-on state (NMT reset node), the dictionary already at defaults."""
+        self.state = PowerState.SWITCH_ON_DISABLED
+        self.torque_permille = 0.0
+        self.enabled_since = None
+        self._previous_controlword = 0
+        self._internal_limit = False
+        self._publish()
+
+    # --- time ----------------------------------------------------------------------------
+
+    def update(self, now: float) -> None:
+        """Advance to `now` (s, monotonic): end a finished quick stop or fault reaction."""
+        self._now = now
+        if self.state in _RAMPING and self._ramp_value(now) == 0.0:
+            if self.state is PowerState.FAULT_REACTION_ACTIVE:
+                self._enter(PowerState.FAULT)  # 14
+            elif int(self._od.get(obj.QUICK_STOP_OPTION)) not in _STAY_IN_QUICK_STOP:
+                self._enter(PowerState.SWITCH_ON_DISABLED)  # 12
+            else:
+                self._publish()  # target reached: the quick stop has come to rest
+
+    def sample_torque(self, now: float) -> float:
+        """Compute and hold the torque demand for the next period (at SYNC), ‰ of 0x6076."""
+        self.update(now)
+        limited = False
+        if self.state is PowerState.OPERATION_ENABLED and self._follows_command():
+            values = self._od.values
+            demand = float(values[_TARGET_TORQUE] + values[_TORQUE_OFFSET])
+            limit = float(values[_MAX_TORQUE])
+            if demand > limit:
+                demand, limited = limit, True
+            elif demand < -limit:
+                demand, limited = -limit, True
+        elif self.state in _RAMPING:
+            demand = self._ramp_value(now)
+        else:
+            demand = 0.0
+        self.torque_permille = demand
+        if limited != self._internal_limit:
+            self._internal_limit = limited
+            self._publish()
+        return demand
+
+    def _ramp_value(self, now: float) -> float:
+        magnitude = abs(self._ramp_from) - self._slope * (now - self._ramp_start)
+        if magnitude <= 0.0:
+            return 0.0
+        return magnitude if self._ramp_from > 0.0 else -magnitude
+
+    # --- events --------------------------------------------------------------------------
+
+    def fault(self, code: int) -> None:
+        """An error that stops the drive (transition 13): EMCY, fault reaction, then fault."""
+        self._emcy.report(code, fault=True)
+        if self.state in (PowerState.FAULT, PowerState.FAULT_REACTION_ACTIVE):
+            return
+        if int(self._od.get(obj.FAULT_REACTION_OPTION)) == 0:
+            self._enter(PowerState.FAULT)  # torque off at once
+            return
+        self._start_ramp()
+        self._enter(PowerState.FAULT_REACTION_ACTIVE)
+        self.update(self._now)
+
+    def lose_connection(self, code: int) -> bool:
+        """Communication loss (heartbeat, NMT stop or reset): the 0x6007 reaction (CiA 402),
+        with EMCY `code`, in the states a master has switched on; whether it reacted.
+
+        In switch on disabled (and in fault) the drive does nothing it could stop, and an
+        idle drive that faults on every NMT reset would need a fault reset at each boot.
+        """
+        if self.state not in _ACTIVE:
+            return False
+        option = int(self._od.get(obj.ABORT_CONNECTION_OPTION))
+        if option == obj.ABORT_FAULT:
+            self.fault(code)
+            return True
+        self._emcy.report(code, fault=False)
+        if option == obj.ABORT_DISABLE_VOLTAGE:
+            self._command(Command.DISABLE_VOLTAGE)
+        elif option == obj.ABORT_QUICK_STOP:
+            self._command(Command.QUICK_STOP)
+        return True
+
+    def _on_controlword(self, _subindex: int, value: Value) -> None:
+        controlword = int(value)
+        rising_reset = controlword & ~self._previous_controlword & _FAULT_RESET_BIT
+        self._previous_controlword = controlword
+        if self.state is PowerState.FAULT:
+            if rising_reset:
+                self._emcy.reset()
+                self._enter(PowerState.SWITCH_ON_DISABLED)  # 15
+            return
+        command = decode_command(controlword)
+        if command is not None:
+            self._command(command)
+
+    def _command(self, command: Command) -> None:
+        if self.state is PowerState.QUICK_STOP_ACTIVE and command is Command.ENABLE_OPERATION:
+            if int(self._od.get(obj.QUICK_STOP_OPTION)) in _STAY_IN_QUICK_STOP:
+                self._enter(PowerState.OPERATION_ENABLED)  # 16
+            return
+        target = _TRANSITIONS.get((self.state, command))
+        if target is None:
+            return
+        if target is PowerState.QUICK_STOP_ACTIVE:
+            if int(self._od.get(obj.QUICK_STOP_OPTION)) == 0:
+                target = PowerState.SWITCH_ON_DISABLED  # option 0: disable the drive function
+            else:
+                self._start_ramp()
+        self._enter(target)
+        if target is PowerState.QUICK_STOP_ACTIVE:
+            self.update(self._now)
+
+    def _check_mode(self, _subindex: int, value: Value) -> None:
+        if self.state is PowerState.OPERATION_ENABLED:
+            raise SdoAbortError(ABORT_DEVICE_STATE, "mode change while operation enabled")
+        if value not in SUPPORTED_MODES:
+            raise SdoAbortError(ABORT_INVALID_VALUE, f"mode {value} not supported")
+
+    def _on_mode(self, _subindex: int, value: Value) -> None:
+        self._od.set(obj.MODES_OF_OPERATION_DISPLAY, 0, value)
+        self._publish()
+
+    # --- state and statusword ------------------------------------------------------------
+
+    def _start_ramp(self) -> None:
+        self._ramp_from = self.torque_permille
+        self._ramp_start = self._now
+
+    def _enter(self, state: PowerState) -> None:
+        if state is PowerState.OPERATION_ENABLED and self.state is not state:
+            self.enabled_since = self._now
+        elif state is not PowerState.OPERATION_ENABLED:
+            self.enabled_since = None
+        if state not in _RAMPING and state is not PowerState.OPERATION_ENABLED:
+            self.torque_permille = 0.0
+        self.state = state
+        if state is not PowerState.OPERATION_ENABLED:
+            self._internal_limit = False
+        self._publish()
+
+    def _follows_command(self) -> bool:
+        return self._od.get(obj.MODES_OF_OPERATION_DISPLAY) == obj.MODE_CST
+
+    def _publish(self) -> None:
+        state = self.state
+        word = STATE_CODES[state] | Statusword.REMOTE
+        if state in _POWERED:
+            word |= Statusword.VOLTAGE_ENABLED
+        if state is PowerState.OPERATION_ENABLED and self._follows_command():
+            word |= Statusword.FOLLOWS_COMMAND
+            if self._internal_limit:
+                word |= Statusword.INTERNAL_LIMIT
+        if state is PowerState.QUICK_STOP_ACTIVE and self._ramp_value(self._now) == 0.0:
+            word |= Statusword.TARGET_REACHED
+        self._od.set(obj.STATUSWORD, 0, int(word))

@@ -1,0 +1,179 @@
+"""One emulated CiA 402 servo drive on the wire: frames in, frames out, torque to the plant.
+
+`EmulatedDrive` ties the object dictionary, SDO server, NMT slave, heartbeat consumer, PDOs,
+EMCY producer and the power state machine of one node together, sans-IO: every entry point
+takes the monotonic time `now` in seconds and returns the frames to send. Wire units are the
+drive's: position in encoder counts (i32, wrapping), velocity in `velocity_unit_rpm` of motor
+rpm, torque in ‰ of 0x6076.
+"""
+
+import math
+from dataclasses import dataclass
+
+from drivers.cia402 import objects as obj
+from drivers.codec.frame import Frame, FrameError
+from drivers.codec.nmt import HEARTBEAT_BASE, NMT_COB_ID, NmtState, decode_nmt
+from plant_emulator.firmware.cia402_device import CONNECTION_LOST, Cia402Device
+from plant_emulator.firmware.drive_objects import build_drive_dictionary
+from plant_emulator.firmware.emcy import EmcyProducer
+from plant_emulator.firmware.heartbeat_consumer import HeartbeatConsumer
+from plant_emulator.firmware.nmt_slave import NmtSlave, Reset
+from plant_emulator.firmware.params import DriveParams
+from plant_emulator.firmware.pdo import EMCY_RPDO_TIMEOUT, PdoSet
+from plant_emulator.firmware.sdo_server import SdoServer
+
+EMCY_HEARTBEAT = 0x8130
+_SDO_STATES = frozenset({NmtState.PRE_OPERATIONAL, NmtState.OPERATIONAL})
+_I16_MIN, _I16_MAX = -0x8000, 0x7FFF
+_I32_MIN, _I32_MAX = -0x80000000, 0x7FFFFFFF
+_POSITION, _VELOCITY, _TORQUE = (
+    (obj.POSITION_ACTUAL, 0), (obj.VELOCITY_ACTUAL, 0), (obj.TORQUE_ACTUAL, 0)
+)
+
+
+@dataclass(frozen=True, slots=True)
+class AxisSensors:
+    """What the drive of one axis measures at a SYNC (motor side)."""
+
+    encoder_counts: int
+    """Unwrapped encoder position, counts."""
+    motor_velocity: float
+    """Motor velocity, rad/s."""
+    motor_torque: float
+    """Torque actual of the current loop, motor N·m."""
+
+
+def wrap_i32(value: int) -> int:
+    """An unbounded count as the i32 the wire carries (wrapping like a hardware counter)."""
+    return ((value + 0x80000000) & 0xFFFFFFFF) - 0x80000000
+
+
+class EmulatedDrive:
+    """The firmware of one emulated drive (one CANopen node)."""
+
+    def __init__(self, params: DriveParams) -> None:
+        self.params = params
+        self.node = params.node
+        self.od = build_drive_dictionary(params)
+        self.emcy = EmcyProducer(self.node, self.od)
+        self.device = Cia402Device(self.od, self.emcy, params)
+        self.nmt = NmtSlave(self.node, self.od)
+        self.sdo = SdoServer(self.node, self.od)
+        self.heartbeat = HeartbeatConsumer(self.od)
+        self.pdos = PdoSet(self.od)
+        self._sdo_cob_id = self.sdo.request_cob_id
+        # rad/s → drive velocity units, N·m → ‰ and back, computed once.
+        self._velocity_scale = 60.0 / (2.0 * math.pi) / params.velocity_unit_rpm
+        self._permille_per_nm = 1e6 / params.rated_torque_mnm
+        self._nm_per_permille = params.rated_torque_mnm / 1e6
+
+    @property
+    def torque_command(self) -> float:
+        """The motor torque set-point the drive applies until the next SYNC, N·m."""
+        return self.device.torque_permille * self._nm_per_permille
+
+    def on_frame(self, frame: Frame, now: float) -> list[Frame]:
+        """Take one received frame (anything but SYNC) at `now` (s); the frames to send."""
+        can_id = frame.can_id
+        if can_id == self._sdo_cob_id:
+            if self.nmt.state not in _SDO_STATES:
+                return []
+            self.device.update(now)
+            response = self.sdo.on_request(frame)
+            out = [] if response is None else [response]
+            return out + self._outputs(now)
+        rpdo = self.pdos.rpdo(can_id)
+        if rpdo is not None:
+            if self.nmt.state is not NmtState.OPERATIONAL:
+                return []
+            self.device.update(now)
+            code = rpdo.receive_frame(frame, now)
+            if code is not None:
+                self.emcy.report(code, fault=False)
+            return self._outputs(now)
+        if can_id == NMT_COB_ID:
+            return self._on_nmt(frame, now)
+        if can_id & 0x780 == HEARTBEAT_BASE:
+            self.heartbeat.on_heartbeat(can_id, now)
+        return []
+
+    def on_sync(self, now: float, sensors: AxisSensors) -> list[Frame]:
+        """A SYNC at `now` (s): apply the RPDOs, hold the new torque, sample `sensors` into the
+        actual values; the TPDOs (and EMCY) to send."""
+        operational = self.nmt.state is NmtState.OPERATIONAL
+        if operational:
+            self.pdos.apply_pending()
+        self.device.sample_torque(now)  # held until the next SYNC: `torque_command`
+        values = self.od.values
+        values[_POSITION] = wrap_i32(sensors.encoder_counts)
+        velocity = round(sensors.motor_velocity * self._velocity_scale)
+        values[_VELOCITY] = min(max(velocity, _I32_MIN), _I32_MAX)
+        actual = round(sensors.motor_torque * self._permille_per_nm)
+        values[_TORQUE] = min(max(actual, _I16_MIN), _I16_MAX)
+        if not operational:
+            return self._outputs(now)
+        frames = self.emcy.take() if self.emcy.pending else []
+        frames += self.pdos.sync_frames(now)
+        return frames
+
+    def poll(self, now: float) -> list[Frame]:
+        """Time passes to `now` (s): boot, heartbeat, event timers, timeouts; frames to send."""
+        out: list[Frame] = []
+        if self.nmt.initialising:
+            out.append(self.nmt.boot(now))
+        device = self.device
+        device.update(now)
+        for _node in self.heartbeat.expired(now):
+            if not device.lose_connection(EMCY_HEARTBEAT):
+                self.emcy.report(EMCY_HEARTBEAT, fault=False)  # reported even when idle
+        enabled_since = device.enabled_since
+        if enabled_since is not None and self.pdos.timed_out(now, enabled_since):
+            device.fault(EMCY_RPDO_TIMEOUT)
+        heartbeat = self.nmt.poll(now)
+        if heartbeat is not None:
+            out.append(heartbeat)
+        return out + self._outputs(now)
+
+    def _on_nmt(self, frame: Frame, now: float) -> list[Frame]:
+        try:
+            command, target = decode_nmt(frame)
+        except FrameError:
+            return []
+        if target not in (0, self.node):
+            return []
+        self.device.update(now)
+        was_operational = self.nmt.state is NmtState.OPERATIONAL
+        reset = self.nmt.on_command(command)
+        if reset is not None:
+            return self._reset(reset, now)
+        if self.nmt.state is NmtState.STOPPED:
+            self.device.lose_connection(CONNECTION_LOST)
+        elif self.nmt.state is NmtState.OPERATIONAL and not was_operational:
+            self.pdos.request_events()
+        return self._outputs(now)
+
+    def _reset(self, reset: Reset, now: float) -> list[Frame]:
+        """NMT reset: restore the dictionary area, reload every component, boot again."""
+        if reset is Reset.NODE:
+            self.od.restore_defaults(0x0000, 0xFFFF)
+            self.device.reset()
+        else:
+            self.od.restore_defaults(0x1000, 0x1FFF)
+            self.device.lose_connection(CONNECTION_LOST)
+        self.pdos.reload()
+        self.heartbeat.reload()
+        self.sdo.reset()
+        # The boot-up message comes first (CiA 301); an EMCY of the reaction follows it.
+        return [self.nmt.boot(now), *self.emcy.take()]
+
+    def _outputs(self, now: float) -> list[Frame]:
+        """Queued EMCY and due event-driven TPDOs, as far as the NMT state allows them."""
+        state = self.nmt.state
+        if state is NmtState.OPERATIONAL:
+            frames = self.emcy.take() if self.emcy.pending else []
+            return frames + self.pdos.event_frames(now)
+        if state is NmtState.PRE_OPERATIONAL:
+            return self.emcy.take()
+        # Stopped (or initialising): CiA 301 allows no EMCY; what happened stays in 0x1001/0x603F.
+        self.emcy.pending.clear()
+        return []

@@ -1,0 +1,58 @@
+"""The EMCY producer of one node, keeping 0x1001 error register and 0x603F error code.
+
+Components report errors here; the frames wait in `pending` until the drive collects them, which
+lets the drive hold them back where CiA 301 forbids EMCY (NMT stopped). The error register keeps
+its bits until `reset` (a successful fault reset or an NMT reset): it says that an error was
+seen, the state machine says whether the drive still refuses to run.
+"""
+
+from drivers.cia402 import objects as obj
+from drivers.codec.emcy import Emcy, encode_emcy
+from drivers.codec.frame import Frame
+from plant_emulator.firmware.object_dictionary import ObjectDictionary
+
+REGISTER_GENERIC = 0x01
+REGISTER_CURRENT = 0x02
+REGISTER_VOLTAGE = 0x04
+REGISTER_TEMPERATURE = 0x08
+REGISTER_COMMUNICATION = 0x10
+REGISTER_MANUFACTURER = 0x80
+
+_REGISTER_BY_CLASS = {0x2: REGISTER_CURRENT, 0x3: REGISTER_VOLTAGE, 0x4: REGISTER_TEMPERATURE}
+
+
+def register_bits(code: int) -> int:
+    """The 0x1001 bits an error code sets: generic always, plus its class (CiA 301 §7.5.2.2)."""
+    if code >> 8 in (0x81, 0x82):  # CAN communication and protocol errors
+        return REGISTER_GENERIC | REGISTER_COMMUNICATION
+    if code >> 8 == 0xFF:
+        return REGISTER_GENERIC | REGISTER_MANUFACTURER
+    return REGISTER_GENERIC | _REGISTER_BY_CLASS.get(code >> 12, 0)
+
+
+class EmcyProducer:
+    """Builds a node's EMCY frames and keeps its error register and error code."""
+
+    def __init__(self, node: int, od: ObjectDictionary) -> None:
+        self.node = node
+        self._od = od
+        self.pending: list[Frame] = []
+
+    def report(self, code: int, *, fault: bool) -> None:
+        """Queue the EMCY of `code`; a fault also becomes 0x603F, the drive's last fault."""
+        register = int(self._od.get(obj.ERROR_REGISTER)) | register_bits(code)
+        self._od.set(obj.ERROR_REGISTER, 0, register)
+        if fault:
+            self._od.set(obj.ERROR_CODE, 0, code)
+        self.pending.append(encode_emcy(self.node, Emcy(code, register)))
+
+    def reset(self) -> None:
+        """Clear 0x1001 and 0x603F and queue the error-reset EMCY (code 0x0000)."""
+        self._od.set(obj.ERROR_REGISTER, 0, 0)
+        self._od.set(obj.ERROR_CODE, 0, 0)
+        self.pending.append(encode_emcy(self.node, Emcy(0x0000, 0)))
+
+    def take(self) -> list[Frame]:
+        """The queued frames, removed from the queue."""
+        frames, self.pending = self.pending, []
+        return frames

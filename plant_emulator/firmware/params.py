@@ -1,0 +1,101 @@
+"""Parameters of one emulated CiA 402 drive: identity, wire units, and the defaults of its options.
+
+Each field carries `metadata["doc"]` (what it is, its unit) and, where it has one, a range in
+`metadata["min"]` / `metadata["max"]`, for the strict YAML loader. The defaults follow the maxon
+EPOS4 column of reference/cia402.md; `default_drive_params()` gives the bench's nodes 5, 6, 7 with
+the rated torques of docs/rcm_model.md.
+"""
+
+from dataclasses import dataclass, field
+
+
+def _doc(text: str, **limits: float) -> dict[str, object]:
+    """Field metadata: the documentation string plus optional "min"/"max" limits."""
+    return {"doc": text, **limits}
+
+
+@dataclass(frozen=True, slots=True)
+class Identity:
+    """The identity record 0x1018."""
+
+    vendor_id: int = field(
+        default=0x00000000,
+        metadata=_doc("0x1018:1 vendor id, 1; 0 = none assigned by CiA (an emulator)",
+                      min=0, max=0xFFFFFFFF),
+    )
+    product_code: int = field(
+        default=0x52434D07,  # "RCM", 0x07: a made-up code that no real product carries
+        metadata=_doc("0x1018:2 product code, 1", min=0, max=0xFFFFFFFF),
+    )
+    revision: int = field(
+        default=0x00010000,
+        metadata=_doc("0x1018:3 revision number (major << 16 | minor), 1", min=0, max=0xFFFFFFFF),
+    )
+    serial: int = field(
+        default=0, metadata=_doc("0x1018:4 serial number, 1", min=0, max=0xFFFFFFFF)
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class DriveParams:
+    """One emulated drive: its node, what it says it is, its units and its option defaults."""
+
+    node: int = field(metadata=_doc("CANopen node id, 1", min=1, max=127))
+    rated_torque_mnm: int = field(
+        metadata=_doc("0x6076 motor rated torque: the 1000 ‰ of torque values, mN·m",
+                      min=1, max=0xFFFFFFFF)
+    )
+    name: str = field(
+        default="RCM-HIL emulated CiA 402 servo drive",
+        metadata=_doc("0x1008 manufacturer device name (longer than 4 bytes: segmented upload)"),
+    )
+    identity: Identity = field(default=Identity(), metadata=_doc("0x1018 identity record"))
+    max_torque_permille: int = field(
+        default=2000,
+        metadata=_doc("0x6072 default max torque, ‰ of 0x6076", min=0, max=0xFFFF),
+    )
+    velocity_unit_rpm: float = field(
+        default=1.0,
+        metadata=_doc("one unit of 0x606C velocity actual, motor rpm (EPOS4: 1 rpm)",
+                      min=1e-9),
+    )
+    producer_heartbeat_ms: int = field(
+        default=0, metadata=_doc("0x1017 default heartbeat period, ms; 0 = off", min=0, max=0xFFFF)
+    )
+    abort_connection_option: int = field(
+        default=3,
+        metadata=_doc("0x6007 default reaction to communication loss: 0 none, 1 fault, "
+                      "2 disable voltage, 3 quick stop", min=0, max=3),
+    )
+    quick_stop_option: int = field(
+        default=6,
+        metadata=_doc("0x605A default: 0 disable drive, 1–4 ramp then switch on disabled, "
+                      "5–8 ramp and stay in quick stop active", min=0, max=8),
+    )
+    fault_reaction_option: int = field(
+        default=2,
+        metadata=_doc("0x605E default: 0 torque off at once, 1–4 ramp the torque to zero",
+                      min=0, max=4),
+    )
+    stop_torque_slope_permille_per_s: float = field(
+        default=100_000.0,
+        metadata=_doc("slope at which quick stop and fault reaction ramp the torque to zero, "
+                      "‰ of 0x6076 per s", min=1.0),
+    )
+    rpdo_timeout_ms: int = field(
+        default=100,
+        metadata=_doc("default RPDO deadline (0x1400+n:5) while operation is enabled, ms; "
+                      "0 = not monitored", min=0, max=0xFFFF),
+    )
+
+
+def default_drive_params() -> tuple[DriveParams, DriveParams, DriveParams]:
+    """The bench's drives of joints 5, 6, 7 (docs/rcm_model.md: 200, 200, 50 mN·m rated)."""
+    return (
+        DriveParams(node=5, rated_torque_mnm=200, name="RCM-HIL emulated CiA 402 drive, joint 5",
+                    identity=Identity(serial=5)),
+        DriveParams(node=6, rated_torque_mnm=200, name="RCM-HIL emulated CiA 402 drive, joint 6",
+                    identity=Identity(serial=6)),
+        DriveParams(node=7, rated_torque_mnm=50, name="RCM-HIL emulated CiA 402 drive, joint 7",
+                    identity=Identity(serial=7)),
+    )

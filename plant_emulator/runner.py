@@ -1,0 +1,180 @@
+"""The emulator process: three emulated drives and the plant behind one CAN port.
+
+The receive loop hands every frame to the drives. On SYNC each drive applies its RPDOs, holds its
+new torque and samples the plant's sensors, the TPDOs of all drives leave in ONE burst, and only
+then does the plant advance — so the physics costs the next cycle's slack, not the SYNC → TPDO
+latency. `lockstep` advances exactly one period per SYNC (deterministic); `realtime` advances by
+the monotonic time elapsed since the previous SYNC, in sub-steps of at most one period.
+Heartbeats, event timers and timeouts run on the monotonic clock in both modes.
+"""
+
+import argparse
+import math
+import signal
+import sys
+import threading
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+from drivers.codec.frame import Frame
+from drivers.codec.sync import SYNC_COB_ID
+from drivers.transport.can_port import CanPort, open_port
+from plant_emulator.firmware.drive import AxisSensors, EmulatedDrive
+from plant_emulator.firmware.params import DriveParams, default_drive_params
+from plant_emulator.params import PlantParams, default_plant_params
+from plant_emulator.physics.plant import initial_state, sense, step
+
+ClockMode = Literal["lockstep", "realtime"]
+POLL_INTERVAL_S = 0.001  # resolution of heartbeats, event timers and timeouts
+MAX_CATCH_UP_PERIODS = 100  # realtime: a longer gap (a paused process) is not integrated
+
+
+@dataclass(frozen=True, slots=True)
+class EmulatorStats:
+    """Counters of one emulator run."""
+
+    syncs: int
+    """SYNC frames handled, 1."""
+    frames_in: int
+    """Frames received (SYNC included), 1."""
+    frames_out: int
+    """Frames sent, 1."""
+    bus_errors: int
+    """Error frames received, 1."""
+
+
+class Emulator:
+    """Three emulated drives and the plant on one CAN port."""
+
+    def __init__(self, port: CanPort, drives: Sequence[DriveParams], plant: PlantParams,
+                 clock: ClockMode, period: float) -> None:
+        """`drives`: one per joint in joint order 5, 6, 7; `period`: SYNC period, s."""
+        if len(drives) != 3:
+            raise ValueError(f"the RCM has 3 joints, got {len(drives)} drives")
+        if clock not in ("lockstep", "realtime"):
+            raise ValueError(f"clock must be lockstep or realtime, got {clock!r}")
+        if not period > 0.0:
+            raise ValueError(f"period must be positive, got {period}")
+        self.port = port
+        self.drives = tuple(EmulatedDrive(p) for p in drives)
+        self.plant_params = plant
+        self.clock = clock
+        self.period = period
+        self.state = initial_state(plant)
+        self._sensors = self._axis_sensors()
+        self._last_sync: float | None = None
+        # Called at each SYNC with the plant still at the sampled instant (telemetry of truth).
+        self.before_sync: Callable[[], None] | None = None
+        self._syncs = self._frames_in = self._frames_out = self._bus_errors = 0
+
+    @property
+    def stats(self) -> EmulatorStats:
+        return EmulatorStats(self._syncs, self._frames_in, self._frames_out, self._bus_errors)
+
+    def run(self, stop: threading.Event) -> None:
+        """Serve the bus until `stop` is set."""
+        port, drives = self.port, self.drives
+        next_poll = time.monotonic()
+        while not stop.is_set():
+            item = port.recv(max(0.0, next_poll - time.monotonic()))
+            now = time.monotonic()
+            if isinstance(item, Frame):
+                self._frames_in += 1
+                if item.can_id == SYNC_COB_ID:
+                    self.on_sync(now)
+                else:
+                    out = [f for drive in drives for f in drive.on_frame(item, now)]
+                    self._send(out)
+            elif item is not None:
+                self._bus_errors += 1  # the drives see no CAN controller: only counted
+            if now >= next_poll:
+                self._send([f for drive in drives for f in drive.poll(now)])
+                next_poll = now + POLL_INTERVAL_S
+
+    def on_sync(self, now: float) -> None:
+        """One SYNC at `now` (s): TPDOs of all drives in one burst, then the plant advances."""
+        if self.before_sync is not None:
+            self.before_sync()
+        sensors = self._sensors
+        out = [f for drive, s in zip(self.drives, sensors, strict=True)
+               for f in drive.on_sync(now, s)]
+        self._send(out)
+        self._syncs += 1
+        if self.clock == "lockstep":
+            dt = self.period
+        else:
+            last, self._last_sync = self._last_sync, now
+            dt = self.period if last is None else min(now - last,
+                                                      MAX_CATCH_UP_PERIODS * self.period)
+        self.advance(dt)
+
+    def advance(self, dt: float) -> None:
+        """Integrate the plant over dt (s) under the drives' held torques, in steps ≤ period."""
+        if dt <= 0.0:
+            return
+        d5, d6, d7 = self.drives
+        torque = (d5.torque_command, d6.torque_command, d7.torque_command)
+        steps = max(1, math.ceil(dt / self.period - 1e-9))
+        h = dt / steps
+        state = self.state
+        for _ in range(steps):
+            state = step(state, torque, h, self.plant_params)
+        self.state = state
+        self._sensors = self._axis_sensors()
+
+    def _axis_sensors(self) -> tuple[AxisSensors, AxisSensors, AxisSensors]:
+        s = sense(self.state, self.plant_params)
+        return (
+            AxisSensors(s.encoder_counts[0], s.motor_velocity[0], s.motor_torque[0]),
+            AxisSensors(s.encoder_counts[1], s.motor_velocity[1], s.motor_torque[1]),
+            AxisSensors(s.encoder_counts[2], s.motor_velocity[2], s.motor_torque[2]),
+        )
+
+    def _send(self, frames: list[Frame]) -> None:
+        if frames:
+            self.port.send_many(frames)
+            self._frames_out += len(frames)
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m plant_emulator.runner",
+        description="Emulated CiA 402 drives (nodes 5, 6, 7) and the RCM plant on a CAN bus, "
+        "with the default drive and plant parameters.",
+    )
+    parser.add_argument("--interface", default="rcm_virtual", help="python-can interface")
+    parser.add_argument("--channel", default="bench", help="CAN channel")
+    parser.add_argument("--endpoint", help="virtual bus Zenoh endpoint, e.g. unixsock-stream/PATH")
+    parser.add_argument("--mode", choices=("router", "client", "auto"), default="router",
+                        help="virtual bus role (router listens)")
+    parser.add_argument("--clock", choices=("lockstep", "realtime"), default="lockstep")
+    parser.add_argument("--period", type=float, default=0.001, help="SYNC period, s")
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the emulator until SIGINT or SIGTERM; exit status 0."""
+    args = _parser().parse_args(argv)
+    kwargs: dict[str, object] = {}
+    if args.interface == "rcm_virtual":
+        kwargs["mode"] = args.mode
+        if args.endpoint:
+            kwargs["endpoint"] = args.endpoint
+    port = open_port(args.interface, args.channel, **kwargs)
+    stop = threading.Event()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda *_: stop.set())
+    try:
+        emulator = Emulator(port, default_drive_params(), default_plant_params(), args.clock,
+                            args.period)
+        print(f"emulator ready on {args.interface} {args.channel!r}", flush=True)
+        emulator.run(stop)
+    finally:
+        port.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,102 @@
+"""`rcm-hil emulate`: the three emulated drives and the RCM plant on a bus, until Ctrl-C.
+
+Alone (`rcm-hil emulate --bus virtual --channel bench`) it listens on the channel's default
+endpoint, so python-can tools and a controller can join. Inside a run (`--run-id`, started by
+`rcm-hil run`) it connects to the run's endpoint, publishes `/plant/truth` once per SYNC and
+declares its liveliness token.
+"""
+
+import argparse
+import signal
+import threading
+
+from drivers.transport.can_port import open_port
+from drivers.transport.zenoh_session import open_session
+from plant_emulator.params import motor_to_joint_ratio
+from plant_emulator.physics.plant import truth
+from plant_emulator.runner import Emulator
+from rcm_hil.cli.common import add_config_arguments, load_config
+from rcm_hil.cli.run import VIRTUAL
+from rcm_hil.supervisor.run import VIRTUAL_INTERFACE
+from rcm_hil.telemetry import keys
+from rcm_hil.telemetry.liveliness import declare_alive
+from rcm_hil.telemetry.messages import PlantTruth
+from rcm_hil.telemetry.publisher import TelemetryPublisher
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser("emulate", help="emulated drives (nodes 5, 6, 7) and plant on a bus")
+    add_config_arguments(parser)
+    parser.add_argument("--bus", default=VIRTUAL,
+                        help="'virtual' or a python-can interface (e.g. socketcan)")
+    parser.add_argument("--channel", help="CAN channel (default: the configuration's)")
+    parser.add_argument("--clock", choices=("realtime", "lockstep"),
+                        help="default: the configuration's")
+    parser.add_argument("--endpoint", help="virtual bus / run Zenoh endpoint")
+    parser.add_argument("--run-id", help="publish telemetry and liveliness for this run")
+    parser.set_defaults(handler=main)
+
+
+class _TruthPublisher:
+    """Publishes the plant's true state sampled at each SYNC (joint side, SI)."""
+
+    def __init__(self, emulator: Emulator, telemetry: TelemetryPublisher) -> None:
+        self.emulator = emulator
+        self.telemetry = telemetry
+        self.ratios = tuple(motor_to_joint_ratio(j) for j in emulator.plant_params.joints)
+        self.syncs = 0
+
+    def __call__(self) -> None:
+        sampled = truth(self.emulator.state)
+        n = self.ratios
+        self.telemetry.publish_plant_truth(
+            self.syncs * self.emulator.period,
+            PlantTruth(
+                sampled.q,
+                sampled.dq,
+                sampled.friction,
+                tuple(t * r for t, r in zip(sampled.motor_torque, n, strict=True)),
+            ),
+        )
+        self.syncs += 1
+
+
+def main(args: argparse.Namespace) -> int:
+    config = load_config(args)
+    interface = VIRTUAL_INTERFACE if args.bus == VIRTUAL else args.bus
+    channel = args.channel or config.bus.channel
+    kwargs: dict[str, object] = {"bitrate": config.bus.bitrate}
+    if interface == VIRTUAL_INTERFACE:
+        if args.run_id:
+            kwargs |= {"endpoint": args.endpoint, "mode": "client",
+                       "key_prefix": keys.run_prefix(args.run_id)}
+        elif args.endpoint:
+            kwargs |= {"endpoint": args.endpoint, "mode": "auto"}
+        else:
+            kwargs["mode"] = "auto"
+    stop = threading.Event()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda *_: stop.set())
+    port = open_port(interface, channel, **kwargs)
+    session = telemetry = token = None
+    try:
+        emulator = Emulator(port, config.emulator.drives, config.emulator.plant,
+                            args.clock or config.clock.mode, config.clock.period)
+        if args.run_id:
+            session = open_session(connect=[args.endpoint], mode="client")
+            telemetry = TelemetryPublisher(session, args.run_id, [])
+            emulator.before_sync = _TruthPublisher(emulator, telemetry)
+            token = declare_alive(session, args.run_id, "emulator")
+        print(f"emulator: nodes {[d.node for d in config.emulator.drives]} on {interface} "
+              f"{channel!r}, {emulator.clock} clock; Ctrl-C stops", flush=True)
+        emulator.run(stop)
+    finally:
+        if token is not None:
+            token.undeclare()
+        if telemetry is not None:
+            telemetry.close()
+        if session is not None:
+            session.close()
+        port.close()
+    print(f"emulator: stopped after {emulator.stats.syncs} SYNCs", flush=True)
+    return 0

@@ -1,0 +1,28 @@
+"""`rcm-hil info FILE`: what an MCAP recording of the bench holds."""
+
+import argparse
+from pathlib import Path
+
+from rcm_hil.recording.reader import read_run
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser("info", help="summarise an MCAP recording")
+    parser.add_argument("file", type=Path, help="MCAP file")
+    parser.set_defaults(handler=main)
+
+
+def main(args: argparse.Namespace) -> int:
+    log = read_run(args.file)
+    print(f"{log.path}: {'complete' if log.complete else 'recovered prefix'}")
+    if log.loss is not None:
+        print(f"  loss: {log.loss.describe()}")
+    for topic, messages in sorted(log.channels.items()):
+        print(f"  {topic:<28} {len(messages):>8} messages")
+    for topic, count in sorted(log.undecoded.items()):
+        print(f"  {topic:<28} {count:>8} messages (no decoder)")
+    run = log.metadata.get("run", {})
+    for key in ("run_id", "clock", "host", "pids"):
+        if key in run:
+            print(f"  {key}: {run[key]}")
+    return 0

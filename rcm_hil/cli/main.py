@@ -1,0 +1,39 @@
+"""`rcm-hil`: one thin module per subcommand; errors map to exit codes (DESIGN §10).
+
+0 ok, 1 run failed or safety stop, 2 bad input (a message naming the file, key or frame and the
+reason, no traceback).
+"""
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from rcm_hil.cli import emulate, info, record, run, validate
+from rcm_hil.errors import BadInputError
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+_COMMANDS = (run, emulate, record, info, validate)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="rcm-hil", description="Hardware-in-the-loop bench for the RCM of a surgical robot."
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for command in _COMMANDS:
+        command.add_parser(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.handler(args)
+    except BadInputError as exc:
+        print(f"rcm-hil {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

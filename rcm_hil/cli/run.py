@@ -1,0 +1,60 @@
+"""`rcm-hil run`: the controller under test against the (emulated) RCM, recorded to MCAP."""
+
+import argparse
+from pathlib import Path
+
+from rcm_hil.cli.common import add_config_arguments, component_override, load_config
+from rcm_hil.cli.progress import ProgressBar
+from rcm_hil.supervisor.run import run_bench
+from rcm_hil.supervisor.summary import format_summary
+
+VIRTUAL = "virtual"
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser("run", help="run the bench once and print its summary")
+    add_config_arguments(parser)
+    parser.add_argument(
+        "--bus", default=None,
+        help="'virtual' (the bench's cross-process virtual bus, emulated drives) or a "
+             "python-can interface for real drives, e.g. socketcan",
+    )
+    parser.add_argument("--channel", help="CAN channel, e.g. can0 or vcan0")
+    parser.add_argument("--emulate", action="store_true",
+                        help="start the emulator also on a non-virtual bus (e.g. vcan0)")
+    parser.add_argument("--clock", choices=("realtime", "lockstep"))
+    parser.add_argument("--duration", type=float, metavar="S", help="run length, s")
+    parser.add_argument("--controller", metavar="NAME", help="pid, smc or fsmcc")
+    parser.add_argument("--trajectory", metavar="NAME", help="sinusoid, multisine, quintic, …")
+    parser.add_argument("--out", type=Path, metavar="PATH", help="MCAP file (default: logs/…)")
+    parser.set_defaults(handler=main)
+
+
+def overrides_of(args: argparse.Namespace) -> list[str]:
+    """The command-line options as configuration overrides."""
+    extra = []
+    if args.bus == VIRTUAL:
+        extra += ["bus.interface=rcm_virtual", "bus.emulate=true"]
+    elif args.bus is not None:
+        extra += [f"bus.interface={args.bus}", f"bus.emulate={str(args.emulate).lower()}"]
+    if args.channel:
+        extra.append(f"bus.channel={args.channel}")
+    if args.clock:
+        extra.append(f"clock.mode={args.clock}")
+    if args.duration is not None:
+        extra.append(f"duration={args.duration!r}")
+    if args.controller:
+        extra.append(component_override("controller", args.controller, args.config, "controllers"))
+    if args.trajectory:
+        extra.append(
+            component_override("trajectory", args.trajectory, args.config, "trajectories")
+        )
+    return extra
+
+
+def main(args: argparse.Namespace) -> int:
+    config = load_config(args, overrides_of(args))
+    with ProgressBar(config.duration) as progress:
+        report = run_bench(config, args.out, progress)
+    print(format_summary(report, config))
+    return report.exit_code

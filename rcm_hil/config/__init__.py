@@ -1,0 +1,1 @@
+"""Strict configuration: YAML files converted into typed frozen dataclasses."""

@@ -1,0 +1,154 @@
+"""The bench's configuration: one typed tree, loaded strictly from `configs/bench.yaml`."""
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+from drivers.master.drive import DriveConfig
+from plant_emulator.firmware.params import DriveParams
+from plant_emulator.params import PlantParams
+from rcm_hil.config.convert import apply_override, from_data
+from rcm_hil.config.errors import ConfigError
+from rcm_hil.config.yaml_file import parse_yaml, read_yaml
+from rcm_hil.controllers.registry import ControllerParams
+from rcm_hil.hardware.transmission import TransmissionParams
+from rcm_hil.loop.safety import SafetyLimits
+from rcm_hil.model.params import ModelParams
+from rcm_hil.trajectories.envelope import EnvelopeLimits
+from rcm_hil.trajectories.registry import TrajectoryParams
+
+DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "configs" / "bench.yaml"
+ClockMode = Literal["realtime", "lockstep"]
+
+
+@dataclass(frozen=True, slots=True)
+class BusConfig:
+    """Which CAN bus the controller talks on."""
+
+    interface: str = field(
+        default="rcm_virtual",
+        metadata={
+            "doc": "python-can interface: rcm_virtual (the bench's virtual bus), socketcan, pcan, …"
+        },
+    )
+    channel: str = field(default="bench", metadata={"doc": "python-can channel (vcan0, can0 …)"})
+    bitrate: int = field(
+        default=1_000_000, metadata={"doc": "CAN bitrate, bit/s", "min": 10_000, "max": 1_000_000}
+    )
+    emulate: bool = field(
+        default=True,
+        metadata={"doc": "start the plant emulator (false when real drives are on the bus)"},
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class ClockConfig:
+    """How cycles are paced (DESIGN §7)."""
+
+    mode: ClockMode = field(
+        default="realtime",
+        metadata={
+            "doc": "realtime: SYNC paced on the monotonic clock; lockstep: the emulator "
+            "advances one period per SYNC, as fast as the machine allows"
+        },
+    )
+    period: float = field(
+        default=1e-3, metadata={"doc": "control and SYNC period, s", "min": 1e-4, "max": 0.1}
+    )
+    realtime_deadline: float = field(
+        default=0.8,
+        metadata={
+            "doc": "realtime: TPDOs must be in within this fraction of the period",
+            "min": 0.05,
+            "max": 1.0,
+        },
+    )
+    lockstep_timeout: float = field(
+        default=0.02,
+        metadata={
+            "doc": "lockstep: wall-clock wait for the TPDOs of one cycle, s",
+            "min": 1e-3,
+            "max": 10.0,
+        },
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class JointConfig:
+    """One joint as the controller side sees it: its drive and its transmission."""
+
+    name: str = field(metadata={"doc": "joint name for messages (joint 5 …)"})
+    drive: DriveConfig = field(metadata={"doc": "what the master writes to the drive at boot"})
+    transmission: TransmissionParams = field(metadata={"doc": "SI ↔ wire units"})
+
+
+@dataclass(frozen=True, slots=True)
+class EmulatorConfig:
+    """The emulated drives and plant (the truth the controller does not know)."""
+
+    plant: PlantParams = field(metadata={"doc": "RCM mechanics, motors, reducers, friction"})
+    drives: tuple[DriveParams, DriveParams, DriveParams] = field(
+        metadata={"doc": "the emulated drives of joints 5, 6, 7"}
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class RecordingConfig:
+    """Where and how the run is recorded."""
+
+    out_dir: str = field(default="logs", metadata={"doc": "folder of the MCAP files"})
+    flush_interval: float = field(
+        default=0.25,
+        metadata={
+            "doc": "a chunk is closed at least this often, s (what a SIGKILL can lose)",
+            "min": 0.01,
+            "max": 60.0,
+        },
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class BenchConfig:
+    """Everything one run needs."""
+
+    duration: float = field(metadata={"doc": "length of the run, s", "min": 0.0})
+    bus: BusConfig = field(metadata={"doc": "CAN bus"})
+    clock: ClockConfig = field(metadata={"doc": "pacing"})
+    controller: ControllerParams = field(metadata={"doc": "the controller under test"})
+    trajectory: TrajectoryParams = field(metadata={"doc": "the reference motion"})
+    model: ModelParams = field(metadata={"doc": "the controller's nominal dynamics"})
+    joints: tuple[JointConfig, JointConfig, JointConfig] = field(metadata={"doc": "joints 5, 6, 7"})
+    safety: SafetyLimits = field(metadata={"doc": "protective-stop limits"})
+    emulator: EmulatorConfig = field(metadata={"doc": "emulated drives and plant"})
+    recording: RecordingConfig = field(metadata={"doc": "MCAP output"})
+    envelope: EnvelopeLimits = field(
+        default=EnvelopeLimits(), metadata={"doc": "the paper's motion envelope, checked first"}
+    )
+
+    def __post_init__(self) -> None:
+        nodes = [j.drive.node for j in self.joints]
+        if len(set(nodes)) != 3:
+            raise ValueError(f"joints need three distinct node ids, got {nodes}")
+        if self.bus.emulate and [d.node for d in self.emulator.drives] != nodes:
+            emulated = [d.node for d in self.emulator.drives]
+            raise ValueError(f"emulated drive nodes {emulated} differ from the joints' {nodes}")
+
+
+def _include(name: str, including: str) -> tuple[Any, str]:
+    path = Path(including).parent / name
+    return read_yaml(path), str(path)
+
+
+def load_bench_config(path: Path = DEFAULT_CONFIG, overrides: tuple[str, ...] = ()) -> BenchConfig:
+    """The configuration in `path` with `key.path=value` overrides applied (strict)."""
+    data = read_yaml(path)
+    if not isinstance(data, dict):
+        raise ConfigError(str(path), "", "expected a mapping at the top level")
+    for assignment in overrides:
+        apply_override(
+            data,
+            assignment,
+            lambda text: parse_yaml(text, "--set"),
+            lambda name: _include(name, str(path))[0],
+        )
+    return from_data(BenchConfig, data, str(path), include=_include)

@@ -1,0 +1,206 @@
+"""Strict conversion of plain YAML data into typed frozen dataclasses, and back.
+
+Rules (docs/conventions.md): an unknown key, a missing key, a wrong type, a value outside the
+field's `metadata` "min"/"max" or a non-finite number is a `ConfigError` naming the source file,
+the key path and the reason. A field typed as a union of dataclasses is a component written
+`{type: <TYPE>, params: {...}}`, where TYPE is the dataclass's `TYPE` class variable. A mapping
+`{include: <file>}` where a dataclass is expected reads that file (relative to the including
+one) in its place, and errors inside it name that file.
+"""
+
+import dataclasses
+import math
+import types
+import typing
+from collections.abc import Mapping
+from typing import Any, Literal, Union, get_args, get_origin, get_type_hints
+
+from rcm_hil.config.errors import ConfigError
+
+_NONE = type(None)
+
+
+def _join(path: str, key: str | int) -> str:
+    if isinstance(key, int):
+        return f"{path}[{key}]"
+    return f"{path}.{key}" if path else key
+
+
+def _describe(value: Any) -> str:
+    return f"{type(value).__name__} {value!r}" if not isinstance(value, dict) else "a mapping"
+
+
+Include = typing.Callable[[str, str], tuple[Any, str]]
+"""(file as written, including source) → (its data, its source name)."""
+
+
+class _Converter:
+    def __init__(self, source: str, include: Include | None) -> None:
+        self.source = source
+        self.include = include
+
+    def fail(self, path: str, reason: str) -> typing.NoReturn:
+        raise ConfigError(self.source, path, reason)
+
+    def convert(self, tp: Any, value: Any, path: str, meta: Mapping[str, Any]) -> Any:
+        if (inclusion := self.included(value, path)) is not None:
+            return inclusion[0].convert(tp, inclusion[1], path, meta)
+        origin = get_origin(tp)
+        if dataclasses.is_dataclass(tp):
+            return self.dataclass(tp, value, path)
+        if origin in (Union, types.UnionType):
+            return self.union(tp, value, path, meta)
+        if origin is Literal:
+            if value not in get_args(tp):
+                choices = ", ".join(repr(a) for a in get_args(tp))
+                self.fail(path, f"{value!r} is not one of {choices}")
+            return value
+        if origin is tuple:
+            return self.tuple(tp, value, path, meta)
+        if tp is bool:
+            if not isinstance(value, bool):
+                self.fail(path, f"expected true or false, got {_describe(value)}")
+            return value
+        if tp is int:
+            if isinstance(value, bool) or not isinstance(value, int):
+                self.fail(path, f"expected an integer, got {_describe(value)}")
+            return self.in_range(value, path, meta)
+        if tp is float:
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                self.fail(path, f"expected a number, got {_describe(value)}")
+            if not math.isfinite(value):
+                self.fail(path, f"{value} is not a finite number")
+            return self.in_range(float(value), path, meta)
+        if tp is str:
+            if not isinstance(value, str):
+                self.fail(path, f"expected a string, got {_describe(value)}")
+            return value
+        raise TypeError(f"unsupported configuration type {tp!r} at {path}")
+
+    def in_range(self, value: float, path: str, meta: Mapping[str, Any]) -> Any:
+        low, high = meta.get("min"), meta.get("max")
+        if low is not None and value < low:
+            self.fail(path, f"{value} is below the minimum {low}")
+        if high is not None and value > high:
+            self.fail(path, f"{value} is above the maximum {high}")
+        return value
+
+    def tuple(self, tp: Any, value: Any, path: str, meta: Mapping[str, Any]) -> tuple:
+        if not isinstance(value, list | tuple):
+            self.fail(path, f"expected a list, got {_describe(value)}")
+        args = get_args(tp)
+        if len(args) == 2 and args[1] is Ellipsis:
+            item_types = (args[0],) * len(value)
+        else:
+            item_types = args
+            if len(value) != len(args):
+                self.fail(path, f"expected {len(args)} items, got {len(value)}")
+        return tuple(
+            self.convert(t, v, _join(path, i), meta)
+            for i, (t, v) in enumerate(zip(item_types, value, strict=True))
+        )
+
+    def union(self, tp: Any, value: Any, path: str, meta: Mapping[str, Any]) -> Any:
+        members = [a for a in get_args(tp) if a is not _NONE]
+        if value is None:
+            if _NONE in get_args(tp):
+                return None
+            self.fail(path, "a value is required")
+        if len(members) == 1:
+            return self.convert(members[0], value, path, meta)
+        if not all(dataclasses.is_dataclass(m) for m in members):
+            raise TypeError(f"unsupported union {tp!r} at {path}")
+        by_type = {m.TYPE: m for m in members}
+        if not isinstance(value, dict):
+            self.fail(path, f"expected {{type: ..., params: {{...}}}}, got {_describe(value)}")
+        extra = set(value) - {"type", "params"}
+        if extra:
+            self.fail(_join(path, sorted(extra)[0]), "unknown key (a component has type, params)")
+        kind = value.get("type")
+        if kind not in by_type:
+            self.fail(_join(path, "type"), f"{kind!r} is not one of {', '.join(sorted(by_type))}")
+        return self.dataclass(by_type[kind], value.get("params") or {}, _join(path, "params"))
+
+    def included(self, value: Any, path: str) -> "tuple[_Converter, Any] | None":
+        """(converter of the included file, its data) when `value` is {include: file}."""
+        if not (isinstance(value, dict) and set(value) == {"include"} and self.include):
+            return None
+        if not isinstance(value["include"], str):
+            self.fail(_join(path, "include"), "expected a file name")
+        data, source = self.include(value["include"], self.source)
+        return _Converter(source, self.include), data
+
+    def dataclass(self, cls: type, value: Any, path: str) -> Any:
+        if (inclusion := self.included(value, path)) is not None:
+            return inclusion[0].dataclass(cls, inclusion[1], path)
+        if not isinstance(value, dict):
+            self.fail(path or "(top level)", f"expected a mapping, got {_describe(value)}")
+        fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
+        unknown = [k for k in value if k not in fields]
+        if unknown:
+            known = ", ".join(fields)
+            self.fail(_join(path, str(unknown[0])), f"unknown key (known keys: {known})")
+        hints = get_type_hints(cls)
+        kwargs = {}
+        for name, field in fields.items():
+            if name in value:
+                kwargs[name] = self.convert(
+                    hints[name], value[name], _join(path, name), field.metadata
+                )
+            elif (
+                field.default is dataclasses.MISSING
+                and field.default_factory is dataclasses.MISSING
+            ):
+                self.fail(_join(path, name), "missing required key")
+        try:
+            return cls(**kwargs)
+        except (ValueError, TypeError) as exc:
+            self.fail(path or "(top level)", str(exc))
+
+
+def from_data(
+    cls: type, data: Any, source: str, path: str = "", include: Include | None = None
+) -> Any:
+    """An instance of dataclass `cls` from plain data (as YAML gives it)."""
+    return _Converter(source, include).dataclass(cls, data, path)
+
+
+def to_data(value: Any) -> Any:
+    """Plain data (dicts, lists, scalars) of a configuration value; `from_data` inverts it.
+
+    A dataclass with a `TYPE` class variable is written as a component {type, params}.
+    """
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        plain = {
+            f.name: to_data(getattr(value, f.name)) for f in dataclasses.fields(value) if f.init
+        }
+        kind = getattr(type(value), "TYPE", None)
+        return {"type": kind, "params": plain} if kind is not None else plain
+    if isinstance(value, tuple | list):
+        return [to_data(v) for v in value]
+    return value
+
+
+def apply_override(
+    data: dict,
+    assignment: str,
+    parse: typing.Callable[[str], Any],
+    expand: typing.Callable[[str], Any] | None = None,
+) -> None:
+    """Apply `key.path=value` (value parsed by `parse`) to nested mappings in place; an
+    `{include: file}` on the way is replaced by `expand(file)` so its keys can be set too."""
+    key_path, sep, text = assignment.partition("=")
+    if not sep or not key_path:
+        raise ConfigError("--set", assignment, "expected key.path=value")
+    keys = key_path.split(".")
+    node: Any = data
+    for depth, key in enumerate(keys[:-1]):
+        if not isinstance(node, dict) or key not in node:
+            raise ConfigError("--set", ".".join(keys[: depth + 1]), "no such key")
+        child = node[key]
+        if expand is not None and isinstance(child, dict) and set(child) == {"include"}:
+            child = node[key] = expand(child["include"])
+        node = child
+    if not isinstance(node, dict):
+        raise ConfigError("--set", key_path, "parent is not a mapping")
+    node[keys[-1]] = parse(text)

@@ -1,0 +1,92 @@
+"""Classical sliding-mode controller, paper eq. 6, with eq. 9's boundary layer.
+
+τ = M̂ q̈_r + Ĉ q̇_r + Ĝ − A s − K sat(s/Δ)   (or K sgn(s)).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+from rcm_hil.controllers.base import Internals, Measurement, Setpoint
+from rcm_hil.controllers.sliding import (
+    GravityAt,
+    Switching,
+    model_torque,
+    sliding_terms,
+    switch,
+)
+from rcm_hil.model.linalg import Vec3, as_vec3
+from rcm_hil.model.nominal import NominalModel
+
+
+@dataclass(frozen=True, slots=True)
+class SmcParams:
+    """Gains of the SMC. λ and A are Table II's; the paper gives no K or Δ for its SMC."""
+
+    TYPE: ClassVar[str] = "smc"
+
+    lam: tuple[float, ...] = field(
+        default=(10.0, 10.0, 10.0),
+        metadata={"doc": "λ, slope of the sliding surface s = ė + λe, 1/s", "min": 0.0},
+    )
+    a: tuple[float, ...] = field(
+        default=(20.0, 20.0, 20.0),
+        metadata={"doc": "A (Table II's Λ), gain on s: N·m·s/rad (5, 6), N·s/m (7)", "min": 0.0},
+    )
+    k: tuple[float, ...] = field(
+        default=(1.5, 1.5, 1.5),
+        metadata={
+            "doc": "K, switching gain: N·m (5, 6), N (7); default = Table II's robust gain W "
+            "so that SMC and FSMCC differ only by the friction estimate",
+            "min": 0.0,
+        },
+    )
+    switching: Switching = field(
+        default="sat", metadata={"doc": "'sat' (eq. 9 boundary layer) or 'sgn' (eq. 6)"}
+    )
+    boundary_layer: tuple[float, ...] = field(
+        default=(0.1, 0.1, 0.1),
+        metadata={"doc": "Δ, boundary-layer thickness of eq. 9 on s: rad/s (5, 6), m/s (7)",
+                  "min": 0.0},
+    )
+    gravity_at: GravityAt = field(
+        default="measured", metadata={"doc": "evaluate Ĝ at the measured q (eq. 6) or at q_d"}
+    )
+
+    def __post_init__(self) -> None:
+        for name in ("lam", "a", "k", "boundary_layer"):
+            as_vec3(name, getattr(self, name))
+
+
+class SlidingModeController:
+    """Eq. 6; stateless, so its state is None."""
+
+    __slots__ = ("_a", "_delta", "_k", "_lam", "model", "params")
+
+    def __init__(self, params: SmcParams, model: NominalModel) -> None:
+        self.params = params
+        self.model = model
+        self._lam = as_vec3("lam", params.lam)
+        self._a = as_vec3("a", params.a)
+        self._k = as_vec3("k", params.k)
+        self._delta = as_vec3("boundary_layer", params.boundary_layer)
+
+    def initial_state(self) -> None:
+        """SMC keeps no state."""
+        return None
+
+    def update(
+        self, t: float, state: None, ref: Setpoint, meas: Measurement, dt: float
+    ) -> tuple[Vec3, None, Internals]:
+        """Joint torque (N·m, N·m, N) from eq. 6; t (s) and dt (s) are unused."""
+        terms = sliding_terms(self._lam, ref, meas)
+        tau_model = model_torque(self.model, meas, ref, terms, self.params.gravity_at)
+        kind = self.params.switching
+        tau = tuple(
+            tau_model[i]
+            - self._a[i] * terms.s[i]
+            - self._k[i] * switch(terms.s[i], self._delta[i], kind)
+            for i in range(3)
+        )
+        return tau, None, Internals(e=terms.e, s=terms.s)  # type: ignore[return-value]

@@ -1,0 +1,80 @@
+"""The RCM's three CiA 402 drives as the control loop sees them: SI in, SI out.
+
+ros2_control's hardware part: it owns the drive network and the transmissions, and converts
+between the controller's joint quantities and the wire's units in one place.
+"""
+
+from dataclasses import dataclass
+
+from drivers.master.drive import Identity
+from drivers.master.network import CycleResult, DriveNetwork
+from rcm_hil.controllers.base import Measurement, Vec3
+from rcm_hil.hardware.transmission import (
+    TransmissionParams,
+    counts_to_position,
+    joint_torque_to_permille,
+    wire_velocity_to_joint,
+)
+
+
+@dataclass(frozen=True, slots=True)
+class HardwareSample:
+    """What one exchange brought back: the joint measurement and the network's raw result."""
+
+    measurement: Measurement
+    result: CycleResult
+
+
+class Cia402System:
+    """Drives of joints 5, 6, 7 behind one `DriveNetwork`."""
+
+    def __init__(
+        self,
+        network: DriveNetwork,
+        transmissions: tuple[TransmissionParams, TransmissionParams, TransmissionParams],
+        max_permille: tuple[int, int, int],
+    ) -> None:
+        self.network = network
+        self.transmissions = transmissions
+        self.max_permille = max_permille
+
+    def boot(self) -> tuple[Identity, ...]:
+        """Boot, configure and enable every drive (BootError names the node and object)."""
+        return self.network.boot()
+
+    def exchange(self, tau: Vec3) -> HardwareSample:
+        """Send joint torques τ (N·m, N·m, N) for this SYNC and read back the sampled state."""
+        tx = self.transmissions
+        permille = tuple(
+            joint_torque_to_permille(t, p, m)
+            for t, p, m in zip(tau, tx, self.max_permille, strict=True)
+        )
+        result = self.network.cycle(permille)
+        s0, s1, s2 = result.samples
+        q = (
+            counts_to_position(s0.position, tx[0]),
+            counts_to_position(s1.position, tx[1]),
+            counts_to_position(s2.position, tx[2]),
+        )
+        dq = (
+            wire_velocity_to_joint(s0.velocity, tx[0]),
+            wire_velocity_to_joint(s1.velocity, tx[1]),
+            wire_velocity_to_joint(s2.velocity, tx[2]),
+        )
+        return HardwareSample(Measurement(q, dq), result)
+
+    def protective_stop(self, wait: float) -> bool:
+        """Quick stop every drive, then disable; whether all confirmed within `wait` s each."""
+        stopped = self.network.quick_stop_all(wait)
+        return self.network.disable_all(wait) and stopped
+
+    def shut_down(self, wait: float) -> bool:
+        """The end of a normal run: zero torque, disable voltage; whether all confirmed."""
+        return self.network.disable_all(wait)
+
+    def close(self) -> None:
+        """NMT stop to every drive, stop the master heartbeat, close the bus."""
+        try:
+            self.network.stop()
+        finally:
+            self.network.close()

@@ -1,0 +1,1 @@
+"""The loop that owns timing: clock and pacer, safety, cycle statistics, the control loop."""

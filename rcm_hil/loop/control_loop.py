@@ -1,0 +1,220 @@
+"""The control loop: owns timing, runs the pure controller against the hardware, enforces safety.
+
+Per cycle k (trajectory time k·period): exchange the previous command for the sample of SYNC k,
+check the network's events and the motion, compute the next command (clamped, never non-finite),
+publish the cycle's state, wait for the next cycle. Telemetry carries bench time: (SYNC number − 1)
+· period, counted from the run's first SYNC (boot and enable included) as the emulator counts it,
+so controller and plant messages line up. Any fault latches a protective stop with its
+cause; the loop never re-enables a drive.
+"""
+
+import math
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from drivers.codec.emcy import Emcy as EmcyValue
+from drivers.master.events import BadFrame, BusErrorSeen, EmcyReceived, PowerStateChanged
+from rcm_hil.controllers.base import Controller
+from rcm_hil.hardware.cia402_system import Cia402System
+from rcm_hil.loop.pacer import Pacer
+from rcm_hil.loop.safety import (
+    SafetyLimits,
+    StopCause,
+    check_motion,
+    clamp_command,
+    stop_cause_of,
+)
+from rcm_hil.loop.stats import CycleStats, CycleSummary
+from rcm_hil.telemetry.messages import ControllerState, DriveStatus, Emcy, Event
+from rcm_hil.telemetry.publisher import TelemetryPublisher
+from rcm_hil.trajectories.base import Trajectory
+
+
+@dataclass(frozen=True, slots=True)
+class JointErrors:
+    """Tracking error of one joint over the run: RMS and max |e| (rad or m)."""
+
+    rms: float
+    max: float
+
+
+@dataclass(frozen=True, slots=True)
+class LoopOutcome:
+    """How the loop ended and what it measured."""
+
+    stop: StopCause | None  # None: the run completed its duration
+    cycles: int
+    bench_time: float  # s
+    errors: tuple[JointErrors, JointErrors, JointErrors]
+    timing: CycleSummary
+    clamped: int  # cycles whose command was clamped to the torque limits
+    warnings: int  # error-passive reports, bad frames
+    events: int
+
+
+class StopSignal:
+    """A latch another thread (process watcher, signal handler) sets to end the loop."""
+
+    def __init__(self) -> None:
+        self._cause: StopCause | None = None
+        self._lock = threading.Lock()
+
+    def set(self, cause: StopCause) -> None:
+        with self._lock:
+            if self._cause is None:
+                self._cause = cause
+
+    @property
+    def cause(self) -> StopCause | None:
+        return self._cause
+
+
+class ControlLoop:
+    """Runs one controller against one `Cia402System` for a duration."""
+
+    def __init__(
+        self,
+        system: Cia402System,
+        controller: Controller,
+        trajectory: Trajectory,
+        limits: SafetyLimits,
+        pacer: Pacer,
+        period: float,
+        duration: float,
+        telemetry: TelemetryPublisher,
+        progress: Callable[[float], None] | None = None,
+    ) -> None:
+        self.system = system
+        self.controller = controller
+        self.trajectory = trajectory
+        self.limits = limits
+        self.pacer = pacer
+        self.period = period
+        self.cycles = round(duration / period)
+        self.telemetry = telemetry
+        self.progress = progress
+        self.events = 0
+        self.warnings = 0
+
+    def _event(self, t: float, level: str, name: str, message: str) -> None:
+        self.events += 1
+        self.telemetry.publish_event(t, Event(level, name, message))
+
+    def _network_events(self, t: float, events: tuple) -> StopCause | None:
+        """Record the events of one cycle; the first that demands a protective stop."""
+        cause = None
+        for event in events:
+            found = stop_cause_of(event)
+            if found is not None:
+                cause = cause or found
+                self._event(t, "error", found.kind, found.detail)
+                if isinstance(event, EmcyReceived):
+                    self._drive_status(t, event.node, event.emcy)
+            elif isinstance(event, PowerStateChanged):
+                self._drive_status(t, event.node, None)
+            elif isinstance(event, BadFrame | BusErrorSeen):
+                # error passive / warning, a frame with a wrong DLC: counted and recorded
+                self.warnings += 1
+                self._event(t, "warning", type(event).__name__, event.describe())
+        return cause
+
+    def _drive_status(self, t: float, node: int, emcy: EmcyValue | None) -> None:
+        drive = next(d for d in self.system.network.drives if d.node == node)
+        state = drive.state.value if drive.state else "unknown"
+        text = None if emcy is None else Emcy(emcy.code, emcy.register, emcy.describe())
+        self.telemetry.publish_drive_status(
+            t, DriveStatus(node, state, drive.statusword or 0, text)
+        )
+
+    def run(self, stop: StopSignal) -> LoopOutcome:
+        """Cycle until the duration is done or a stop is latched; the drives are left as they
+        were at the last cycle (the caller stops or shuts them down)."""
+        period, limits = self.period, self.limits
+        controller, trajectory, system = self.controller, self.trajectory, self.system
+        publish = self.telemetry.publish_controller_state
+        stats = CycleStats(period)
+        state = controller.initial_state()
+        tau = (0.0, 0.0, 0.0)
+        sum_e2 = [0.0, 0.0, 0.0]
+        max_e = [0.0, 0.0, 0.0]
+        clamped_cycles = 0
+        cause: StopCause | None = None
+        previous_start: float | None = None
+        late = False
+        k = 0
+        self.pacer.start()
+        while k < self.cycles:
+            start = time.monotonic()
+            sample = system.exchange(tau)
+            result = sample.result
+            t = (result.index - 1) * period
+            if result.events:
+                cause = self._network_events(t, result.events)
+            for s in result.samples:
+                if s.misses >= limits.max_consecutive_missing:
+                    cause = cause or StopCause(
+                        "TPDO missing", f"node {s.node}: {s.misses} cycles in a row without TPDO1"
+                    )
+            t_ref = k * period
+            ref = trajectory.sample(t_ref)
+            meas = sample.measurement
+            compute_start = time.monotonic()
+            command, state, internals = controller.update(t_ref, state, ref, meas, period)
+            checked = clamp_command(command, limits)
+            compute = time.monotonic() - compute_start
+            if isinstance(checked, StopCause):
+                cause = cause or checked
+                command = (0.0, 0.0, 0.0)
+            else:
+                command, was_clamped = checked
+                clamped_cycles += was_clamped
+            e = internals.e
+            for j in range(3):
+                sum_e2[j] += e[j] * e[j]
+                max_e[j] = max(max_e[j], abs(e[j]))
+            cause = cause or check_motion(meas.q, meas.dq, e, limits)
+            cycle_period = None if previous_start is None else start - previous_start
+            latency = result.latency
+            publish(
+                t,
+                ControllerState(
+                    ref.q,
+                    ref.dq,
+                    meas.q,
+                    meas.dq,
+                    e,
+                    internals.s,
+                    command,
+                    internals.f_hat,
+                    internals.theta,
+                    cycle_period or 0.0,
+                    latency if latency is not None else math.nan,
+                    compute,
+                    late,
+                ),
+            )
+            stats.add(cycle_period, latency or 0.0, compute, late, len(result.missing))
+            previous_start = start
+            k += 1
+            cause = cause or stop.cause
+            if cause is not None:
+                self._event(t, "error", "protective stop", str(cause))
+                break
+            tau = command
+            if self.progress is not None and k % 100 == 0:
+                self.progress(k * period)
+            late = self.pacer.wait_next()
+        n = max(k, 1)
+        errors = tuple(JointErrors(math.sqrt(sum_e2[j] / n), max_e[j]) for j in range(3))
+        return LoopOutcome(
+            cause,
+            k,
+            k * period,
+            errors,
+            stats.summary(),
+            clamped_cycles,
+            self.warnings,
+            self.events,
+        )

@@ -1,0 +1,74 @@
+"""Cycle statistics measured every cycle (DESIGN §7): period, latency, compute time, misses."""
+
+from dataclasses import dataclass
+
+
+def percentile(sorted_values: list[float], fraction: float) -> float:
+    """Nearest-rank percentile of already sorted values (0.0 for none)."""
+    if not sorted_values:
+        return 0.0
+    rank = min(len(sorted_values) - 1, max(0, round(fraction * (len(sorted_values) - 1))))
+    return sorted_values[rank]
+
+
+@dataclass(frozen=True, slots=True)
+class Distribution:
+    """p50, p99 and max of a timing, in seconds."""
+
+    p50: float
+    p99: float
+    max: float
+
+    @classmethod
+    def of(cls, values: list[float]) -> "Distribution":
+        ordered = sorted(values)
+        return cls(
+            percentile(ordered, 0.5), percentile(ordered, 0.99), ordered[-1] if ordered else 0.0
+        )
+
+
+@dataclass(frozen=True, slots=True)
+class CycleSummary:
+    """What the run's cycles looked like."""
+
+    cycles: int
+    period: Distribution
+    period_error: Distribution  # |period − nominal|
+    latency: Distribution  # SYNC sent → last TPDO in
+    compute: Distribution  # measurement in → command ready
+    late: int  # cycles that started after their deadline
+    missing_samples: int  # TPDO samples not there by the deadline
+
+
+class CycleStats:
+    """Accumulates per-cycle timings (seconds) of one run."""
+
+    def __init__(self, nominal_period: float) -> None:
+        self.nominal_period = nominal_period
+        self.periods: list[float] = []
+        self.latencies: list[float] = []
+        self.computes: list[float] = []
+        self.late = 0
+        self.missing_samples = 0
+
+    def add(
+        self, period: float | None, latency: float, compute: float, late: bool, missing: int
+    ) -> None:
+        if period is not None:
+            self.periods.append(period)
+        self.latencies.append(latency)
+        self.computes.append(compute)
+        self.late += late
+        self.missing_samples += missing
+
+    def summary(self) -> CycleSummary:
+        errors = [abs(p - self.nominal_period) for p in self.periods]
+        return CycleSummary(
+            cycles=len(self.computes),
+            period=Distribution.of(self.periods),
+            period_error=Distribution.of(errors),
+            latency=Distribution.of(self.latencies),
+            compute=Distribution.of(self.computes),
+            late=self.late,
+            missing_samples=self.missing_samples,
+        )

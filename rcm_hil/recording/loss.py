@@ -1,0 +1,38 @@
+"""Counting lost messages by gaps in their sequence numbers."""
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True, slots=True)
+class StreamCount:
+    """What one sequence-numbered stream delivered: messages received and lost."""
+
+    received: int
+    lost: int
+
+
+class SeqGapCounter:
+    """Received and lost messages per stream (a topic, or a CAN channel and sender).
+
+    Sequence numbers start at 0 for every stream, so what was sent before the recorder
+    subscribed counts as lost too: the recording does not hold it. ``lost`` is ``highest seq + 1
+    − received``, so a message that arrives late fills its gap instead of counting as both lost
+    and received. Not thread-safe: the recorder's writer thread is its only user.
+    """
+
+    def __init__(self) -> None:
+        self._received: dict[str, int] = {}
+        self._next: dict[str, int] = {}
+
+    def add(self, stream: str, first_seq: int, count: int = 1) -> None:
+        """Record ``count`` messages numbered ``first_seq`` … ``first_seq + count − 1``."""
+        self._received[stream] = self._received.get(stream, 0) + count
+        self._next[stream] = max(self._next.get(stream, 0), first_seq + count)
+
+    def counts(self) -> dict[str, StreamCount]:
+        """Stream → counts so far, streams in the order first seen."""
+        return {stream: StreamCount(received, max(0, self._next[stream] - received))
+                for stream, received in self._received.items()}
+
+    def total_lost(self) -> int:
+        return sum(count.lost for count in self.counts().values())

@@ -1,0 +1,159 @@
+"""A guarded walk over the records of an MCAP file, for files that may be cut or corrupted.
+
+mcap's own readers trust the file: the seeking reader needs the summary a killed recorder never
+wrote, and the stream reader gives up (or allocates what a corrupted length says) at the first
+bad byte. This walk frames the top-level records itself, checks every length against the bytes
+left in the file before reading, and hands the contents to mcap's record parsers. A chunk whose
+framing is intact but whose contents are damaged (CRC, compression) is skipped and the walk goes
+on; damaged framing ends the walk, keeping everything before it.
+"""
+
+import struct
+from collections.abc import Iterator
+from dataclasses import dataclass
+from io import BytesIO
+from typing import BinaryIO
+
+import zstandard
+from mcap.data_stream import ReadDataStream
+from mcap.exceptions import McapError
+from mcap.opcode import Opcode
+from mcap.records import (
+    Channel,
+    Chunk,
+    DataEnd,
+    Footer,
+    Header,
+    McapRecord,
+    Message,
+    Metadata,
+    Schema,
+    Statistics,
+)
+from mcap.stream_reader import breakup_chunk
+
+MAGIC = b"\x89MCAP0\r\n"
+_RECORD_HEAD = struct.Struct("<BQ")
+#: Largest chunk this reader decompresses, B. The recorder's chunks are about 1 MiB; a larger
+#: claimed size is a corrupted field, and decompressing it could exhaust memory.
+MAX_CHUNK_BYTES = 1 << 30
+_COMPRESSIONS = ("", "zstd")
+
+_PARSERS = {
+    Opcode.HEADER: Header.read,
+    Opcode.SCHEMA: Schema.read,
+    Opcode.CHANNEL: Channel.read,
+    Opcode.CHUNK: Chunk.read,
+    Opcode.METADATA: Metadata.read,
+    Opcode.STATISTICS: Statistics.read,
+    Opcode.DATA_END: DataEnd.read,
+    Opcode.FOOTER: Footer.read,
+}
+_PARSED = frozenset((*_PARSERS, Opcode.MESSAGE))
+# Indexes and attachments are skipped by length: the walk rebuilds what it needs.
+_KNOWN = frozenset(int(opcode) for opcode in Opcode)
+# What mcap's parsers and zstandard raise on bytes that do not parse.
+PARSE_ERRORS = (McapError, struct.error, UnicodeDecodeError, ValueError, OverflowError,
+                zstandard.ZstdError)
+
+
+class NotMcapError(ValueError):
+    """The file does not start like an MCAP file: nothing can be recovered."""
+
+
+@dataclass(frozen=True, slots=True)
+class Damage:
+    """Bytes the recording could not use: file offset (B; ``None`` for one message, whose place
+    in its chunk is not tracked), length (B) and why."""
+
+    offset: int | None
+    length: int
+    reason: str
+
+
+ScanItem = McapRecord | Damage
+
+
+def _parse(opcode: int, content: bytes) -> McapRecord:
+    data = ReadDataStream(BytesIO(content))
+    if opcode == Opcode.MESSAGE:
+        return Message.read(data, len(content))
+    return _PARSERS[opcode](data)
+
+
+def _chunk_records(chunk: Chunk) -> list[McapRecord]:
+    """The records inside ``chunk``, after checking what it claims before decompressing."""
+    if chunk.compression not in _COMPRESSIONS:
+        raise ValueError(f"unsupported chunk compression {chunk.compression!r}")
+    if chunk.uncompressed_size > MAX_CHUNK_BYTES:
+        raise ValueError(f"chunk claims {chunk.uncompressed_size} uncompressed bytes "
+                         f"(limit {MAX_CHUNK_BYTES})")
+    if chunk.compression == "zstd":
+        content_size = zstandard.frame_content_size(chunk.data)
+        if content_size not in (-1, chunk.uncompressed_size):
+            raise ValueError(f"zstd frame holds {content_size} bytes, chunk says "
+                             f"{chunk.uncompressed_size}")
+    elif len(chunk.data) != chunk.uncompressed_size:
+        raise ValueError(f"uncompressed chunk of {len(chunk.data)} bytes says "
+                         f"{chunk.uncompressed_size}")
+    return breakup_chunk(chunk, validate_crc=True)
+
+
+def scan(stream: BinaryIO, size: int) -> Iterator[ScanItem]:
+    """Yield the records of the MCAP file in ``stream`` (``size`` bytes) and its damage, in order.
+
+    Chunks are opened: their schemas, channels and messages are yielded in their place. The
+    walk ends after the footer and its closing magic, or at the first damage it cannot step
+    over (the yielded :class:`Damage` then covers the rest of the file).
+
+    :raises NotMcapError: no MCAP magic or no header record at the start.
+    """
+    if stream.read(len(MAGIC)) != MAGIC:
+        raise NotMcapError("does not start with the MCAP magic")
+    offset = len(MAGIC)
+    first = True
+    while True:
+        left = size - offset
+        head = stream.read(_RECORD_HEAD.size)
+        if len(head) < _RECORD_HEAD.size:
+            if first:
+                raise NotMcapError("cut before the header record")
+            yield Damage(offset, left, "file ends without a footer (recording cut)" if left == 0
+                         else "file cut inside a record's opcode and length")
+            return
+        opcode, length = _RECORD_HEAD.unpack(head)
+        if first and opcode != Opcode.HEADER:
+            raise NotMcapError(f"first record has opcode 0x{opcode:02X}, not a header")
+        if opcode not in _KNOWN:
+            yield Damage(offset, left, f"unknown opcode 0x{opcode:02X} at offset {offset}: "
+                         f"corrupted framing")
+            return
+        name = Opcode(opcode).name.lower()
+        if length > left - _RECORD_HEAD.size:
+            if first:
+                raise NotMcapError("cut inside the header record")
+            yield Damage(offset, left, f"{name} record of {length} B at offset {offset} runs "
+                         f"past the end of the file (cut or corrupted length)")
+            return
+        if opcode not in _PARSED:
+            stream.seek(length, 1)
+        else:
+            content = stream.read(length)
+            try:
+                record = _parse(opcode, content)
+                records = _chunk_records(record) if opcode == Opcode.CHUNK else [record]
+            except PARSE_ERRORS as exc:
+                if first:
+                    raise NotMcapError(f"unreadable header record: {exc}") from None
+                yield Damage(offset, _RECORD_HEAD.size + length,
+                             f"{name} record at offset {offset} is damaged: {exc}")
+            else:
+                yield from records
+                if opcode == Opcode.FOOTER:
+                    tail_at = offset + _RECORD_HEAD.size + length
+                    if stream.read(len(MAGIC)) != MAGIC:
+                        yield Damage(tail_at, size - tail_at, "no closing magic after footer")
+                    return
+        first = False
+        offset += _RECORD_HEAD.size + length
+

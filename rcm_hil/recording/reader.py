@@ -1,0 +1,148 @@
+"""Reading a run's MCAP file back into Python values, recovering what a cut file still holds.
+
+``read_run(path)`` decodes every message with pluggable decoders (mcap's
+:class:`~mcap.decoder.DecoderFactory` interface; the bench's JSON by default) and never
+trusts the file: a recording cut by SIGKILL is read up to its last complete chunk, a damaged
+chunk is skipped, and what was left out is listed in a :class:`LossReport`. A file that is not
+an MCAP recording at all raises :class:`RecordingError` naming the file and the reason.
+"""
+
+import os
+from collections import defaultdict
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import orjson
+from mcap.decoder import DecoderFactory
+from mcap.records import Channel, Footer, Message, Metadata, Schema, Statistics
+
+from rcm_hil.recording.errors import RecordingError
+from rcm_hil.recording.mcap_scan import Damage, NotMcapError, scan
+from rcm_hil.recording.schemas import MESSAGE_ENCODING
+
+
+class JsonDecoderFactory(DecoderFactory):
+    """Decodes ``json`` channels with orjson, whatever their schema."""
+
+    def decoder_for(self, message_encoding: str,
+                    schema: Schema | None) -> Callable[[bytes], Any] | None:
+        return orjson.loads if message_encoding == MESSAGE_ENCODING else None
+
+
+@dataclass(frozen=True, slots=True)
+class LossReport:
+    """What of a recording could not be read: (offset B, length B, reason) per damaged span."""
+
+    path: str
+    file_size: int
+    damage: tuple[Damage, ...]
+
+    @property
+    def bytes_dropped(self) -> int:
+        return sum(span.length for span in self.damage)
+
+    def describe(self) -> str:
+        """One line per damaged span, for an operator."""
+        return "\n".join(
+            f"{self.path}: {span.length} B"
+            f"{'' if span.offset is None else f' at offset {span.offset}'} dropped: {span.reason}"
+            for span in self.damage)
+
+
+@dataclass(frozen=True, slots=True)
+class RunLog:
+    """A recording's contents.
+
+    channels: topic → decoded messages in file order; metadata: record name → key/value map
+    (records of the same name merged, later values winning); statistics: the summary's message
+    counts when the file has them; complete: the file ended with its footer and lost nothing;
+    loss: what was dropped, ``None`` when nothing was; undecoded: topic → messages without a
+    decoder for their encoding (not in ``channels``).
+    """
+
+    path: str
+    channels: Mapping[str, list[Any]]
+    metadata: Mapping[str, dict[str, str]]
+    statistics: Statistics | None
+    complete: bool
+    loss: LossReport | None
+    undecoded: Mapping[str, int]
+
+
+def read_run(path: str | os.PathLike[str],
+             decoder_factories: Sequence[DecoderFactory] = (JsonDecoderFactory(),)) -> RunLog:
+    """Read the recording at ``path``.
+
+    :raises RecordingError: the file cannot be opened or is not an MCAP file (bad magic, cut or
+        damaged before or inside its header record).
+    """
+    name = os.fspath(path)
+    try:
+        with open(name, "rb") as stream:
+            size = os.fstat(stream.fileno()).st_size
+            items = list(scan(stream, size))
+    except NotMcapError as exc:
+        raise RecordingError(name, f"not a readable MCAP file: {exc}") from None
+    except OSError as exc:
+        raise RecordingError(name, f"cannot read: {exc.strerror or exc}") from None
+    return _assemble(name, size, items, decoder_factories)
+
+
+def _assemble(path: str, size: int, items: list, factories: Sequence[DecoderFactory]) -> RunLog:
+    schemas: dict[int, Schema] = {}
+    channels: dict[int, Channel] = {}
+    messages: list[Message] = []
+    metadata: dict[str, dict[str, str]] = defaultdict(dict)
+    damage: list[Damage] = []
+    statistics = None
+    footer_seen = False
+    for item in items:
+        if isinstance(item, Message):
+            messages.append(item)
+        elif isinstance(item, Damage):
+            damage.append(item)
+        elif isinstance(item, Schema):
+            schemas[item.id] = item
+        elif isinstance(item, Channel):
+            channels[item.id] = item
+        elif isinstance(item, Metadata):
+            metadata[item.name].update(item.metadata)
+        elif isinstance(item, Statistics):
+            statistics = item
+        elif isinstance(item, Footer):
+            footer_seen = True
+    # Messages are decoded last: a channel may be known only from the summary at the end.
+    decoded: dict[str, list[Any]] = defaultdict(list)
+    undecoded: dict[str, int] = defaultdict(int)
+    decoders: dict[int, Callable[[bytes], Any] | None] = {}
+    for message in messages:
+        channel = channels.get(message.channel_id)
+        if channel is None:
+            damage.append(Damage(None, len(message.data), f"message of unknown channel id "
+                                 f"{message.channel_id} (its channel record was lost)"))
+            continue
+        if message.channel_id not in decoders:
+            decoders[message.channel_id] = _decoder(channel, schemas.get(channel.schema_id),
+                                                    factories)
+        decode = decoders[message.channel_id]
+        if decode is None:
+            undecoded[channel.topic] += 1
+            continue
+        try:
+            decoded[channel.topic].append(decode(message.data))
+        except ValueError as exc:  # orjson.JSONDecodeError and most decoders' errors
+            damage.append(Damage(None, len(message.data), f"undecodable message on "
+                                 f"{channel.topic}: {exc}"))
+    loss = LossReport(path, size, tuple(damage)) if damage else None
+    return RunLog(path, dict(decoded), dict(metadata), statistics,
+                  complete=footer_seen and loss is None, loss=loss, undecoded=dict(undecoded))
+
+
+def _decoder(channel: Channel, schema: Schema | None,
+             factories: Sequence[DecoderFactory]) -> Callable[[bytes], Any] | None:
+    for factory in factories:
+        decode = factory.decoder_for(channel.message_encoding, schema)
+        if decode is not None:
+            return decode
+    return None

@@ -1,0 +1,306 @@
+"""The recorder: every Zenoh sample of a run into one MCAP file, robust to being killed.
+
+Threads: Zenoh's callbacks only stamp and enqueue (never block: a full queue drops and counts);
+one writer thread parses just enough JSON to read ``seq`` and ``t``, writes the payload bytes
+unchanged (only virtual-bus bursts are split, one message per CAN frame), and closes the open
+chunk every ``flush_interval`` so that a SIGKILL or a power cut loses at most that much.
+``close()`` drains the queue, writes the loss report as a metadata record and the summary.
+"""
+
+import os
+import platform
+import queue
+import signal
+import socket
+import threading
+import time
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from importlib.metadata import version
+from pathlib import Path
+
+import orjson
+import zenoh
+from mcap.writer import LIBRARY_IDENTIFIER, CompressionType, Writer
+
+from drivers.transport.zenoh_session import ZenohMode, open_session
+from rcm_hil.recording.can_frames import BurstError, split_burst
+from rcm_hil.recording.errors import RecordingError
+from rcm_hil.recording.loss import SeqGapCounter, StreamCount
+from rcm_hil.recording.schemas import MESSAGE_ENCODING, SCHEMA_ENCODING, schema_bytes
+from rcm_hil.recording.topics import Route, route
+from rcm_hil.telemetry import keys
+from rcm_hil.telemetry.liveliness import declare_alive, watch_alive
+
+RECORDER_ROLE = "recorder"
+#: Metadata record names: the run's own (published by the supervisor), the recorder's start
+#: record and its final loss report.
+RUN_METADATA = "run"
+RECORDER_METADATA = "recorder"
+LOSS_METADATA = "recorder.loss"
+
+_NS_PER_S = 1_000_000_000
+_STOP = None  # queue sentinel
+
+
+@dataclass(frozen=True, slots=True)
+class RecorderConfig:
+    """How the recorder buffers and flushes."""
+
+    flush_interval: float = field(default=0.25, metadata={
+        "min": 0.01, "max": 10.0,
+        "doc": "time between forced chunk boundaries (and fsyncs), s: the most a kill loses"})
+    queue_size: int = field(default=200_000, metadata={
+        "min": 1, "doc": "samples buffered between Zenoh and the writer before dropping"})
+    chunk_size: int = field(default=1 << 20, metadata={
+        "min": 1024, "doc": "uncompressed bytes after which a chunk is closed early, B"})
+
+
+@dataclass(frozen=True, slots=True)
+class RecorderStats:
+    """What a recording holds and what it missed.
+
+    streams: received and lost (by seq gaps) per topic, and per ``/can/frames/<channel>/<sender>``
+    for CAN frames; queue_overflow: samples dropped because the writer fell behind (also counted
+    as lost); malformed: payloads that were not a JSON object or not a burst, not written.
+    """
+
+    path: str
+    messages: int
+    streams: Mapping[str, StreamCount]
+    queue_overflow: int
+    malformed: int
+
+    @property
+    def lost(self) -> int:
+        return sum(count.lost for count in self.streams.values())
+
+
+def _utc_now() -> str:
+    return datetime.now(UTC).isoformat(timespec="milliseconds")
+
+
+def _as_metadata(values: Mapping[str, object]) -> dict[str, str]:
+    """An MCAP metadata map: strings as they are, anything else as JSON text."""
+    return {str(key): value if isinstance(value, str) else orjson.dumps(value).decode()
+            for key, value in values.items()}
+
+
+class Recorder:
+    """Record run ``run_id`` from ``session`` into the MCAP file ``path`` until :meth:`close`.
+
+    :param can_keys: extra key expressions carrying virtual-bus bursts outside
+        ``rcm/<run-id>/**`` (a bus with another key prefix); the channel name is the last chunk.
+    :param metadata: extra entries for the recorder's own metadata record.
+    """
+
+    def __init__(self, session: zenoh.Session, run_id: str, path: str | os.PathLike[str],
+                 config: RecorderConfig = RecorderConfig(), *, can_keys: Iterable[str] = (),
+                 metadata: Mapping[str, object] | None = None) -> None:
+        self.run_id = run_id
+        self.path = str(path)
+        self._config = config
+        self._queue: queue.Queue = queue.Queue(config.queue_size)
+        self._overflow = 0
+        self._overflow_lock = threading.Lock()
+        self._gaps = SeqGapCounter()
+        self._messages = 0
+        self._malformed = 0
+        self._failure: BaseException | None = None
+        self._channels: dict[str, int] = {}
+        self._schemas: dict[str, int] = {}
+        self._prefix = keys.run_prefix(run_id) + "/"
+        self._file = open(self.path, "wb")  # noqa: SIM115 - lives until close()
+        self._writer = Writer(self._file, chunk_size=config.chunk_size,
+                              compression=CompressionType.ZSTD)
+        self._writer.start(library=f"rcm-hil/{version('rcm-hil')} {LIBRARY_IDENTIFIER}")
+        key_exprs = (keys.all_keys(run_id), *can_keys)
+        self._writer.add_metadata(RECORDER_METADATA, _as_metadata({
+            "run_id": run_id, "host": socket.gethostname(), "pid": os.getpid(),
+            "started_utc": _utc_now(), "key_exprs": list(key_exprs),
+            "flush_interval_s": config.flush_interval, "python": platform.python_version(),
+            "rcm_hil": version("rcm-hil"), "eclipse_zenoh": version("eclipse-zenoh"),
+            "mcap": version("mcap"), **(metadata or {})}))
+        self._writer.flush()
+        self._thread = threading.Thread(target=self._write_loop, name="mcap-writer",
+                                        daemon=True)
+        self._thread.start()
+        self._subscribers = [session.declare_subscriber(key_expr, self._on_sample)
+                             for key_expr in key_exprs]
+        self._closed = False
+
+    # -- Zenoh side: must never block -------------------------------------------------------
+
+    def _on_sample(self, sample: zenoh.Sample) -> None:
+        try:
+            self._queue.put_nowait((str(sample.key_expr), sample.payload.to_bytes(),
+                                    time.time_ns()))
+        except queue.Full:
+            with self._overflow_lock:
+                self._overflow += 1
+
+    # -- writer thread ----------------------------------------------------------------------
+
+    def _write_loop(self) -> None:
+        interval = self._config.flush_interval
+        next_flush = time.monotonic() + interval
+        try:
+            while True:
+                try:
+                    item = self._queue.get(timeout=max(0.0, next_flush - time.monotonic()))
+                except queue.Empty:
+                    item = ()
+                if item is _STOP:
+                    return
+                if item:
+                    self._write_sample(*item)
+                if time.monotonic() >= next_flush:
+                    self._flush_to_disk()
+                    next_flush = time.monotonic() + interval
+        except BaseException as exc:  # kept for close(), which reports it with the file name
+            self._failure = exc
+
+    def _flush_to_disk(self) -> None:
+        self._writer.flush()  # closes the open chunk: a complete, indexed chunk on disk
+        os.fsync(self._file.fileno())
+
+    def _route(self, key: str) -> tuple[Route, str]:
+        """The route of ``key`` and its stream name (the relative key or the CAN channel)."""
+        if key.startswith(self._prefix):
+            relative = key[len(self._prefix):]
+            return route(relative), relative.rpartition("/")[2]
+        return route(f"can/{key.rpartition('/')[2]}"), key.rpartition("/")[2]
+
+    def _channel(self, topic: str, schema: str | None) -> int:
+        channel_id = self._channels.get(topic)
+        if channel_id is None:
+            schema_id = 0
+            if schema is not None:
+                schema_id = self._schemas.get(schema) or self._writer.register_schema(
+                    schema, SCHEMA_ENCODING, schema_bytes(schema))
+                self._schemas[schema] = schema_id
+            channel_id = self._writer.register_channel(topic, MESSAGE_ENCODING, schema_id)
+            self._channels[topic] = channel_id
+        return channel_id
+
+    def _write_sample(self, key: str, payload: bytes, log_time: int) -> None:
+        target, name = self._route(key)
+        if target.kind == "can":
+            self._write_burst(target, name, payload, log_time)
+            return
+        try:
+            message = orjson.loads(payload)
+        except orjson.JSONDecodeError:
+            message = None
+        if not isinstance(message, dict):
+            self._malformed += 1
+            return
+        seq, t = message.get("seq"), message.get("t")
+        numbered = isinstance(seq, int) and seq >= 0 and isinstance(t, int | float)
+        if numbered:
+            self._gaps.add(target.topic, seq)
+        if target.kind == "metadata":
+            content = message.get("metadata")
+            if not isinstance(content, dict):
+                self._malformed += 1
+                return
+            self._writer.add_metadata(RUN_METADATA, _as_metadata(content))
+            return
+        channel_id = self._channel(target.topic, target.schema)
+        self._writer.add_message(
+            channel_id, log_time, payload, publish_time=round(t * _NS_PER_S) if numbered
+            and t >= 0 else log_time, sequence=seq & 0xFFFFFFFF if numbered else 0)
+        self._messages += 1
+
+    def _write_burst(self, target: Route, channel: str, payload: bytes, log_time: int) -> None:
+        try:
+            burst = split_burst(channel, payload)
+        except BurstError:
+            self._malformed += 1
+            return
+        self._gaps.add(f"{target.topic}/{channel}/{burst.sender}", burst.first_seq,
+                       len(burst.messages))
+        channel_id = self._channel(target.topic, target.schema)
+        publish_time = round(burst.sender_time * _NS_PER_S)
+        for index, frame in enumerate(burst.messages):
+            self._writer.add_message(channel_id, log_time, frame, publish_time=publish_time,
+                                     sequence=(burst.first_seq + index) & 0xFFFFFFFF)
+        self._messages += len(burst.messages)
+
+    # -- life cycle -------------------------------------------------------------------------
+
+    def stats(self) -> RecorderStats:
+        """Counts so far (exact once :meth:`close` has returned)."""
+        with self._overflow_lock:
+            overflow = self._overflow
+        return RecorderStats(self.path, self._messages, self._gaps.counts(), overflow,
+                             self._malformed)
+
+    def close(self) -> RecorderStats:
+        """Stop subscribing, write what is queued, the loss report and the summary.
+
+        :raises RecordingError: when writing the file failed (the file is then cut at its last
+            flushed chunk, which :func:`rcm_hil.recording.reader.read_run` recovers).
+        """
+        if self._closed:
+            return self.stats()
+        self._closed = True
+        for subscriber in self._subscribers:
+            subscriber.undeclare()
+        self._queue.put(_STOP)
+        self._thread.join()
+        try:
+            if self._failure is not None:
+                raise RecordingError(self.path, f"writing failed: {self._failure!r}")
+            stats = self.stats()
+            self._writer.add_metadata(LOSS_METADATA, _as_metadata({
+                "stopped_utc": _utc_now(), "messages": stats.messages, "lost": stats.lost,
+                "queue_overflow": stats.queue_overflow, "malformed": stats.malformed,
+                "streams": {name: {"received": count.received, "lost": count.lost}
+                            for name, count in stats.streams.items()}}))
+            self._writer.finish()
+            self._file.flush()
+            os.fsync(self._file.fileno())
+        finally:
+            self._file.close()
+        return stats
+
+
+def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
+                 stop: threading.Event | None = None, *, mode: ZenohMode = "client",
+                 config: RecorderConfig = RecorderConfig(),
+                 stop_when_lost: Iterable[str] = ()) -> RecorderStats:
+    """Record run ``run_id`` into ``path`` until ``stop`` is set, SIGINT or SIGTERM arrives,
+    or one of the roles ``stop_when_lost`` (e.g. ``("supervisor",)``) loses its token.
+
+    Opens its own session on ``endpoint`` (a client of the run's router by default), declares
+    ``alive/recorder`` once subscribed — the supervisor's readiness signal — and ends the file
+    with a valid summary. Signal handlers are installed only when called from the main thread.
+
+    :returns: the final counts, also written as the ``recorder.loss`` metadata record.
+    """
+    stop = stop or threading.Event()
+    previous = {}
+    if threading.current_thread() is threading.main_thread():
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            previous[signum] = signal.signal(signum, lambda *_: stop.set())
+    session = open_session(connect=[endpoint], mode=mode) if mode == "client" else \
+        open_session(listen=[endpoint], mode=mode)
+    try:
+        recorder = Recorder(session, run_id, Path(path), config)
+        watcher = watch_alive(session, run_id, stop_when_lost, lambda _role: stop.set())
+        token = declare_alive(session, run_id, RECORDER_ROLE)
+        try:
+            # A bounded wait keeps the main thread responsive to signals on every platform.
+            while not stop.wait(0.1):
+                pass
+        finally:
+            token.undeclare()
+            watcher.undeclare()
+            stats = recorder.close()
+    finally:
+        session.close()
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+    return stats

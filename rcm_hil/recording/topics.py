@@ -1,0 +1,46 @@
+"""Which MCAP channel a Zenoh key of a run is recorded on, and how."""
+
+from dataclasses import dataclass
+from typing import Literal
+
+from rcm_hil.recording.schemas import CAN_FRAME, CONTROLLER_STATE, DRIVE_STATUS, LOG, PLANT_TRUTH
+
+CAN_TOPIC = "/can/frames"
+
+RouteKind = Literal["json", "can", "metadata"]
+
+
+@dataclass(frozen=True, slots=True)
+class Route:
+    """Where a key's samples go.
+
+    kind ``json``: the payload is written unchanged on ``topic``; ``can``: a burst of the
+    virtual bus, split into one ``topic`` message per frame; ``metadata``: a JSON object written
+    as an MCAP metadata record. ``schema`` is a name of :data:`schemas.SCHEMAS`, or ``None`` for
+    a key the bench does not know (recorded schemaless, so nothing published is lost).
+    """
+
+    kind: RouteKind
+    topic: str
+    schema: str | None
+
+
+_FIXED: dict[str, Route] = {
+    "controller/state": Route("json", "/controller/state", CONTROLLER_STATE["title"]),
+    "plant/truth": Route("json", "/plant/truth", PLANT_TRUTH["title"]),
+    "events": Route("json", "/events", LOG["title"]),
+    "run/metadata": Route("metadata", "/run/metadata", None),
+}
+
+
+def route(relative_key: str) -> Route:
+    """The route of a key relative to ``rcm/<run-id>/`` (e.g. ``drives/5/status``)."""
+    fixed = _FIXED.get(relative_key)
+    if fixed is not None:
+        return fixed
+    parts = relative_key.split("/")
+    if len(parts) == 3 and parts[0] == "drives" and parts[2] == "status" and parts[1].isdigit():
+        return Route("json", f"/{relative_key}", DRIVE_STATUS["title"])
+    if len(parts) == 2 and parts[0] == "can":
+        return Route("can", CAN_TOPIC, CAN_FRAME["title"])
+    return Route("json", f"/{relative_key}", None)

@@ -1,0 +1,1 @@
+"""In-process closed-loop simulation: the bench's physics and controllers without CAN."""

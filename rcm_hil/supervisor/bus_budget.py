@@ -1,0 +1,28 @@
+"""Does the configured cycle fit on the bus? (DESIGN §3: computed, and refused when it cannot.)"""
+
+from drivers.cia402.objects import RPDO1_MAPPING, TPDO1_MAPPING
+from drivers.transport.wire import FrameShape, bus_load
+from rcm_hil.config.bench import BenchConfig
+
+CIA_GUIDELINE = 0.7  # CiA's planning guideline for the busy fraction of a cycle
+
+
+def _bytes(mapping) -> int:
+    return sum(entry.bits for entry in mapping) // 8
+
+
+def cyclic_frames(drives: int) -> list[FrameShape]:
+    """Frames on the bus every cycle: SYNC, one RPDO1 and one TPDO1 per drive (TPDO2 and
+    heartbeats are event driven or slow, and come on top at a small average rate)."""
+    return [
+        FrameShape(0),
+        *[FrameShape(_bytes(RPDO1_MAPPING)) for _ in range(drives)],
+        *[FrameShape(_bytes(TPDO1_MAPPING)) for _ in range(drives)],
+    ]
+
+
+def check_bus_budget(config: BenchConfig) -> float:
+    """The worst-case busy fraction of each cycle; BusLoadError when the frames cannot fit."""
+    return bus_load(
+        cyclic_frames(len(config.joints)), config.bus.bitrate, config.clock.period, max_load=1.0
+    )

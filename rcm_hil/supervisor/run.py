@@ -1,0 +1,331 @@
+"""One bench run: recorder and emulator as child processes, the controller in this process.
+
+Start order: the run's Zenoh router (this process, on a Unix socket in the run's directory) →
+recorder → emulator → both ready (liveliness) → run metadata → CANopen boot → control loop.
+Any child that dies, any protective stop, Ctrl-C: the drives are stopped, the children are
+stopped (the recorder last, so the MCAP gets its summary) and the cause is reported.
+"""
+
+import getpass
+import importlib.metadata
+import os
+import platform
+import secrets
+import shutil
+import signal
+import socket
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+
+import yaml
+
+from drivers.master.errors import BootError, SdoError
+from drivers.master.network import DriveNetwork
+from drivers.transport.can_port import CanPort, open_port
+from drivers.transport.zenoh_session import open_session, socket_dir
+from rcm_hil.config.bench import BenchConfig
+from rcm_hil.config.convert import to_data
+from rcm_hil.controllers.registry import build_controller
+from rcm_hil.hardware.cia402_system import Cia402System
+from rcm_hil.loop.control_loop import ControlLoop, LoopOutcome, StopSignal
+from rcm_hil.loop.pacer import LockstepPacer, RealtimePacer
+from rcm_hil.loop.safety import StopCause
+from rcm_hil.model.nominal import NominalModel
+from rcm_hil.supervisor.bus_budget import check_bus_budget
+from rcm_hil.supervisor.processes import Child, describe_exit, spawn_rcm_hil
+from rcm_hil.telemetry import keys
+from rcm_hil.telemetry.liveliness import declare_alive, wait_alive, watch_alive
+from rcm_hil.telemetry.messages import Event
+from rcm_hil.telemetry.publisher import TelemetryPublisher
+from rcm_hil.trajectories.envelope import check_envelope
+from rcm_hil.trajectories.registry import build_trajectory
+
+READY_TIMEOUT_S = 20.0
+STOP_WAIT_S = 0.5  # per drive command when stopping
+RECORDER_DRAIN_S = 0.3  # let the last telemetry reach the recorder before it closes the file
+VIRTUAL_INTERFACE = "rcm_virtual"
+
+
+@dataclass(frozen=True, slots=True)
+class RunReport:
+    """What a run did, for the summary and the exit status."""
+
+    run_id: str
+    mcap_path: Path
+    outcome: LoopOutcome | None  # None when the run stopped before the loop
+    failure: str | None  # why the run failed, None for a run that completed
+    wall_time: float  # s from start to the end of the loop
+    bus_stats: object | None  # the virtual bus's statistics, None on real hardware
+    bus_load: float  # fraction of the period the configured cycle's frames need
+    pids: dict[str, int]
+
+    @property
+    def exit_code(self) -> int:
+        return 0 if self.failure is None else 1
+
+
+def new_run_id(now: datetime) -> str:
+    """A unique, key-expression-safe run id: UTC stamp and 6 random hex digits."""
+    return f"{now:%Y%m%dT%H%M%SZ}-{secrets.token_hex(3)}"
+
+
+def default_mcap_path(config: BenchConfig, now: datetime) -> Path:
+    """`<out_dir>/<UTC stamp>_<controller>_<trajectory>.mcap` (DESIGN §6)."""
+    name = f"{now:%Y%m%dT%H%M%SZ}_{config.controller.TYPE}_{config.trajectory.TYPE}.mcap"
+    return Path(config.recording.out_dir) / name
+
+
+def _versions() -> dict[str, str]:
+    names = ("rcm-hil", "python-can", "eclipse-zenoh", "mcap", "numpy", "canopen", "pyyaml")
+    versions = {"python": platform.python_version()}
+    for name in names:
+        try:
+            versions[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            versions[name] = "not installed"
+    return versions
+
+
+class _Run:
+    """The resources of one run, released in reverse order whatever happens."""
+
+    def __init__(self, config: BenchConfig, mcap_path: Path, run_id: str) -> None:
+        self.config = config
+        self.mcap_path = mcap_path
+        self.run_id = run_id
+        self.run_dir = socket_dir() / run_id
+        self.endpoint = f"unixsock-stream/{self.run_dir / 'zenoh.sock'}"
+        self.children: dict[str, Child] = {}
+        self.stop = StopSignal()
+        self.session = None
+        self.telemetry: TelemetryPublisher | None = None
+        self.port: CanPort | None = None
+
+    # --- start ----------------------------------------------------------------------------
+
+    def start_children(self) -> None:
+        self.run_dir.mkdir(mode=0o700, parents=True, exist_ok=True)
+        resolved = self.run_dir / "resolved.yaml"
+        resolved.write_text(yaml.safe_dump(to_data(self.config), sort_keys=False))
+        self.session = open_session(listen=[self.endpoint], mode="router")
+        self.telemetry = TelemetryPublisher(
+            self.session, self.run_id, [j.drive.node for j in self.config.joints]
+        )
+        self._token = declare_alive(self.session, self.run_id, "supervisor")
+        logs = self.mcap_path.with_suffix("")
+        common = ["--endpoint", self.endpoint, "--run-id", self.run_id]
+        self.children["recorder"] = spawn_rcm_hil(
+            "recorder",
+            [
+                "record",
+                *common,
+                "--out",
+                str(self.mcap_path),
+                "--flush-interval",
+                str(self.config.recording.flush_interval),
+            ],
+            Path(f"{logs}.recorder.log"),
+        )
+        roles = ["recorder"]
+        if self.config.bus.emulate:
+            self.children["emulator"] = spawn_rcm_hil(
+                "emulator",
+                [
+                    "emulate",
+                    "--config",
+                    str(resolved),
+                    *common,
+                    "--bus",
+                    self.config.bus.interface,
+                    "--channel",
+                    self.config.bus.channel,
+                ],
+                Path(f"{logs}.emulator.log"),
+            )
+            roles.append("emulator")
+        self._wait_ready(roles)
+        self._watcher = watch_alive(self.session, self.run_id, roles, self._lost)
+
+    def _wait_ready(self, roles: list[str]) -> None:
+        deadline = time.monotonic() + READY_TIMEOUT_S
+        while True:
+            for child in self.children.values():
+                if not child.alive():
+                    raise _RunFailed(self._child_failure(child, "before it was ready"))
+            try:
+                wait_alive(self.session, self.run_id, roles, timeout=0.2)
+                return
+            except TimeoutError as missing:
+                if time.monotonic() > deadline:
+                    raise _RunFailed(f"not ready within {READY_TIMEOUT_S:g} s: {missing}") from None
+
+    def _child_failure(self, child: Child, when: str) -> str:
+        tail = child.log_tail()
+        detail = f"\n--- last lines of {child.log_path} ---\n{tail}" if tail else ""
+        return f"{child.role} process {describe_exit(child.process.poll())} {when}{detail}"
+
+    def _lost(self, role: str) -> None:
+        # Runs on a Zenoh thread: only latch the cause; the loop acts on it next cycle.
+        self.stop.set(StopCause("process lost", f"the {role} process disappeared"))
+
+    def publish_metadata(self) -> None:
+        pids = {"controller": os.getpid(), **{r: c.pid for r, c in self.children.items()}}
+        self.pids = pids
+        self.telemetry.publish_run_metadata(
+            0.0,
+            {
+                "run_id": self.run_id,
+                "clock": self.config.clock.mode,
+                "config": to_data(self.config),
+                "versions": _versions(),
+                "host": socket.gethostname(),
+                "user": getpass.getuser(),
+                "pids": pids,
+                "started": datetime.now(UTC).isoformat(),
+            },
+        )
+
+    def open_system(self) -> Cia402System:
+        bus, clock = self.config.bus, self.config.clock
+        kwargs: dict[str, object] = {"bitrate": bus.bitrate}
+        if bus.interface == VIRTUAL_INTERFACE:
+            kwargs |= {
+                "endpoint": self.endpoint,
+                "mode": "client",
+                "key_prefix": keys.run_prefix(self.run_id),
+            }
+        self.port = open_port(bus.interface, bus.channel, **kwargs)
+        deadline = (
+            clock.lockstep_timeout
+            if clock.mode == "lockstep"
+            else clock.realtime_deadline * clock.period
+        )
+        network = DriveNetwork(
+            self.port, [j.drive for j in self.config.joints], clock.period, deadline=deadline
+        )
+        return Cia402System(
+            network,
+            tuple(j.transmission for j in self.config.joints),
+            tuple(j.drive.max_torque_permille for j in self.config.joints),
+        )
+
+    def event(self, level: str, name: str, message: str, t: float = 0.0) -> None:
+        if self.telemetry is not None:
+            self.telemetry.publish_event(t, Event(level, name, message))
+
+    # --- stop -----------------------------------------------------------------------------
+
+    def stop_children(self) -> dict[str, str]:
+        """Emulator first, recorder last (it closes the MCAP); how each one ended."""
+        ended = {}
+        emulator = self.children.get("emulator")
+        if emulator is not None:
+            ended["emulator"] = (
+                describe_exit(emulator.process.poll())
+                if not emulator.alive()
+                else describe_exit(emulator.stop(signal.SIGTERM))
+            )
+        recorder = self.children.get("recorder")
+        if recorder is not None:
+            if recorder.alive():
+                time.sleep(RECORDER_DRAIN_S)
+                ended["recorder"] = describe_exit(recorder.stop(signal.SIGTERM, timeout=10.0))
+            else:
+                ended["recorder"] = describe_exit(recorder.process.poll())
+        return ended
+
+    def close(self) -> None:
+        for child in self.children.values():
+            child.stop(signal.SIGKILL, timeout=1.0)
+        if self.telemetry is not None:
+            self.telemetry.close()
+        if self.session is not None:
+            self.session.close()
+        shutil.rmtree(self.run_dir, ignore_errors=True)
+
+
+class _RunFailed(Exception):
+    """The run cannot go on; the message says why."""
+
+
+def run_bench(
+    config: BenchConfig,
+    mcap_path: Path | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> RunReport:
+    """Run the bench once as configured; the report says how it went (exit code 0 or 1).
+
+    Bad input (trajectory outside the envelope, a bus budget that cannot fit) raises before
+    anything starts."""
+    now = datetime.now(UTC)
+    check_envelope(build_trajectory(config.trajectory), config.duration, config.envelope)
+    load = check_bus_budget(config)
+    mcap_path = mcap_path or default_mcap_path(config, now)
+    mcap_path.parent.mkdir(parents=True, exist_ok=True)
+    run = _Run(config, mcap_path, new_run_id(now))
+    start = time.monotonic()
+    outcome: LoopOutcome | None = None
+    failure: str | None = None
+    system: Cia402System | None = None
+    previous = {
+        s: signal.signal(
+            s,
+            lambda signum, _f: run.stop.set(
+                StopCause("operator stop", signal.Signals(signum).name)
+            ),
+        )
+        for s in (signal.SIGINT, signal.SIGTERM)
+    }
+    try:
+        run.start_children()
+        run.publish_metadata()
+        system = run.open_system()
+        try:
+            system.boot()
+        except (BootError, SdoError) as exc:
+            raise _RunFailed(str(exc)) from None
+        model = NominalModel(config.model)
+        loop = ControlLoop(
+            system,
+            build_controller(config.controller, model),
+            build_trajectory(config.trajectory),
+            config.safety,
+            LockstepPacer()
+            if config.clock.mode == "lockstep"
+            else RealtimePacer(config.clock.period),
+            config.clock.period,
+            config.duration,
+            run.telemetry,
+            progress,
+        )
+        outcome = loop.run(run.stop)
+        if outcome.stop is not None:
+            failure = f"protective stop: {outcome.stop}"
+            system.protective_stop(STOP_WAIT_S)
+        else:
+            system.shut_down(STOP_WAIT_S)
+    except _RunFailed as exc:
+        failure = str(exc)
+        run.event("error", "run failed", failure)
+        if system is not None:
+            system.protective_stop(STOP_WAIT_S)
+    finally:
+        wall = time.monotonic() - start
+        # Children that ended on their own before being asked are part of the cause.
+        crashed = [run._child_failure(c, "during the run") for c in run.children.values()
+                   if not c.alive()]
+        if system is not None:
+            system.close()
+        run.stop_children()
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+        bus_stats = getattr(run.port.bus, "stats", None) if run.port is not None else None
+        run.close()
+    if crashed:
+        failure = "; ".join([failure or "run ended early", *crashed])
+    return RunReport(
+        run.run_id, mcap_path, outcome, failure, wall, bus_stats, load, getattr(run, "pids", {})
+    )

@@ -1,0 +1,1 @@
+"""Telemetry over Zenoh: key space, messages, their JSON encoding, publisher and liveliness."""

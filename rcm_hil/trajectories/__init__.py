@@ -1,0 +1,1 @@
+"""Reference trajectories and the paper's motion envelope."""

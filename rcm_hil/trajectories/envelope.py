@@ -1,0 +1,66 @@
+"""The paper's motion envelope (§I) and the check every trajectory passes before a run."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from rcm_hil.model.kinematics import REVOLUTE
+from rcm_hil.trajectories.base import Trajectory
+
+JOINT_NAMES = (5, 6, 7)
+
+
+@dataclass(frozen=True, slots=True)
+class EnvelopeLimits:
+    """RCM motion limits: below 3 Hz, rotary below π/3 rad/s, translational below 30 mm/s."""
+
+    max_frequency_hz: float = field(
+        default=3.0, metadata={"doc": "highest frequency of the motion, Hz", "min": 0.0}
+    )
+    max_rotary_speed: float = field(
+        default=math.pi / 3.0, metadata={"doc": "speed limit of joints 5, 6, rad/s", "min": 0.0}
+    )
+    max_translational_speed: float = field(
+        default=0.03, metadata={"doc": "speed limit of joint 7, m/s", "min": 0.0}
+    )
+    check_step: float = field(
+        default=1e-3, metadata={"doc": "sampling step of the speed check, s", "min": 1e-6}
+    )
+
+
+class TrajectoryEnvelopeError(ValueError):
+    """A trajectory leaves the envelope; names the joint, time, value and limit."""
+
+    def __init__(self, joint: int, quantity: str, time: float, value: float, limit: float,
+                 unit: str) -> None:
+        self.joint, self.quantity, self.time = joint, quantity, time
+        self.value, self.limit, self.unit = value, limit, unit
+        super().__init__(
+            f"joint {joint}: {quantity} {value:.6g} {unit} exceeds the limit {limit:.6g} {unit} "
+            f"at t = {time:.4f} s"
+        )
+
+
+def check_envelope(trajectory: Trajectory, duration: float, limits: EnvelopeLimits) -> None:
+    """Raise `TrajectoryEnvelopeError` at the first violation over [0, duration] (s).
+
+    Frequencies come from the trajectory where it knows them; speeds are sampled every
+    `limits.check_step`, end point included.
+    """
+    for index, f in enumerate(trajectory.max_frequency_hz()):
+        if f is not None and f > limits.max_frequency_hz:
+            raise TrajectoryEnvelopeError(JOINT_NAMES[index], "frequency", 0.0, f,
+                                          limits.max_frequency_hz, "Hz")
+    steps = math.ceil(duration / limits.check_step)
+    for k in range(steps + 1):
+        t = min(k * limits.check_step, duration)
+        dq = trajectory.sample(t).dq
+        for index in range(3):
+            if REVOLUTE[index]:
+                limit, unit, what = limits.max_rotary_speed, "rad/s", "rotary speed"
+            else:
+                limit, unit, what = limits.max_translational_speed, "m/s", "translational speed"
+            if abs(dq[index]) > limit:
+                raise TrajectoryEnvelopeError(JOINT_NAMES[index], what, t, abs(dq[index]),
+                                              limit, unit)

@@ -1,0 +1,64 @@
+"""Quintic point-to-point move with zero velocity and acceleration at both ends."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+from rcm_hil.controllers.base import Setpoint
+from rcm_hil.model.linalg import as_vec3
+
+
+@dataclass(frozen=True, slots=True)
+class QuinticParams:
+    """Move from `start` to `goal` in `duration`, beginning at `start_time`; hold outside."""
+
+    TYPE: ClassVar[str] = "quintic"
+
+    start: tuple[float, ...] = field(
+        default=(0.0, 0.0, 0.1), metadata={"doc": "initial position: rad (5, 6), m (7)"}
+    )
+    goal: tuple[float, ...] = field(
+        default=(0.3, -0.3, 0.12), metadata={"doc": "final position: rad (5, 6), m (7)"}
+    )
+    duration: float = field(
+        default=2.0, metadata={"doc": "duration of the move, s", "min": 1e-6}
+    )
+    start_time: float = field(
+        default=0.5, metadata={"doc": "time the move begins, s", "min": 0.0}
+    )
+
+    def __post_init__(self) -> None:
+        as_vec3("start", self.start)
+        as_vec3("goal", self.goal)
+
+
+class Quintic:
+    """q_d = start + (goal − start)·(10u³ − 15u⁴ + 6u⁵), u = (t − t0)/T clamped to [0, 1].
+
+    Peak speed 1.875·|goal − start|/T at u = ½.
+    """
+
+    __slots__ = ("params",)
+
+    def __init__(self, params: QuinticParams) -> None:
+        self.params = params
+
+    def sample(self, t: float) -> Setpoint:
+        """The set point at time t (s)."""
+        p = self.params
+        u = min(1.0, max(0.0, (t - p.start_time) / p.duration))
+        shape = u**3 * (10.0 - 15.0 * u + 6.0 * u * u)
+        moving = 0.0 < u < 1.0
+        rate = 30.0 * u * u * (1.0 - u) ** 2 / p.duration if moving else 0.0
+        accel = 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / p.duration**2 if moving else 0.0
+        delta = tuple(p.goal[j] - p.start[j] for j in range(3))
+        return Setpoint(
+            tuple(p.start[j] + delta[j] * shape for j in range(3)),  # type: ignore[arg-type]
+            tuple(delta[j] * rate for j in range(3)),  # type: ignore[arg-type]
+            tuple(delta[j] * accel for j in range(3)),  # type: ignore[arg-type]
+        )
+
+    def max_frequency_hz(self) -> tuple[float | None, float | None, float | None]:
+        """A point-to-point move has no tone: checked on speed only."""
+        return (None, None, None)

@@ -1,0 +1,183 @@
+"""One drive: configuration, the SDO boot set-up in DESIGN §3's order, the controlword walk."""
+
+import dataclasses
+import struct
+
+import pytest
+from fake_drives import FakeDrive, FakePort
+
+from drivers.cia402.states import PowerState
+from drivers.codec import sdo
+from drivers.master.drive import Cia402Drive, DriveConfig, Target
+from drivers.master.errors import BootError
+from drivers.master.events import LeftOperation, PowerStateChanged
+from drivers.master.sdo_client import SdoClient
+
+# Statuswords (cia402.md): switch on disabled 0x0240, ready 0x0221, switched on 0x0223,
+# operation enabled 0x0227, quick stop active 0x0207, fault 0x0208 (bit 9 remote set).
+SOD, RTSO, SO, OE, QSA, FAULT = 0x0240, 0x0221, 0x0223, 0x0227, 0x0207, 0x0208
+
+
+def test_config_fields_carry_docs_and_ranges():
+    for f in dataclasses.fields(DriveConfig):
+        assert f.metadata.get("doc"), f.name
+    assert dataclasses.fields(DriveConfig)[0].metadata["max"] == 127
+
+
+def test_config_rejects_a_loss_timeout_within_the_heartbeat_period():
+    with pytest.raises(ValueError, match="must exceed"):
+        DriveConfig(node=5, producer_heartbeat_ms=100, heartbeat_timeout_ms=100)
+
+
+def test_enable_walks_06_07_0f_each_after_the_statusword_confirms():
+    drive = Cia402Drive(DriveConfig(node=5))
+    drive.on_statusword(SOD, 0.0)
+    drive.request_enable()
+    # Unconfirmed, the drive gets the same step again rather than the next one.
+    assert [drive.next_controlword() for _ in range(2)] == [0x06, 0x06]
+    drive.on_statusword(RTSO, 0.1)
+    assert drive.next_controlword() == 0x07
+    drive.on_statusword(SO, 0.2)
+    assert drive.next_controlword() == 0x0F
+    drive.on_statusword(OE, 0.3)
+    assert drive.next_controlword() == 0x0F
+    assert drive.enabled
+
+
+def test_torque_is_zero_until_operation_enabled_is_confirmed():
+    drive = Cia402Drive(DriveConfig(node=6))
+    drive.on_statusword(SO, 0.0)
+    drive.request_enable()
+    # RPDO1 206: controlword 0x000F, torque 0 (not yet enabled).
+    assert drive.rpdo(250) == (0x206, bytes.fromhex("0F000000"))
+    drive.on_statusword(OE, 0.1)
+    assert drive.rpdo(-250) == (0x206, struct.pack("<Hh", 0x0F, -250))
+
+
+def test_unrequested_exit_from_operation_latches_quick_stop_and_never_reenables():
+    drive = Cia402Drive(DriveConfig(node=5))
+    drive.on_statusword(OE, 0.0)
+    drive.request_enable()
+    drive.on_statusword(OE, 0.0)
+    events = drive.on_statusword(FAULT, 1.0)
+    assert PowerStateChanged(5, PowerState.OPERATION_ENABLED, PowerState.FAULT, 1.0) in events
+    assert LeftOperation(5, PowerState.FAULT, 1.0) in events
+    assert drive.target is Target.QUICK_STOP
+    assert drive.next_controlword() == 0x02
+    drive.request_fault_reset()
+    # One rising edge of bit 7, then back; after the reset the drive stays down.
+    assert [drive.next_controlword() for _ in range(3)] == [0x80, 0x02, 0x02]
+    drive.on_statusword(SOD, 2.0)
+    assert [drive.next_controlword() for _ in range(3)] == [0x02, 0x02, 0x02]
+
+
+def test_quick_stop_from_the_drive_itself_is_not_answered_by_enable():
+    # e.g. the drive's heartbeat consumer timed out and 0x6007 = 3 quick-stopped it.
+    drive = Cia402Drive(DriveConfig(node=7))
+    drive.request_enable()
+    drive.on_statusword(OE, 0.0)
+    drive.on_statusword(QSA, 0.5)
+    assert drive.next_controlword() == 0x02  # not 0x0F (transition 16)
+
+
+def test_fault_reset_waits_for_bit_7_to_be_low_before_the_edge():
+    drive = Cia402Drive(DriveConfig(node=5))
+    drive.on_statusword(FAULT, 0.0)
+    drive.request_fault_reset()
+    assert drive.next_controlword() == 0x80
+    drive.request_fault_reset()  # asked again at once: bit 7 must drop first
+    assert [drive.next_controlword() for _ in range(2)] == [0x00, 0x80]
+
+
+def test_disable_and_quick_stop_requests():
+    drive = Cia402Drive(DriveConfig(node=5))
+    drive.request_enable()
+    drive.on_statusword(OE, 0.0)
+    drive.request_quick_stop()
+    assert drive.next_controlword() == 0x02
+    drive.request_disable()
+    assert drive.next_controlword() == 0x00
+
+
+def configured(fake: FakeDrive) -> tuple[Cia402Drive, FakePort]:
+    port = FakePort([fake])
+    drive = Cia402Drive(
+        DriveConfig(
+            node=fake.node,
+            producer_heartbeat_ms=50,
+            heartbeat_timeout_ms=150,
+            consumer_heartbeat_ms=250,
+            max_torque_permille=800,
+        )
+    )
+    drive.configure(SdoClient(port, fake.node, lambda item: None, 0.05), master_node=1)
+    return drive, port
+
+
+def test_configure_writes_the_boot_objects_in_design_order():
+    fake = FakeDrive(5)
+    drive, port = configured(fake)
+    writes = [
+        (r.index, r.subindex, r.data)
+        for r in (sdo.decode_request(f) for f in port.sent_to(0x605))
+        if isinstance(r, sdo.InitiateDownload)
+    ]
+    rpdo1 = [
+        (0x1400, 1, struct.pack("<I", 0x80000205)),  # COB-ID, bit 31: invalid while remapping
+        (0x1400, 2, b"\x01"),  # transmission type 1: on every SYNC
+        (0x1600, 0, b"\x00"),
+        (0x1600, 1, struct.pack("<I", 0x60400010)),  # 0x6040 controlword, 16 bits
+        (0x1600, 2, struct.pack("<I", 0x60710010)),  # 0x6071 target torque, 16 bits
+        (0x1600, 0, b"\x02"),
+        (0x1400, 1, struct.pack("<I", 0x205)),
+    ]
+    assert writes[:7] == rpdo1
+    assert (0x1801, 2, b"\xff") in writes  # TPDO2 event driven
+    assert (0x1801, 5, struct.pack("<H", 50)) in writes  # event timer 50 ms
+    assert (0x1A00, 1, struct.pack("<I", 0x60640020)) in writes  # position actual, 32 bits
+    assert writes[-5:] == [
+        (0x6060, 0, b"\x0a"),  # CST
+        (0x6072, 0, struct.pack("<H", 800)),
+        (0x1017, 0, struct.pack("<H", 50)),
+        (0x1016, 1, struct.pack("<I", 1 << 16 | 250)),  # master node 1, 250 ms
+        (0x6007, 0, struct.pack("<h", 3)),
+    ]
+    assert fake.store[(0x1A01, 0)] == b"\x02"
+    assert drive.identity is not None and drive.identity.serial == 0x12345678
+
+
+def test_configure_reads_the_mapping_back():
+    _, port = configured(FakeDrive(5))
+    reads = [
+        (r.index, r.subindex)
+        for r in (sdo.decode_request(f) for f in port.sent_to(0x605))
+        if isinstance(r, sdo.InitiateUpload)
+    ]
+    assert reads[:5] == [(0x1000, 0), (0x1018, 1), (0x1018, 2), (0x1018, 3), (0x1018, 4)]
+    for obj in [(0x1600, 0), (0x1600, 1), (0x1600, 2), (0x1400, 1), (0x1A01, 2), (0x1801, 3)]:
+        assert obj in reads
+
+
+def test_a_mapping_the_drive_does_not_keep_fails_boot_naming_the_object():
+    fake = FakeDrive(6)
+    fake.ignore_writes.add((0x1A00, 2))
+    with pytest.raises(
+        BootError, match=r"node 6.*0x1A00:02.*read back 0x0 after writing 0x606C0020"
+    ):
+        configured(fake)
+
+
+def test_wrong_device_type_fails_boot():
+    fake = FakeDrive(5)
+    fake.store[(0x1000, 0)] = struct.pack("<I", 0x00000191)
+    with pytest.raises(BootError, match=r"node 5 .*0x1000:00.*0x00000191, expected 0x00020192"):
+        configured(fake)
+
+
+def test_sdo_abort_fails_boot_naming_object_and_meaning():
+    fake = FakeDrive(7)
+    fake.aborts[(0x6060, 0)] = 0x06090030
+    with pytest.raises(BootError) as caught:
+        configured(fake)
+    assert caught.value.node == 7 and caught.value.obj == "0x6060:00"
+    assert "invalid value for parameter" in str(caught.value)

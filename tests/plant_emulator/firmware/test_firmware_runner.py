@@ -1,0 +1,59 @@
+"""The emulator runner without a bus: one TPDO burst per SYNC, then the plant advances."""
+
+import pytest
+from firmware_helpers import enable, nmt, remap_bench_pdos, rpdo1
+
+from drivers.codec.frame import Frame
+from drivers.codec.nmt import NmtCommand
+from plant_emulator.firmware.params import default_drive_params
+from plant_emulator.params import default_plant_params
+from plant_emulator.runner import Emulator
+
+
+class RecordingPort:
+    """Stands in for a CanPort: remembers each burst."""
+
+    def __init__(self) -> None:
+        self.bursts: list[list[Frame]] = []
+
+    def send_many(self, frames: list[Frame]) -> None:
+        self.bursts.append(list(frames))
+
+
+def _emulator(clock: str) -> tuple[Emulator, RecordingPort]:
+    port = RecordingPort()
+    emulator = Emulator(port, default_drive_params(), default_plant_params(), clock, 0.001)
+    for drive in emulator.drives:
+        drive.poll(0.0)
+        remap_bench_pdos(drive)
+        enable(drive)
+        nmt(drive, NmtCommand.START)
+    return emulator, port
+
+
+def test_one_burst_per_sync_with_every_drives_tpdos_then_one_period() -> None:
+    emulator, port = _emulator("lockstep")
+    emulator.on_sync(5.0)
+    assert [f.can_id for f in port.bursts[-1]] == [0x185, 0x186, 0x187]
+    assert emulator.state.t == pytest.approx(0.001)
+    emulator.on_sync(9.0)  # lockstep: wall-clock gaps do not matter
+    assert emulator.state.t == pytest.approx(0.002)
+
+
+def test_torque_reaches_the_plant_from_the_sync_after_the_rpdo() -> None:
+    emulator, _ = _emulator("lockstep")
+    drive5 = emulator.drives[0]
+    for k in range(50):
+        drive5.on_frame(rpdo1(drive5, 0x0F, 2000), k * 0.001)
+        emulator.on_sync(k * 0.001)
+    assert drive5.torque_command == pytest.approx(0.4)
+    assert emulator.state.dq[0] > 0.0
+    assert emulator.drives[1].torque_command == 0.0
+
+
+def test_realtime_advances_by_the_elapsed_time_in_substeps() -> None:
+    emulator, _ = _emulator("realtime")
+    emulator.on_sync(1.0)
+    assert emulator.state.t == pytest.approx(0.001)  # first SYNC: one period
+    emulator.on_sync(1.0035)
+    assert emulator.state.t == pytest.approx(0.0045)

@@ -1,0 +1,106 @@
+"""The recorder in-process: what it writes, how it counts losses, what it refuses."""
+
+import can
+import orjson
+from mcap.reader import make_reader
+from recording_waits import wait_for, wait_subscribed
+
+from drivers.transport.burst_codec import encode_burst
+from rcm_hil.recording.reader import read_run
+from rcm_hil.recording.recorder import Recorder
+from rcm_hil.telemetry import keys
+from rcm_hil.telemetry.messages import ControllerState, DriveStatus, Emcy, Event
+from rcm_hil.telemetry.publisher import TelemetryPublisher
+
+V = (0.1, 0.2, 0.3)
+STATE = ControllerState(V, V, V, V, V, V, V, None, None, 0.001, 0.0002, 0.00005, False)
+
+
+def test_what_is_published_is_what_is_read_back(router, client, run_dir):
+    path = run_dir / "run.mcap"
+    recorder = Recorder(client, "r1", path)
+    wait_subscribed(router, keys.controller_state("r1"))
+    publisher = TelemetryPublisher(router, "r1")
+    publisher.publish_run_metadata(0.0, {"run_id": "r1", "config": {"period": 0.001}})
+    for i in range(50):
+        publisher.publish_controller_state(i * 0.001, STATE)
+    publisher.publish_drive_status(0.05, DriveStatus(5, "fault", 0x0218,
+                                                     Emcy(0x2310, 3, "over-current")))
+    publisher.publish_event(0.05, Event("error", "controller", "protective stop"))
+    bus = router.declare_publisher(keys.can_channel("r1", "vcan0"))
+    bus.put(encode_burst(9, 0, 100.0, [can.Message(arbitration_id=0x80, is_extended_id=False,
+                                                   dlc=0)] * 3))
+    assert wait_for(lambda: recorder.stats().messages == 55)
+    stats = recorder.close()
+
+    assert stats.lost == 0 and stats.malformed == 0 and stats.queue_overflow == 0
+    log = read_run(path)
+    assert log.complete and log.loss is None
+    states = log.channels["/controller/state"]
+    assert [m["seq"] for m in states] == list(range(50))
+    assert states[3] == orjson.loads(orjson.dumps({
+        "seq": 3, "t": 0.003, "q_ref": V, "dq_ref": V, "q": V, "dq": V, "e": V, "s": V,
+        "tau": V, "f_hat": None, "theta": None, "period": 0.001, "latency": 0.0002,
+        "compute": 0.00005, "late": False}))
+    assert log.channels["/drives/5/status"][0]["emcy"]["code"] == 0x2310
+    assert log.channels["/events"][0]["message"] == "protective stop"
+    assert [m["seq"] for m in log.channels["/can/frames"]] == [0, 1, 2]
+    assert log.metadata["run"] == {"run_id": "r1", "config": '{"period":0.001}'}
+    assert log.metadata["recorder"]["run_id"] == "r1"
+    assert orjson.loads(log.metadata["recorder.loss"]["lost"]) == 0
+
+    # mcap's own seeking reader accepts the summary and agrees on the counts.
+    with open(path, "rb") as stream:
+        summary = make_reader(stream).get_summary()
+    assert summary is not None and summary.statistics.message_count == 55
+    topics = {channel.topic: channel for channel in summary.channels.values()}
+    assert summary.schemas[topics["/events"].schema_id].name == "foxglove.Log"
+    assert topics["/controller/state"].message_encoding == "json"
+
+
+def test_payloads_are_written_unchanged(router, client, run_dir):
+    path = run_dir / "raw.mcap"
+    recorder = Recorder(client, "r1", path)
+    key = keys.controller_state("r1")
+    wait_subscribed(router, key)
+    # Unusual but valid JSON spacing and key order: re-encoding would normalise it.
+    payload = b'{ "t": 0.5,  "seq": 0, "extra": [1, 2] }'
+    router.put(key, payload)
+    assert wait_for(lambda: recorder.stats().messages == 1)
+    recorder.close()
+    with open(path, "rb") as stream:
+        [(_, _, message)] = list(make_reader(stream).iter_messages())
+    assert message.data == payload
+    assert message.sequence == 0 and message.publish_time == 500_000_000
+
+
+def test_sequence_gaps_are_counted_as_lost_per_topic(router, client, run_dir):
+    path = run_dir / "gaps.mcap"
+    recorder = Recorder(client, "r1", path)
+    key = keys.controller_state("r1")
+    wait_subscribed(router, key)
+    for seq in (0, 1, 2, 5, 6, 9):
+        router.put(key, orjson.dumps({"seq": seq, "t": seq * 0.001}))
+    bus = keys.can_channel("r1", "can0")
+    router.put(bus, encode_burst(1, 0, 0.0, [can.Message(arbitration_id=0x181)] * 2))
+    router.put(bus, encode_burst(1, 4, 0.0, [can.Message(arbitration_id=0x181)]))
+    assert wait_for(lambda: recorder.stats().messages == 9)
+    stats = recorder.close()
+    assert stats.streams["/controller/state"].lost == 4
+    assert stats.streams["/can/frames/can0/1"].lost == 2
+    loss = orjson.loads(read_run(path).metadata["recorder.loss"]["streams"])
+    assert loss["/controller/state"] == {"received": 6, "lost": 4}
+
+
+def test_malformed_payloads_are_counted_and_not_written(router, client, run_dir):
+    path = run_dir / "bad.mcap"
+    recorder = Recorder(client, "r1", path)
+    wait_subscribed(router, keys.events("r1"))
+    router.put(keys.events("r1"), b"not json")
+    router.put(keys.events("r1"), b"[1, 2]")
+    router.put(keys.can_channel("r1", "can0"), b"\x00" * 10)
+    router.put(keys.run_prefix("r1") + "/custom/probe", b'{"seq": 0, "t": 0.0, "x": 1}')
+    assert wait_for(lambda: recorder.stats().malformed == 3 and recorder.stats().messages == 1)
+    recorder.close()
+    log = read_run(path)
+    assert log.channels == {"/custom/probe": [{"seq": 0, "t": 0.0, "x": 1}]}

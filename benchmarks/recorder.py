@@ -16,7 +16,6 @@ import time
 from pathlib import Path
 
 import can
-import orjson
 
 from drivers.transport.burst_codec import encode_burst
 from drivers.transport.zenoh_session import open_session
@@ -66,8 +65,12 @@ def main() -> None:
         print(f"encode   orjson {orjson_us:6.2f} us   json {json_us:6.2f} us   "
               f"ratio json/orjson {json_us / orjson_us:5.1f}")
 
-        recorder = Recorder(client, RUN, run_dir / "bench.mcap")
         publisher = TelemetryPublisher(router, RUN)
+        alone = per_call_us(lambda i: publisher.publish_controller_state(i * 1e-3, STATE),
+                            20_000)
+        print(f"publish  orjson {alone:6.2f} us   (nobody subscribed)")
+        # The recorder shares this process (and the GIL): an upper bound of the cost.
+        recorder = Recorder(client, RUN, run_dir / "bench.mcap")
         time.sleep(0.3)  # let the subscription reach the router
         pub_orjson = per_call_us(lambda i: publisher.publish_controller_state(i * 1e-3, STATE),
                                  20_000)
@@ -85,7 +88,7 @@ def main() -> None:
         start = time.perf_counter()
         for cycle in range(cycles):
             publisher.publish_controller_state(cycle * 1e-3, STATE)
-            bus.put(encode_burst(1, cycle * 7, time.time(), SYNC_RPDOS))
+            bus.put(encode_burst(1, cycle * 4, time.time(), SYNC_RPDOS))
             bus.put(encode_burst(2, cycle * 3, time.time(), TPDOS))
             if cycle % 10 == 9:
                 time.sleep(0.001)  # bursts of 10 cycles: faster than 1 kHz, Zenoh keeps up

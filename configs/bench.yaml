@@ -21,15 +21,18 @@ trajectory: {include: trajectories/sinusoid.yaml}
 model:                             # the controller's nominal model (rcm_hil.model.ModelParams)
   mass_scale: 1.0                  # 0.8 = the model thinks the links are 20 % lighter
 
+# tpdo2_inhibit_100us: 0 reports a statusword change in the burst of the SYNC that caused it, so
+# the enable sequence takes the same number of cycles every time (lockstep runs are
+# deterministic); the change-driven TPDO2 costs the bus nothing in steady state anyway.
 joints:
   - name: joint 5
-    drive: {node: 5, max_torque_permille: 2000}
+    drive: {node: 5, max_torque_permille: 2000, tpdo2_inhibit_100us: 0}
     transmission: {counts_per_rev: 4096, ratio: 350.0, lead: 0.0, rated_torque: 0.2}
   - name: joint 6
-    drive: {node: 6, max_torque_permille: 2000}
+    drive: {node: 6, max_torque_permille: 2000, tpdo2_inhibit_100us: 0}
     transmission: {counts_per_rev: 4096, ratio: 370.0, lead: 0.0, rated_torque: 0.2}
   - name: joint 7
-    drive: {node: 7, max_torque_permille: 2000}
+    drive: {node: 7, max_torque_permille: 2000, tpdo2_inhibit_100us: 0}
     transmission: {counts_per_rev: 4096, ratio: 132.0, lead: 0.1, rated_torque: 0.05}
 
 safety: {}                          # rcm_hil.loop.safety.SafetyLimits defaults

@@ -205,7 +205,8 @@ def motor_to_joint_ratio(joint: JointParams) -> float:
     return reducer.ratio * 2.0 * math.pi / reducer.lead
 
 
-PAPER_GRAVITY: Vec3 = (-9.8 * math.cos(math.pi / 6.0), 0.0, 9.8 * math.sin(math.pi / 6.0))
+# 9.8·sin(π/6) is 4.9 exactly; the float expression would round it to 4.8999999999999995.
+PAPER_GRAVITY: Vec3 = (-9.8 * math.cos(math.pi / 6.0), 0.0, 4.9)
 """The paper's "gravity vector" [−cos(π/6), 0, sin(π/6)]·9.8 m/s² in the base frame (§IV.A)."""
 
 

@@ -17,16 +17,12 @@ q_max stops there.
 
 from dataclasses import dataclass
 
-from plant_emulator.params import (
-    JointParams,
-    LuGreFriction,
-    PlantParams,
-    Vec3,
-    motor_to_joint_ratio,
-)
+from plant_emulator.params import PlantParams, Vec3, motor_to_joint_ratio
 from plant_emulator.physics import friction, motor, reducer, rigid_body, sensors
 from plant_emulator.physics.dry_friction import solve_velocity
+from plant_emulator.physics.rigid_body import dynamics_terms_flat
 from plant_emulator.physics.sensors import Sensors
+from plant_emulator.physics.substep_constants import substep_constants
 
 ZERO: Vec3 = (0.0, 0.0, 0.0)
 
@@ -83,11 +79,12 @@ def _check_supported(params: PlantParams) -> None:
 
 
 def _encoder_counts(q: Vec3, params: PlantParams, ratios: Vec3) -> tuple[int, int, int]:
-    c5, c6, c7 = (
-        sensors.encoder_count(reducer.motor_angle(q[i], ratios[i]), params.joints[i].encoder)
-        for i in range(3)
+    joints = params.joints
+    return (
+        sensors.encoder_count(reducer.motor_angle(q[0], ratios[0]), joints[0].encoder),
+        sensors.encoder_count(reducer.motor_angle(q[1], ratios[1]), joints[1].encoder),
+        sensors.encoder_count(reducer.motor_angle(q[2], ratios[2]), joints[2].encoder),
     )
-    return (c5, c6, c7)
 
 
 def initial_state(params: PlantParams, q0: Vec3 | None = None) -> PlantState:
@@ -104,15 +101,6 @@ def initial_state(params: PlantParams, q0: Vec3 | None = None) -> PlantState:
     )
 
 
-def _end_stop(q: float, v: float, joint: JointParams) -> tuple[float, float]:
-    """Inelastic mechanical stop: clamp the position and remove velocity into the stop."""
-    if q < joint.q_min:
-        return joint.q_min, max(v, 0.0)
-    if q > joint.q_max:
-        return joint.q_max, min(v, 0.0)
-    return q, v
-
-
 def step(state: PlantState, motor_torque_cmd: Vec3, dt: float, params: PlantParams,
          tau_ext: Vec3 = ZERO) -> PlantState:
     """Advance the plant by one control period dt (s) under a constant torque set-point.
@@ -122,77 +110,132 @@ def step(state: PlantState, motor_torque_cmd: Vec3, dt: float, params: PlantPara
     """
     if not dt > 0.0:
         raise ValueError(f"dt must be positive, got {dt}")
+    # The sub-step loop below runs at ≥ 10 kHz: it works on local scalars, one name per joint
+    # (suffix 5, 6, 7), reads constants precomputed per parameter set and period, and builds
+    # no matrix, tuple of joints or dataclass per sub-step. The current loop (see
+    # motor.CurrentLoopStep), reducer.joint_torque and the end stops are written out; only the
+    # speed-dependent Stribeck and LuGre friction call into friction.py.
+    constants = substep_constants(params, dt)
+    h = constants.h
+    rb = constants.rigid_body
+    j5, j6, j7 = constants.joints
     joints = params.joints
-    ratios = _ratios(params)
-    h = dt / params.substeps
-    targets = tuple(motor.saturate(motor_torque_cmd[i], joints[i].motor) for i in range(3))
-    rotor_inertia = tuple(ratios[i] ** 2 * joints[i].motor.rotor_inertia for i in range(3))
-    damping = tuple(
-        ratios[i] ** 2 * joints[i].motor.viscous + friction.implicit_damping(joints[i].friction)
-        for i in range(3)
-    )
-    lugre = tuple(
-        joint.friction if isinstance(joint.friction, LuGreFriction) else None
-        for joint in joints
-    )
+    target5 = motor.saturate(motor_torque_cmd[0], joints[0].motor)
+    target6 = motor.saturate(motor_torque_cmd[1], joints[1].motor)
+    target7 = motor.saturate(motor_torque_cmd[2], joints[2].motor)
+    loop5, loop6, loop7 = j5.current_loop, j6.current_loop, j7.current_loop
+    ext5, ext6, ext7 = tau_ext
+    n5, n6, n7 = j5.ratio, j6.ratio, j7.ratio
+    rotor5, rotor6, rotor7 = j5.rotor_inertia, j6.rotor_inertia, j7.rotor_inertia
+    diag5, diag6, diag7 = j5.diagonal, j6.diagonal, j7.diagonal
+    dry5, dry6, dry7 = j5.dry_level, j6.dry_level, j7.dry_level
+    lugre5, lugre6, lugre7 = j5.lugre, j6.lugre, j7.lugre
 
-    q, v, torque, bristle, applied_friction = (
-        state.q, state.dq, state.motor_torque, state.bristle, state.friction
-    )
-    for _ in range(params.substeps):
-        loop = tuple(
-            motor.current_loop_step(torque[i], targets[i], joints[i].motor, h) for i in range(3)
-        )
-        drive = tuple(
-            reducer.joint_torque(loop[i][1], v[i], ratios[i], joints[i].reducer) for i in range(3)
-        )
-        inertia, bias = rigid_body.dynamics_terms(q, v, params)
-        explicit = tuple(
-            0.0 if lugre[i] is None else friction.lugre_bristle_explicit(lugre[i], v[i], bristle[i])
-            for i in range(3)
-        )
-        a = tuple(
-            tuple(
-                inertia[i][j] + ((rotor_inertia[i] + h * damping[i]) if i == j else 0.0)
-                for j in range(3)
-            )
-            for i in range(3)
-        )
-        b = tuple(
-            (inertia[i][0] * v[0] + inertia[i][1] * v[1] + inertia[i][2] * v[2])
-            + rotor_inertia[i] * v[i]
-            + h * (drive[i] - bias[i] - tau_ext[i] - explicit[i])
-            for i in range(3)
-        )
-        dry = tuple(friction.dry_level(joints[i].friction, abs(v[i])) for i in range(3))
-        v_new, dry_force = solve_velocity(a, b, dry, h, v)
-        stopped = tuple(
-            _end_stop(q[i] + h * v_new[i], v_new[i], joints[i]) for i in range(3)
-        )
-        applied_friction = tuple(
-            explicit[i] + friction.implicit_damping(joints[i].friction) * v_new[i] + dry_force[i]
-            for i in range(3)
-        )
-        bristle = tuple(
-            0.0 if lugre[i] is None
-            else friction.lugre_bristle_step(lugre[i], bristle[i], v_new[i], h)
-            for i in range(3)
-        )
-        q = (stopped[0][0], stopped[1][0], stopped[2][0])
-        v = (stopped[0][1], stopped[1][1], stopped[2][1])
-        torque = (loop[0][0], loop[1][0], loop[2][0])
+    q5, q6, q7 = state.q
+    v5, v6, v7 = state.dq
+    torque5, torque6, torque7 = state.motor_torque
+    z5, z6, z7 = state.bristle
+    friction5, friction6, friction7 = state.friction
+    for _ in range(constants.substeps):
+        # Current loop: the mean torque over the sub-step drives the mechanics.
+        if loop5.ideal:
+            mean5 = torque5 = target5
+        else:
+            error = torque5 - target5
+            torque5 = target5 + error * loop5.decay
+            mean5 = target5 + error * loop5.decay_complement / loop5.ratio
+        if loop6.ideal:
+            mean6 = torque6 = target6
+        else:
+            error = torque6 - target6
+            torque6 = target6 + error * loop6.decay
+            mean6 = target6 + error * loop6.decay_complement / loop6.ratio
+        if loop7.ideal:
+            mean7 = torque7 = target7
+        else:
+            error = torque7 - target7
+            torque7 = target7 + error * loop7.decay
+            mean7 = target7 + error * loop7.decay_complement / loop7.ratio
 
-    counts = _encoder_counts(q, params, ratios)
-    velocity = tuple(
-        sensors.measured_velocity(
-            state.measured_motor_velocity[i], counts[i], state.encoder_counts[i],
-            joints[i].encoder, dt, params.velocity_filter_time_constant,
+        # Reducer: losses act in the direction power flows.
+        drive5 = n5 * mean5
+        if j5.efficiency != 1.0:
+            drive5 = drive5 / j5.efficiency if mean5 * v5 < 0.0 else drive5 * j5.efficiency
+        drive6 = n6 * mean6
+        if j6.efficiency != 1.0:
+            drive6 = drive6 / j6.efficiency if mean6 * v6 < 0.0 else drive6 * j6.efficiency
+        drive7 = n7 * mean7
+        if j7.efficiency != 1.0:
+            drive7 = drive7 / j7.efficiency if mean7 * v7 < 0.0 else drive7 * j7.efficiency
+
+        h00, h01, h02, h11, h12, h22, bias5, bias6, bias7 = dynamics_terms_flat(
+            rb, q5, q6, q7, v5, v6, v7)
+        explicit5 = 0.0 if lugre5 is None else friction.lugre_bristle_explicit(lugre5, v5, z5)
+        explicit6 = 0.0 if lugre6 is None else friction.lugre_bristle_explicit(lugre6, v6, z6)
+        explicit7 = 0.0 if lugre7 is None else friction.lugre_bristle_explicit(lugre7, v7, z7)
+        if j5.stribeck is not None:
+            dry5 = friction.dry_level(j5.stribeck, abs(v5))
+        if j6.stribeck is not None:
+            dry6 = friction.dry_level(j6.stribeck, abs(v6))
+        if j7.stribeck is not None:
+            dry7 = friction.dry_level(j7.stribeck, abs(v7))
+
+        # A·v⁺ = b − h·f_dry with A = H + diag(N²J_m + h·damping), b the momentum (H + N²J_m)·v
+        # plus h times the explicit forces.
+        new5, new6, new7, dry_force5, dry_force6, dry_force7 = solve_velocity(
+            h00 + diag5, h01, h02, h11 + diag6, h12, h22 + diag7,
+            (h00 * v5 + h01 * v6 + h02 * v7) + rotor5 * v5
+            + h * (drive5 - bias5 - ext5 - explicit5),
+            (h01 * v5 + h11 * v6 + h12 * v7) + rotor6 * v6
+            + h * (drive6 - bias6 - ext6 - explicit6),
+            (h02 * v5 + h12 * v6 + h22 * v7) + rotor7 * v7
+            + h * (drive7 - bias7 - ext7 - explicit7),
+            dry5, dry6, dry7, h, v5, v6, v7,
         )
-        for i in range(3)
+        friction5 = explicit5 + j5.friction_damping * new5 + dry_force5
+        friction6 = explicit6 + j6.friction_damping * new6 + dry_force6
+        friction7 = explicit7 + j7.friction_damping * new7 + dry_force7
+        z5 = 0.0 if lugre5 is None else friction.lugre_bristle_step(lugre5, z5, new5, h)
+        z6 = 0.0 if lugre6 is None else friction.lugre_bristle_step(lugre6, z6, new6, h)
+        z7 = 0.0 if lugre7 is None else friction.lugre_bristle_step(lugre7, z7, new7, h)
+
+        # Semi-implicit position update; the end stops are inelastic: clamp the position and
+        # remove the velocity into the stop.
+        q5 += h * new5
+        if q5 < j5.q_min:
+            q5, v5 = j5.q_min, max(new5, 0.0)
+        elif q5 > j5.q_max:
+            q5, v5 = j5.q_max, min(new5, 0.0)
+        else:
+            v5 = new5
+        q6 += h * new6
+        if q6 < j6.q_min:
+            q6, v6 = j6.q_min, max(new6, 0.0)
+        elif q6 > j6.q_max:
+            q6, v6 = j6.q_max, min(new6, 0.0)
+        else:
+            v6 = new6
+        q7 += h * new7
+        if q7 < j7.q_min:
+            q7, v7 = j7.q_min, max(new7, 0.0)
+        elif q7 > j7.q_max:
+            q7, v7 = j7.q_max, min(new7, 0.0)
+        else:
+            v7 = new7
+
+    q = (q5, q6, q7)
+    counts = _encoder_counts(q, params, (n5, n6, n7))
+    before, estimate = state.encoder_counts, state.measured_motor_velocity
+    lag = params.velocity_filter_time_constant
+    velocity = (
+        sensors.measured_velocity(estimate[0], counts[0], before[0], joints[0].encoder, dt, lag),
+        sensors.measured_velocity(estimate[1], counts[1], before[1], joints[1].encoder, dt, lag),
+        sensors.measured_velocity(estimate[2], counts[2], before[2], joints[2].encoder, dt, lag),
     )
     return PlantState(
-        t=state.t + dt, q=q, dq=v, motor_torque=torque, bristle=bristle,
-        friction=applied_friction, encoder_counts=counts, measured_motor_velocity=velocity,
+        t=state.t + dt, q=q, dq=(v5, v6, v7), motor_torque=(torque5, torque6, torque7),
+        bristle=(z5, z6, z7), friction=(friction5, friction6, friction7), encoder_counts=counts,
+        measured_motor_velocity=velocity,
     )
 
 

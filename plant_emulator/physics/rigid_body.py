@@ -44,8 +44,10 @@ class RigidBodyParams(Protocol):
 class RigidBodyConstants:
     """The link-parameter products the closed forms use, computed once per parameter set.
 
-    Each constant is a leading sub-expression of the formula it enters, evaluated in the same
-    order, so the closed forms give the same floats as when written out from the link data.
+    Notation of the module docstring (`_sq` a square, `neg_` a negation); units kg, m, kg·m²,
+    m/s² and their products. Each constant is a leading sub-expression of the formula it
+    enters, evaluated in the same order, so the closed forms give the same floats as when
+    written out from the link data.
     """
 
     m2: float

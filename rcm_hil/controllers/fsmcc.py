@@ -31,13 +31,7 @@ from typing import ClassVar
 
 from rcm_hil.controllers.base import Internals, Measurement, Setpoint
 from rcm_hil.controllers.fuzzy import fuzzy_basis
-from rcm_hil.controllers.sliding import (
-    GravityAt,
-    Switching,
-    model_torque,
-    sliding_terms,
-    switch,
-)
+from rcm_hil.controllers.sliding import GravityAt, Switching, sliding_terms, switch
 from rcm_hil.model.linalg import Vec3, as_vec3
 from rcm_hil.model.nominal import NominalModel
 
@@ -113,7 +107,10 @@ class FsmccState:
 class FuzzySlidingModeController:
     """Eqs. 10–12 with the signs derived in this module's docstring."""
 
-    __slots__ = ("_a", "_delta", "_lam", "_w", "model", "params")
+    __slots__ = (
+        "_a", "_bound", "_centres", "_delta", "_gamma", "_gravity_at_setpoint", "_lam", "_w",
+        "_width", "model", "params",
+    )
 
     def __init__(self, params: FsmccParams, model: NominalModel) -> None:
         self.params = params
@@ -122,6 +119,11 @@ class FuzzySlidingModeController:
         self._a = as_vec3("a", params.a)
         self._w = as_vec3("w", params.w)
         self._delta = as_vec3("robust_boundary_layer", params.robust_boundary_layer)
+        self._gravity_at_setpoint = params.gravity_at == "desired"
+        self._centres = tuple(float(c) for c in params.centres)
+        self._width = float(params.width)
+        self._gamma = float(params.gamma)
+        self._bound = float(params.theta_bound)
 
     def initial_state(self) -> FsmccState:
         """θ = theta_initial on both compensated joints."""
@@ -132,31 +134,39 @@ class FuzzySlidingModeController:
         self, t: float, state: FsmccState, ref: Setpoint, meas: Measurement, dt: float
     ) -> tuple[Vec3, FsmccState, Internals]:
         """Joint torque (N·m, N·m, N) from eq. 12 with θ, then one Euler step of eq. 11."""
-        p = self.params
-        terms = sliding_terms(self._lam, ref, meas)
-        tau_model = model_torque(self.model, meas, ref, terms, p.gravity_at)
-        f_hat = [0.0, 0.0, 0.0]
-        new_theta: list[tuple[float, ...]] = []
-        rate = dt / p.gamma
-        bound = p.theta_bound
-        for theta, joint in zip(state.theta, COMPENSATED_JOINTS, strict=True):
-            xi = fuzzy_basis(meas.dq[joint], p.centres, p.width)
-            f_hat[joint] = sum(th * x for th, x in zip(theta, xi, strict=True))
-            s = terms.s[joint]
-            new_theta.append(
-                tuple(
-                    max(-bound, min(bound, th - rate * s * x))
-                    for th, x in zip(theta, xi, strict=True)
-                )
-            )
-        tau = tuple(
-            tau_model[i]
-            - self._a[i] * terms.s[i]
-            - self._w[i] * switch(terms.s[i], self._delta[i], p.robust)
-            + f_hat[i]
-            for i in range(3)
+        e, s, dq_r, ddq_r = sliding_terms(self._lam, ref, meas)
+        t5, t6, t7 = self.model.reference_torque(
+            meas.q, meas.dq, dq_r, ddq_r, ref.q if self._gravity_at_setpoint else None)
+        # COMPENSATED_JOINTS = (0, 1), unrolled: this runs every control period
+        theta5, theta6 = state.theta
+        f5, next5 = self._adapt(theta5, meas.dq[0], s[0], dt)
+        f6, next6 = self._adapt(theta6, meas.dq[1], s[1], dt)
+        s5, s6, s7 = s
+        a5, a6, a7 = self._a
+        w5, w6, w7 = self._w
+        bl5, bl6, bl7 = self._delta
+        kind = self.params.robust
+        tau = (
+            t5 - a5 * s5 - w5 * switch(s5, bl5, kind) + f5,
+            t6 - a6 * s6 - w6 * switch(s6, bl6, kind) + f6,
+            t7 - a7 * s7 - w7 * switch(s7, bl7, kind),
         )
-        internals = Internals(
-            e=terms.e, s=terms.s, f_hat=tuple(f_hat), theta=state.theta  # type: ignore[arg-type]
-        )
-        return tau, FsmccState(theta=tuple(new_theta)), internals  # type: ignore[return-value]
+        internals = Internals(e=e, s=s, f_hat=(f5, f6, 0.0), theta=state.theta)
+        return tau, FsmccState(theta=(next5, next6)), internals
+
+    def _adapt(
+        self, theta: tuple[float, ...], dq: float, s: float, dt: float
+    ) -> tuple[float, tuple[float, ...]]:
+        """F̂ = θᵀξ(q̇) (N·m) of one joint and θ after one Euler step of eq. 11, clamped."""
+        xi = fuzzy_basis(dq, self._centres, self._width)
+        step = dt / self._gamma * s
+        bound = self._bound
+        f_hat = 0.0
+        theta_next = []
+        for th, x in zip(theta, xi, strict=True):
+            f_hat += th * x
+            # max(−bound, min(bound, v)) spelt out: the same values (NaN included), no calls
+            v = th - step * x
+            v = v if v < bound else bound
+            theta_next.append(v if v > -bound else -bound)
+        return f_hat, tuple(theta_next)

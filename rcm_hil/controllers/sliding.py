@@ -1,62 +1,40 @@
-"""Pieces shared by the sliding-mode controllers: surface, reference state, model torque.
+"""Pieces shared by the sliding-mode controllers: surface, reference state, switching function.
 
 Paper eqs. 3–5: e = q − q_d, s = ė + λe, q̇_r = q̇_d − λe, q̈_r = q̈_d − λė.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Literal
 
 from rcm_hil.controllers.base import Measurement, Setpoint
-from rcm_hil.model.linalg import Vec3, add, matvec
-from rcm_hil.model.nominal import NominalModel
+from rcm_hil.model.linalg import Vec3
 
 Switching = Literal["sgn", "sat"]
 GravityAt = Literal["measured", "desired"]
 
 
-@dataclass(frozen=True, slots=True)
-class SlidingTerms:
-    """e (rad, m), ė, s (rad/s, m/s), q̇_r (rad/s, m/s), q̈_r (rad/s², m/s²)."""
+def sliding_terms(lam: Vec3, ref: Setpoint, meas: Measurement) -> tuple[Vec3, Vec3, Vec3, Vec3]:
+    """Eqs. 3–5 for slope λ (1/s): (e (rad, m), s (rad/s, m/s), q̇_r (rad/s, m/s),
+    q̈_r (rad/s², m/s²)).
 
-    e: Vec3
-    de: Vec3
-    s: Vec3
-    dq_r: Vec3
-    ddq_r: Vec3
-
-
-def sliding_terms(lam: Vec3, ref: Setpoint, meas: Measurement) -> SlidingTerms:
-    """Eqs. 3–5 for slope λ (1/s)."""
-    e = tuple(meas.q[i] - ref.q[i] for i in range(3))
-    de = tuple(meas.dq[i] - ref.dq[i] for i in range(3))
-    return SlidingTerms(
-        e=e,  # type: ignore[arg-type]
-        de=de,  # type: ignore[arg-type]
-        s=tuple(de[i] + lam[i] * e[i] for i in range(3)),  # type: ignore[arg-type]
-        dq_r=tuple(ref.dq[i] - lam[i] * e[i] for i in range(3)),  # type: ignore[arg-type]
-        ddq_r=tuple(ref.ddq[i] - lam[i] * de[i] for i in range(3)),  # type: ignore[arg-type]
-    )
-
-
-def model_torque(
-    model: NominalModel,
-    meas: Measurement,
-    ref: Setpoint,
-    terms: SlidingTerms,
-    gravity_at: GravityAt,
-) -> Vec3:
-    """M̂(q) q̈_r + (Ĉ(q, q̇) + B̂) q̇_r + Ĝ: the model part of eqs. 6 and 12 (N·m, N·m, N).
-
-    B̂ is the viscous friction the model knows (zero by default). Eq. 6 evaluates Ĝ at the
-    measured q, eq. 12 at q_d; `gravity_at` selects which.
+    A plain tuple rather than a value object: this runs every control period and the
+    controllers unpack it at once.
     """
-    q_gravity = ref.q if gravity_at == "desired" else None
-    m, c, g = model.dynamics(meas.q, meas.dq, q_gravity)
-    b = model.viscous()
-    damping = (b[0] * terms.dq_r[0], b[1] * terms.dq_r[1], b[2] * terms.dq_r[2])
-    return add(add(matvec(m, terms.ddq_r), matvec(c, terms.dq_r)), add(damping, g))
+    q5, q6, q7 = meas.q
+    d5, d6, d7 = meas.dq
+    r5, r6, r7 = ref.q
+    v5, v6, v7 = ref.dq
+    a5, a6, a7 = ref.ddq
+    l5, l6, l7 = lam
+    e5, e6, e7 = q5 - r5, q6 - r6, q7 - r7
+    de5, de6, de7 = d5 - v5, d6 - v6, d7 - v7
+    return (
+        (e5, e6, e7),
+        (de5 + l5 * e5, de6 + l6 * e6, de7 + l7 * e7),
+        (v5 - l5 * e5, v6 - l6 * e6, v7 - l7 * e7),
+        (a5 - l5 * de5, a6 - l6 * de6, a7 - l7 * de7),
+    )
 
 
 def switch(s: float, boundary_layer: float, kind: Switching) -> float:

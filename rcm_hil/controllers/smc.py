@@ -9,13 +9,7 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 from rcm_hil.controllers.base import Internals, Measurement, Setpoint
-from rcm_hil.controllers.sliding import (
-    GravityAt,
-    Switching,
-    model_torque,
-    sliding_terms,
-    switch,
-)
+from rcm_hil.controllers.sliding import GravityAt, Switching, sliding_terms, switch
 from rcm_hil.model.linalg import Vec3, as_vec3
 from rcm_hil.model.nominal import NominalModel
 
@@ -62,7 +56,7 @@ class SmcParams:
 class SlidingModeController:
     """Eq. 6; stateless, so its state is None."""
 
-    __slots__ = ("_a", "_delta", "_k", "_lam", "model", "params")
+    __slots__ = ("_a", "_delta", "_gravity_at_setpoint", "_k", "_lam", "model", "params")
 
     def __init__(self, params: SmcParams, model: NominalModel) -> None:
         self.params = params
@@ -71,6 +65,7 @@ class SlidingModeController:
         self._a = as_vec3("a", params.a)
         self._k = as_vec3("k", params.k)
         self._delta = as_vec3("boundary_layer", params.boundary_layer)
+        self._gravity_at_setpoint = params.gravity_at == "desired"
 
     def initial_state(self) -> None:
         """SMC keeps no state."""
@@ -80,13 +75,17 @@ class SlidingModeController:
         self, t: float, state: None, ref: Setpoint, meas: Measurement, dt: float
     ) -> tuple[Vec3, None, Internals]:
         """Joint torque (N·m, N·m, N) from eq. 6; t (s) and dt (s) are unused."""
-        terms = sliding_terms(self._lam, ref, meas)
-        tau_model = model_torque(self.model, meas, ref, terms, self.params.gravity_at)
+        e, s, dq_r, ddq_r = sliding_terms(self._lam, ref, meas)
+        t5, t6, t7 = self.model.reference_torque(
+            meas.q, meas.dq, dq_r, ddq_r, ref.q if self._gravity_at_setpoint else None)
+        s5, s6, s7 = s
+        a5, a6, a7 = self._a
+        k5, k6, k7 = self._k
+        bl5, bl6, bl7 = self._delta
         kind = self.params.switching
-        tau = tuple(
-            tau_model[i]
-            - self._a[i] * terms.s[i]
-            - self._k[i] * switch(terms.s[i], self._delta[i], kind)
-            for i in range(3)
+        tau = (
+            t5 - a5 * s5 - k5 * switch(s5, bl5, kind),
+            t6 - a6 * s6 - k6 * switch(s6, bl6, kind),
+            t7 - a7 * s7 - k7 * switch(s7, bl7, kind),
         )
-        return tau, None, Internals(e=terms.e, s=terms.s)  # type: ignore[return-value]
+        return tau, None, Internals(e=e, s=s)

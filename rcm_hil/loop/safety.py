@@ -49,8 +49,10 @@ class SafetyLimits:
         metadata={"doc": "largest allowed |q − q_ref| (following error), rad, rad, m", "min": 0.0},
     )
     max_consecutive_missing: int = field(
-        default=5,
-        metadata={"doc": "TPDO samples of one drive missing in a row before a stop", "min": 1},
+        default=20,
+        metadata={"doc": "TPDO samples of one drive missing in a row before a stop (isolated "
+                         "losses are tolerated: control goes on with the latest sample)",
+                  "min": 1},
     )
 
     def __post_init__(self) -> None:

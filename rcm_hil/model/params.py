@@ -66,7 +66,7 @@ class ModelParams:
         metadata={"doc": "instrument carriage moved by joint 7 (Table I mass; c and I assumed)"},
     )
     gravity: tuple[float, ...] = field(
-        default=(-9.8 * math.cos(math.pi / 6.0), 0.0, 9.8 * math.sin(math.pi / 6.0)),
+        default=(-9.8 * math.cos(math.pi / 6.0), 0.0, 4.9),  # 9.8·sin(π/6), exactly
         metadata={"doc": "gravity acceleration in the base frame, m/s² (paper §IV.A)"},
     )
     reflected_inertia: tuple[float, ...] = field(

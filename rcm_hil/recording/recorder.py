@@ -111,7 +111,7 @@ class Recorder:
         self._channels: dict[str, int] = {}
         self._schemas: dict[str, int] = {}
         self._prefix = keys.run_prefix(run_id) + "/"
-        self._file = open(self.path, "wb")  # noqa: SIM115 - lives until close()
+        self._file = open(self.path, "wb")  # noqa: SIM115 - open until close()
         self._writer = Writer(self._file, chunk_size=config.chunk_size,
                               compression=CompressionType.ZSTD)
         self._writer.start(library=f"rcm-hil/{version('rcm-hil')} {LIBRARY_IDENTIFIER}")
@@ -207,10 +207,11 @@ class Recorder:
                 return
             self._writer.add_metadata(RUN_METADATA, _as_metadata(content))
             return
-        channel_id = self._channel(target.topic, target.schema)
-        self._writer.add_message(
-            channel_id, log_time, payload, publish_time=round(t * _NS_PER_S) if numbered
-            and t >= 0 else log_time, sequence=seq & 0xFFFFFFFF if numbered else 0)
+        # Bench time is the publish time; unnumbered messages only have their arrival time.
+        publish_time = round(t * _NS_PER_S) if numbered and t >= 0 else log_time
+        self._writer.add_message(self._channel(target.topic, target.schema), log_time, payload,
+                                 publish_time=publish_time,
+                                 sequence=seq & 0xFFFFFFFF if numbered else 0)
         self._messages += 1
 
     def _write_burst(self, target: Route, channel: str, payload: bytes, log_time: int) -> None:

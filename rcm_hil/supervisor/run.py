@@ -191,12 +191,15 @@ class _Run:
     def open_system(self) -> Cia402System:
         bus, clock = self.config.bus, self.config.clock
         kwargs: dict[str, object] = {"bitrate": bus.bitrate}
-        if bus.interface == VIRTUAL_INTERFACE:
+        if bus.interface == VIRTUAL_INTERFACE and bus.emulate:
             kwargs |= {
                 "endpoint": self.endpoint,
                 "mode": "client",
                 "key_prefix": keys.run_prefix(self.run_id),
             }
+        elif bus.interface == VIRTUAL_INTERFACE:
+            # drives on the channel's own virtual bus, e.g. a separate `rcm-hil emulate`
+            kwargs["mode"] = "client"
         self.port = open_port(bus.interface, bus.channel, **kwargs)
         deadline = (
             clock.lockstep_timeout

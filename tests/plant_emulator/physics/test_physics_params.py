@@ -3,11 +3,9 @@
 import dataclasses
 import math
 import pathlib
-import types
 import typing
 
 import pytest
-import yaml
 
 from plant_emulator import params as plant_params
 from plant_emulator.params import (
@@ -17,6 +15,8 @@ from plant_emulator.params import (
     StribeckFriction,
     default_plant_params,
 )
+from rcm_hil.config.convert import from_data
+from rcm_hil.config.yaml_file import read_yaml
 
 YAML_FILE = pathlib.Path(__file__).parents[3] / "configs" / "plant" / "rcm_paper.yaml"
 FRICTION_TYPES = {
@@ -47,22 +47,6 @@ def test_friction_union_is_selected_by_type_name() -> None:
     assert set(FRICTION_TYPES) == {"coulomb_viscous", "stribeck", "lugre"}
 
 
-def build(cls, raw):
-    """Minimal strict conversion of the YAML into the dataclasses, for this comparison only."""
-    if typing.get_origin(cls) in (types.UnionType, typing.Union):
-        return build(FRICTION_TYPES[raw["type"]], raw["params"])
-    if dataclasses.is_dataclass(cls):
-        hints = typing.get_type_hints(cls)
-        names = {f.name for f in dataclasses.fields(cls)}
-        assert set(raw) == names, f"{cls.__name__}: {set(raw) ^ names}"
-        return cls(**{name: build(hints[name], raw[name]) for name in names})
-    if typing.get_origin(cls) is tuple:
-        args = typing.get_args(cls)
-        return tuple(build(a, v) for a, v in zip(args, raw, strict=True))
-    assert isinstance(raw, cls) or (cls is float and isinstance(raw, int)), (cls, raw)
-    return cls(raw)
-
-
 def assert_close(actual, expected, path="") -> None:
     if dataclasses.is_dataclass(expected):
         assert type(actual) is type(expected), path
@@ -76,8 +60,9 @@ def assert_close(actual, expected, path="") -> None:
 
 
 def test_yaml_mirrors_the_defaults_field_by_field() -> None:
-    loaded = build(PlantParams, yaml.safe_load(YAML_FILE.read_text()))
-    assert_close(loaded, default_plant_params())
+    """The shared strict loader reads the YAML into the defaults, equal in every field."""
+    loaded = from_data(PlantParams, read_yaml(YAML_FILE), str(YAML_FILE))
+    assert loaded == default_plant_params()
 
 
 def test_paper_values() -> None:

@@ -8,8 +8,9 @@ rounding. Encoder counts are integers and must match exactly.
 import dataclasses
 
 import pytest
-from reference_scenarios import SCENARIOS, run_scenario
+from reference_scenarios import PERIODS, SCENARIOS, run_scenario
 
+from plant_emulator.physics import plant
 from plant_emulator.physics.plant import PlantState
 
 RECORDED = {
@@ -79,3 +80,16 @@ def test_step_reproduces_the_recorded_trajectory(name: str) -> None:
         if f.name != "encoder_counts":
             assert getattr(state, f.name) == pytest.approx(
                 getattr(expected, f.name), rel=1e-12, abs=1e-12), f.name
+
+
+def test_interleaved_plants_keep_their_own_constants() -> None:
+    """Two parameter sets and periods stepped alternately (as two emulators in one process would)
+    reach the states each reaches alone: the per-parameter constants are not mixed up."""
+    names = ("paper", "end_stops")
+    scenarios = [SCENARIOS[name]() for name in names]
+    states = [scenario.start for scenario in scenarios]
+    for k in range(PERIODS):
+        for index, s in enumerate(scenarios):
+            states[index] = plant.step(states[index], s.command(k), s.dt, s.params, s.tau_ext)
+    for name, state in zip(names, states, strict=True):
+        assert state == run_scenario(name)

@@ -13,7 +13,6 @@ from rcm_hil.controllers.pid import PidController, PidParams
 from rcm_hil.controllers.registry import CONTROLLER_TYPES, build_controller
 from rcm_hil.controllers.smc import SlidingModeController, SmcParams
 from rcm_hil.model import ModelParams, NominalModel
-from rcm_hil.model.linalg import add, matvec
 
 MODEL = NominalModel(ModelParams())
 DT = 1e-3
@@ -29,9 +28,14 @@ def _offset(de: tuple, e: tuple = (0.0, 0.0, 0.0)) -> Measurement:
                        dq=tuple(REF.dq[i] + de[i] for i in range(3)))
 
 
+def _matvec_plus(m, a, c, v, g):
+    """m·a + c·v + g, written out independently of the model's fused form."""
+    return tuple(sum(m[i][j] * a[j] + c[i][j] * v[j] for j in range(3)) + g[i] for i in range(3))
+
+
 def _inverse_dynamics(q, dq, ddq):
     m, c, g = MODEL.dynamics(q, dq)
-    return add(add(matvec(m, ddq), matvec(c, dq)), g)
+    return _matvec_plus(m, ddq, c, dq, g)
 
 
 @pytest.mark.parametrize("name", ["pid", "smc", "fsmcc"])
@@ -92,7 +96,7 @@ def test_smc_switching_term_inside_the_boundary_layer(switching):
 
 def _model_part(meas: Measurement, q_gravity=None):
     m, c, g = MODEL.dynamics(meas.q, meas.dq, q_gravity)
-    return add(add(matvec(m, REF.ddq), matvec(c, REF.dq)), g)
+    return _matvec_plus(m, REF.ddq, c, REF.dq, g)
 
 
 def test_smc_gain_on_s_outside_the_boundary_layer():

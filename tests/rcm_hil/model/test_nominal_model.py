@@ -1,4 +1,5 @@
-"""The controller's nominal model: agreement with the plant's truth, and its own invariants."""
+"""The controller's nominal model: agreement with the plant's truth and with a generic DH chain,
+and its own invariants."""
 
 import dataclasses
 import math
@@ -6,12 +7,11 @@ import random
 
 import numpy as np
 import pytest
+from dh_reference_model import DhReferenceModel
 
 from plant_emulator.params import LinkParams, default_plant_params
 from plant_emulator.physics.rigid_body import coriolis_matrix, gravity_vector, inertia_matrix
 from rcm_hil.model import LinkInertia, ModelParams, NominalModel
-from rcm_hil.model.kinematics import frames
-from rcm_hil.model.linalg import add, dot, matvec
 
 RNG_SEED = 20240605
 
@@ -117,15 +117,7 @@ def test_mdot_minus_two_c_is_skew_symmetric():
 def test_gravity_is_the_gradient_of_the_potential():
     params = ModelParams()
     model = NominalModel(params)
-
-    def potential(q):
-        f = frames(q, params.d5)
-        return -sum(
-            link.mass * dot(params.gravity, add(f.origin[i + 1], matvec(f.rotation[i + 1],
-                                                                        link.com)))
-            for i, link in enumerate(params.links)
-        )
-
+    potential = DhReferenceModel(params).potential
     h = 1e-6
     for q, _ in _configurations(random.Random(RNG_SEED + 2), 20):
         numeric = []
@@ -134,6 +126,55 @@ def test_gravity_is_the_gradient_of_the_potential():
             down = tuple(q[i] - (h if i == k else 0.0) for i in range(3))
             numeric.append((potential(up) - potential(down)) / (2.0 * h))
         np.testing.assert_allclose(model.G(q), numeric, atol=1e-7)
+
+
+def _random_params(rng: random.Random) -> ModelParams:
+    """Everything the closed form folds into constants, drawn at random (gravity any way)."""
+    links = _random_links(rng)
+    return ModelParams(
+        d5=rng.uniform(0.3, 1.5),
+        link5=LinkInertia(*links[0]),
+        link6=LinkInertia(*links[1]),
+        link7=LinkInertia(*links[2]),
+        gravity=tuple(rng.uniform(-10.0, 10.0) for _ in range(3)),
+        reflected_inertia=tuple(rng.uniform(0.0, 100.0) for _ in range(3)),
+        viscous=tuple(rng.uniform(0.0, 20.0) for _ in range(3)),
+        mass_scale=rng.uniform(0.5, 2.0),
+    )
+
+
+def _wide_configurations(rng: random.Random, n: int):
+    """Angles over full turns and either sign of q₇: the closed form has no special region."""
+    for _ in range(n):
+        q = (rng.uniform(-math.pi, math.pi), rng.uniform(-math.pi, math.pi),
+             rng.uniform(-0.3, 0.3))
+        dq = (rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0), rng.uniform(-0.1, 0.1))
+        yield q, dq
+
+
+def test_closed_form_matches_the_generic_dh_chain():
+    rng = random.Random(RNG_SEED + 3)
+    for _ in range(30):
+        params = _random_params(rng)
+        model, oracle = NominalModel(params), DhReferenceModel(params)
+        for q, dq in _wide_configurations(rng, 5):
+            np.testing.assert_allclose(model.M(q), oracle.M(q), rtol=1e-10, atol=1e-12)
+            np.testing.assert_allclose(model.C(q, dq), oracle.C(q, dq), rtol=1e-10, atol=1e-12)
+            np.testing.assert_allclose(model.G(q), oracle.G(q), rtol=1e-10, atol=1e-12)
+
+
+@pytest.mark.parametrize("gravity_at_setpoint", [False, True])
+def test_reference_torque_is_the_matrix_form(gravity_at_setpoint):
+    rng = random.Random(RNG_SEED + 4)
+    for _ in range(30):
+        params = _random_params(rng)
+        model, oracle = NominalModel(params), DhReferenceModel(params)
+        (q, dq), (q_d, dq_r) = _wide_configurations(rng, 2)
+        ddq_r = tuple(rng.uniform(-5.0, 5.0) for _ in range(3))
+        q_gravity = q_d if gravity_at_setpoint else None
+        np.testing.assert_allclose(model.reference_torque(q, dq, dq_r, ddq_r, q_gravity),
+                                   oracle.reference_torque(q, dq, dq_r, ddq_r, q_gravity),
+                                   rtol=1e-10, atol=1e-12)
 
 
 def test_mass_scale_scales_links_but_not_drive_inertia():

@@ -140,7 +140,7 @@ def test_files_without_a_readable_header_raise_a_clear_error(recording, data, re
 def test_a_file_cut_in_its_header_names_the_file(recording):
     path, _ = recording
     cut = variant(path, "cut-header.mcap", path.read_bytes()[:20])
-    with pytest.raises(RecordingError, match="cut-header.mcap"):
+    with pytest.raises(RecordingError, match=r"cut-header\.mcap"):
         read_run(cut)
 
 

@@ -104,3 +104,14 @@ def test_malformed_payloads_are_counted_and_not_written(router, client, run_dir)
     recorder.close()
     log = read_run(path)
     assert log.channels == {"/custom/probe": [{"seq": 0, "t": 0.0, "x": 1}]}
+
+
+def test_bursts_on_an_extra_can_key_are_recorded_under_their_channel(router, client, run_dir):
+    path = run_dir / "can.mcap"
+    recorder = Recorder(client, "r1", path, can_keys=("bench7/can/can1",))
+    wait_subscribed(router, "bench7/can/can1")
+    router.put("bench7/can/can1", encode_burst(3, 0, 2.0, [can.Message(arbitration_id=0x701)]))
+    assert wait_for(lambda: recorder.stats().messages == 1)
+    recorder.close()
+    [frame] = read_run(path).channels["/can/frames"]
+    assert (frame["channel"], frame["sender"], frame["id"]) == ("can1", 3, 0x701)

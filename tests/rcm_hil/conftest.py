@@ -13,7 +13,7 @@ from drivers.transport.zenoh_session import open_session
 
 @pytest.fixture
 def run_dir() -> Iterator[Path]:
-    path = Path(tempfile.mkdtemp(dir="/tmp", prefix="rcm-rec-"))
+    path = Path(tempfile.mkdtemp(dir="/tmp", prefix="rcm-test-"))
     yield path
     shutil.rmtree(path, ignore_errors=True)
 

@@ -1,0 +1,73 @@
+"""Helpers for tests that run the whole bench as a user does: `rcm-hil run` in a subprocess."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+TIMING_FIELDS = ("period", "latency", "compute", "late")
+
+
+def rcm_hil(*args: str, timeout: float = 120.0) -> subprocess.CompletedProcess:
+    """Run `rcm-hil ARGS` to completion."""
+    return subprocess.run([sys.executable, "-m", "rcm_hil.cli.main", *args], capture_output=True,
+                          text=True, timeout=timeout, stdin=subprocess.DEVNULL)
+
+
+def start_rcm_hil(*args: str) -> subprocess.Popen:
+    """Start `rcm-hil ARGS` without waiting."""
+    return subprocess.Popen([sys.executable, "-m", "rcm_hil.cli.main", *args],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            stdin=subprocess.DEVNULL)
+
+
+def children_of(pid: int) -> dict[str, int]:
+    """{'emulator': pid, 'recorder': pid} of a running `rcm-hil run`, from /proc."""
+    found = {}
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+            cmdline = (entry / "cmdline").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        ppid = int(stat.rsplit(")", 1)[1].split()[1])
+        if ppid != pid:
+            continue
+        for role, command in (("emulator", b"emulate"), ("recorder", b"record")):
+            if command in cmdline:
+                found[role] = int(entry.name)
+    return found
+
+
+def wait_for(predicate, timeout: float, what: str):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.05)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+def wait_until_cycling(log_path: Path, process: subprocess.Popen, timeout: float = 30.0) -> None:
+    """Until the control loop runs: the MCAP (flushed every 0.25 s) holds controller state."""
+    from rcm_hil.recording.reader import read_run
+
+    def cycling() -> bool:
+        assert process.poll() is None, process.communicate()
+        if not log_path.exists() or log_path.stat().st_size < 2000:
+            return False
+        try:
+            return len(read_run(log_path).channels.get("/controller/state", [])) > 200
+        except Exception:
+            return False
+
+    wait_for(cycling, timeout, f"controller state in {log_path}")
+
+
+def kill(pid: int) -> None:
+    os.kill(pid, signal.SIGKILL)

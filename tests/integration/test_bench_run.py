@@ -1,0 +1,112 @@
+"""Issue 4 acceptance: `rcm-hil run` end to end, as the user runs it (real processes, real
+Zenoh, real MCAP files)."""
+
+import math
+
+import pytest
+
+from rcm_hil.recording.reader import read_run
+from tests.integration.bench_runs import (
+    TIMING_FIELDS,
+    children_of,
+    kill,
+    rcm_hil,
+    start_rcm_hil,
+    wait_for,
+    wait_until_cycling,
+)
+
+pytestmark = pytest.mark.timeout(180)
+
+
+def test_lockstep_run_records_every_cycle_frame_and_truth(tmp_path):
+    out = tmp_path / "a.mcap"
+    result = rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration", "5",
+                     "--controller", "fsmcc", "--out", str(out))
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert str(out) in result.stdout
+    assert "RMS error" in result.stdout
+    log = read_run(out)
+    assert log.complete and log.loss is None
+    states = log.channels["/controller/state"]
+    assert abs(len(states) - 5000) <= 1
+    seqs = [m["seq"] for m in states]
+    assert seqs == list(range(seqs[0], seqs[0] + len(seqs)))
+    for field in ("q_ref", "dq_ref", "q", "dq", "e", "s", "tau", "f_hat", "theta"):
+        assert field in states[0], field
+    assert len(states[-1]["q"]) == 3
+    frames = log.channels["/can/frames"]
+    assert len(frames) >= 7 * len(states)
+    assert len(log.channels["/plant/truth"]) >= len(states)
+    run = log.metadata["run"]
+    assert run["clock"] == "lockstep"
+    pids = eval_mapping(run["pids"])
+    assert set(pids) == {"controller", "emulator", "recorder"}
+    assert len(set(pids.values())) == 3
+
+
+def eval_mapping(text):
+    import json
+
+    return json.loads(text) if isinstance(text, str) else text
+
+
+def _state_values(path):
+    states = read_run(path).channels["/controller/state"]
+    return [{k: v for k, v in m.items() if k not in TIMING_FIELDS} for m in states]
+
+
+def test_lockstep_runs_are_deterministic(tmp_path):
+    outs = [tmp_path / "one.mcap", tmp_path / "two.mcap"]
+    for out in outs:
+        result = rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration", "1",
+                         "--out", str(out))
+        assert result.returncode == 0, result.stdout + result.stderr
+    first, second = (_state_values(p) for p in outs)
+    assert len(first) == len(second) == 1000
+    assert first == second
+
+
+def test_emulator_killed_mid_run_stops_safely(tmp_path):
+    out = tmp_path / "killed.mcap"
+    run = start_rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration", "60",
+                        "--out", str(out))
+    try:
+        wait_until_cycling(out, run)
+        emulator = wait_for(lambda: children_of(run.pid).get("emulator"), 10, "emulator pid")
+        kill(emulator)
+        stdout, stderr = run.communicate(timeout=60)
+    finally:
+        run.kill()
+    assert run.returncode == 1, stdout + stderr
+    assert "emulator" in stdout and "killed by SIGKILL" in stdout
+    log = read_run(out)
+    assert log.complete
+    states = log.channels["/controller/state"]
+    truth = log.channels["/plant/truth"]
+    # The controller noticed within 100 ms of bench time after the plant's last sample.
+    assert states[-1]["t"] - truth[-1]["t"] <= 0.1
+    stop_events = [e for e in log.channels["/events"] if "protective stop" in str(e)]
+    assert stop_events, log.channels["/events"][-5:]
+    assert children_of(run.pid) == {}
+
+
+def test_recorder_killed_mid_run_stops_safely_and_file_recovers(tmp_path):
+    out = tmp_path / "cut.mcap"
+    run = start_rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration", "60",
+                        "--out", str(out))
+    try:
+        wait_until_cycling(out, run)
+        recorder = wait_for(lambda: children_of(run.pid).get("recorder"), 10, "recorder pid")
+        kill(recorder)
+        stdout, stderr = run.communicate(timeout=60)
+    finally:
+        run.kill()
+    assert run.returncode == 1, stdout + stderr
+    assert "recorder" in stdout
+    log = read_run(out)
+    assert not log.complete
+    assert log.loss is not None
+    states = log.channels["/controller/state"]
+    assert len(states) > 200
+    assert all(math.isfinite(x) for x in states[-1]["q"])

@@ -1,14 +1,18 @@
-"""Cost of the control hot path: µs per controller update and per plant step, and the
-building blocks in plain floats against numpy, measured in the same run.
+"""Cost of the control hot path: µs per controller update and per plant step, before/after the
+closed-form model, and the building blocks in plain floats against numpy, all in the same run.
 
-Run: .venv/bin/python benchmarks/control.py
+"Before" is the generic DH-chain model the controllers first used; it now lives in the tests
+as the oracle of the closed form (tests/rcm_hil/model/dh_reference_model.py) and is imported
+from there. Run: .venv/bin/python benchmarks/control.py
 """
 
 from __future__ import annotations
 
 import math
+import sys
 import timeit
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
@@ -19,7 +23,15 @@ from rcm_hil.controllers.fsmcc import FsmccParams
 from rcm_hil.controllers.fuzzy import fuzzy_basis
 from rcm_hil.controllers.registry import CONTROLLER_TYPES, build_controller
 from rcm_hil.model import ModelParams, NominalModel
-from rcm_hil.model.linalg import add, cross, matmul, matvec
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "rcm_hil" / "model"))
+from dh_reference_model import (  # found through the path set just above
+    DhReferenceModel,
+    add,
+    cross,
+    matmul,
+    matvec,
+)
 
 REPEATS = 5
 
@@ -29,21 +41,39 @@ def per_call_us(fn: Callable[[], object], number: int) -> float:
     return min(timeit.repeat(fn, number=number, repeat=REPEATS)) / number * 1e6
 
 
+def update_us(controller, number: int) -> float:
+    """µs per `update` from the controller's initial state."""
+    state = controller.initial_state()
+    return per_call_us(lambda: controller.update(0.0, state, REF, MEAS, 1e-3), number)
+
+
+REF = Setpoint(q=(0.2, -0.1, 0.1), dq=(0.3, 0.2, 0.01), ddq=(-0.5, 0.4, 0.0))
+MEAS = Measurement(q=(0.21, -0.09, 0.1005), dq=(0.28, 0.22, 0.011))
+
+
 def main() -> None:
-    model = NominalModel(ModelParams())
-    ref = Setpoint(q=(0.2, -0.1, 0.1), dq=(0.3, 0.2, 0.01), ddq=(-0.5, 0.4, 0.0))
-    meas = Measurement(q=(0.21, -0.09, 0.1005), dq=(0.28, 0.22, 0.011))
-    print("per update / step (plain floats), µs")
+    params = ModelParams()
+    model, generic = NominalModel(params), DhReferenceModel(params)
+    meas = MEAS
+
+    print("per update / step (plain floats), µs: generic DH model | closed form | ratio")
     for name, params_type in CONTROLLER_TYPES.items():
-        controller = build_controller(params_type(), model)
-        state = controller.initial_state()
-        us = per_call_us(lambda c=controller, s=state: c.update(0.0, s, ref, meas, 1e-3), 2000)
-        print(f"  {name:<6} update          {us:8.1f}")
-    model_us = per_call_us(lambda: model.dynamics(meas.q, meas.dq), 2000)
-    print(f"  model  M, C, G          {model_us:8.1f}")
+        before = update_us(build_controller(params_type(), generic), 300)
+        after = update_us(build_controller(params_type(), model), 5000)
+        print(f"  {name:<6} update            {before:8.1f} | {after:8.1f} | "
+              f"{before / after:5.1f}×")
+    dq_r, ddq_r = (0.25, 0.21, 0.012), (-0.4, 0.3, 0.01)
+    rows = [
+        ("model  M, C, G", lambda m: m.dynamics(meas.q, meas.dq)),
+        ("model  M q̈r + C q̇r + G", lambda m: m.reference_torque(meas.q, meas.dq, dq_r, ddq_r)),
+    ]
+    for label, call in rows:
+        before = per_call_us(lambda call=call: call(generic), 300)
+        after = per_call_us(lambda call=call: call(model), 20000)
+        print(f"  {label:<25} {before:8.1f} | {after:8.1f} | {before / after:5.1f}×")
     plant = default_plant_params()
     plant_state = initial_state(plant)
-    print(f"  plant  step (10 sub)    "
+    print(f"  plant  step (10 sub)      "
           f"{per_call_us(lambda: step(plant_state, (0.01, 0.01, 0.001), 1e-3, plant), 500):8.1f}")
 
     m, c, g = model.dynamics(meas.q, meas.dq)

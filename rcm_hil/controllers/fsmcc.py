@@ -157,7 +157,10 @@ class FuzzySlidingModeController:
     def _adapt(
         self, theta: tuple[float, ...], dq: float, s: float, dt: float
     ) -> tuple[float, tuple[float, ...]]:
-        """F̂ = θᵀξ(q̇) (N·m) of one joint and θ after one Euler step of eq. 11, clamped."""
+        """F̂ = θᵀξ(q̇) (N·m) of one joint and θ after one Euler step of eq. 11, clamped.
+
+        q̇: the joint's measured velocity (rad/s); s: its sliding variable (rad/s); dt in s.
+        """
         xi = fuzzy_basis(dq, self._centres, self._width)
         step = dt / self._gamma * s
         bound = self._bound

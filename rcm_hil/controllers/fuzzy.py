@@ -18,7 +18,7 @@ def fuzzy_basis(x: float, centres: tuple[float, ...], width: float) -> tuple[flo
     # Shift exponents by their maximum so that far inputs do not underflow every μ to 0.
     exponents = [-(((x - c) / width) ** 2) for c in centres]
     top = max(exponents)
-    exp = math.exp
+    exp = math.exp  # a local name: looked up once, not once per centre
     mu = [exp(z - top) for z in exponents]
     total = sum(mu)
     return tuple([m / total for m in mu])

@@ -103,7 +103,7 @@ class NominalModel:
             (self._a_xx + m7z * z - self._j_zz) * s * c - j_xz * (c * c - s * s),
             m7z * s * s + self._m7cx * s * c,
             -self._j_xy * c - j_yz * s,
-            self._m7cy * c,
+            -self._m7cy * c,
             m7z,
         )
 

@@ -212,7 +212,8 @@ def test_unknown_arguments_are_named_in_the_log(make_bus, caplog: pytest.LogCapt
                                                 ) -> None:
     with caplog.at_level("WARNING"):
         make_bus(endpont="typo", single_handle=True)
-    assert "ignoring argument(s) endpont, single_handle" in caplog.text
+    # single_handle is python-can's own (its CLI tools always pass it): not worth a warning.
+    assert "ignoring argument(s) endpont\n" in caplog.text
 
 
 def test_client_mode_without_a_router_fails_to_initialise(make_bus) -> None:

@@ -40,12 +40,20 @@ def matvec(m: Mat3, v: Vec3) -> Vec3:
 
 
 def transpose(m: Mat3) -> Mat3:
-    return tuple(tuple(m[r][c] for r in range(3)) for c in range(3))  # type: ignore[return-value]
+    return (
+        (m[0][0], m[1][0], m[2][0]),
+        (m[0][1], m[1][1], m[2][1]),
+        (m[0][2], m[1][2], m[2][2]),
+    )
 
 
 def matmul(a: Mat3, b: Mat3) -> Mat3:
     bt = transpose(b)
-    return tuple(tuple(dot(row, col) for col in bt) for row in a)  # type: ignore[return-value]
+    return (
+        (dot(a[0], bt[0]), dot(a[0], bt[1]), dot(a[0], bt[2])),
+        (dot(a[1], bt[0]), dot(a[1], bt[1]), dot(a[1], bt[2])),
+        (dot(a[2], bt[0]), dot(a[2], bt[1]), dot(a[2], bt[2])),
+    )
 
 
 class Frames:
@@ -134,9 +142,9 @@ class DhReferenceModel:
         return [(m, inertia, *_link_jacobians(f, i, com))
                 for i, (m, com, inertia) in enumerate(self._links)]
 
-    def M(self, q: Vec3) -> Mat3:
+    def M(self, q: Vec3, terms=None) -> Mat3:
         h = [[0.0] * 3 for _ in range(3)]
-        for m, inertia, jv, wb, _, _ in self._terms(q):
+        for m, inertia, jv, wb, _, _ in terms or self._terms(q):
             for k in range(len(jv)):
                 for col in range(len(jv)):
                     h[k][col] += m * dot(jv[k], jv[col]) + _weighted(inertia, wb[k], wb[col])
@@ -144,9 +152,9 @@ class DhReferenceModel:
             h[k][k] += self.params.reflected_inertia[k]
         return tuple(tuple(row) for row in h)  # type: ignore[return-value]
 
-    def C(self, q: Vec3, dq: Vec3) -> Mat3:
+    def C(self, q: Vec3, dq: Vec3, terms=None) -> Mat3:
         dh = [[[0.0] * 3 for _ in range(3)] for _ in range(3)]  # dh[n][k][l] = ∂H_kl/∂q_n
-        for m, inertia, jv, wb, djv, dwb in self._terms(q):
+        for m, inertia, jv, wb, djv, dwb in terms or self._terms(q):
             for n in range(len(djv)):
                 for k in range(len(jv)):
                     for col in range(len(jv)):
@@ -164,10 +172,10 @@ class DhReferenceModel:
             for k in range(3)
         )
 
-    def G(self, q: Vec3) -> Vec3:
+    def G(self, q: Vec3, terms=None) -> Vec3:
         # U = −Σ m_i g0·p_ci  ⇒  G_k = −Σ m_i g0·J_v,i[:, k]
         g = tuple(self.params.gravity)
-        terms = self._terms(q)
+        terms = terms or self._terms(q)
         return tuple(  # type: ignore[return-value]
             -sum(m * dot(g, jv[k]) for m, _, jv, _, _, _ in terms if k < len(jv))
             for k in range(3)
@@ -184,7 +192,10 @@ class DhReferenceModel:
         return tuple(self.params.viscous)  # type: ignore[return-value]
 
     def dynamics(self, q: Vec3, dq: Vec3, q_gravity: Vec3 | None = None):
-        return self.M(q), self.C(q, dq), self.G(q if q_gravity is None else q_gravity)
+        """(M, C, G) sharing one kinematics pass, as the first controller model did."""
+        terms = self._terms(q)
+        return (self.M(q, terms), self.C(q, dq, terms),
+                self.G(q, terms) if q_gravity is None else self.G(q_gravity))
 
     def reference_torque(self, q: Vec3, dq: Vec3, dq_r: Vec3, ddq_r: Vec3,
                          q_gravity: Vec3 | None = None) -> Vec3:

@@ -1,4 +1,4 @@
-"""The project's own rules, checked with every test run: ruff and the import contracts (DESIGN §8)."""
+"""The project's own rules, checked with every test run: ruff and import contracts (DESIGN §8)."""
 
 import subprocess
 import sys

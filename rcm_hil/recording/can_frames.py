@@ -1,30 +1,22 @@
 """Splitting a virtual-bus burst into one JSON message per CAN frame for ``/can/frames``.
 
-The burst layout is the one of ``drivers.transport.burst_codec`` (version 1): a 28-byte header
-``<BBHQQd`` (magic 0xCA, version, frame count, sender id, sequence number of the first frame,
-sender time in s since the epoch), then 14 bytes ``<IBB8s`` per frame (arbitration id, flags:
-bit 0 extended, bit 1 remote, bit 2 error frame; dlc; data zero padded to 8 bytes).
-
-That module imports python-can, which the bench application may not import (an import-linter
-contract), so the layout is read here, in this one place; a test checks it against the codec's
-own encoder.
+The burst layout is `drivers.transport.burst_codec`'s; only the JSON form is made here.
 """
 
-import struct
 from dataclasses import dataclass
 
 import orjson
 
-_HEADER = struct.Struct("<BBHQQd")
-_FRAME = struct.Struct("<IBB8s")
-_MAGIC = 0xCA
-_VERSION = 1
-_EXTENDED, _REMOTE, _ERROR = 0x01, 0x02, 0x04
+from drivers.transport.burst_codec import (
+    FLAG_ERROR,
+    FLAG_EXTENDED,
+    FLAG_REMOTE,
+    BurstDecodeError,
+    decode_header,
+    iter_frames,
+)
 
-
-class BurstError(ValueError):
-    """A payload that is not a version-1 burst of the virtual bus."""
-
+BurstError = BurstDecodeError
 
 @dataclass(frozen=True, slots=True)
 class CanBurst:
@@ -36,29 +28,20 @@ class CanBurst:
     sender_time: float
     messages: tuple[bytes, ...]
 
-
 def split_burst(channel: str, payload: bytes) -> CanBurst:
     """Decode ``payload`` received on CAN channel ``channel``.
 
-    :raises BurstError: wrong magic, version or length.
+    :raises BurstDecodeError: wrong magic, version or length.
     """
-    if len(payload) < _HEADER.size:
-        raise BurstError(f"payload of {len(payload)} bytes is shorter than a burst header")
-    magic, version, count, sender, first_seq, sender_time = _HEADER.unpack_from(payload)
-    if magic != _MAGIC or version != _VERSION:
-        raise BurstError(f"not a version-{_VERSION} burst (magic 0x{magic:02X}, "
-                         f"version {version})")
-    if len(payload) != _HEADER.size + _FRAME.size * count:
-        raise BurstError(f"{count} frames need {_HEADER.size + _FRAME.size * count} bytes, "
-                         f"payload has {len(payload)}")
+    header = decode_header(payload)
+    first_seq, sender, sender_time = header.first_seq, header.sender, header.sender_time
     messages = tuple(
         orjson.dumps({
             "seq": first_seq + index, "t": sender_time, "channel": channel, "sender": sender,
-            "id": arbitration_id, "extended": bool(flags & _EXTENDED),
-            "remote": bool(flags & _REMOTE), "error": bool(flags & _ERROR), "dlc": dlc,
-            "data": "" if flags & _REMOTE else data8[:dlc].hex(),
+            "id": arbitration_id, "extended": bool(flags & FLAG_EXTENDED),
+            "remote": bool(flags & FLAG_REMOTE), "error": bool(flags & FLAG_ERROR), "dlc": dlc,
+            "data": "" if flags & FLAG_REMOTE else data8[:dlc].hex(),
         })
-        for index, (arbitration_id, flags, dlc, data8)
-        in enumerate(_FRAME.iter_unpack(memoryview(payload)[_HEADER.size:]))
+        for index, (arbitration_id, flags, dlc, data8) in enumerate(iter_frames(payload))
     )
     return CanBurst(sender, first_seq, sender_time, messages)

@@ -24,8 +24,9 @@ import orjson
 import zenoh
 from mcap.writer import LIBRARY_IDENTIFIER, CompressionType, Writer
 
+from drivers.transport.burst_codec import BurstDecodeError
 from drivers.transport.zenoh_session import ZenohMode, open_session
-from rcm_hil.recording.can_frames import BurstError, split_burst
+from rcm_hil.recording.can_frames import split_burst
 from rcm_hil.recording.errors import RecordingError
 from rcm_hil.recording.loss import SeqGapCounter, StreamCount
 from rcm_hil.recording.schemas import MESSAGE_ENCODING, SCHEMA_ENCODING, schema_bytes
@@ -217,7 +218,7 @@ class Recorder:
     def _write_burst(self, target: Route, channel: str, payload: bytes, log_time: int) -> None:
         try:
             burst = split_burst(channel, payload)
-        except BurstError:
+        except BurstDecodeError:
             self._malformed += 1
             return
         self._gaps.add(f"{target.topic}/{channel}/{burst.sender}", burst.first_seq,

@@ -77,12 +77,12 @@ def test_duplicate_key_is_an_error():
 
 
 def test_python_tags_are_refused():
-    with pytest.raises(ConfigError, match="bench.yaml: line 1"):
+    with pytest.raises(ConfigError, match=r"bench\.yaml: line 1"):
         parse_yaml("name: !!python/object/apply:os.system ['true']\n", "bench.yaml")
 
 
 def test_syntax_error_names_line():
-    with pytest.raises(ConfigError, match="bench.yaml: line 2"):
+    with pytest.raises(ConfigError, match=r"bench\.yaml: line 2"):
         parse_yaml("name: x\n  lam: [1, 2\n", "bench.yaml")
 
 
@@ -92,5 +92,5 @@ def test_override_sets_nested_value_and_rejects_missing_path():
     assert from_data(Root, data, "bench.yaml").law == Gains(kp=2.5)
     with pytest.raises(ConfigError, match="--set: nope: no such key"):
         apply_override(data, "nope.kp=1", lambda t: parse_yaml(t, "--set"))
-    with pytest.raises(ConfigError, match="expected key.path=value"):
+    with pytest.raises(ConfigError, match=r"expected key\.path=value"):
         apply_override(data, "law.params.kp", lambda t: parse_yaml(t, "--set"))

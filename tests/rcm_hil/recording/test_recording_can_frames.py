@@ -4,8 +4,8 @@ import can
 import orjson
 import pytest
 
-from drivers.transport.burst_codec import encode_burst
-from rcm_hil.recording.can_frames import BurstError, split_burst
+from drivers.transport.burst_codec import BurstDecodeError, encode_burst
+from rcm_hil.recording.can_frames import split_burst
 
 # Version-1 burst: 2 frames from sender 0x2A, first seq 10, sender time 1.5 s;
 # SYNC (0x080, no data) and RPDO1 of node 5 (0x205: controlword 0x000F, torque 16 ‰).
@@ -48,11 +48,11 @@ def test_layout_agrees_with_the_burst_codec():
 
 
 @pytest.mark.parametrize(("payload", "reason"), [
-    (b"", "shorter than a burst header"),
+    (b"", "shorter than a header"),
     (b"\xcb" + BURST[1:], "magic 0xCB"),
     (BURST[:1] + b"\x02" + BURST[2:], "version 2"),
     (BURST[:-1], "2 frames need 56 bytes, payload has 55"),
 ])
 def test_a_payload_that_is_not_a_burst_is_refused(payload, reason):
-    with pytest.raises(BurstError, match=reason):
+    with pytest.raises(BurstDecodeError, match=reason):
         split_burst("vcan0", payload)

@@ -65,8 +65,9 @@ class Emulator:
         self.state = initial_state(plant)
         self._sensors = self._axis_sensors()
         self._last_sync: float | None = None
-        # Called at each SYNC with the plant still at the sampled instant (telemetry of truth).
-        self.before_sync: Callable[[], None] | None = None
+        # Called at each SYNC once the TPDOs are out (off the reply's critical path), with the
+        # plant still at the sampled instant: telemetry of the truth.
+        self.on_sampled: Callable[[], None] | None = None
         self._syncs = self._frames_in = self._frames_out = self._bus_errors = 0
 
     @property
@@ -95,13 +96,13 @@ class Emulator:
 
     def on_sync(self, now: float) -> None:
         """One SYNC at `now` (s): TPDOs of all drives in one burst, then the plant advances."""
-        if self.before_sync is not None:
-            self.before_sync()
         sensors = self._sensors
         out = [f for drive, s in zip(self.drives, sensors, strict=True)
                for f in drive.on_sync(now, s)]
         self._send(out)
         self._syncs += 1
+        if self.on_sampled is not None:
+            self.on_sampled()
         if self.clock == "lockstep":
             dt = self.period
         else:

@@ -131,6 +131,10 @@ class ZenohCanBus(can.BusABC):
     :param faults: a :class:`FaultPlan`, its text form or ``None``.
     :param config_file: a Zenoh configuration file (remote benches).
     :param allow_remote: accept endpoints beyond loopback (remote benches).
+    :param session: an open Zenoh session of this process to carry the bus (the bench's
+        processes keep one session each: a second one would add a hop to every frame); the bus
+        does not close it. ``endpoint``, ``mode``, ``config_file`` and ``allow_remote`` are then
+        the session's business.
 
     Every value may come as a string, as python-can's command-line tools pass them.
     """
@@ -140,7 +144,8 @@ class ZenohCanBus(can.BusABC):
                  key_prefix: str = "rcm/local", bitrate: int | str = 1_000_000,
                  receive_own_messages: bool | str = False,
                  faults: FaultPlan | str | None = None, config_file: str | None = None,
-                 allow_remote: bool | str = False, **kwargs: Any) -> None:
+                 allow_remote: bool | str = False, session: zenoh.Session | None = None,
+                 **kwargs: Any) -> None:
         self._check_generic_kwargs(kwargs)
         channel = str(channel)
         if mode not in BUS_MODES:
@@ -169,10 +174,16 @@ class ZenohCanBus(can.BusABC):
         self._expected_seq: dict[int, int] = {}
         super().__init__(channel, can_filters)
         try:
-            self._session, self.mode = self._open(mode, config_file,
-                                                  _as_bool("allow_remote", allow_remote))
+            self._owns_session = session is None
+            if session is None:
+                self._session, self.mode = self._open(mode, config_file,
+                                                      _as_bool("allow_remote", allow_remote))
+            else:
+                self._session, self.mode = session, "shared session"
+            # DROP, never BLOCK: a stalled receiver (a paused recorder) must cost that receiver
+            # frames, which it sees as sequence gaps, not stall the sender's control loop.
             self._publisher = self._session.declare_publisher(
-                self.key, congestion_control=zenoh.CongestionControl.BLOCK,
+                self.key, congestion_control=zenoh.CongestionControl.DROP,
                 reliability=zenoh.Reliability.RELIABLE, express=True,
                 allowed_destination=zenoh.Locality.REMOTE)
             self._subscriber = self._session.declare_subscriber(
@@ -260,8 +271,8 @@ class ZenohCanBus(can.BusABC):
     # -- sending ---------------------------------------------------------------------------
 
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
-        """Send one frame (a burst of one). ``timeout`` is not used: sending blocks only while
-        Zenoh's queue is full.
+        """Send one frame (a burst of one). ``timeout`` is not used: sending never blocks for
+        long (a full link drops after ``WAIT_BEFORE_DROP_US``).
 
         :raises can.CanOperationError: when the bus is off.
         """
@@ -472,4 +483,5 @@ class ZenohCanBus(can.BusABC):
         self._delay_line.close()
         self._subscriber.undeclare()
         self._publisher.undeclare()
-        self._session.close()
+        if self._owns_session:
+            self._session.close()

@@ -19,9 +19,11 @@ from rcm_hil.cli.common import add_config_arguments, load_config
 from rcm_hil.cli.run import VIRTUAL
 from rcm_hil.supervisor.run import VIRTUAL_INTERFACE
 from rcm_hil.telemetry import keys
-from rcm_hil.telemetry.liveliness import declare_alive
+from rcm_hil.telemetry.liveliness import declare_alive, wait_alive
 from rcm_hil.telemetry.messages import PlantTruth
 from rcm_hil.telemetry.publisher import TelemetryPublisher
+
+RECORDER_WAIT_S = 10.0
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -66,10 +68,13 @@ def main(args: argparse.Namespace) -> int:
     interface = VIRTUAL_INTERFACE if args.bus == VIRTUAL else args.bus
     channel = args.channel or config.bus.channel
     kwargs: dict[str, object] = {"bitrate": config.bus.bitrate}
+    session = telemetry = token = None
+    if args.run_id:
+        session = open_session(connect=[args.endpoint], mode="client")
     if interface == VIRTUAL_INTERFACE:
-        if args.run_id:
-            kwargs |= {"endpoint": args.endpoint, "mode": "client",
-                       "key_prefix": keys.run_prefix(args.run_id)}
+        if session is not None:
+            # One session per process: the bus rides on the telemetry session.
+            kwargs |= {"session": session, "key_prefix": keys.run_prefix(args.run_id)}
         elif args.endpoint:
             kwargs |= {"endpoint": args.endpoint, "mode": "auto"}
         else:
@@ -78,25 +83,27 @@ def main(args: argparse.Namespace) -> int:
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda *_: stop.set())
     port = open_port(interface, channel, **kwargs)
-    session = telemetry = token = None
     try:
+        if session is not None:
+            # The drives' power-on boot-up frames belong in the recording: wait for its ear.
+            wait_alive(session, args.run_id, ["recorder"], timeout=RECORDER_WAIT_S)
         emulator = Emulator(port, config.emulator.drives, config.emulator.plant,
                             args.clock or config.clock.mode, config.clock.period)
-        if args.run_id:
-            session = open_session(connect=[args.endpoint], mode="client")
+        if session is not None:
             telemetry = TelemetryPublisher(session, args.run_id, [])
-            emulator.before_sync = _TruthPublisher(emulator, telemetry)
+            emulator.on_sampled = _TruthPublisher(emulator, telemetry)
             token = declare_alive(session, args.run_id, "emulator")
         print(f"emulator: nodes {[d.node for d in config.emulator.drives]} on {interface} "
               f"{channel!r}, {emulator.clock} clock; Ctrl-C stops", flush=True)
         emulator.run(stop)
     finally:
+        if telemetry is not None:
+            telemetry.publish_run_end(emulator.stats.syncs * emulator.period, "emulator")
+            telemetry.close()
         if token is not None:
             token.undeclare()
-        if telemetry is not None:
-            telemetry.close()
+        port.close()
         if session is not None:
             session.close()
-        port.close()
     print(f"emulator: stopped after {emulator.stats.syncs} SYNCs", flush=True)
     return 0

@@ -27,6 +27,7 @@ def main(args: argparse.Namespace) -> int:
         mode="router" if args.listen else "client",
         config=RecorderConfig(flush_interval=args.flush_interval),
         stop_when_lost=("supervisor",),
+        stop_at_end_of=("controller",),
     )
     print(f"recorded {stats.messages} messages to {stats.path}, lost {stats.lost}", flush=True)
     return 0

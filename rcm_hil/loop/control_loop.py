@@ -11,11 +11,19 @@ cause; the loop never re-enables a drive.
 import math
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+from drivers.cia402.states import PowerState
 from drivers.codec.emcy import Emcy as EmcyValue
-from drivers.master.events import BadFrame, BusErrorSeen, EmcyReceived, PowerStateChanged
+from drivers.master.events import (
+    BadFrame,
+    BootUp,
+    BusErrorSeen,
+    EmcyReceived,
+    NetworkEvent,
+    PowerStateChanged,
+)
 from rcm_hil.controllers.base import Controller
 from rcm_hil.hardware.cia402_system import Cia402System
 from rcm_hil.loop.pacer import Pacer
@@ -102,30 +110,44 @@ class ControlLoop:
         self.events += 1
         self.telemetry.publish_event(t, Event(level, name, message))
 
-    def _network_events(self, t: float, events: tuple) -> StopCause | None:
-        """Record the events of one cycle; the first that demands a protective stop."""
+    def record_events(self, t: float, events: Sequence[NetworkEvent]) -> StopCause | None:
+        """Record network events of a cycle; the first that demands a protective stop."""
         cause = None
         for event in events:
             found = stop_cause_of(event)
             if found is not None:
                 cause = cause or found
                 self._event(t, "error", found.kind, found.detail)
-                if isinstance(event, EmcyReceived):
-                    self._drive_status(t, event.node, event.emcy)
-            elif isinstance(event, PowerStateChanged):
-                self._drive_status(t, event.node, None)
-            elif isinstance(event, BadFrame | BusErrorSeen):
-                # error passive / warning, a frame with a wrong DLC: counted and recorded
-                self.warnings += 1
-                self._event(t, "warning", type(event).__name__, event.describe())
+            self._record(t, event)
         return cause
 
-    def _drive_status(self, t: float, node: int, emcy: EmcyValue | None) -> None:
+    def record_boot_events(self, t: float, events: Sequence[NetworkEvent]) -> None:
+        """Record the events of the network's own boot, enable and stop cycles, where boot-ups
+        and requested state changes are what is expected."""
+        for event in events:
+            if isinstance(event, BootUp):
+                self._event(t, "info", "boot-up", event.describe())
+            self._record(t, event)
+
+    def _record(self, t: float, event: NetworkEvent) -> None:
+        if isinstance(event, EmcyReceived):
+            self._drive_status(t, event.node, None, event.emcy)
+        elif isinstance(event, PowerStateChanged):
+            self._drive_status(t, event.node, event.state, None)
+        elif isinstance(event, BadFrame | BusErrorSeen) and stop_cause_of(event) is None:
+            # error passive / warning, a frame with a wrong DLC: counted and recorded
+            self.warnings += 1
+            self._event(t, "warning", type(event).__name__, event.describe())
+
+    def _drive_status(
+        self, t: float, node: int, state: PowerState | None, emcy: EmcyValue | None
+    ) -> None:
         drive = next(d for d in self.system.network.drives if d.node == node)
-        state = drive.state.value if drive.state else "unknown"
+        state = state or drive.state
         text = None if emcy is None else Emcy(emcy.code, emcy.register, emcy.describe())
         self.telemetry.publish_drive_status(
-            t, DriveStatus(node, state, drive.statusword or 0, text)
+            t,
+            DriveStatus(node, state.value if state else "unknown", drive.statusword or 0, text),
         )
 
     def run(self, stop: StopSignal) -> LoopOutcome:
@@ -151,7 +173,7 @@ class ControlLoop:
             result = sample.result
             t = (result.index - 1) * period
             if result.events:
-                cause = self._network_events(t, result.events)
+                cause = self.record_events(t, result.events)
             for s in result.samples:
                 if s.misses >= limits.max_consecutive_missing:
                     cause = cause or StopCause(

@@ -29,6 +29,12 @@ class SeqGapCounter:
         self._received[stream] = self._received.get(stream, 0) + count
         self._next[stream] = max(self._next.get(stream, 0), first_seq + count)
 
+    def expect(self, stream: str, total: int) -> None:
+        """The sender says it sent ``total`` messages (seq 0 … total − 1) on ``stream``: what
+        never arrived at the tail counts as lost too."""
+        self._received.setdefault(stream, 0)
+        self._next[stream] = max(self._next.get(stream, 0), total)
+
     def counts(self) -> dict[str, StreamCount]:
         """Stream → counts so far, streams in the order first seen."""
         return {stream: StreamCount(received, max(0, self._next[stream] - received))

@@ -8,6 +8,7 @@ an MCAP recording at all raises :class:`RecordingError` naming the file and the 
 """
 
 import os
+import struct
 from collections import defaultdict
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -15,6 +16,8 @@ from typing import Any
 
 import orjson
 from mcap.decoder import DecoderFactory
+from mcap.exceptions import McapError
+from mcap.reader import make_reader
 from mcap.records import Channel, Footer, Message, Metadata, Schema, Statistics
 
 from rcm_hil.recording.errors import RecordingError
@@ -146,3 +149,13 @@ def _decoder(channel: Channel, schema: Schema | None,
         if decode is not None:
             return decode
     return None
+
+
+def read_metadata(path: str | os.PathLike[str]) -> dict[str, dict[str, str]]:
+    """The metadata records of a finished recording, found through its summary (no message is
+    read); empty when the file has no summary (a cut file: `read_run` recovers it)."""
+    try:
+        with open(path, "rb") as stream:
+            return {m.name: dict(m.metadata) for m in make_reader(stream).iter_metadata()}
+    except (OSError, McapError, ValueError, struct.error):
+        return {}

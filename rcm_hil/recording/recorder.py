@@ -14,7 +14,7 @@ import signal
 import socket
 import threading
 import time
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from importlib.metadata import version
@@ -40,6 +40,7 @@ RECORDER_ROLE = "recorder"
 RUN_METADATA = "run"
 RECORDER_METADATA = "recorder"
 LOSS_METADATA = "recorder.loss"
+END_METADATA = "run.end"
 
 _NS_PER_S = 1_000_000_000
 _STOP = None  # queue sentinel
@@ -94,12 +95,16 @@ class Recorder:
     :param can_keys: extra key expressions carrying virtual-bus bursts outside
         ``rcm/<run-id>/**`` (a bus with another key prefix); the channel name is the last chunk.
     :param metadata: extra entries for the recorder's own metadata record.
+    :param on_end: called (on the writer thread) with the role of each process whose
+        ``run/end`` message was written: everything that process published before it is in.
     """
 
     def __init__(self, session: zenoh.Session, run_id: str, path: str | os.PathLike[str],
                  config: RecorderConfig = RecorderConfig(), *, can_keys: Iterable[str] = (),
-                 metadata: Mapping[str, object] | None = None) -> None:
+                 metadata: Mapping[str, object] | None = None,
+                 on_end: Callable[[str], None] | None = None) -> None:
         self.run_id = run_id
+        self._on_end = on_end
         self.path = str(path)
         self._config = config
         self._queue: queue.Queue = queue.Queue(config.queue_size)
@@ -201,6 +206,9 @@ class Recorder:
         numbered = isinstance(seq, int) and seq >= 0 and isinstance(t, int | float)
         if numbered:
             self._gaps.add(target.topic, seq)
+        if target.kind == "end":
+            self._end_of(message)
+            return
         if target.kind == "metadata":
             content = message.get("metadata")
             if not isinstance(content, dict):
@@ -214,6 +222,18 @@ class Recorder:
                                  publish_time=publish_time,
                                  sequence=seq & 0xFFFFFFFF if numbered else 0)
         self._messages += 1
+
+    def _end_of(self, message: dict) -> None:
+        role, sent = message.get("role"), message.get("sent")
+        if not isinstance(role, str) or not isinstance(sent, dict):
+            self._malformed += 1
+            return
+        for topic, total in sent.items():
+            if isinstance(total, int):
+                self._gaps.expect(topic, total)
+        self._writer.add_metadata(f"{END_METADATA}.{role}", _as_metadata(sent))
+        if self._on_end is not None:
+            self._on_end(role)
 
     def _write_burst(self, target: Route, channel: str, payload: bytes, log_time: int) -> None:
         try:
@@ -272,9 +292,11 @@ class Recorder:
 def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
                  stop: threading.Event | None = None, *, mode: ZenohMode = "client",
                  config: RecorderConfig = RecorderConfig(),
-                 stop_when_lost: Iterable[str] = ()) -> RecorderStats:
+                 stop_when_lost: Iterable[str] = (),
+                 stop_at_end_of: Iterable[str] = ()) -> RecorderStats:
     """Record run ``run_id`` into ``path`` until ``stop`` is set, SIGINT or SIGTERM arrives,
-    or one of the roles ``stop_when_lost`` (e.g. ``("supervisor",)``) loses its token.
+    one of the roles ``stop_when_lost`` (e.g. ``("supervisor",)``) loses its token, or the
+    ``run/end`` message of one of the roles ``stop_at_end_of`` has been written.
 
     Opens its own session on ``endpoint`` (a client of the run's router by default), declares
     ``alive/recorder`` once subscribed — the supervisor's readiness signal — and ends the file
@@ -290,7 +312,9 @@ def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
     session = open_session(connect=[endpoint], mode=mode) if mode == "client" else \
         open_session(listen=[endpoint], mode=mode)
     try:
-        recorder = Recorder(session, run_id, Path(path), config)
+        enders = frozenset(stop_at_end_of)
+        recorder = Recorder(session, run_id, Path(path), config,
+                            on_end=lambda role: stop.set() if role in enders else None)
         watcher = watch_alive(session, run_id, stop_when_lost, lambda _role: stop.set())
         token = declare_alive(session, run_id, RECORDER_ROLE)
         try:

@@ -7,7 +7,7 @@ from rcm_hil.recording.schemas import CAN_FRAME, CONTROLLER_STATE, DRIVE_STATUS,
 
 CAN_TOPIC = "/can/frames"
 
-RouteKind = Literal["json", "can", "metadata"]
+RouteKind = Literal["json", "can", "metadata", "end"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -16,8 +16,9 @@ class Route:
 
     kind ``json``: the payload is written unchanged on ``topic``; ``can``: a burst of the
     virtual bus, split into one ``topic`` message per frame; ``metadata``: a JSON object written
-    as an MCAP metadata record. ``schema`` is a name of :data:`schemas.SCHEMAS`, or ``None`` for
-    a key the bench does not know (recorded schemaless, so nothing published is lost).
+    as an MCAP metadata record; ``end``: a process's last message (how many it sent per
+    topic). ``schema`` is a name of :data:`schemas.SCHEMAS`, or ``None`` for a key the bench
+    does not know (recorded schemaless, so nothing published is lost).
     """
 
     kind: RouteKind
@@ -41,6 +42,8 @@ def route(relative_key: str) -> Route:
     parts = relative_key.split("/")
     if len(parts) == 3 and parts[0] == "drives" and parts[2] == "status" and parts[1].isdigit():
         return Route("json", f"/{relative_key}", DRIVE_STATUS["title"])
+    if len(parts) == 3 and parts[:2] == ["run", "end"]:
+        return Route("end", f"/{relative_key}", None)
     if len(parts) == 2 and parts[0] == "can":
         return Route("can", CAN_TOPIC, CAN_FRAME["title"])
     return Route("json", f"/{relative_key}", None)

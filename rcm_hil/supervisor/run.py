@@ -14,6 +14,7 @@ import secrets
 import shutil
 import signal
 import socket
+import subprocess
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -34,6 +35,8 @@ from rcm_hil.loop.control_loop import ControlLoop, LoopOutcome, StopSignal
 from rcm_hil.loop.pacer import LockstepPacer, RealtimePacer
 from rcm_hil.loop.safety import StopCause
 from rcm_hil.model.nominal import NominalModel
+from rcm_hil.recording.reader import read_metadata
+from rcm_hil.recording.recorder import LOSS_METADATA
 from rcm_hil.supervisor.bus_budget import check_bus_budget
 from rcm_hil.supervisor.processes import Child, describe_exit, spawn_rcm_hil
 from rcm_hil.telemetry import keys
@@ -45,7 +48,7 @@ from rcm_hil.trajectories.registry import build_trajectory
 
 READY_TIMEOUT_S = 20.0
 STOP_WAIT_S = 0.5  # per drive command when stopping
-RECORDER_DRAIN_S = 0.3  # let the last telemetry reach the recorder before it closes the file
+RECORDER_FINISH_S = 10.0  # for the recorder to write what it has after the end-of-run message
 VIRTUAL_INTERFACE = "rcm_virtual"
 
 
@@ -61,6 +64,7 @@ class RunReport:
     bus_stats: object | None  # the virtual bus's statistics, None on real hardware
     bus_load: float  # fraction of the period the configured cycle's frames need
     pids: dict[str, int]
+    recording: dict[str, str]  # the recorder's loss report, empty when the file has no summary
 
     @property
     def exit_code(self) -> int:
@@ -192,11 +196,8 @@ class _Run:
         bus, clock = self.config.bus, self.config.clock
         kwargs: dict[str, object] = {"bitrate": bus.bitrate}
         if bus.interface == VIRTUAL_INTERFACE and bus.emulate:
-            kwargs |= {
-                "endpoint": self.endpoint,
-                "mode": "client",
-                "key_prefix": keys.run_prefix(self.run_id),
-            }
+            # The run's own session carries the bus: one hop to the emulator, not two.
+            kwargs |= {"session": self.session, "key_prefix": keys.run_prefix(self.run_id)}
         elif bus.interface == VIRTUAL_INTERFACE:
             # drives on the channel's own virtual bus, e.g. a separate `rcm-hil emulate`
             kwargs["mode"] = "client"
@@ -221,24 +222,20 @@ class _Run:
 
     # --- stop -----------------------------------------------------------------------------
 
-    def stop_children(self) -> dict[str, str]:
-        """Emulator first, recorder last (it closes the MCAP); how each one ended."""
-        ended = {}
+    def stop_children(self, bench_time: float) -> None:
+        """Emulator first; then this process's end-of-run message, after which the recorder
+        has everything, closes the MCAP and exits by itself (SIGTERM if it does not)."""
         emulator = self.children.get("emulator")
         if emulator is not None:
-            ended["emulator"] = (
-                describe_exit(emulator.process.poll())
-                if not emulator.alive()
-                else describe_exit(emulator.stop(signal.SIGTERM))
-            )
+            emulator.stop(signal.SIGTERM)
+        if self.telemetry is not None:
+            self.telemetry.publish_run_end(bench_time, "controller")
         recorder = self.children.get("recorder")
         if recorder is not None:
-            if recorder.alive():
-                time.sleep(RECORDER_DRAIN_S)
-                ended["recorder"] = describe_exit(recorder.stop(signal.SIGTERM, timeout=10.0))
-            else:
-                ended["recorder"] = describe_exit(recorder.process.poll())
-        return ended
+            try:
+                recorder.process.wait(RECORDER_FINISH_S)
+            except subprocess.TimeoutExpired:
+                recorder.stop(signal.SIGTERM, timeout=10.0)
 
     def close(self) -> None:
         for child in self.children.values():
@@ -304,12 +301,16 @@ def run_bench(
             run.telemetry,
             progress,
         )
+        network = system.network
+        loop.record_boot_events(0.0, network.log)  # the state changes of boot and enable
+        network.log.clear()
         outcome = loop.run(run.stop)
         if outcome.stop is not None:
             failure = f"protective stop: {outcome.stop}"
             system.protective_stop(STOP_WAIT_S)
         else:
             system.shut_down(STOP_WAIT_S)
+        loop.record_boot_events(outcome.bench_time, network.log)  # the stop's state changes
     except _RunFailed as exc:
         failure = str(exc)
         run.event("error", "run failed", failure)
@@ -322,7 +323,7 @@ def run_bench(
                    if not c.alive()]
         if system is not None:
             system.close()
-        run.stop_children()
+        run.stop_children(outcome.bench_time if outcome is not None else 0.0)
         for signum, handler in previous.items():
             signal.signal(signum, handler)
         bus_stats = getattr(run.port.bus, "stats", None) if run.port is not None else None
@@ -330,5 +331,6 @@ def run_bench(
     if crashed:
         failure = "; ".join([failure or "run ended early", *crashed])
     return RunReport(
-        run.run_id, mcap_path, outcome, failure, wall, bus_stats, load, getattr(run, "pids", {})
+        run.run_id, mcap_path, outcome, failure, wall, bus_stats, load, getattr(run, "pids", {}),
+        read_metadata(mcap_path).get(LOSS_METADATA, {}),
     )

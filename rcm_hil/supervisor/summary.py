@@ -52,6 +52,12 @@ def format_summary(report: RunReport, config: BenchConfig) -> str:
             f", drops seen {stats.drops_seen}"
         )
     lines.append(can_line)
+    recording = report.recording
+    if recording:
+        lines.append(f"  recorder: {recording.get('messages', '?')} messages, "
+                     f"lost {recording.get('lost', '?')}")
+    else:
+        lines.append("  recorder: the file has no summary (cut); rcm-hil info recovers it")
     lines.append(f"  faults: {report.failure or 'none'}")
     lines.append(f"  MCAP: {report.mcap_path}")
     return "\n".join(lines)

@@ -71,3 +71,9 @@ def encode_event(seq: int, t: float, event: Event) -> bytes:
 def encode_run_metadata(seq: int, t: float, metadata: Mapping[str, object]) -> bytes:
     """``/run/metadata`` message: ``metadata`` (JSON-serialisable values) under its own key."""
     return orjson.dumps({"seq": seq, "t": t, "metadata": metadata})
+
+
+def encode_run_end(seq: int, t: float, end: tuple[str, Mapping[str, int]]) -> bytes:
+    """``/run/end/<role>`` message: the role and, per MCAP topic, how many messages it sent."""
+    role, sent = end
+    return orjson.dumps({"seq": seq, "t": t, "role": role, "sent": sent})

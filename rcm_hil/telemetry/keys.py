@@ -54,6 +54,11 @@ def run_metadata(run_id: str) -> str:
     return f"{run_prefix(run_id)}/run/metadata"
 
 
+def run_end(run_id: str, role: str) -> str:
+    """``rcm/<run-id>/run/end/<role>``: a process's last message, with how many it sent."""
+    return f"{run_prefix(run_id)}/run/end/{check_chunk(role, 'role')}"
+
+
 def can_channel(run_id: str, channel: str) -> str:
     """``rcm/<run-id>/can/<channel>``: the virtual bus's bursts for one CAN channel."""
     return f"{run_prefix(run_id)}/can/{check_chunk(channel, 'CAN channel')}"

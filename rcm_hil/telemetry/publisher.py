@@ -1,6 +1,6 @@
 """Publishing the bench's telemetry on Zenoh without ever holding up the control loop."""
 
-import itertools
+import threading
 from collections.abc import Callable, Iterable, Mapping
 
 import zenoh
@@ -11,6 +11,7 @@ from rcm_hil.telemetry.encoding import (
     encode_drive_status,
     encode_event,
     encode_plant_truth,
+    encode_run_end,
     encode_run_metadata,
 )
 from rcm_hil.telemetry.messages import ControllerState, DriveStatus, Event, PlantTruth
@@ -21,19 +22,22 @@ DEFAULT_NODES: tuple[int, ...] = (5, 6, 7)
 class _Topic:
     """One declared Zenoh publisher and the sequence counter of its topic."""
 
-    __slots__ = ("_counter", "_publisher")
+    __slots__ = ("_lock", "_publisher", "sent", "topic")
 
-    def __init__(self, session: zenoh.Session, key: str,
+    def __init__(self, session: zenoh.Session, key: str, topic: str,
                  congestion: zenoh.CongestionControl) -> None:
         self._publisher = session.declare_publisher(
             key, encoding=zenoh.Encoding.APPLICATION_JSON, congestion_control=congestion)
-        # itertools.count hands out numbers atomically under the GIL, so events published
-        # from several threads still get distinct, consecutive numbers.
-        self._counter = itertools.count()
+        self.topic = topic  # its MCAP channel name
+        self.sent = 0  # messages published so far = the next seq
+        # Events come from several threads: each must get a distinct, consecutive number.
+        self._lock = threading.Lock()
 
     def put(self, encode: Callable[[int, float, object], bytes], t: float,
             value: object) -> int:
-        seq = next(self._counter)
+        with self._lock:
+            seq = self.sent
+            self.sent = seq + 1
         self._publisher.put(encode(seq, t, value))
         return seq
 
@@ -59,12 +63,15 @@ class TelemetryPublisher:
         """:param nodes: CANopen node ids whose ``/drives/<node>/status`` topic is declared."""
         drop, block = zenoh.CongestionControl.DROP, zenoh.CongestionControl.BLOCK
         self.run_id = run_id
-        self._controller_state = _Topic(session, keys.controller_state(run_id), drop)
-        self._plant_truth = _Topic(session, keys.plant_truth(run_id), drop)
-        self._events = _Topic(session, keys.events(run_id), drop)
-        self._run_metadata = _Topic(session, keys.run_metadata(run_id), block)
-        self._drives = {node: _Topic(session, keys.drive_status(run_id, node), drop)
+        self._controller_state = _Topic(session, keys.controller_state(run_id),
+                                        "/controller/state", drop)
+        self._plant_truth = _Topic(session, keys.plant_truth(run_id), "/plant/truth", drop)
+        self._events = _Topic(session, keys.events(run_id), "/events", drop)
+        self._run_metadata = _Topic(session, keys.run_metadata(run_id), "/run/metadata", block)
+        self._drives = {node: _Topic(session, keys.drive_status(run_id, node),
+                                     f"/drives/{node}/status", drop)
                         for node in nodes}
+        self._session = session
 
     def publish_controller_state(self, t: float, state: ControllerState) -> int:
         return self._controller_state.put(encode_controller_state, t, state)
@@ -86,6 +93,16 @@ class TelemetryPublisher:
     def publish_run_metadata(self, t: float, metadata: Mapping[str, object]) -> int:
         """Publish the run's metadata (resolved configuration, versions, host, PIDs …)."""
         return self._run_metadata.put(encode_run_metadata, t, metadata)
+
+    def publish_run_end(self, t: float, role: str) -> None:
+        """The last message of process ``role``: per topic, how many messages it published, so
+        the recorder counts what was lost at the tail too and knows when it has everything."""
+        topics = [self._controller_state, self._plant_truth, self._events, *self._drives.values()]
+        sent = {topic.topic: topic.sent for topic in topics if topic.sent}
+        end = _Topic(self._session, keys.run_end(self.run_id, role), f"/run/end/{role}",
+                     zenoh.CongestionControl.BLOCK)
+        end.put(encode_run_end, t, (role, sent))
+        end.undeclare()
 
     def close(self) -> None:
         """Undeclare every publisher (the session stays open: it belongs to the caller)."""

@@ -1,7 +1,11 @@
 """Issue 4 acceptance: `rcm-hil run` end to end, as the user runs it (real processes, real
 Zenoh, real MCAP files)."""
 
+import json
 import math
+import os
+import signal
+import time
 
 import pytest
 
@@ -38,17 +42,17 @@ def test_lockstep_run_records_every_cycle_frame_and_truth(tmp_path):
     frames = log.channels["/can/frames"]
     assert len(frames) >= 7 * len(states)
     assert len(log.channels["/plant/truth"]) >= len(states)
+    for node in (5, 6, 7):
+        states_seen = [m["state"] for m in log.channels[f"/drives/{node}/status"]]
+        assert "operation enabled" in states_seen
     run = log.metadata["run"]
     assert run["clock"] == "lockstep"
-    pids = eval_mapping(run["pids"])
+    pids = json.loads(run["pids"])
     assert set(pids) == {"controller", "emulator", "recorder"}
     assert len(set(pids.values())) == 3
-
-
-def eval_mapping(text):
-    import json
-
-    return json.loads(text) if isinstance(text, str) else text
+    assert "config" in run and "versions" in run and run["run_id"]
+    # The recording holds exactly what the controller says it sent.
+    assert int(log.metadata["run.end.controller"]["/controller/state"]) == len(states)
 
 
 def _state_values(path):
@@ -110,3 +114,30 @@ def test_recorder_killed_mid_run_stops_safely_and_file_recovers(tmp_path):
     states = log.channels["/controller/state"]
     assert len(states) > 200
     assert all(math.isfinite(x) for x in states[-1]["q"])
+
+
+def test_a_paused_recorder_costs_the_recorder_data_not_the_run(tmp_path):
+    out = tmp_path / "paused.mcap"
+    run = start_rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration", "8",
+                        "--out", str(out))
+    try:
+        wait_until_cycling(out, run)
+        recorder = wait_for(lambda: children_of(run.pid).get("recorder"), 10, "recorder pid")
+        os.kill(recorder, signal.SIGSTOP)
+        time.sleep(2.0)
+        os.kill(recorder, signal.SIGCONT)
+        stdout, stderr = run.communicate(timeout=90)
+    finally:
+        run.kill()
+    # The control loop went on: no heartbeat loss, no protective stop, a complete file.
+    assert run.returncode == 0, stdout + stderr
+    assert "faults: none" in stdout
+    log = read_run(out)
+    assert log.complete
+    sent = int(log.metadata["run.end.controller"]["/controller/state"])
+    streams = json.loads(log.metadata["recorder.loss"]["streams"])
+    counted = streams["/controller/state"]
+    received = len(log.channels["/controller/state"])
+    # Whatever did not reach the file is counted as lost, to the message.
+    assert counted["received"] == received
+    assert received + counted["lost"] == sent == 8000

@@ -181,7 +181,8 @@ class ZenohCanBus(can.BusABC):
             else:
                 self._session, self.mode = session, "shared session"
             # DROP, never BLOCK: a stalled receiver (a paused recorder) must cost that receiver
-            # frames, which it sees as sequence gaps, not stall the sender's control loop.
+            # frames, which it sees as sequence gaps, not stall the sender's control loop (with
+            # BLOCK it froze the bench for Zenoh's 5 s wait before closing the link).
             self._publisher = self._session.declare_publisher(
                 self.key, congestion_control=zenoh.CongestionControl.DROP,
                 reliability=zenoh.Reliability.RELIABLE, express=True,
@@ -271,8 +272,8 @@ class ZenohCanBus(can.BusABC):
     # -- sending ---------------------------------------------------------------------------
 
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
-        """Send one frame (a burst of one). ``timeout`` is not used: sending never blocks for
-        long (a full link drops after ``WAIT_BEFORE_DROP_US``).
+        """Send one frame (a burst of one). ``timeout`` is not used: a link whose queue stays
+        full (a stalled receiver) drops after Zenoh's wait before drop (1 ms), never blocks.
 
         :raises can.CanOperationError: when the bus is off.
         """

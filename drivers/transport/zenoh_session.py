@@ -34,11 +34,9 @@ _LIVENESS_TIMEOUT = 0.5  # s: a live local listener accepts at once
 _ALLOWED = "unixsock-stream/<path>, or tcp/udp on 127.0.0.0/8, [::1] or localhost"
 
 
-_WAIT_BEFORE_DROP = "transport/link/tx/queue/congestion_control/drop/wait_before_drop"
-_ZENOH_DEFAULT_WAIT_BEFORE_DROP_US = 1000
-WAIT_BEFORE_DROP_US = 50
 _DATA_QUEUE_SIZE = "transport/link/tx/queue/size/data"
-DATA_QUEUE_BATCHES = 16
+_ZENOH_DEFAULT_DATA_QUEUE_BATCHES = 2
+DATA_QUEUE_BATCHES = 16  # zenoh's maximum
 
 
 class ZenohConfigError(ValueError):
@@ -218,11 +216,10 @@ def build_config(*, connect: Sequence[str] = (), listen: Sequence[str] = (),
             _read(config, "scouting/delay") is None:
         # Zenoh otherwise waits 500 ms at open for scouting replies that cannot come.
         config.insert_json5("scouting/delay", "0")
-    if _read(config, _WAIT_BEFORE_DROP) == _ZENOH_DEFAULT_WAIT_BEFORE_DROP_US:
-        # A DROP publisher facing a full link (a paused recorder) would otherwise wait 1 ms
-        # per message, a whole period of the 1 kHz loop; the deeper queue keeps the ordinary
-        # jitter of a loaded machine from ever filling a healthy link.
-        config.insert_json5(_WAIT_BEFORE_DROP, str(WAIT_BEFORE_DROP_US))
+    if _read(config, _DATA_QUEUE_SIZE) == _ZENOH_DEFAULT_DATA_QUEUE_BATCHES:
+        # Every express message (a CAN burst) takes a batch of its own: with zenoh's default of
+        # 2 a burst of frames sent in a row meets a full queue on a loaded machine, and a DROP
+        # publisher (the bus, telemetry) would lose frames of a perfectly healthy link.
         config.insert_json5(_DATA_QUEUE_SIZE, str(DATA_QUEUE_BATCHES))
     problems = effective_config_problems(config)
     if problems and not allow_remote:

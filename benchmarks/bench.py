@@ -60,9 +60,10 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as folder:
         lockstep = bench_run("lockstep", args.duration, Path(folder) / "lockstep.mcap")
-        speed = lockstep.outcome.bench_time / lockstep.wall_time
-        print(f"lockstep: {lockstep.outcome.bench_time:.1f} s bench in {lockstep.wall_time:.2f} s "
-              f"wall = speed factor {speed:.2f} (target >= 3)")
+        speed = lockstep.outcome.bench_time / lockstep.outcome.wall_time
+        print(f"lockstep: {lockstep.outcome.bench_time:.1f} s bench in "
+              f"{lockstep.outcome.wall_time:.2f} s wall of the control loop = speed factor "
+              f"{speed:.2f} (target >= 3); whole run with start-up {lockstep.wall_time:.2f} s")
         realtime = bench_run("realtime", args.duration, Path(folder) / "realtime.mcap")
         bench_err = realtime.outcome.timing.period_error
         bare_err = bare_loop_period_errors(0.001, realtime.outcome.cycles)

@@ -14,13 +14,14 @@ import signal
 import sys
 import threading
 import time
+import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
 from drivers.codec.frame import Frame
 from drivers.codec.sync import SYNC_COB_ID
-from drivers.transport.can_port import CanPort, open_port
+from drivers.transport.can_port import BusError, CanPort, open_port
 from plant_emulator.firmware.drive import AxisSensors, EmulatedDrive
 from plant_emulator.firmware.params import DriveParams, default_drive_params
 from plant_emulator.params import PlantParams, default_plant_params
@@ -29,6 +30,7 @@ from plant_emulator.physics.plant import initial_state, sense, step
 ClockMode = Literal["lockstep", "realtime"]
 POLL_INTERVAL_S = 0.001  # resolution of heartbeats, event timers and timeouts
 MAX_CATCH_UP_PERIODS = 100  # realtime: a longer gap (a paused process) is not integrated
+COAST_AFTER_PERIODS = 5  # realtime: no SYNC for this long and the plant moves on without one
 
 
 @dataclass(frozen=True, slots=True)
@@ -43,6 +45,8 @@ class EmulatorStats:
     """Frames sent, 1."""
     bus_errors: int
     """Error frames received, 1."""
+    handler_errors: int
+    """Frames whose handling raised (reception went on), 1."""
 
 
 class Emulator:
@@ -69,30 +73,50 @@ class Emulator:
         # plant still at the sampled instant: telemetry of the truth.
         self.on_sampled: Callable[[], None] | None = None
         self._syncs = self._frames_in = self._frames_out = self._bus_errors = 0
+        self._handler_errors = 0
 
     @property
     def stats(self) -> EmulatorStats:
-        return EmulatorStats(self._syncs, self._frames_in, self._frames_out, self._bus_errors)
+        return EmulatorStats(self._syncs, self._frames_in, self._frames_out, self._bus_errors,
+                             self._handler_errors)
 
     def run(self, stop: threading.Event) -> None:
         """Serve the bus until `stop` is set."""
-        port, drives = self.port, self.drives
+        port = self.port
         next_poll = time.monotonic()
         while not stop.is_set():
             item = port.recv(max(0.0, next_poll - time.monotonic()))
             now = time.monotonic()
-            if isinstance(item, Frame):
-                self._frames_in += 1
-                if item.can_id == SYNC_COB_ID:
-                    self.on_sync(now)
-                else:
-                    out = [f for drive in drives for f in drive.on_frame(item, now)]
-                    self._send(out)
-            elif item is not None:
-                self._bus_errors += 1  # the drives see no CAN controller: only counted
-            if now >= next_poll:
-                self._send([f for drive in drives for f in drive.poll(now)])
-                next_poll = now + POLL_INTERVAL_S
+            try:
+                self.on_item(item, now)
+                if now >= next_poll:
+                    self.on_poll(now)
+                    next_poll = now + POLL_INTERVAL_S
+            except Exception:  # reception goes on (faults.md): counted, the first one logged
+                self._handler_errors += 1
+                if self._handler_errors == 1:
+                    traceback.print_exc(file=sys.stderr)
+
+    def on_item(self, item: Frame | BusError | None, now: float) -> None:
+        """A frame or bus error received at `now` (s); None when none came."""
+        if isinstance(item, Frame):
+            self._frames_in += 1
+            if item.can_id == SYNC_COB_ID:
+                self.on_sync(now)
+            else:
+                self._send([f for drive in self.drives for f in drive.on_frame(item, now)])
+        elif item is not None:
+            self._bus_errors += 1  # the drives see no CAN controller: only counted
+
+    def on_poll(self, now: float) -> None:
+        """Heartbeats, event timers and timeouts at `now` (s). In realtime the plant also
+        goes on moving without SYNC (a dead controller): it coasts under the drives' torques
+        (zero once they stop) instead of freezing where the last SYNC left it."""
+        self._send([f for drive in self.drives for f in drive.poll(now)])
+        if self.clock == "realtime" and self._last_sync is not None \
+                and now - self._last_sync > COAST_AFTER_PERIODS * self.period:
+            self.advance(min(now - self._last_sync, MAX_CATCH_UP_PERIODS * self.period))
+            self._last_sync = now
 
     def on_sync(self, now: float) -> None:
         """One SYNC at `now` (s): TPDOs of all drives in one burst, then the plant advances."""

@@ -306,6 +306,9 @@ class DriveNetwork:
         except FrameError as bad:
             self.bad_frames += 1
             self._events.append(BadFrame(item, bad.reason, time.monotonic()))
+        except Exception as failed:  # reception goes on (faults.md); counted and recorded
+            self.bad_frames += 1
+            self._events.append(BadFrame(item, f"handler failed: {failed!r}", time.monotonic()))
 
     def _tpdo1_handler(self, node: _Node) -> Callable[[Frame, float], None]:
         decode = node.drive.tpdo1.decode

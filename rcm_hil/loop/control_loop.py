@@ -55,6 +55,7 @@ class LoopOutcome:
     stop: StopCause | None  # None: the run completed its duration
     cycles: int
     bench_time: float  # s
+    wall_time: float  # s the loop ran, start-up and shut-down not included
     errors: tuple[JointErrors, JointErrors, JointErrors]
     timing: CycleSummary
     clamped: int  # cycles whose command was clamped to the torque limits
@@ -166,6 +167,7 @@ class ControlLoop:
         previous_start: float | None = None
         late = False
         k = 0
+        loop_start = time.monotonic()
         self.pacer.start()
         while k < self.cycles:
             start = time.monotonic()
@@ -234,6 +236,7 @@ class ControlLoop:
             cause,
             k,
             k * period,
+            time.monotonic() - loop_start,
             errors,
             stats.summary(),
             clamped_cycles,

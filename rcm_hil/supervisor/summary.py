@@ -18,10 +18,11 @@ def format_summary(report: RunReport, config: BenchConfig) -> str:
     ]
     outcome = report.outcome
     if outcome is not None:
-        speed = outcome.bench_time / report.wall_time if report.wall_time > 0 else 0.0
+        loop_wall = outcome.wall_time
+        speed = outcome.bench_time / loop_wall if loop_wall > 0 else 0.0
         lines.append(
             f"  {outcome.cycles} cycles = {outcome.bench_time:.3f} s bench time in "
-            f"{report.wall_time:.2f} s wall ({speed:.2f}x real time)"
+            f"{loop_wall:.2f} s wall ({speed:.2f}x real time); whole run {report.wall_time:.2f} s"
         )
         lines.append("")
         lines.append(f"  {'joint':<8}{'RMS error':>14}{'max error':>14}")

@@ -181,3 +181,20 @@ def test_disable_stop_and_close(booted):
     assert port.sent_to(0x000)[-3:] == [Frame(0, bytes((0x02, n))) for n in NODES]
     net.close()
     assert port.closed and not net.heartbeat.running
+
+
+def test_a_handler_that_raises_is_recorded_and_reception_goes_on(booted):
+    # faults.md: "a listener raising on a frame: reception goes on; the error is counted and
+    # recorded". A broken EMCY decoder stands for any bug in a frame handler.
+    net, port, drives = booted
+
+    def broken(frame, now):
+        raise RuntimeError("decoder bug")
+
+    net._handlers[0x085] = broken
+    port.queue.extend(drives[5].fault(0x2310))
+    result = net.cycle((0, 0, 0))
+    bad = [e for e in result.events if isinstance(e, BadFrame)]
+    assert [e.frame.can_id for e in bad] == [0x085]
+    assert "decoder bug" in bad[0].reason
+    assert result.missing == ()  # the TPDOs of the same cycle were still taken in

@@ -57,3 +57,57 @@ def test_realtime_advances_by_the_elapsed_time_in_substeps() -> None:
     assert emulator.state.t == pytest.approx(0.001)  # first SYNC: one period
     emulator.on_sync(1.0035)
     assert emulator.state.t == pytest.approx(0.0045)
+
+
+def test_realtime_plant_coasts_when_syncs_stop() -> None:
+    # A dead controller sends no SYNC: the joints move on under the drives' torques (zero
+    # here) instead of freezing; joint 7's gravity load exceeds its breakaway, so it slides.
+    emulator = Emulator(RecordingPort(), default_drive_params(), default_plant_params(),
+                        "realtime", 0.001)
+    emulator.on_sync(1.0)
+    q7 = emulator.state.q[2]
+    emulator.on_poll(1.002)  # within the coasting delay: nothing yet
+    assert emulator.state.t == pytest.approx(0.001)
+    emulator.on_poll(1.05)
+    assert emulator.state.t == pytest.approx(0.001 + 0.05)  # first period, then 50 ms
+    assert emulator.state.q[2] != q7
+
+
+def test_lockstep_plant_never_moves_without_sync() -> None:
+    emulator = Emulator(RecordingPort(), default_drive_params(), default_plant_params(),
+                        "lockstep", 0.001)
+    emulator.on_sync(1.0)
+    emulator.on_poll(2.0)
+    assert emulator.state.t == pytest.approx(0.001)
+
+
+class ScriptedPort(RecordingPort):
+    """Hands out scripted frames, then sets the stop event."""
+
+    def __init__(self, frames: list[Frame], stop) -> None:
+        super().__init__()
+        self.frames = list(frames)
+        self.stop = stop
+
+    def recv(self, timeout: float) -> Frame | None:
+        if not self.frames:
+            self.stop.set()
+            return None
+        return self.frames.pop(0)
+
+
+def test_a_frame_whose_handling_raises_is_counted_and_reception_goes_on() -> None:
+    import threading
+
+    stop = threading.Event()
+    sync = Frame(0x080, b"")
+    port = ScriptedPort([Frame(0x605, bytes(8)), sync], stop)
+    emulator = Emulator(port, default_drive_params(), default_plant_params(), "lockstep", 0.001)
+
+    def broken(frame, now):
+        raise RuntimeError("firmware bug")
+
+    emulator.drives[0].on_frame = broken
+    emulator.run(stop)
+    assert emulator.stats.handler_errors == 1
+    assert emulator.stats.syncs == 1  # the SYNC after the failing frame was still served

@@ -75,6 +75,9 @@ def spawn_rcm_hil(role: str, args: Sequence[str], log_path: Path) -> Child:
             stdout=log,
             stderr=subprocess.STDOUT,
             preexec_fn=_die_with_parent,
+            # Its own process group: a Ctrl-C at the terminal reaches the supervisor only, which
+            # stops the drives first and then its children in order.
+            process_group=0,
             env={**os.environ, "PYTHONUNBUFFERED": "1"},
         )
     return Child(role, process, log_path)

@@ -43,6 +43,12 @@ def children_of(pid: int) -> dict[str, int]:
     return found
 
 
+def both_children(pid: int) -> dict[str, int] | None:
+    """The emulator's and recorder's pids once both are running, else None."""
+    children = children_of(pid)
+    return children if len(children) == 2 else None
+
+
 def wait_for(predicate, timeout: float, what: str):
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -71,3 +77,15 @@ def wait_until_cycling(log_path: Path, process: subprocess.Popen, timeout: float
 
 def kill(pid: int) -> None:
     os.kill(pid, signal.SIGKILL)
+
+
+def gone(pid: int, timeout: float = 5.0) -> bool:
+    """Whether process `pid` has ended within `timeout` s (orphans would live on under init)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return True
+        time.sleep(0.05)
+    return False

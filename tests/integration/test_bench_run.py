@@ -12,7 +12,9 @@ import pytest
 from rcm_hil.recording.reader import read_run
 from tests.integration.bench_runs import (
     TIMING_FIELDS,
+    both_children,
     children_of,
+    gone,
     kill,
     rcm_hil,
     start_rcm_hil,
@@ -77,8 +79,8 @@ def test_emulator_killed_mid_run_stops_safely(tmp_path):
                         "--out", str(out))
     try:
         wait_until_cycling(out, run)
-        emulator = wait_for(lambda: children_of(run.pid).get("emulator"), 10, "emulator pid")
-        kill(emulator)
+        children = wait_for(lambda: both_children(run.pid), 10, "both child pids")
+        kill(children["emulator"])
         stdout, stderr = run.communicate(timeout=60)
     finally:
         run.kill()
@@ -92,7 +94,7 @@ def test_emulator_killed_mid_run_stops_safely(tmp_path):
     assert states[-1]["t"] - truth[-1]["t"] <= 0.1
     stop_events = [e for e in log.channels["/events"] if "protective stop" in str(e)]
     assert stop_events, log.channels["/events"][-5:]
-    assert children_of(run.pid) == {}
+    assert gone(children["recorder"])
 
 
 def test_recorder_killed_mid_run_stops_safely_and_file_recovers(tmp_path):
@@ -141,3 +143,26 @@ def test_a_paused_recorder_costs_the_recorder_data_not_the_run(tmp_path):
     # Whatever did not reach the file is counted as lost, to the message.
     assert counted["received"] == received
     assert received + counted["lost"] == sent == 8000
+
+
+def test_ctrl_c_stops_the_drives_and_finishes_the_file(tmp_path):
+    out = tmp_path / "ctrl-c.mcap"
+    run = start_rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration", "60",
+                        "--out", str(out))
+    try:
+        wait_until_cycling(out, run)
+        children = children_of(run.pid)
+        run.send_signal(signal.SIGINT)
+        stdout, stderr = run.communicate(timeout=60)
+    finally:
+        run.kill()
+    assert run.returncode == 1, stdout + stderr
+    assert "operator stop: SIGINT" in stdout
+    assert "Traceback" not in stderr
+    log = read_run(out)
+    assert log.complete
+    for node in (5, 6, 7):
+        last = log.channels[f"/drives/{node}/status"][-1]["state"]
+        assert last in ("switch on disabled", "quick stop active"), (node, last)
+    assert set(children) == {"emulator", "recorder"}
+    assert all(gone(pid) for pid in children.values())

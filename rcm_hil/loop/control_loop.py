@@ -214,12 +214,12 @@ class ControlLoop:
                     internals.f_hat,
                     internals.theta,
                     cycle_period or 0.0,
-                    latency if latency is not None else math.nan,
+                    latency,
                     compute,
                     late,
                 ),
             )
-            stats.add(cycle_period, latency or 0.0, compute, late, len(result.missing))
+            stats.add(cycle_period, latency, compute, late, len(result.missing))
             previous_start = start
             k += 1
             cause = cause or stop.cause

@@ -34,7 +34,7 @@ class CycleSummary:
     cycles: int
     period: Distribution
     period_error: Distribution  # |period − nominal|
-    latency: Distribution  # SYNC sent → last TPDO in
+    latency: Distribution  # SYNC sent → last TPDO in, of the cycles that had them all
     compute: Distribution  # measurement in → command ready
     late: int  # cycles that started after their deadline
     missing_samples: int  # TPDO samples not there by the deadline

@@ -44,7 +44,8 @@ CONTROLLER_STATE = _object("rcm_hil.ControllerState", "one control cycle", {
     "theta": {"type": ["array", "null"], "items": {"type": "array", "items": {"type": "number"}},
               "description": "adaptive fuzzy consequents per compensated joint (FSMCC)"},
     "period": {"type": "number", "description": "time since the previous cycle, s"},
-    "latency": {"type": "number", "description": "SYNC to last TPDO, s"},
+    "latency": {"type": ["number", "null"],
+                "description": "SYNC to last TPDO1, s; null when one was missing at the deadline"},
     "compute": {"type": "number", "description": "control law computation time, s"},
     "late": {"type": "boolean", "description": "the cycle missed its deadline"},
 })

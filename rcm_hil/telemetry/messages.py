@@ -22,8 +22,9 @@ class ControllerState:
     q_ref, dq_ref: setpoint; q, dq: measurement; e = q − q_ref; s: sliding variable;
     tau: commanded joint torque/force; f_hat: friction estimate (FSMCC only, else ``None``);
     theta: adaptive fuzzy consequents per compensated joint (FSMCC only, else ``None``);
-    period: time since the previous cycle (s); latency: SYNC → last TPDO (s); compute: control
-    law time (s); late: the cycle missed its deadline.
+    period: time since the previous cycle (s); latency: SYNC → last TPDO (s), ``None`` when a
+    TPDO was missing at the deadline; compute: control law time (s); late: the cycle missed its
+    deadline.
     """
 
     q_ref: Vec3
@@ -36,7 +37,7 @@ class ControllerState:
     f_hat: Vec3 | None
     theta: tuple[tuple[float, ...], ...] | None
     period: float
-    latency: float
+    latency: float | None
     compute: float
     late: bool
 

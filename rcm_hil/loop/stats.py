@@ -34,7 +34,7 @@ class CycleSummary:
     cycles: int
     period: Distribution
     period_error: Distribution  # |period − nominal|
-    latency: Distribution  # SYNC sent → last TPDO in, of the cycles that had them all
+    latency: Distribution  # SYNC sent → last TPDO in, over the cycles that had them all
     compute: Distribution  # measurement in → command ready
     late: int  # cycles that started after their deadline
     missing_samples: int  # TPDO samples not there by the deadline
@@ -52,11 +52,13 @@ class CycleStats:
         self.missing_samples = 0
 
     def add(
-        self, period: float | None, latency: float, compute: float, late: bool, missing: int
+        self, period: float | None, latency: float | None, compute: float, late: bool, missing: int
     ) -> None:
+        """One cycle; period None for the first, latency None when a TPDO was missing."""
         if period is not None:
             self.periods.append(period)
-        self.latencies.append(latency)
+        if latency is not None:
+            self.latencies.append(latency)
         self.computes.append(compute)
         self.late += late
         self.missing_samples += missing

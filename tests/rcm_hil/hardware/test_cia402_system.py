@@ -1,0 +1,91 @@
+"""Cia402System.exchange: joint torques → ‰ per drive, counts and velocity units → SI."""
+
+import math
+
+import pytest
+
+from drivers.cia402.states import PowerState
+from drivers.master.network import CycleResult, DriveSample
+from rcm_hil.hardware.cia402_system import Cia402System
+from rcm_hil.hardware.transmission import TransmissionParams, default_transmissions
+
+MAX_PERMILLE = (2000, 2000, 1500)
+
+
+class FakeNetwork:
+    """Records the ‰ it is sent and answers with the scripted wire values (counts, rpm units)."""
+
+    def __init__(self, positions=(0, 0, 0), velocities=(0, 0, 0)) -> None:
+        self.sent: list[tuple[int, ...]] = []
+        self.positions, self.velocities = positions, velocities
+        self.result: CycleResult | None = None
+
+    def cycle(self, torques):
+        self.sent.append(tuple(torques))
+        samples = tuple(
+            DriveSample(node, p, v, 0, 0x0237, PowerState.OPERATION_ENABLED, 0x000F, True, 0)
+            for node, p, v in zip((5, 6, 7), self.positions, self.velocities, strict=True)
+        )
+        self.result = CycleResult(len(self.sent), 0.0, 1e-4, samples, (), (), ())
+        return self.result
+
+
+def system(network: FakeNetwork, transmissions=None) -> Cia402System:
+    return Cia402System(network, transmissions or default_transmissions(), MAX_PERMILLE)
+
+
+def test_joint_torques_become_rounded_permille_of_rated_motor_torque():
+    network = FakeNetwork()
+    # ‰ = τ / N / rated · 1000 with N = 350, 370 (rotary) and 132·2π/0.1 m (joint 7):
+    # 1 N·m → 14.29 ‰; −2 N·m → −27.03 ‰; 100 N → 241.1 ‰.
+    system(network).exchange((1.0, -2.0, 100.0))
+    assert network.sent == [(14, -27, 241)]
+
+
+def test_rounding_is_half_away_from_zero_for_both_signs():
+    # A direct drive (η = 1) on 1 N·m rated: τ in mN·m is ‰, and 2.5 ‰, 0.5 ‰ are exact halves
+    # (round-half-even would give 2, −2, 0).
+    direct = TransmissionParams(counts_per_rev=4096, ratio=1.0, lead=0.0, rated_torque=1.0)
+    network = FakeNetwork()
+    system(network, (direct, direct, direct)).exchange((0.0025, -0.0025, 0.0005))
+    assert network.sent == [(3, -3, 1)]
+
+
+def test_torques_are_clamped_to_each_drives_max_permille():
+    network = FakeNetwork()
+    system(network).exchange((1000.0, -1000.0, 1e4))
+    assert network.sent == [(2000, -2000, 1500)]
+
+
+def test_wire_position_and_velocity_become_joint_si():
+    # Joint 5: 4096·350 counts are one joint turn; a quarter turn is π/2 rad.
+    # Joint 6: −4096·370/8 counts are −π/4 rad.  Joint 7: 4096·132 counts are 0.1 m (the lead).
+    # Velocity: 350 motor rpm is 1 joint rpm (2π/60 rad/s); 132·60 rpm is 0.1 m/s on joint 7.
+    network = FakeNetwork(
+        positions=(4096 * 350 // 4, -4096 * 370 // 8, 4096 * 132),
+        velocities=(350, -740, 132 * 60),
+    )
+    sample = system(network).exchange((0.0, 0.0, 0.0))
+    assert sample.measurement.q == pytest.approx((math.pi / 2, -math.pi / 4, 0.1), rel=1e-12)
+    assert sample.measurement.dq == pytest.approx(
+        (2 * math.pi / 60, -2 * 2 * math.pi / 60, 0.1), rel=1e-12
+    )
+    assert sample.result is network.result
+
+
+def test_a_reversed_motor_flips_torque_position_and_velocity():
+    base = default_transmissions()
+    flipped = TransmissionParams(counts_per_rev=4096, ratio=350.0, lead=0.0, rated_torque=0.2,
+                                 sign=-1)
+    network = FakeNetwork(positions=(4096 * 350 // 4, 0, 0), velocities=(350, 0, 0))
+    sample = system(network, (flipped, base[1], base[2])).exchange((1.0, 0.0, 0.0))
+    assert network.sent == [(-14, 0, 0)]
+    assert sample.measurement.q[0] == pytest.approx(-math.pi / 2, rel=1e-12)
+    assert sample.measurement.dq[0] == pytest.approx(-2 * math.pi / 60, rel=1e-12)
+
+
+def test_a_non_finite_torque_never_reaches_the_network():
+    network = FakeNetwork()
+    with pytest.raises(ValueError, match="not finite"):
+        system(network).exchange((0.0, math.nan, 0.0))
+    assert network.sent == []

@@ -1,0 +1,116 @@
+"""Child processes: exit descriptions, logs, stopping, and dying with the parent."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from rcm_hil.supervisor.processes import Child, describe_exit, spawn_rcm_hil
+
+pytestmark = pytest.mark.timeout(30)
+
+
+@pytest.mark.parametrize(
+    ("returncode", "text"),
+    [
+        (None, "running"),
+        (0, "exited with status 0"),
+        (3, "exited with status 3"),
+        (-signal.SIGKILL, "killed by SIGKILL"),
+        (-signal.SIGTERM, "killed by SIGTERM"),
+        (-200, "killed by signal 200"),
+    ],
+)
+def test_describe_exit(returncode, text):
+    assert describe_exit(returncode) == text
+
+
+def test_spawned_subcommand_output_lands_in_its_log(tmp_path):
+    log = tmp_path / "logs" / "validate.log"  # the folder does not exist yet
+    child = spawn_rcm_hil("validator", ["validate"], log)
+    assert child.role == "validator" and child.pid == child.process.pid
+    assert child.process.wait(timeout=20) == 0
+    assert not child.alive()
+    assert describe_exit(child.process.returncode) == "exited with status 0"
+    assert "valid; worst-case bus load 74.5%" in log.read_text()
+    assert "valid" in child.log_tail(1)
+
+
+def test_log_tail_of_a_missing_log_is_empty(tmp_path):
+    process = subprocess.Popen([sys.executable, "-c", "pass"])
+    process.wait()
+    assert Child("x", process, tmp_path / "none.log").log_tail() == ""
+
+
+def test_stop_escalates_to_sigkill_when_sigterm_is_ignored(tmp_path):
+    stubborn = "import signal, time; signal.signal(signal.SIGTERM, signal.SIG_IGN); " \
+               "print('ready', flush=True); time.sleep(30)"
+    process = subprocess.Popen([sys.executable, "-c", stubborn], stdout=subprocess.PIPE,
+                               text=True)
+    try:
+        assert process.stdout.readline() == "ready\n"  # SIGTERM is ignored from here on
+        child = Child("stubborn", process, tmp_path / "none.log")
+        assert child.stop(timeout=0.2) == -signal.SIGKILL
+        assert describe_exit(process.returncode) == "killed by SIGKILL"
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait()
+        process.stdout.close()
+
+
+def test_stop_of_a_cooperative_child_is_its_sigterm_exit(tmp_path):
+    process = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
+    child = Child("sleeper", process, tmp_path / "none.log")
+    assert child.stop(timeout=5.0) == -signal.SIGTERM
+    assert child.stop() == -signal.SIGTERM  # stopping a stopped child changes nothing
+
+
+def _gone(pid: int) -> bool:
+    """No such process, or only a zombie left for its new parent (init) to reap."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except FileNotFoundError:
+        return True
+    return stat.rsplit(")", 1)[1].split()[0] == "Z"
+
+
+# The intermediate parent: spawns the child as the supervisor does, prints its pid and dies at
+# once without any clean-up (os._exit, as after a SIGKILL).
+_PARENT = """
+import os, sys
+from pathlib import Path
+from rcm_hil.supervisor.processes import spawn_rcm_hil
+sys.executable = sys.argv[1]  # a stand-in interpreter that lives long enough to be orphaned
+child = spawn_rcm_hil("sleeper", ["validate"], Path(sys.argv[2]))
+print(child.pid, flush=True)
+os._exit(0)
+"""
+
+
+def test_a_spawned_child_dies_when_its_parent_dies(tmp_path):
+    # spawn_rcm_hil runs `<sys.executable> -m rcm_hil.cli.main ARGS`; every real subcommand
+    # either ends at once or needs a bus, so the stand-in logs its argv and sleeps (exec keeps
+    # the pid and the parent-death signal).
+    stand_in = tmp_path / "python"
+    stand_in.write_text('#!/bin/sh\necho "argv: $* unbuffered=$PYTHONUNBUFFERED"\n'
+                        "exec sleep 30\n")
+    stand_in.chmod(0o755)
+    log = tmp_path / "sleeper.log"
+    parent = subprocess.run([sys.executable, "-c", _PARENT, str(stand_in), str(log)],
+                            capture_output=True, text=True, timeout=20)
+    assert parent.returncode == 0, parent.stderr
+    pid = int(parent.stdout)
+    try:
+        deadline = time.monotonic() + 5.0
+        while not _gone(pid) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert _gone(pid), f"child {pid} outlived its parent"
+        assert log.read_text() == "argv: -m rcm_hil.cli.main validate unbuffered=1\n"
+    finally:
+        if not _gone(pid):
+            os.kill(pid, signal.SIGKILL)

@@ -1,0 +1,77 @@
+"""The end-of-run summary table."""
+
+from pathlib import Path
+
+from rcm_hil.config.bench import load_bench_config
+from rcm_hil.loop.control_loop import JointErrors, LoopOutcome
+from rcm_hil.loop.stats import CycleSummary, Distribution
+from rcm_hil.supervisor.run import RunReport
+from rcm_hil.supervisor.summary import format_summary
+
+CONFIG = load_bench_config()
+TIMING = CycleSummary(
+    cycles=2000,
+    period=Distribution(1.0e-3, 1.25e-3, 2.0e-3),
+    period_error=Distribution(0.0, 0.25e-3, 1.0e-3),
+    latency=Distribution(0.2e-3, 0.3e-3, 0.5e-3),
+    compute=Distribution(0.05e-3, 0.08e-3, 0.1e-3),
+    late=3,
+    missing_samples=4,
+)
+OUTCOME = LoopOutcome(
+    stop=None,
+    cycles=2000,
+    bench_time=2.0,
+    wall_time=0.5,
+    errors=(JointErrors(1.5e-3, 4e-3), JointErrors(2.5e-3, 5e-3), JointErrors(1e-4, 3e-4)),
+    timing=TIMING,
+    clamped=7,
+    warnings=2,
+    events=9,
+)
+
+
+def report(outcome=OUTCOME, failure=None, recording=None) -> RunReport:
+    return RunReport(
+        run_id="20250101T000000Z-abcdef",
+        mcap_path=Path("logs/run.mcap"),
+        outcome=outcome,
+        failure=failure,
+        wall_time=3.0,
+        bus_stats=None,
+        bus_load=0.745,
+        pids={},
+        recording={"messages": "12345", "lost": "0"} if recording is None else recording,
+    )
+
+
+def test_summary_of_a_completed_run():
+    text = format_summary(report(), CONFIG)
+    assert text.splitlines()[0] == (
+        "run 20250101T000000Z-abcdef: fsmcc on sinusoid, realtime clock, rcm_virtual 'bench'"
+    )
+    # Speed is bench time over the loop's own wall time, not the whole run's.
+    assert "2000 cycles = 2.000 s bench time in 0.50 s wall (4.00x real time)" in text
+    assert "whole run 3.00 s" in text
+    assert "  joint 5  1.500e-03 rad 4.000e-03 rad" in text
+    assert "  joint 7  1.000e-04 m   3.000e-04 m" in text
+    assert "  period error              0.000    0.250    1.000" in text.splitlines()  # ms
+    assert "  latency SYNC→TPDO         0.200    0.300    0.500" in text.splitlines()
+    assert ("late cycles 3, missing TPDO samples 4, clamped commands 7, warnings 2") in text
+    assert "worst-case cycle load 74.5% of the period" in text
+    assert "recorder: 12345 messages, lost 0" in text
+    assert "faults: none" in text
+    assert text.splitlines()[-1] == "  MCAP: logs/run.mcap"
+
+
+def test_summary_of_a_run_that_failed_before_the_loop():
+    text = format_summary(report(None, failure="emulator exited with status 2", recording={}),
+                          CONFIG)
+    assert "cycles" not in text and "RMS error" not in text
+    assert "faults: emulator exited with status 2" in text
+    assert "the file has no summary (cut)" in text
+
+
+def test_zero_loop_wall_time_gives_zero_speed_not_a_division_error():
+    outcome = LoopOutcome(None, 0, 0.0, 0.0, OUTCOME.errors, TIMING, 0, 0, 0)
+    assert "(0.00x real time)" in format_summary(report(outcome), CONFIG)

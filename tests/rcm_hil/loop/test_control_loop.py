@@ -34,6 +34,7 @@ PERIOD = 0.001  # s
 NODES = (5, 6, 7)
 BOOT_CYCLES = 37  # SYNCs the network ran before the loop (boot, enable)
 TRAJECTORY = Sinusoid(SinusoidParams())
+DEFAULT_LIMITS = SafetyLimits()
 
 
 @dataclass
@@ -140,7 +141,7 @@ def pid():
 def run_loop(
     script: Script | None = None,
     duration: float = 0.05,
-    limits: SafetyLimits = SafetyLimits(),
+    limits: SafetyLimits = DEFAULT_LIMITS,
     controller=None,
     stop: StopSignal | None = None,
 ) -> tuple[LoopOutcome, FakeHardware, RecordingTelemetry]:
@@ -240,7 +241,11 @@ def test_consecutive_missing_samples_stop_at_the_limit(run_length, stops):
     limits = SafetyLimits(max_consecutive_missing=N_MISSING)
     # Node 7's TPDO1 is missing in cycles 3 … 3 + run_length − 1, then back.
     script = Script(missing={k: (7,) for k in range(3, 3 + run_length)})
-    outcome, _, _ = run_loop(script, duration=0.02, limits=limits)
+    outcome, _, telemetry = run_loop(script, duration=0.02, limits=limits)
+    # A cycle with a sample missing has no latency: None in telemetry, not in the statistics.
+    latencies = [state.latency for _, state in telemetry.states]
+    assert latencies == [None if k in script.missing else 2e-4 for k in range(len(latencies))]
+    assert outcome.timing.latency.max == 2e-4
     if stops:
         assert outcome.stop is not None and outcome.stop.kind == "TPDO missing"
         assert "node 7" in outcome.stop.detail and f"{N_MISSING} cycles" in outcome.stop.detail

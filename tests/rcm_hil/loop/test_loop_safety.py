@@ -135,3 +135,12 @@ def test_bus_off_is_a_stop_error_passive_is_not():
 )
 def test_events_that_are_only_recorded_are_not_stops(event):
     assert stop_cause_of(event) is None
+
+
+@pytest.mark.xfail(strict=True, reason="check_motion compares abs(NaN) > limit, which is False: a "
+                   "NaN speed or tracking error passes as within limits")
+@pytest.mark.parametrize(
+    ("dq", "e"), [((math.nan, 0.0, 0.0), ZERO), (ZERO, (0.0, 0.0, math.nan))]
+)
+def test_a_nan_speed_or_tracking_error_is_a_stop(dq, e):
+    assert check_motion(INSIDE, dq, e, LIMITS) is not None

@@ -58,3 +58,14 @@ def test_cycle_stats_of_no_cycle():
     summary = CycleStats(0.001).summary()
     assert summary.cycles == 0 and summary.late == 0 and summary.missing_samples == 0
     assert summary.period == Distribution(0.0, 0.0, 0.0)
+
+
+def test_a_cycle_without_latency_counts_but_stays_out_of_the_latency_distribution():
+    stats = CycleStats(nominal_period=0.25)
+    stats.add(None, latency=0.125, compute=0.0625, late=False, missing=0)
+    stats.add(0.25, latency=None, compute=0.0625, late=False, missing=2)  # a TPDO missing
+    stats.add(0.25, latency=0.25, compute=0.0625, late=False, missing=0)
+    summary = stats.summary()
+    assert summary.cycles == 3 and summary.missing_samples == 2
+    assert summary.latency == Distribution(0.125, 0.25, 0.25)  # of 0.125, 0.25; no 0 or NaN
+    assert stats.latencies == [0.125, 0.25]

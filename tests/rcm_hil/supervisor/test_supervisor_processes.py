@@ -79,14 +79,19 @@ def _gone(pid: int) -> bool:
     return stat.rsplit(")", 1)[1].split()[0] == "Z"
 
 
-# The intermediate parent: spawns the child as the supervisor does, prints its pid and dies at
-# once without any clean-up (os._exit, as after a SIGKILL).
+# The intermediate parent: spawns the child as the supervisor does, waits until the child runs
+# (its log line is written), prints its pid and dies without any clean-up (os._exit, as after a
+# SIGKILL).
 _PARENT = """
-import os, sys
+import os, sys, time
 from pathlib import Path
 from rcm_hil.supervisor.processes import spawn_rcm_hil
 sys.executable = sys.argv[1]  # a stand-in interpreter that lives long enough to be orphaned
-child = spawn_rcm_hil("sleeper", ["validate"], Path(sys.argv[2]))
+log = Path(sys.argv[2])
+child = spawn_rcm_hil("sleeper", ["validate"], log)
+deadline = time.monotonic() + 10.0
+while not log.read_text().endswith("\\n") and time.monotonic() < deadline:
+    time.sleep(0.01)
 print(child.pid, flush=True)
 os._exit(0)
 """

@@ -145,10 +145,5 @@ def load_bench_config(path: Path = DEFAULT_CONFIG, overrides: tuple[str, ...] = 
     if not isinstance(data, dict):
         raise ConfigError(str(path), "", "expected a mapping at the top level")
     for assignment in overrides:
-        apply_override(
-            data,
-            assignment,
-            lambda text: parse_yaml(text, "--set"),
-            lambda name: _include(name, str(path))[0],
-        )
+        apply_override(data, assignment, lambda text: parse_yaml(text, "--set"))
     return from_data(BenchConfig, data, str(path), include=_include)

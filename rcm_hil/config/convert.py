@@ -4,8 +4,8 @@ Rules (docs/conventions.md): an unknown key, a missing key, a wrong type, a valu
 field's `metadata` "min"/"max" or a non-finite number is a `ConfigError` naming the source file,
 the key path and the reason. A field typed as a union of dataclasses is a component written
 `{type: <TYPE>, params: {...}}`, where TYPE is the dataclass's `TYPE` class variable. A mapping
-`{include: <file>}` where a dataclass is expected reads that file (relative to the including
-one) in its place, and errors inside it name that file.
+`{include: <file>}` reads that file (relative to the including one) in its place, and errors
+inside it name that file; `{include: <file>, set: {key.path: value}}` also changes values of it.
 """
 
 import dataclasses
@@ -122,12 +122,23 @@ class _Converter:
         return self.dataclass(by_type[kind], value.get("params") or {}, _join(path, "params"))
 
     def included(self, value: Any, path: str) -> "tuple[_Converter, Any] | None":
-        """(converter of the included file, its data) when `value` is {include: file}."""
-        if not (isinstance(value, dict) and set(value) == {"include"} and self.include):
+        """(converter of the included file, its data with the node's `set` values applied)
+        when `value` is {include: file, set: {key.path: value}}."""
+        if not (_is_include(value) and self.include):
             return None
         if not isinstance(value["include"], str):
             self.fail(_join(path, "include"), "expected a file name")
+        overrides = value.get("set", {})
+        if not isinstance(overrides, dict):
+            self.fail(_join(path, "set"), "expected a mapping of key.path: value")
         data, source = self.include(value["include"], self.source)
+        for key_path, override in overrides.items():
+            if not isinstance(data, dict):
+                self.fail(path, f"{source} is not a mapping, nothing to set")
+            try:
+                set_path(data, str(key_path).split("."), override, self.source)
+            except ConfigError as bad:
+                self.fail(_join(_join(path, "set"), bad.key_path), bad.reason)
         return _Converter(source, self.include), data
 
     def dataclass(self, cls: type, value: Any, path: str) -> Any:
@@ -181,26 +192,29 @@ def to_data(value: Any) -> Any:
     return value
 
 
-def apply_override(
-    data: dict,
-    assignment: str,
-    parse: typing.Callable[[str], Any],
-    expand: typing.Callable[[str], Any] | None = None,
-) -> None:
-    """Apply `key.path=value` (value parsed by `parse`) to nested mappings in place; an
-    `{include: file}` on the way is replaced by `expand(file)` so its keys can be set too."""
+def _is_include(value: Any) -> bool:
+    return isinstance(value, dict) and "include" in value and set(value) <= {"include", "set"}
+
+
+def set_path(node: Any, keys: list[str], value: Any, source: str) -> None:
+    """Set `value` at the key path `keys` below mapping `node`. An `{include: file}` on the way
+    keeps the rest of the path in its `set` mapping, applied when that file is read, so that
+    errors in the file still name it."""
+    for depth, key in enumerate(keys[:-1]):
+        if not isinstance(node, dict) or key not in node:
+            raise ConfigError(source, ".".join(keys[: depth + 1]), "no such key")
+        node = node[key]
+        if _is_include(node):
+            node.setdefault("set", {})[".".join(keys[depth + 1 :])] = value
+            return
+    if not isinstance(node, dict):
+        raise ConfigError(source, ".".join(keys), "parent is not a mapping")
+    node[keys[-1]] = value
+
+
+def apply_override(data: dict, assignment: str, parse: typing.Callable[[str], Any]) -> None:
+    """Apply `key.path=value` (value parsed by `parse`) to nested mappings in place."""
     key_path, sep, text = assignment.partition("=")
     if not sep or not key_path:
         raise ConfigError("--set", assignment, "expected key.path=value")
-    keys = key_path.split(".")
-    node: Any = data
-    for depth, key in enumerate(keys[:-1]):
-        if not isinstance(node, dict) or key not in node:
-            raise ConfigError("--set", ".".join(keys[: depth + 1]), "no such key")
-        child = node[key]
-        if expand is not None and isinstance(child, dict) and set(child) == {"include"}:
-            child = node[key] = expand(child["include"])
-        node = child
-    if not isinstance(node, dict):
-        raise ConfigError("--set", key_path, "parent is not a mapping")
-    node[keys[-1]] = parse(text)
+    set_path(data, key_path.split("."), parse(text), "--set")

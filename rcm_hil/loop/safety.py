@@ -92,7 +92,12 @@ def clamp_command(tau: Vec3, limits: SafetyLimits) -> tuple[Vec3, bool] | StopCa
 
 def check_motion(q: Vec3, dq: Vec3, e: Vec3, limits: SafetyLimits) -> StopCause | None:
     """A StopCause when a joint is outside its position or speed limit or too far off its
-    reference, else None."""
+    reference, or when a value is not finite (which no comparison below would catch), else
+    None."""
+    for name, values in (("position", q), ("speed", dq), ("tracking error", e)):
+        for j, value in enumerate(values):
+            if not math.isfinite(value):
+                return StopCause("non-finite value", f"{_JOINTS[j]} {name} is {value}")
     for j in range(3):
         if not limits.q_min[j] <= q[j] <= limits.q_max[j]:
             return StopCause(

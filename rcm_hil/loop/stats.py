@@ -1,5 +1,6 @@
 """Cycle statistics measured every cycle (DESIGN §7): period, latency, compute time, misses."""
 
+import math
 from dataclasses import dataclass
 
 
@@ -7,8 +8,9 @@ def percentile(sorted_values: list[float], fraction: float) -> float:
     """Nearest-rank percentile of already sorted values (0.0 for none)."""
     if not sorted_values:
         return 0.0
-    rank = min(len(sorted_values) - 1, max(0, round(fraction * (len(sorted_values) - 1))))
-    return sorted_values[rank]
+    # nearest rank: the smallest value with at least `fraction` of the values at or below it
+    rank = min(len(sorted_values), max(1, math.ceil(fraction * len(sorted_values))))
+    return sorted_values[rank - 1]
 
 
 @dataclass(frozen=True, slots=True)

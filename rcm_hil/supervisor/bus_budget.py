@@ -1,7 +1,7 @@
 """Does the configured cycle fit on the bus? (DESIGN §3: computed, and refused when it cannot.)"""
 
 from drivers.cia402.objects import RPDO1_MAPPING, TPDO1_MAPPING
-from drivers.transport.wire import FrameShape, bus_load
+from drivers.transport.wire import BusLoadError, FrameShape, bus_load
 from rcm_hil.config.bench import BenchConfig
 
 CIA_GUIDELINE = 0.7  # CiA's planning guideline for the busy fraction of a cycle
@@ -23,6 +23,13 @@ def cyclic_frames(drives: int) -> list[FrameShape]:
 
 def check_bus_budget(config: BenchConfig) -> float:
     """The worst-case busy fraction of each cycle; BusLoadError when the frames cannot fit."""
-    return bus_load(
-        cyclic_frames(len(config.joints)), config.bus.bitrate, config.clock.period, max_load=1.0
-    )
+    try:
+        return bus_load(
+            cyclic_frames(len(config.joints)), config.bus.bitrate, config.clock.period,
+            max_load=1.0,
+        )
+    except BusLoadError as too_much:
+        raise BusLoadError(
+            f"CAN bus load: SYNC, RPDO1 and TPDO1 of {len(config.joints)} drives do not fit "
+            f"(bus.bitrate, clock.period): {too_much}"
+        ) from None

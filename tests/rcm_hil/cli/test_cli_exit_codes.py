@@ -71,11 +71,9 @@ def test_run_on_a_bus_too_slow_for_the_cycle_refuses_before_starting(tmp_path: P
     assert not out.exists() and list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.xfail(strict=True, reason="BusLoadError's message gives the numbers but never says "
-                   "it is the CAN bus load, nor which key (bus.bitrate, clock.period) to change")
 def test_run_on_a_bus_too_slow_names_the_bus_load():
     stderr = assert_bad_input(rcm_hil("run", "--set", "bus.bitrate=500000"), "run")
-    assert "bus load" in stderr.lower()
+    assert "bus load" in stderr.lower() and "bus.bitrate" in stderr
 
 
 def test_an_unknown_override_key_on_run_is_bad_input():

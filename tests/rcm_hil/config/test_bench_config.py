@@ -71,8 +71,6 @@ def test_an_unknown_key_in_an_included_file_names_that_file(configs):
     assert str(raised.value).startswith(f"{plant}: emulator.plant.substepz: unknown key")
 
 
-@pytest.mark.xfail(strict=True, reason="an override into an included file inlines it into the "
-                   "top-level data, so errors in the rest of that file name bench.yaml")
 def test_an_unknown_key_in_an_overridden_included_file_still_names_that_file(configs):
     plant = configs.parent / "plant" / "rcm_paper.yaml"
     edit(plant, "d5: 0.9715", "d6: 0.9715")

@@ -94,3 +94,20 @@ def test_override_sets_nested_value_and_rejects_missing_path():
         apply_override(data, "nope.kp=1", lambda t: parse_yaml(t, "--set"))
     with pytest.raises(ConfigError, match=r"expected key\.path=value"):
         apply_override(data, "law.params.kp", lambda t: parse_yaml(t, "--set"))
+
+
+def test_include_with_set_changes_values_and_errors_name_the_included_file():
+    files = {"law.yaml": {"type": "gains", "params": {"kp": 2.0}}}
+
+    def include(name, including):
+        return files[name], name
+
+    data = {"name": "x", "law": {"include": "law.yaml", "set": {"params.mode": "sgn"}}}
+    assert from_data(Root, data, "bench.yaml", include=include).law == Gains(kp=2.0, mode="sgn")
+    files["law.yaml"] = {"type": "gains", "params": {"kq": 2.0}}
+    with pytest.raises(ConfigError) as raised:
+        from_data(Root, data, "bench.yaml", include=include)
+    assert (raised.value.source, raised.value.key_path) == ("law.yaml", "law.params.kq")
+    data["law"]["set"] = {"parms.mode": "sgn"}
+    with pytest.raises(ConfigError, match=r"bench\.yaml: law\.set\.parms: no such key"):
+        from_data(Root, data, "bench.yaml", include=include)

@@ -80,9 +80,10 @@ def test_motion_beyond_a_limit_names_joint_and_value(q, dq, e, kind, names):
         assert text in cause.detail
 
 
-def test_a_nan_position_is_outside_the_position_limit():
+def test_a_nan_position_is_a_stop_naming_the_joint():
     cause = check_motion((0.0, math.nan, 0.1), ZERO, ZERO, LIMITS)
-    assert cause is not None and cause.kind == "position limit" and "joint 6" in cause.detail
+    assert cause is not None and cause.kind == "non-finite value"
+    assert cause.detail == "joint 6 position is nan"
 
 
 @pytest.mark.parametrize("q_min", [(1.2, -1.2, -0.05), (-1.2, -1.2, 0.3)])
@@ -137,10 +138,11 @@ def test_events_that_are_only_recorded_are_not_stops(event):
     assert stop_cause_of(event) is None
 
 
-@pytest.mark.xfail(strict=True, reason="check_motion compares abs(NaN) > limit, which is False: a "
-                   "NaN speed or tracking error passes as within limits")
 @pytest.mark.parametrize(
-    ("dq", "e"), [((math.nan, 0.0, 0.0), ZERO), (ZERO, (0.0, 0.0, math.nan))]
+    ("dq", "e", "named"),
+    [((math.nan, 0.0, 0.0), ZERO, "joint 5 speed is nan"),
+     (ZERO, (0.0, 0.0, math.inf), "joint 7 tracking error is inf")],
 )
-def test_a_nan_speed_or_tracking_error_is_a_stop(dq, e):
-    assert check_motion(INSIDE, dq, e, LIMITS) is not None
+def test_a_nan_speed_or_tracking_error_is_a_stop(dq, e, named):
+    cause = check_motion(INSIDE, dq, e, LIMITS)
+    assert cause is not None and cause.kind == "non-finite value" and cause.detail == named

@@ -69,3 +69,11 @@ def test_a_cycle_without_latency_counts_but_stays_out_of_the_latency_distributio
     assert summary.cycles == 3 and summary.missing_samples == 2
     assert summary.latency == Distribution(0.125, 0.25, 0.25)  # of 0.125, 0.25; no 0 or NaN
     assert stats.latencies == [0.125, 0.25]
+
+
+def test_percentile_is_nearest_rank():
+    # the smallest value with at least that fraction of the values at or below it
+    assert percentile([1.0, 2.0, 3.0, 4.0], 0.5) == 2.0
+    assert percentile([1.0, 2.0], 0.5) == 1.0
+    assert percentile([float(v) for v in range(1, 101)], 0.99) == 99.0
+    assert percentile([1.0, 2.0, 3.0], 1.0) == 3.0

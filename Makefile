@@ -20,6 +20,8 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(VENV)/bin/python benchmarks/bus.py
 	$(VENV)/bin/python benchmarks/control.py
+	$(VENV)/bin/python benchmarks/recorder.py
+	$(VENV)/bin/python benchmarks/bench.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -48,6 +48,16 @@ def wrap_i32(value: int) -> int:
     return ((value + 0x80000000) & 0xFFFFFFFF) - 0x80000000
 
 
+def velocity_units_per_rad_s(velocity_unit_rpm: float) -> float:
+    """Velocity actual 0x606C per motor rad/s, for a unit of `velocity_unit_rpm` motor rpm."""
+    return 60.0 / (2.0 * math.pi) / velocity_unit_rpm
+
+
+def velocity_actual(motor_rad_per_s: float, units_per_rad_s: float) -> int:
+    """0x606C as the drive reports it: rounded to its unit, saturated to i32."""
+    return min(max(round(motor_rad_per_s * units_per_rad_s), _I32_MIN), _I32_MAX)
+
+
 class EmulatedDrive:
     """The firmware of one emulated drive (one CANopen node)."""
 
@@ -63,7 +73,7 @@ class EmulatedDrive:
         self.pdos = PdoSet(self.od)
         self._sdo_cob_id = self.sdo.request_cob_id
         # rad/s → drive velocity units, N·m → ‰ and back, computed once.
-        self._velocity_scale = 60.0 / (2.0 * math.pi) / params.velocity_unit_rpm
+        self._velocity_scale = velocity_units_per_rad_s(params.velocity_unit_rpm)
         self._permille_per_nm = 1e6 / params.rated_torque_mnm
         self._nm_per_permille = params.rated_torque_mnm / 1e6
 
@@ -106,8 +116,7 @@ class EmulatedDrive:
         self.device.sample_torque(now)  # held until the next SYNC: `torque_command`
         values = self.od.values
         values[_POSITION] = wrap_i32(sensors.encoder_counts)
-        velocity = round(sensors.motor_velocity * self._velocity_scale)
-        values[_VELOCITY] = min(max(velocity, _I32_MIN), _I32_MAX)
+        values[_VELOCITY] = velocity_actual(sensors.motor_velocity, self._velocity_scale)
         actual = round(sensors.motor_torque * self._permille_per_nm)
         values[_TORQUE] = min(max(actual, _I16_MIN), _I16_MAX)
         if not operational:

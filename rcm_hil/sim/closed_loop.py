@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from plant_emulator.firmware.drive import velocity_actual, velocity_units_per_rad_s
 from plant_emulator.params import PlantParams
 from plant_emulator.physics.plant import initial_state, sense, step
 from rcm_hil.controllers.base import Controller, Measurement
@@ -62,12 +63,6 @@ class SimResult:
     f_hat: np.ndarray
 
 
-def _velocity_word(motor_rad_per_s: float, p: TransmissionParams) -> int:
-    """0x606C as the drive sends it: motor speed in units of `velocity_unit_rpm`, rounded."""
-    units = motor_rad_per_s * 60.0 / (2.0 * math.pi) / p.velocity_unit_rpm
-    return int(math.copysign(math.floor(abs(units) + 0.5), units))
-
-
 def simulate(
     plant_params: PlantParams,
     controller: Controller[Any],
@@ -92,6 +87,7 @@ def simulate(
     state = controller.initial_state()
     pending_motor_torque = (0.0, 0.0, 0.0)  # nothing received before the first SYNC
     nan3 = (math.nan, math.nan, math.nan)
+    velocity_scales = [velocity_units_per_rad_s(p.velocity_unit_rpm) for p in transmissions]
     for k in range(n):
         t = k * dt
         sensors = sense(plant, plant_params)
@@ -100,7 +96,7 @@ def simulate(
                     for j in range(3)),  # type: ignore[arg-type]
             dq=tuple(
                 wire_velocity_to_joint(
-                    _velocity_word(sensors.motor_velocity[j], transmissions[j]),
+                    velocity_actual(sensors.motor_velocity[j], velocity_scales[j]),
                     transmissions[j],
                 )
                 for j in range(3)

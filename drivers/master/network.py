@@ -48,7 +48,8 @@ class MasterConfig:
 class DriveSample:
     """One drive after a cycle, in wire units; the latest value received per COB-ID.
 
-    `fresh`: its TPDO1 of this cycle came by the deadline; `misses`: consecutive cycles without.
+    `fresh`: its TPDO1 of this cycle came by the deadline; `misses`: consecutive cycles in
+    which no TPDO1 came at all (neither by the deadline nor late, for the previous SYNC).
     """
 
     node: int
@@ -234,7 +235,9 @@ class DriveNetwork:
         now = time.monotonic()
         samples = []
         for node in nodes:
-            node.misses = 0 if node.fresh else node.misses + 1
+            # A late TPDO1 (the previous SYNC's, taken in before this burst) is no loss: only
+            # cycles in which none came at all count towards a stop.
+            node.misses = 0 if node.fresh or node.late else node.misses + 1
             event = node.consumer.check(now)
             if event is not None:
                 self._events.append(event)

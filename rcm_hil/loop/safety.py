@@ -50,7 +50,8 @@ class SafetyLimits:
     )
     max_consecutive_missing: int = field(
         default=20,
-        metadata={"doc": "TPDO samples of one drive missing in a row before a stop (isolated "
+        metadata={"doc": "cycles in a row in which no TPDO1 of a drive arrived at all, before a "
+                         "stop (late samples are used a cycle later and are no losses; isolated "
                          "losses are tolerated: control goes on with the latest sample)",
                   "min": 1},
     )

@@ -109,6 +109,18 @@ def test_a_sample_after_the_deadline_is_late_and_the_latest_wins(booted):
     assert result.samples[1].position == 0
 
 
+def test_late_samples_are_no_losses(booted):
+    net, port, drives = booted
+    drives[6].silent = True
+    assert net.cycle((0, 0, 0)).samples[1].misses == 1
+    # Node 6's TPDO1 of that SYNC arrives after the deadline, before the next burst.
+    port.queue.append(Frame(0x186, bytes.fromhex("E803000000000000")))
+    result = net.cycle((0, 0, 0))
+    assert result.missing == (6,) and result.late == (6,)
+    assert result.samples[1].misses == 0 and result.samples[1].position == 1000
+    assert net.cycle((0, 0, 0)).samples[1].misses == 1
+
+
 def test_emcy_bus_errors_and_bad_frames_become_events(booted):
     net, port, drives = booted
     port.queue.extend(drives[5].fault(0x2310))

@@ -20,13 +20,3 @@ class FrameError(ValueError):
         super().__init__(f"frame 0x{frame.can_id:03X}#{frame.data.hex().upper()}: {reason}")
         self.frame = frame
         self.reason = reason
-
-
-def function_code(can_id: int) -> int:
-    """The function part of a predefined-connection-set COB-ID (bits 7..10, e.g. 0x180)."""
-    return can_id & 0x780
-
-
-def node_of(can_id: int) -> int:
-    """The node-id part of a predefined-connection-set COB-ID (bits 0..6)."""
-    return can_id & 0x7F

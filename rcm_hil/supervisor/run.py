@@ -26,6 +26,7 @@ import yaml
 from drivers.master.errors import BootError, SdoError
 from drivers.master.network import DriveNetwork
 from drivers.transport.can_port import CanPort, open_port
+from drivers.transport.zcan import INTERFACE_NAME as VIRTUAL_INTERFACE
 from drivers.transport.zenoh_session import open_session, socket_dir
 from rcm_hil.config.bench import BenchConfig
 from rcm_hil.config.convert import to_data
@@ -49,7 +50,6 @@ from rcm_hil.trajectories.registry import build_trajectory
 READY_TIMEOUT_S = 20.0
 STOP_WAIT_S = 0.5  # per drive command when stopping
 RECORDER_FINISH_S = 10.0  # for the recorder to write what it has after the end-of-run message
-VIRTUAL_INTERFACE = "rcm_virtual"
 
 
 @dataclass(frozen=True, slots=True)

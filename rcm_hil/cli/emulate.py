@@ -11,13 +11,13 @@ import signal
 import threading
 
 from drivers.transport.can_port import open_port
+from drivers.transport.zcan import INTERFACE_NAME as VIRTUAL_INTERFACE
 from drivers.transport.zenoh_session import open_session
 from plant_emulator.params import motor_to_joint_ratio
 from plant_emulator.physics.plant import truth
 from plant_emulator.runner import Emulator
 from rcm_hil.cli.common import add_config_arguments, load_config
 from rcm_hil.cli.run import VIRTUAL
-from rcm_hil.supervisor.run import VIRTUAL_INTERFACE
 from rcm_hil.telemetry import keys
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive
 from rcm_hil.telemetry.messages import PlantTruth

@@ -107,6 +107,7 @@ class _Run:
         self.session = None
         self.telemetry: TelemetryPublisher | None = None
         self.port: CanPort | None = None
+        self.pids: dict[str, int] = {}
 
     # --- start ----------------------------------------------------------------------------
 
@@ -176,8 +177,7 @@ class _Run:
         self.stop.set(StopCause("process lost", f"the {role} process disappeared"))
 
     def publish_metadata(self) -> None:
-        pids = {"controller": os.getpid(), **{r: c.pid for r, c in self.children.items()}}
-        self.pids = pids
+        self.pids = {"controller": os.getpid(), **{r: c.pid for r, c in self.children.items()}}
         self.telemetry.publish_run_metadata(
             0.0,
             {
@@ -187,7 +187,7 @@ class _Run:
                 "versions": _versions(),
                 "host": socket.gethostname(),
                 "user": getpass.getuser(),
-                "pids": pids,
+                "pids": self.pids,
                 "started": datetime.now(UTC).isoformat(),
             },
         )
@@ -331,6 +331,6 @@ def run_bench(
     if crashed:
         failure = "; ".join([failure or "run ended early", *crashed])
     return RunReport(
-        run.run_id, mcap_path, outcome, failure, wall, bus_stats, load, getattr(run, "pids", {}),
+        run.run_id, mcap_path, outcome, failure, wall, bus_stats, load, run.pids,
         read_metadata(mcap_path).get(LOSS_METADATA, {}),
     )

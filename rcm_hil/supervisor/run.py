@@ -261,7 +261,8 @@ def run_bench(
     Bad input (trajectory outside the envelope, a bus budget that cannot fit) raises before
     anything starts."""
     now = datetime.now(UTC)
-    check_envelope(build_trajectory(config.trajectory), config.duration, config.envelope)
+    trajectory = build_trajectory(config.trajectory)  # a CSV file is read once, here
+    check_envelope(trajectory, config.duration, config.envelope)
     load = check_bus_budget(config)
     mcap_path = mcap_path or default_mcap_path(config, now)
     mcap_path.parent.mkdir(parents=True, exist_ok=True)
@@ -291,7 +292,7 @@ def run_bench(
         loop = ControlLoop(
             system,
             build_controller(config.controller, model),
-            build_trajectory(config.trajectory),
+            trajectory,
             config.safety,
             LockstepPacer()
             if config.clock.mode == "lockstep"

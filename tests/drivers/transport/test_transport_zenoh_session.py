@@ -102,7 +102,8 @@ def test_allow_remote_accepts_but_never_turns_multicast_on(tmp_path: Path) -> No
     config = build_config(connect=["tcp/192.168.1.10:7447"], mode="client", allow_remote=True)
     assert config.get_json("scouting/multicast/enabled") == "false"
     assert config.get_json("scouting/gossip/enabled") == "false"
-    remote_file = write(tmp_path, "{ scouting: { multicast: { enabled: true } } }")
+    # A user's own remote-bench file (not shipped, never opened here): the opt-in honours it.
+    remote_file = write(tmp_path, "{ scouting: { multicast: { enabled: true } } }")  # not ours
     config = build_config(mode="client", config_file=remote_file, allow_remote=True)
     assert config.get_json("scouting/multicast/enabled") == "true"
 

@@ -73,6 +73,11 @@ class DriveConfig:
         default=od.ABORT_QUICK_STOP,
         metadata=_doc("0x6007 reaction to communication loss (EPOS4: 3 quick stop)", -32768, 32767),
     )
+    rated_torque_mnm: int = field(
+        default=0,
+        metadata=_doc("expected 0x6076 motor rated torque, the unit of every torque on the wire, "
+                      "mN·m; read and checked at boot; 0 = not checked", 0, 0xFFFFFFFF),
+    )
     max_torque_permille: int = field(
         default=1000, metadata=_doc("0x6072 max torque, ‰ of rated torque 0x6076", 0, 65535)
     )
@@ -163,9 +168,10 @@ class Cia402Drive:
 
     def configure(self, sdo: SdoClient, master_node: int) -> Identity:
         """The SDO part of the boot (DESIGN §3), in order: device type (checked), identity
-        (recorded), PDO mapping (written and read back), CST mode, max torque, producer
-        heartbeat, consumer heartbeat of `master_node`, abort connection option. Raises
-        BootError naming the node and the object."""
+        (recorded), rated torque 0x6076 (checked when configured), PDO mapping (written and
+        read back), CST mode, max torque, producer heartbeat, consumer heartbeat of
+        `master_node`, abort connection option. Raises BootError naming the node and the
+        object."""
         cfg = self.config
         with self._naming_failures():
             device_type = sdo.read_u32(od.DEVICE_TYPE, 0)
@@ -176,6 +182,14 @@ class Cia402Drive:
                     object_name(od.DEVICE_TYPE, 0),
                 )
             self.identity = Identity(*(sdo.read_u32(od.IDENTITY, sub) for sub in (1, 2, 3, 4)))
+            rated = sdo.read_u32(od.MOTOR_RATED_TORQUE, 0) if cfg.rated_torque_mnm else 0
+            if rated != cfg.rated_torque_mnm:
+                # Every ‰ on the wire is of this torque: a mismatch scales every command.
+                raise BootError(
+                    self.node,
+                    f"rated torque {rated} mN·m, configured {cfg.rated_torque_mnm} mN·m",
+                    object_name(od.MOTOR_RATED_TORQUE, 0),
+                )
             for setup in self.pdo_setups():
                 write_pdo(sdo, setup)
                 verify_pdo(sdo, setup)

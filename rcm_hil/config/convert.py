@@ -197,19 +197,21 @@ def _is_include(value: Any) -> bool:
 
 
 def set_path(node: Any, keys: list[str], value: Any, source: str) -> None:
-    """Set `value` at the key path `keys` below mapping `node`. An `{include: file}` on the way
-    keeps the rest of the path in its `set` mapping, applied when that file is read, so that
-    errors in the file still name it."""
-    for depth, key in enumerate(keys[:-1]):
-        if not isinstance(node, dict) or key not in node:
+    """Set `value` at the key path `keys` below mapping `node` (a number indexes a list). An
+    `{include: file}` on the way keeps the rest of the path in its `set` mapping, applied when
+    that file is read, so that errors in the file still name it."""
+    for depth, key in enumerate(keys):
+        if isinstance(node, list) and key.isdigit() and int(key) < len(node):
+            key = int(key)
+        elif not isinstance(node, dict) or (key not in node and depth < len(keys) - 1):
             raise ConfigError(source, ".".join(keys[: depth + 1]), "no such key")
+        if depth == len(keys) - 1:
+            node[key] = value
+            return
         node = node[key]
         if _is_include(node):
             node.setdefault("set", {})[".".join(keys[depth + 1 :])] = value
             return
-    if not isinstance(node, dict):
-        raise ConfigError(source, ".".join(keys), "parent is not a mapping")
-    node[keys[-1]] = value
 
 
 def apply_override(data: dict, assignment: str, parse: typing.Callable[[str], Any]) -> None:

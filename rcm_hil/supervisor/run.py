@@ -6,6 +6,7 @@ Any child that dies, any protective stop, Ctrl-C: the drives are stopped, the ch
 stopped (the recorder last, so the MCAP gets its summary) and the cause is reported.
 """
 
+import dataclasses
 import getpass
 import importlib.metadata
 import os
@@ -207,8 +208,15 @@ class _Run:
             if clock.mode == "lockstep"
             else clock.realtime_deadline * clock.period
         )
+        # The drive's 0x6076 must be the transmission's rated torque: checked at boot.
+        drives = [
+            dataclasses.replace(
+                j.drive, rated_torque_mnm=round(j.transmission.rated_torque * 1000.0)
+            )
+            for j in self.config.joints
+        ]
         network = DriveNetwork(
-            self.port, [j.drive for j in self.config.joints], clock.period, deadline=deadline
+            self.port, drives, clock.period, deadline=deadline
         )
         return Cia402System(
             network,

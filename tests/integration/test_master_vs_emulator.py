@@ -174,3 +174,35 @@ def test_an_sdo_abort_during_boot_names_the_object(bench: Bench):
             assert state is PowerState.SWITCH_ON_DISABLED
     finally:
         net.close()
+
+
+def test_a_drive_whose_rated_torque_differs_from_the_configuration_fails_boot(bench: Bench):
+    # 0x6076 is the unit of every torque on the wire: a mismatch would scale every command.
+    port = bench.port()
+    net = DriveNetwork(
+        port, configs({7: {"rated_torque_mnm": 100}}), PERIOD, deadline=LOCKSTEP_DEADLINE
+    )
+    try:
+        with pytest.raises(BootError) as caught:
+            net.boot()
+        error = caught.value
+        assert error.node == 7 and error.obj == "0x6076:00"
+        assert "rated torque 50 mN·m, configured 100 mN·m" in str(error)
+        for node in NODES:
+            state = decode_statusword(statusword_over_sdo(port, node))
+            assert state is PowerState.SWITCH_ON_DISABLED
+    finally:
+        net.close()
+
+
+def test_the_configured_rated_torque_passes_when_it_matches(bench: Bench):
+    net = DriveNetwork(
+        bench.port(),
+        configs({n: {"rated_torque_mnm": r} for n, r in zip(NODES, (200, 200, 50), strict=True)}),
+        PERIOD,
+        deadline=LOCKSTEP_DEADLINE,
+    )
+    try:
+        assert [i.serial for i in net.boot()] == list(NODES)
+    finally:
+        net.close()

@@ -111,3 +111,11 @@ def test_include_with_set_changes_values_and_errors_name_the_included_file():
     data["law"]["set"] = {"parms.mode": "sgn"}
     with pytest.raises(ConfigError, match=r"bench\.yaml: law\.set\.parms: no such key"):
         from_data(Root, data, "bench.yaml", include=include)
+
+
+def test_override_indexes_lists():
+    data = {"name": "x", "lam": [1.0, 2.0, 3.0]}
+    apply_override(data, "lam.1=5", lambda t: parse_yaml(t, "--set"))
+    assert from_data(Root, data, "bench.yaml").lam == (1.0, 5.0, 3.0)
+    with pytest.raises(ConfigError, match=r"--set: lam\.3: no such key"):
+        apply_override(data, "lam.3=5", lambda t: parse_yaml(t, "--set"))

@@ -14,6 +14,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--out", type=Path, required=True, help="MCAP file to write")
     parser.add_argument("--listen", action="store_true",
                         help="listen on the endpoint (router) instead of connecting to it")
+    parser.add_argument("--can-interface", metavar="INTERFACE",
+                        help="also record every frame of this python-can bus (real drives)")
+    parser.add_argument("--can-channel", metavar="CHANNEL", help="its channel, e.g. can0")
     parser.add_argument("--flush-interval", type=float, default=RecorderConfig.flush_interval,
                         metavar="S", help="close a chunk at least this often, s")
     parser.set_defaults(handler=main)
@@ -28,6 +31,7 @@ def main(args: argparse.Namespace) -> int:
         config=RecorderConfig(flush_interval=args.flush_interval),
         stop_when_lost=("supervisor",),
         stop_at_end_of=("controller",),
+        can_bus=(args.can_interface, args.can_channel) if args.can_interface else None,
     )
     print(f"recorded {stats.messages} messages to {stats.path}, lost {stats.lost}", flush=True)
     return 0

@@ -25,6 +25,7 @@ import zenoh
 from mcap.writer import LIBRARY_IDENTIFIER, CompressionType, Writer
 
 from drivers.transport.burst_codec import BurstDecodeError
+from drivers.transport.bus_tap import BusTap
 from drivers.transport.zenoh_session import ZenohMode, open_session
 from rcm_hil.recording.can_frames import split_burst
 from rcm_hil.recording.errors import RecordingError
@@ -139,9 +140,13 @@ class Recorder:
     # -- Zenoh side: must never block -------------------------------------------------------
 
     def _on_sample(self, sample: zenoh.Sample) -> None:
+        self.ingest(str(sample.key_expr), sample.payload.to_bytes())
+
+    def ingest(self, key: str, payload: bytes) -> None:
+        """Record `payload` as if it had come on Zenoh key `key` (a bus tap's CAN frames);
+        never blocks."""
         try:
-            self._queue.put_nowait((str(sample.key_expr), sample.payload.to_bytes(),
-                                    time.time_ns()))
+            self._queue.put_nowait((key, payload, time.time_ns()))
         except queue.Full:
             with self._overflow_lock:
                 self._overflow += 1
@@ -293,10 +298,13 @@ def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
                  stop: threading.Event | None = None, *, mode: ZenohMode = "client",
                  config: RecorderConfig = RecorderConfig(),
                  stop_when_lost: Iterable[str] = (),
-                 stop_at_end_of: Iterable[str] = ()) -> RecorderStats:
+                 stop_at_end_of: Iterable[str] = (),
+                 can_bus: tuple[str, str] | None = None) -> RecorderStats:
     """Record run ``run_id`` into ``path`` until ``stop`` is set, SIGINT or SIGTERM arrives,
     one of the roles ``stop_when_lost`` (e.g. ``("supervisor",)``) loses its token, or the
     ``run/end`` message of one of the roles ``stop_at_end_of`` has been written.
+    ``can_bus`` = (python-can interface, channel) also records every frame of that bus (a real
+    bus: the virtual one is recorded through its Zenoh key anyway).
 
     Opens its own session on ``endpoint`` (a client of the run's router by default), declares
     ``alive/recorder`` once subscribed — the supervisor's readiness signal — and ends the file
@@ -316,6 +324,11 @@ def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
         recorder = Recorder(session, run_id, Path(path), config,
                             on_end=lambda role: stop.set() if role in enders else None)
         watcher = watch_alive(session, run_id, stop_when_lost, lambda _role: stop.set())
+        tap = None
+        if can_bus is not None:
+            interface, channel = can_bus
+            key = keys.can_channel(run_id, channel)
+            tap = BusTap(interface, channel, lambda payload: recorder.ingest(key, payload))
         token = declare_alive(session, run_id, RECORDER_ROLE)
         try:
             # A bounded wait keeps the main thread responsive to signals on every platform.
@@ -324,6 +337,8 @@ def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
         finally:
             token.undeclare()
             watcher.undeclare()
+            if tap is not None:
+                tap.close()
             stats = recorder.close()
     finally:
         session.close()

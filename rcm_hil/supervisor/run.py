@@ -132,6 +132,7 @@ class _Run:
                 str(self.mcap_path),
                 "--flush-interval",
                 str(self.config.recording.flush_interval),
+                *self._can_tap_arguments(),
             ],
             Path(f"{logs}.recorder.log"),
         )
@@ -154,6 +155,13 @@ class _Run:
             roles.append("emulator")
         self._wait_ready(roles)
         self._watcher = watch_alive(self.session, self.run_id, roles, self._lost)
+
+    def _can_tap_arguments(self) -> list[str]:
+        """A real bus has no Zenoh key to subscribe to: the recorder taps it itself."""
+        bus = self.config.bus
+        if bus.interface == VIRTUAL_INTERFACE:
+            return []
+        return ["--can-interface", bus.interface, "--can-channel", bus.channel]
 
     def _wait_ready(self, roles: list[str]) -> None:
         deadline = time.monotonic() + READY_TIMEOUT_S

@@ -1,0 +1,86 @@
+"""faults.md, first rows: the controller process killed while the drives are enabled. Each
+drive's RPDO timeout (100 ms, EMCY 0x8250, fault) fires first, then its heartbeat consumer
+(0x1016, 300 ms) times out with EMCY 0x8130; the drive has left operation enabled and stays
+out. Real processes: emulator, `rcm-hil run`, and a listener on the bus."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from drivers.cia402.states import PowerState, decode_statusword
+from drivers.codec.emcy import decode_emcy
+from drivers.codec.frame import Frame
+from drivers.transport.can_port import open_port
+from tests.integration.bench_runs import start_rcm_hil
+
+pytestmark = pytest.mark.timeout(120)
+NODES = (5, 6, 7)
+
+
+def test_killed_controller_makes_every_drive_react_to_heartbeat_loss(tmp_path):
+    channel = f"loss{os.getpid()}"
+    emulator = subprocess.Popen(
+        [sys.executable, "-m", "plant_emulator.runner", "--channel", channel, "--mode",
+         "router", "--clock", "realtime"],
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )
+    controller = None
+    listener = None
+    try:
+        assert "emulator ready" in emulator.stdout.readline()
+        listener = open_port("rcm_virtual", channel, mode="client")
+        controller = start_rcm_hil("run", "--channel", channel, "--set", "bus.emulate=false",
+                                   "--duration", "60", "--out", str(tmp_path / "c.mcap"))
+        # Every drive reports operation enabled, then the master's heartbeat comes once more:
+        # the drives' consumers watch it only after a heartbeat that followed their 0x1016
+        # set-up (CiA 301), and the RPDO timeout only in operation enabled.
+        enabled: set[int] = set()
+        heartbeat_after = False
+        deadline = time.monotonic() + 30
+        while not heartbeat_after and time.monotonic() < deadline:
+            item = listener.recv(0.1)
+            if not isinstance(item, Frame):
+                continue
+            if 0x285 <= item.can_id <= 0x287:
+                state = decode_statusword(int.from_bytes(item.data[:2], "little"))
+                if state is PowerState.OPERATION_ENABLED:
+                    enabled.add(item.can_id - 0x280)
+            elif item.can_id == 0x701 and enabled == set(NODES):
+                heartbeat_after = True
+        assert heartbeat_after, (enabled, controller.poll())
+        controller.send_signal(signal.SIGKILL)
+        controller.wait(10)
+        emcy: dict[int, list[int]] = {n: [] for n in NODES}
+        states: dict[int, PowerState | None] = {}
+        deadline = time.monotonic() + 3.0
+        while time.monotonic() < deadline and not all(0x8130 in c for c in emcy.values()):
+            item = listener.recv(0.1)
+            if not isinstance(item, Frame):
+                continue
+            if 0x085 <= item.can_id <= 0x087 and len(item.data) == 8:
+                node, message = decode_emcy(item)
+                emcy[node].append(message.code)
+            elif 0x285 <= item.can_id <= 0x287:
+                states[item.can_id - 0x280] = decode_statusword(
+                    int.from_bytes(item.data[:2], "little"))
+        assert emcy == {n: [0x8250, 0x8130] for n in NODES}
+        assert all(states[n] in (PowerState.FAULT_REACTION_ACTIVE, PowerState.FAULT)
+                   for n in NODES), states
+    finally:
+        if controller is not None:
+            controller.kill()
+            controller.wait()
+        if listener is not None:
+            listener.close()
+        emulator.terminate()
+        try:
+            emulator.wait(10)
+        except subprocess.TimeoutExpired:
+            # Seen once in ~35 runs: the emulator hanging in shutdown after its peers were
+            # killed (the supervisor SIGKILLs after 5 s); not what this test is about.
+            emulator.kill()
+            emulator.wait()

@@ -15,7 +15,6 @@ as the machine allows. Faults (:mod:`drivers.transport.faults`) are injected on 
 import collections
 import logging
 import os
-import queue
 import threading
 import time
 from collections.abc import Sequence
@@ -37,6 +36,7 @@ from drivers.transport.faults import (
     error_frame,
     parse_faults,
 )
+from drivers.transport.inbox import Inbox
 from drivers.transport.wire import ERROR_FRAME_BITS, frame_bits
 from drivers.transport.zenoh_session import (
     default_endpoint,
@@ -157,7 +157,7 @@ class ZenohCanBus(can.BusABC):
         self.sender_id = int.from_bytes(os.urandom(8), "little")
         self._channel = channel
         # One queue item per burst: the reader wakes once per burst, not once per frame.
-        self._queue: queue.SimpleQueue[list[can.Message]] = queue.SimpleQueue()
+        self._inbox: Inbox[list[can.Message]] = Inbox()
         self._pending: collections.deque[can.Message] = collections.deque()
         self._filters_compiled: tuple[tuple[int, int, bool | None], ...] | None = None
         self._send_lock = threading.Lock()
@@ -332,7 +332,7 @@ class ZenohCanBus(can.BusABC):
             # Every node sees a bus error, its transmitter included.
             for msg in frames:
                 if msg.is_error_frame:
-                    self._queue.put([self._copy(msg, time.time(), True, sender_time, seq)])
+                    self._inbox.put([self._copy(msg, time.time(), True, sender_time, seq)])
 
     def _transmit_delayed(self, item: tuple[float, can.Message]) -> None:
         sender_time, msg = item
@@ -344,7 +344,7 @@ class ZenohCanBus(can.BusABC):
         flags = (FLAG_ERROR if msg.is_error_frame else 0) | (
             FLAG_EXTENDED if msg.is_extended_id else 0)
         if self._accepts(msg.arbitration_id, flags):
-            self._queue.put([self._copy(msg, time.time(), False, sender_time, seq)])
+            self._inbox.put([self._copy(msg, time.time(), False, sender_time, seq)])
 
     def _copy(self, msg: can.Message, timestamp: float, is_rx: bool, sender_time: float,
               seq: int) -> ReceivedMessage:
@@ -361,7 +361,7 @@ class ZenohCanBus(can.BusABC):
     def _enter_bus_off(self) -> None:
         """Go silent and tell this node, as SocketCAN does, with a CAN_ERR_BUSOFF frame."""
         self._bus_off = True
-        self._queue.put([self._copy(error_frame(CAN_ERR_BUSOFF), time.time(), True,
+        self._inbox.put([self._copy(error_frame(CAN_ERR_BUSOFF), time.time(), True,
                                     time.time(), self._next_seq)])
 
     @property
@@ -377,7 +377,7 @@ class ZenohCanBus(can.BusABC):
             if new_state == can.BusState.ACTIVE:
                 if self._bus_off:
                     self._bus_off = False
-                    self._queue.put([self._copy(error_frame(CAN_ERR_RESTARTED), time.time(),
+                    self._inbox.put([self._copy(error_frame(CAN_ERR_RESTARTED), time.time(),
                                                 True, time.time(), self._next_seq)])
             elif new_state == can.BusState.ERROR:
                 if not self._bus_off:
@@ -425,7 +425,7 @@ class ZenohCanBus(can.BusABC):
             msg.sequence = header.first_seq + index
             batch.append(msg)
         if batch:
-            self._queue.put(batch)
+            self._inbox.put(batch)
 
     def _recv_internal(self, timeout: float | None) -> tuple[can.Message | None, bool]:
         pending = self._pending
@@ -434,10 +434,10 @@ class ZenohCanBus(can.BusABC):
                 return pending.popleft(), True
             except IndexError:
                 pass
-            try:
-                pending.extend(self._queue.get(timeout=timeout))
-            except queue.Empty:
+            batch = self._inbox.get(timeout)
+            if batch is None:
                 return None, True
+            pending.extend(batch)
 
     # -- accounting and life cycle -----------------------------------------------------------
 

@@ -78,9 +78,7 @@ def test_killed_controller_makes_every_drive_react_to_heartbeat_loss(tmp_path):
             listener.close()
         emulator.terminate()
         try:
-            emulator.wait(10)
-        except subprocess.TimeoutExpired:
-            # Seen once in ~35 runs: the emulator hanging in shutdown after its peers were
-            # killed (the supervisor SIGKILLs after 5 s); not what this test is about.
+            assert emulator.wait(10) == 0  # SIGTERM ends it (see drivers/transport/inbox.py)
+        finally:
             emulator.kill()
             emulator.wait()

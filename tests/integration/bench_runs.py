@@ -5,6 +5,8 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 TIMING_FIELDS = ("period", "latency", "compute", "late")
@@ -89,3 +91,31 @@ def gone(pid: int, timeout: float = 5.0) -> bool:
             return True
         time.sleep(0.05)
     return False
+
+
+@dataclass(frozen=True)
+class Interrupted:
+    """How a run that was interfered with ended."""
+
+    returncode: int
+    stdout: str
+    stderr: str
+    children: dict[str, int]  # pids of emulator and recorder while it ran
+
+
+def interfere_with_run(out: Path, duration: float,
+                       act: Callable[[subprocess.Popen, dict[str, int]], None]) -> Interrupted:
+    """Start a lockstep `rcm-hil run` writing `out`, wait until it cycles and both children
+    run, call `act(run, children)`, then wait for the run to end (it is killed if anything
+    fails on the way)."""
+    run = start_rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration",
+                        str(duration), "--out", str(out))
+    try:
+        wait_until_cycling(out, run)
+        children = wait_for(lambda: both_children(run.pid), 10, "both child pids")
+        act(run, children)
+        stdout, stderr = run.communicate(timeout=90)
+    finally:
+        run.kill()
+        run.wait()
+    return Interrupted(run.returncode, stdout, stderr, children)

@@ -10,17 +10,7 @@ import time
 import pytest
 
 from rcm_hil.recording.reader import read_run
-from tests.integration.bench_runs import (
-    TIMING_FIELDS,
-    both_children,
-    children_of,
-    gone,
-    kill,
-    rcm_hil,
-    start_rcm_hil,
-    wait_for,
-    wait_until_cycling,
-)
+from tests.integration.bench_runs import TIMING_FIELDS, gone, interfere_with_run, kill, rcm_hil
 
 pytestmark = pytest.mark.timeout(180)
 
@@ -75,17 +65,9 @@ def test_lockstep_runs_are_deterministic(tmp_path):
 
 def test_emulator_killed_mid_run_stops_safely(tmp_path):
     out = tmp_path / "killed.mcap"
-    run = start_rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration", "60",
-                        "--out", str(out))
-    try:
-        wait_until_cycling(out, run)
-        children = wait_for(lambda: both_children(run.pid), 10, "both child pids")
-        kill(children["emulator"])
-        stdout, stderr = run.communicate(timeout=60)
-    finally:
-        run.kill()
-    assert run.returncode == 1, stdout + stderr
-    assert "emulator" in stdout and "killed by SIGKILL" in stdout
+    ended = interfere_with_run(out, 60, lambda run, children: kill(children["emulator"]))
+    assert ended.returncode == 1, ended.stdout + ended.stderr
+    assert "emulator" in ended.stdout and "killed by SIGKILL" in ended.stdout
     log = read_run(out)
     assert log.complete
     states = log.channels["/controller/state"]
@@ -94,22 +76,14 @@ def test_emulator_killed_mid_run_stops_safely(tmp_path):
     assert states[-1]["t"] - truth[-1]["t"] <= 0.1
     stop_events = [e for e in log.channels["/events"] if "protective stop" in str(e)]
     assert stop_events, log.channels["/events"][-5:]
-    assert gone(children["recorder"])
+    assert gone(ended.children["recorder"])
 
 
 def test_recorder_killed_mid_run_stops_safely_and_file_recovers(tmp_path):
     out = tmp_path / "cut.mcap"
-    run = start_rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration", "60",
-                        "--out", str(out))
-    try:
-        wait_until_cycling(out, run)
-        recorder = wait_for(lambda: children_of(run.pid).get("recorder"), 10, "recorder pid")
-        kill(recorder)
-        stdout, stderr = run.communicate(timeout=60)
-    finally:
-        run.kill()
-    assert run.returncode == 1, stdout + stderr
-    assert "recorder" in stdout
+    ended = interfere_with_run(out, 60, lambda run, children: kill(children["recorder"]))
+    assert ended.returncode == 1, ended.stdout + ended.stderr
+    assert "recorder" in ended.stdout
     log = read_run(out)
     assert not log.complete
     assert log.loss is not None
@@ -118,22 +92,18 @@ def test_recorder_killed_mid_run_stops_safely_and_file_recovers(tmp_path):
     assert all(math.isfinite(x) for x in states[-1]["q"])
 
 
+def pause_for_two_seconds(pid: int) -> None:
+    os.kill(pid, signal.SIGSTOP)
+    time.sleep(2.0)
+    os.kill(pid, signal.SIGCONT)
+
+
 def test_a_paused_recorder_costs_the_recorder_data_not_the_run(tmp_path):
     out = tmp_path / "paused.mcap"
-    run = start_rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration", "8",
-                        "--out", str(out))
-    try:
-        wait_until_cycling(out, run)
-        recorder = wait_for(lambda: children_of(run.pid).get("recorder"), 10, "recorder pid")
-        os.kill(recorder, signal.SIGSTOP)
-        time.sleep(2.0)
-        os.kill(recorder, signal.SIGCONT)
-        stdout, stderr = run.communicate(timeout=90)
-    finally:
-        run.kill()
+    ended = interfere_with_run(out, 8, lambda run, ch: pause_for_two_seconds(ch["recorder"]))
     # The control loop went on: no heartbeat loss, no protective stop, a complete file.
-    assert run.returncode == 0, stdout + stderr
-    assert "faults: none" in stdout
+    assert ended.returncode == 0, ended.stdout + ended.stderr
+    assert "faults: none" in ended.stdout
     log = read_run(out)
     assert log.complete
     sent = int(log.metadata["run.end.controller"]["/controller/state"])
@@ -147,22 +117,14 @@ def test_a_paused_recorder_costs_the_recorder_data_not_the_run(tmp_path):
 
 def test_ctrl_c_stops_the_drives_and_finishes_the_file(tmp_path):
     out = tmp_path / "ctrl-c.mcap"
-    run = start_rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration", "60",
-                        "--out", str(out))
-    try:
-        wait_until_cycling(out, run)
-        children = children_of(run.pid)
-        run.send_signal(signal.SIGINT)
-        stdout, stderr = run.communicate(timeout=60)
-    finally:
-        run.kill()
-    assert run.returncode == 1, stdout + stderr
-    assert "operator stop: SIGINT" in stdout
-    assert "Traceback" not in stderr
+    ended = interfere_with_run(out, 60, lambda run, children: run.send_signal(signal.SIGINT))
+    assert ended.returncode == 1, ended.stdout + ended.stderr
+    assert "operator stop: SIGINT" in ended.stdout
+    assert "Traceback" not in ended.stderr
     log = read_run(out)
     assert log.complete
     for node in (5, 6, 7):
         last = log.channels[f"/drives/{node}/status"][-1]["state"]
         assert last in ("switch on disabled", "quick stop active"), (node, last)
-    assert set(children) == {"emulator", "recorder"}
-    assert all(gone(pid) for pid in children.values())
+    assert set(ended.children) == {"emulator", "recorder"}
+    assert all(gone(pid) for pid in ended.children.values())

@@ -143,56 +143,38 @@ def _heartbeat_states(port: CanPort, seconds: float) -> dict[int, NmtState]:
     return states
 
 
-def test_a_drive_that_never_boots_is_named_and_nothing_is_enabled(bench: Bench):
+def failed_boot(bench: Bench, drives: list[DriveConfig]) -> BootError:
+    """The error of a boot that must fail, after checking that no drive was left enabled."""
     port = bench.port()
-    extra = [*configs(), DriveConfig(node=9, boot_timeout_s=0.5)]
-    net = DriveNetwork(port, extra, PERIOD, deadline=LOCKSTEP_DEADLINE)
-    try:
-        with pytest.raises(BootError, match=r"boot of node 9 failed: no boot-up within 0.5 s"):
-            net.boot()
-        for node in NODES:
-            state = decode_statusword(statusword_over_sdo(port, node))
-            assert state is PowerState.SWITCH_ON_DISABLED
-    finally:
-        net.close()
-
-
-def test_an_sdo_abort_during_boot_names_the_object(bench: Bench):
-    port = bench.port()
-    # The emulated drive accepts 0x6007 values 0..3 only: writing 7 is aborted.
-    net = DriveNetwork(
-        port, configs({6: {"abort_connection_option": 7}}), PERIOD, deadline=LOCKSTEP_DEADLINE
-    )
+    net = DriveNetwork(port, drives, PERIOD, deadline=LOCKSTEP_DEADLINE)
     try:
         with pytest.raises(BootError) as caught:
             net.boot()
-        error = caught.value
-        assert error.node == 6 and error.obj == "0x6007:00"
-        assert "0x06090031" in str(error) and "too high" in str(error)
         for node in NODES:
             state = decode_statusword(statusword_over_sdo(port, node))
             assert state is PowerState.SWITCH_ON_DISABLED
     finally:
         net.close()
+    return caught.value
+
+
+def test_a_drive_that_never_boots_is_named_and_nothing_is_enabled(bench: Bench):
+    error = failed_boot(bench, [*configs(), DriveConfig(node=9, boot_timeout_s=0.5)])
+    assert str(error) == "boot of node 9 failed: no boot-up within 0.5 s"
+
+
+def test_an_sdo_abort_during_boot_names_the_object(bench: Bench):
+    # The emulated drive accepts 0x6007 values 0..3 only: writing 7 is aborted.
+    error = failed_boot(bench, configs({6: {"abort_connection_option": 7}}))
+    assert error.node == 6 and error.obj == "0x6007:00"
+    assert "0x06090031" in str(error) and "too high" in str(error)
 
 
 def test_a_drive_whose_rated_torque_differs_from_the_configuration_fails_boot(bench: Bench):
     # 0x6076 is the unit of every torque on the wire: a mismatch would scale every command.
-    port = bench.port()
-    net = DriveNetwork(
-        port, configs({7: {"rated_torque_mnm": 100}}), PERIOD, deadline=LOCKSTEP_DEADLINE
-    )
-    try:
-        with pytest.raises(BootError) as caught:
-            net.boot()
-        error = caught.value
-        assert error.node == 7 and error.obj == "0x6076:00"
-        assert "rated torque 50 mN·m, configured 100 mN·m" in str(error)
-        for node in NODES:
-            state = decode_statusword(statusword_over_sdo(port, node))
-            assert state is PowerState.SWITCH_ON_DISABLED
-    finally:
-        net.close()
+    error = failed_boot(bench, configs({7: {"rated_torque_mnm": 100}}))
+    assert error.node == 7 and error.obj == "0x6076:00"
+    assert "rated torque 50 mN·m, configured 100 mN·m" in str(error)
 
 
 def test_the_configured_rated_torque_passes_when_it_matches(bench: Bench):

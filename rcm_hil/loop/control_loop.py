@@ -122,9 +122,9 @@ class ControlLoop:
             self._record(t, event)
         return cause
 
-    def record_boot_events(self, t: float, events: Sequence[NetworkEvent]) -> None:
-        """Record the events of the network's own boot, enable and stop cycles, where boot-ups
-        and requested state changes are what is expected."""
+    def record_network_log(self, t: float, events: Sequence[NetworkEvent]) -> None:
+        """Record the events of the network's own cycles (boot, enable, stop: its `log`),
+        where boot-ups and requested state changes are what is expected."""
         for event in events:
             if isinstance(event, BootUp):
                 self._event(t, "info", "boot-up", event.describe())

@@ -53,6 +53,12 @@ class Child:
             return ""
         return "\n".join(text.splitlines()[-lines:])
 
+    def failure(self, when: str) -> str:
+        """'emulator process killed by SIGKILL <when>' and the last lines of its log."""
+        tail = self.log_tail()
+        detail = f"\n--- last lines of {self.log_path} ---\n{tail}" if tail else ""
+        return f"{self.role} process {describe_exit(self.process.poll())} {when}{detail}"
+
     def stop(self, sig: signal.Signals = signal.SIGTERM, timeout: float = 5.0) -> int:
         """Ask the child to stop with `sig`, SIGKILL it after `timeout` s; its return code."""
         if self.alive():

@@ -40,7 +40,7 @@ from rcm_hil.model.nominal import NominalModel
 from rcm_hil.recording.reader import read_metadata
 from rcm_hil.recording.recorder import LOSS_METADATA
 from rcm_hil.supervisor.bus_budget import check_bus_budget
-from rcm_hil.supervisor.processes import Child, describe_exit, spawn_rcm_hil
+from rcm_hil.supervisor.processes import Child, spawn_rcm_hil
 from rcm_hil.telemetry import keys
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive, watch_alive
 from rcm_hil.telemetry.messages import Event
@@ -168,18 +168,13 @@ class _Run:
         while True:
             for child in self.children.values():
                 if not child.alive():
-                    raise _RunFailed(self._child_failure(child, "before it was ready"))
+                    raise _RunFailed(child.failure("before it was ready"))
             try:
                 wait_alive(self.session, self.run_id, roles, timeout=0.2)
                 return
             except TimeoutError as missing:
                 if time.monotonic() > deadline:
                     raise _RunFailed(f"not ready within {READY_TIMEOUT_S:g} s: {missing}") from None
-
-    def _child_failure(self, child: Child, when: str) -> str:
-        tail = child.log_tail()
-        detail = f"\n--- last lines of {child.log_path} ---\n{tail}" if tail else ""
-        return f"{child.role} process {describe_exit(child.process.poll())} {when}{detail}"
 
     def _lost(self, role: str) -> None:
         # Runs on a Zenoh thread: only latch the cause; the loop acts on it next cycle.
@@ -319,7 +314,7 @@ def run_bench(
             progress,
         )
         network = system.network
-        loop.record_boot_events(0.0, network.log)  # the state changes of boot and enable
+        loop.record_network_log(0.0, network.log)  # the state changes of boot and enable
         network.log.clear()
         outcome = loop.run(run.stop)
         if outcome.stop is not None:
@@ -327,7 +322,7 @@ def run_bench(
             system.protective_stop(STOP_WAIT_S)
         else:
             system.shut_down(STOP_WAIT_S)
-        loop.record_boot_events(outcome.bench_time, network.log)  # the stop's state changes
+        loop.record_network_log(outcome.bench_time, network.log)  # the stop's state changes
     except _RunFailed as exc:
         failure = str(exc)
         run.event("error", "run failed", failure)
@@ -336,7 +331,7 @@ def run_bench(
     finally:
         wall = time.monotonic() - start
         # Children that ended on their own before being asked are part of the cause.
-        crashed = [run._child_failure(c, "during the run") for c in run.children.values()
+        crashed = [c.failure("during the run") for c in run.children.values()
                    if not c.alive()]
         if system is not None:
             system.close()

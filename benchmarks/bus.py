@@ -1,211 +1,250 @@
-"""Lockstep speed of the virtual CAN bus against bare Zenoh, between two processes.
+"""The CST cycle over the virtual CAN bus against a bare Unix-socket round trip (issue 7).
 
-Measures, each for a fixed time:
+Phases, each a ping-pong between this process and a child process:
 
-(a) bare Zenoh ping-pong, one message per direction, router (this process) + client (a child);
-(b) the CST cycle over ``rcm_virtual``: SYNC 0x080 + RPDO1 0x205..0x207 (controlword u16 +
-    target torque i16, 4 bytes) as one burst, answered by TPDO1 0x185..0x187 (8 bytes) as one
-    burst from a responder process; also with one Zenoh message per frame, for comparison;
-(c) python-can's in-process ``virtual`` interface with a responder thread, as a reference.
+(a) baseline: a 16-byte payload there and back over an ``AF_UNIX`` ``SOCK_SEQPACKET`` socket
+    pair, blocking, nothing else in the loop;
+(b) the CST cycle over ``rcm_virtual``'s local carrier on the bench's hot path: RPDO1
+    0x205..0x207 (controlword u16 + target torque i16, 4 bytes) and SYNC 0x080 in one
+    ``send_frames``, answered by the responder with TPDO1 0x185..0x187 (8 bytes) in one
+    ``send_frames``; both sides receive with ``recv_raw``;
+(c) the same cycle through python-can's plain API on the local carrier: ``can.Message``
+    objects, one ``send`` per frame and one ``recv`` per frame, on both sides;
+(d) (b)'s burst cycle over the Zenoh carrier (``send_burst`` / ``recv``, ``can.Message``).
 
-Prints cycles/s and the ratio (b)/(a); the target is >= 0.5. Run: ``python benchmarks/bus.py``.
+The responders answer each SYNC, as a drive does. Every child is started once and its pair is
+warmed up before any timing; then the phases run for ``--phase-seconds`` each, interleaved
+over ``--rounds`` rounds (a b c d a b c d ...), so that each sees the same machine: its
+figure is the median of its rounds' cycles/s, its ratio the median over the rounds of
+phase / (a) of the same round (this machine's ping-pong alone varies 4x within an hour).
+Acceptance: (b) / (a) >= 0.5. Everything stays on Unix sockets in a private temporary folder.
+Run: ``.venv/bin/python benchmarks/bus.py [--rounds 5] [--phase-seconds 1]``
 """
 
 import argparse
-import queue
-import shutil
+import contextlib
+import signal
+import socket
+import statistics
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import can
 
-from drivers.transport.zenoh_session import open_session
+INTERFACE = "rcm_virtual"
+READY_TIMEOUT = 20.0  # s for a child to start and join, and for a warm-up answer
+REPLY_TIMEOUT = 5.0  # s for one answer once warm: only a dead responder takes that long
+IDLE_TIMEOUT = 1.0  # s a responder blocks per receive while other phases run
+STOP_TIMEOUT = 5.0  # s for a child to exit on SIGTERM before it is killed
+WARM_UP_CYCLES = 200
+TARGET = 0.5  # (b) / (a)
 
-PHASE_SECONDS = 3.0
-READY_TIMEOUT = 10.0  # s
-PING_KEY, PONG_KEY = "bench/ping", "bench/pong"
-CHANNEL = "bench-speed"
+PAYLOAD = bytes(16)
+SYNC_ID = 0x080
 NODES = (5, 6, 7)
+RPDO_DATA = bytes.fromhex("0F00E803")  # controlword 0x000F (operation enabled), 100.0 % torque
+# RPDOs before SYNC, as the bench sends them: a drive applies the last RPDO on SYNC.
+REQUEST_FRAMES = [*((0x200 + n, RPDO_DATA) for n in NODES), (SYNC_ID, b"")]
+TPDO_FRAMES = [(0x180 + n, bytes(8)) for n in NODES]
 
-SYNC = can.Message(arbitration_id=0x080, is_extended_id=False, data=b"")
-RPDOS = [can.Message(arbitration_id=0x200 + n, is_extended_id=False,
-                     data=bytes.fromhex("0F00E803")) for n in NODES]
-TPDOS = [can.Message(arbitration_id=0x180 + n, is_extended_id=False, data=bytes(8))
-         for n in NODES]
-CYCLE_REQUEST = [SYNC, *RPDOS]
+
+def as_messages(frames: list[tuple[int, bytes]]) -> list[can.Message]:
+    return [can.Message(arbitration_id=i, is_extended_id=False, data=d) for i, d in frames]
+
+
+REQUEST_MESSAGES = as_messages(REQUEST_FRAMES)
+TPDO_MESSAGES = as_messages(TPDO_FRAMES)
+
+PHASES = {
+    "a": "seqpacket ping-pong, 16 B",
+    "b": "local, send_frames / recv_raw",
+    "c": "local, Message send / recv per frame",
+    "d": "Zenoh, send_burst / recv",
+}
 
 
 # -- children ---------------------------------------------------------------------------------
 
-def zenoh_pong(endpoint: str) -> None:
-    """Child of (a): answer every ping with a pong until stdin closes."""
-    session = open_session(connect=[endpoint], mode="client")
-    publisher = session.declare_publisher(PONG_KEY, express=True)
-    subscriber = session.declare_subscriber(PING_KEY,
-                                            lambda sample: publisher.put(sample.payload))
-    print("ready", flush=True)
-    sys.stdin.read()
-    subscriber.undeclare()
-    session.close()
+def pong(fd: int) -> None:
+    """Child of (a): echo every datagram until the parent closes its end."""
+    with socket.socket(fileno=fd) as sock:
+        data = sock.recv(len(PAYLOAD))
+        while data:
+            sock.send(data)
+            data = sock.recv(len(PAYLOAD))
 
 
-def bus_responder(endpoint: str, burst: bool) -> None:
-    """Child of (b): answer each SYNC + 3 RPDO with 3 TPDO, until idle for a second."""
-    with can.Bus(interface="rcm_virtual", channel=CHANNEL, endpoint=endpoint,
-                 mode="client") as bus:
+def open_bus(phase: str, directory: Path) -> can.BusABC:
+    """The bus of a bus phase, the same call in this process and in its responder."""
+    if phase == "d":
+        endpoint = f"unixsock-stream/{directory / 'zenoh.sock'}"  # the first bus listens
+        return can.Bus(interface=INTERFACE, channel="zenoh", carrier="zenoh", endpoint=endpoint)
+    # The directory is the channel: one per phase, so that (b)'s and (c)'s frames never meet.
+    channel = f"phase-{phase}"
+    return can.Bus(interface=INTERFACE, channel=channel, directory=str(directory / channel))
+
+
+def respond(phase: str, directory: Path) -> None:
+    """Child of a bus phase: answer each SYNC with the 3 TPDO1s until SIGTERM."""
+    # SystemExit out of the blocking receive: the bus leaves its channel properly.
+    signal.signal(signal.SIGTERM, lambda _signum, _frame: sys.exit(0))
+    with open_bus(phase, directory) as bus:
         print("ready", flush=True)
+        if phase == "b":
+            while True:
+                for can_id, _flags, _data in bus.recv_raw(IDLE_TIMEOUT) or ():
+                    if can_id == SYNC_ID:
+                        bus.send_frames(TPDO_FRAMES)
+
+        def send_each(msgs: list[can.Message]) -> None:
+            for msg in msgs:
+                bus.send(msg)
+
+        answer = send_each if phase == "c" else bus.send_burst
         while True:
-            for _ in CYCLE_REQUEST:
-                if bus.recv(1.0) is None:
-                    return
-            if burst:
-                bus.send_burst(TPDOS)
-            else:
-                for msg in TPDOS:
-                    bus.send(msg)
+            msg = bus.recv(IDLE_TIMEOUT)
+            if msg is not None and msg.arbitration_id == SYNC_ID:
+                answer(TPDO_MESSAGES)
 
 
-# -- measurements -----------------------------------------------------------------------------
+# -- this process's side ----------------------------------------------------------------------
 
-def timed_cycles(cycle: Callable[[], None]) -> float:
-    """Run ``cycle`` for PHASE_SECONDS, return cycles/s."""
-    cycles = 0
-    start = time.perf_counter()
-    deadline = start + PHASE_SECONDS
-    while time.perf_counter() < deadline:
-        cycle()
-        cycles += 1
-    return cycles / (time.perf_counter() - start)
-
-
-def spawn(*args: str) -> subprocess.Popen[str]:
-    child = subprocess.Popen([sys.executable, __file__, *args], stdin=subprocess.PIPE,
-                             stdout=subprocess.PIPE, text=True)
-    if child.stdout.readline().strip() != "ready":
+def stop_child(child: subprocess.Popen) -> None:
+    if child.poll() is None:
+        child.terminate()
+    try:
+        child.wait(STOP_TIMEOUT)
+    except subprocess.TimeoutExpired:
         child.kill()
-        raise RuntimeError(f"child {args} did not start")
-    return child
+        child.wait()
 
 
-def measure_zenoh(endpoint: str) -> float:
-    session = open_session(listen=[endpoint], mode="router")
-    pongs: queue.SimpleQueue[bytes] = queue.SimpleQueue()
-    subscriber = session.declare_subscriber(PONG_KEY,
-                                            lambda s: pongs.put(s.payload.to_bytes()))
-    publisher = session.declare_publisher(PING_KEY, express=True)
-    child = spawn("--zenoh-pong", endpoint)
-    try:
-        deadline = time.monotonic() + READY_TIMEOUT
-        while not publisher.matching_status.matching:
-            if time.monotonic() > deadline:
-                raise RuntimeError("pong child never subscribed")
-            time.sleep(0.01)
-        payload = bytes(64)
+def start_baseline(stack: contextlib.ExitStack) -> Callable[[], None]:
+    """Phase (a): the pong child on the other end of a socket pair; its cycle."""
+    ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+    with theirs:
+        child = subprocess.Popen([sys.executable, __file__, "--pong", str(theirs.fileno())],
+                                 pass_fds=[theirs.fileno()])
+    stack.callback(stop_child, child)
+    stack.enter_context(ours)  # closed first: the child's receive returns b"", it exits
+    send, recv, size = ours.send, ours.recv, len(PAYLOAD)
 
-        def cycle() -> None:
-            publisher.put(payload)
-            pongs.get(timeout=READY_TIMEOUT)
+    def cycle() -> None:
+        send(PAYLOAD)
+        recv(size)
 
-        return timed_cycles(cycle)
-    finally:
-        child.stdin.close()
-        child.wait(READY_TIMEOUT)
-        subscriber.undeclare()
-        session.close()
+    # A timeout only while warming up (the child may not have started): then plain blocking.
+    ours.settimeout(READY_TIMEOUT)
+    for _ in range(WARM_UP_CYCLES):
+        cycle()
+    ours.settimeout(None)
+    return cycle
 
 
-def measure_bus(endpoint: str, burst: bool) -> float:
-    with can.Bus(interface="rcm_virtual", channel=CHANNEL, endpoint=endpoint,
-                 mode="router") as bus:
-        args = ["--bus-responder", endpoint] + ([] if burst else ["--per-frame"])
-        child = spawn(*args)
-        try:
-            if not bus.wait_for_receivers(READY_TIMEOUT):
-                raise RuntimeError("responder never subscribed")
+def start_bus_phase(stack: contextlib.ExitStack, phase: str,
+                    directory: Path) -> Callable[[], None]:
+    """Phases (b) to (d): this process's bus, the responder child; its cycle."""
+    bus = stack.enter_context(open_bus(phase, directory))
+    child = subprocess.Popen([sys.executable, __file__, "--respond", phase, str(directory)],
+                             stdout=subprocess.PIPE, text=True)
+    stack.callback(child.stdout.close)
+    stack.callback(stop_child, child)  # before this bus closes (the Zenoh listener is ours)
+    if child.stdout.readline().strip() != "ready":
+        raise RuntimeError(f"the responder of phase ({phase}) did not start")
+    if not bus.wait_for_receivers(READY_TIMEOUT):
+        raise RuntimeError(f"the responder of phase ({phase}) never joined the channel")
 
-            def cycle() -> None:
-                if burst:
-                    bus.send_burst(CYCLE_REQUEST)
-                else:
-                    for msg in CYCLE_REQUEST:
-                        bus.send(msg)
-                for _ in TPDOS:
-                    if bus.recv(READY_TIMEOUT) is None:
-                        raise RuntimeError("responder stopped answering")
-
-            rate = timed_cycles(cycle)
-            stats = bus.stats
-        finally:
-            child.wait(READY_TIMEOUT + 5)
-    print(f"    ({stats.frames_sent} frames sent, {stats.busy_time:.2f} s of wire time at "
-          f"1 Mbit/s, drops seen {stats.drops_seen})")
-    return rate
+    cycle = cst_cycle(bus, phase)
+    for _ in range(WARM_UP_CYCLES):
+        cycle(READY_TIMEOUT)
+    return cycle
 
 
-def measure_python_can_virtual() -> float:
-    controller = can.Bus(interface="virtual", channel="bench-ref")
-    drive = can.Bus(interface="virtual", channel="bench-ref")
-    stop = threading.Event()
+def cst_cycle(bus: can.BusABC, phase: str) -> Callable[..., None]:
+    """One CST cycle of a bus phase: the request, then the 3 TPDO1s, each within `timeout` s."""
 
-    def respond() -> None:
-        while not stop.is_set():
-            for _ in CYCLE_REQUEST:
-                if drive.recv(0.1) is None:
-                    break
-            else:
-                for msg in TPDOS:
-                    drive.send(msg)
+    def stopped() -> RuntimeError:
+        return RuntimeError(f"the responder of phase ({phase}) stopped answering")
 
-    responder = threading.Thread(target=respond)
-    responder.start()
-    try:
-        def cycle() -> None:
-            for msg in CYCLE_REQUEST:
-                controller.send(msg)
-            for _ in TPDOS:
-                controller.recv(READY_TIMEOUT)
+    if phase == "b":
+        def raw_cycle(timeout: float = REPLY_TIMEOUT) -> None:
+            bus.send_frames(REQUEST_FRAMES)
+            received = 0
+            while received < len(TPDO_FRAMES):
+                frames = bus.recv_raw(timeout)
+                if frames is None:
+                    raise stopped()
+                received += len(frames)
 
-        return timed_cycles(cycle)
-    finally:
-        stop.set()
-        responder.join()
-        controller.shutdown()
-        drive.shutdown()
+        return raw_cycle
+
+    def send_each() -> None:
+        for msg in REQUEST_MESSAGES:
+            bus.send(msg)
+
+    send = send_each if phase == "c" else lambda: bus.send_burst(REQUEST_MESSAGES)
+
+    def message_cycle(timeout: float = REPLY_TIMEOUT) -> None:
+        send()
+        for _ in TPDO_MESSAGES:
+            if bus.recv(timeout) is None:
+                raise stopped()
+
+    return message_cycle
 
 
-def main() -> None:
-    directory = tempfile.mkdtemp(prefix="rcm-bench-", dir="/tmp")
-    try:
-        print(f"each phase {PHASE_SECONDS:g} s, router in this process, client in a child")
-        zenoh_rate = measure_zenoh(f"unixsock-stream/{directory}/zenoh.sock")
-        print(f"(a) bare Zenoh ping-pong:                 {zenoh_rate:8.0f} cycles/s")
-        print("(b) rcm_virtual SYNC+3 RPDO / 3 TPDO, one burst each way:")
-        burst_rate = measure_bus(f"unixsock-stream/{directory}/bus.sock", burst=True)
-        print(f"                                          {burst_rate:8.0f} cycles/s")
-        print("    same, one Zenoh message per frame:")
-        frame_rate = measure_bus(f"unixsock-stream/{directory}/bus1.sock", burst=False)
-        print(f"                                          {frame_rate:8.0f} cycles/s")
-        reference = measure_python_can_virtual()
-        print(f"(c) python-can virtual, one process:      {reference:8.0f} cycles/s")
-        print(f"ratio (b)/(a) = {burst_rate / zenoh_rate:.2f} (target >= 0.5); "
-              f"burst / per-frame = {burst_rate / frame_rate:.2f}")
-    finally:
-        shutil.rmtree(directory, ignore_errors=True)
+def cycles_per_second(cycle: Callable[[], None], seconds: float) -> float:
+    """Run `cycle` for `seconds` (s) of wall time; cycles/s."""
+    count = 0
+    start = time.perf_counter()
+    end = start + seconds
+    now = start
+    while now < end:
+        cycle()
+        count += 1
+        now = time.perf_counter()
+    return count / (now - start)
+
+
+def main(rounds: int, phase_seconds: float) -> None:
+    rates: dict[str, list[float]] = {phase: [] for phase in PHASES}
+    with tempfile.TemporaryDirectory(prefix="rcm-bench-bus-", dir="/tmp") as folder, \
+            contextlib.ExitStack() as stack:
+        directory = Path(folder)
+        cycles = {"a": start_baseline(stack)}
+        for phase in "bcd":
+            cycles[phase] = start_bus_phase(stack, phase, directory)
+        print(f"{rounds} rounds of {' '.join(PHASES)}, {phase_seconds:g} s per phase", flush=True)
+        for _ in range(rounds):
+            for phase, cycle in cycles.items():
+                rates[phase].append(cycles_per_second(cycle, phase_seconds))
+    baseline = rates["a"]
+    print(f"\n{'phase':<42}{'cycles/s':>10}{'/ (a)':>8}   rounds (cycles/s)")
+    for phase, label in PHASES.items():
+        ratio = statistics.median(r / a for r, a in zip(rates[phase], baseline, strict=True))
+        rounds_text = " ".join(f"{r:.0f}" for r in rates[phase])
+        print(f"({phase}) {label:<38}{statistics.median(rates[phase]):>10.0f}{ratio:>8.3f}   "
+              f"{rounds_text}")
+        if phase == "b":
+            verdict = "PASS" if ratio >= TARGET else "MISS"
+            print(f"    acceptance: (b) / (a) >= {TARGET}: {ratio:.3f} {verdict}")
 
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--zenoh-pong", metavar="ENDPOINT", help=argparse.SUPPRESS)
-    parser.add_argument("--bus-responder", metavar="ENDPOINT", help=argparse.SUPPRESS)
-    parser.add_argument("--per-frame", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--rounds", type=int, default=5, help="interleaved rounds")
+    parser.add_argument("--phase-seconds", type=float, default=1.0,
+                        help="s each phase runs per round")
+    parser.add_argument("--pong", type=int, metavar="FD", help=argparse.SUPPRESS)
+    parser.add_argument("--respond", nargs=2, metavar=("PHASE", "DIR"), help=argparse.SUPPRESS)
     args = parser.parse_args()
-    if args.zenoh_pong:
-        zenoh_pong(args.zenoh_pong)
-    elif args.bus_responder:
-        bus_responder(args.bus_responder, burst=not args.per_frame)
+    if args.pong is not None:
+        pong(args.pong)
+    elif args.respond:
+        respond(args.respond[0], Path(args.respond[1]))
     else:
-        main()
+        main(args.rounds, args.phase_seconds)

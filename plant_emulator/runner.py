@@ -171,9 +171,10 @@ def _parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--interface", default="rcm_virtual", help="python-can interface")
     parser.add_argument("--channel", default="bench", help="CAN channel")
-    parser.add_argument("--endpoint", help="virtual bus Zenoh endpoint, e.g. unixsock-stream/PATH")
-    parser.add_argument("--mode", choices=("router", "client", "auto"), default="router",
-                        help="virtual bus role (router listens)")
+    parser.add_argument("--endpoint", help="carry the virtual bus on Zenoh at this endpoint, "
+                        "e.g. unixsock-stream/PATH (default: the local carrier)")
+    parser.add_argument("--mode", choices=("router", "client", "auto"), default="auto",
+                        help="Zenoh role with --endpoint (router listens)")
     parser.add_argument("--clock", choices=("lockstep", "realtime"), default="lockstep")
     parser.add_argument("--period", type=float, default=0.001, help="SYNC period, s")
     return parser
@@ -183,10 +184,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the emulator until SIGINT or SIGTERM; exit status 0."""
     args = _parser().parse_args(argv)
     kwargs: dict[str, object] = {}
-    if args.interface == "rcm_virtual":
-        kwargs["mode"] = args.mode
-        if args.endpoint:
-            kwargs["endpoint"] = args.endpoint
+    if args.interface == "rcm_virtual" and args.endpoint:
+        kwargs |= {"endpoint": args.endpoint, "mode": args.mode}
     port = open_port(args.interface, args.channel, **kwargs)
     stop = threading.Event()
     for signum in (signal.SIGINT, signal.SIGTERM):

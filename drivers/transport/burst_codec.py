@@ -15,7 +15,7 @@ how many frames a gap lost.
 
 import struct
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import can
 
@@ -23,6 +23,7 @@ MAGIC = 0xCA
 VERSION = 1
 HEADER = struct.Struct("<BBHQQd")
 FRAME = struct.Struct("<IBB8s")
+_unpack_header = HEADER.unpack_from
 MAX_FRAMES_PER_BURST = 0xFFFF
 
 FLAG_EXTENDED = 0x01
@@ -37,9 +38,9 @@ class BurstDecodeError(ValueError):
     """A payload that is not a burst of this codec's version."""
 
 
-@dataclass(frozen=True, slots=True)
-class BurstHeader:
-    """What a burst says about its sender (ids, sequence and sender time in s)."""
+class BurstHeader(NamedTuple):
+    """What a burst says about its sender (ids, sequence and sender time in s). A NamedTuple:
+    one is made for every payload received."""
 
     sender: int
     first_seq: int
@@ -73,11 +74,7 @@ def encode_burst(sender: int, first_seq: int, sender_time: float,
     :param first_seq: sequence number of ``frames[0]`` (u64).
     :param sender_time: send time, s since the epoch.
     """
-    count = len(frames)
-    if count > MAX_FRAMES_PER_BURST:
-        raise ValueError(f"a burst holds at most {MAX_FRAMES_PER_BURST} frames, got {count}")
-    buf = bytearray(HEADER.size + FRAME.size * count)
-    HEADER.pack_into(buf, 0, MAGIC, VERSION, count, sender, first_seq, sender_time)
+    buf = _header(sender, first_seq, sender_time, len(frames))
     offset = HEADER.size
     pack_into = FRAME.pack_into
     for msg in frames:
@@ -89,14 +86,43 @@ def encode_burst(sender: int, first_seq: int, sender_time: float,
     return bytes(buf)
 
 
+def encode_data_frames(sender: int, first_seq: int, sender_time: float,
+                       frames: Sequence[tuple[int, bytes]]) -> bytes:
+    """Encode 11-bit data frames ``(can_id, data)`` as one payload, without `can.Message`
+    objects: the bench's own hot path. The caller checks ids (0..0x7FF) and lengths (0..8).
+
+    :param sender: sender id (u64).
+    :param first_seq: sequence number of ``frames[0]`` (u64).
+    :param sender_time: send time, s since the epoch.
+    """
+    buf = _header(sender, first_seq, sender_time, len(frames))
+    offset = HEADER.size
+    pack_into = FRAME.pack_into
+    for can_id, data in frames:
+        pack_into(buf, offset, can_id, 0, len(data), data)
+        offset += FRAME.size
+    return bytes(buf)
+
+
+def _header(sender: int, first_seq: int, sender_time: float, count: int) -> bytearray:
+    """A payload buffer for ``count`` frames with its header written."""
+    if count > MAX_FRAMES_PER_BURST:
+        raise ValueError(f"a burst holds at most {MAX_FRAMES_PER_BURST} frames, got {count}")
+    buf = bytearray(HEADER.size + FRAME.size * count)
+    HEADER.pack_into(buf, 0, MAGIC, VERSION, count, sender, first_seq, sender_time)
+    return buf
+
+
 def decode_header(payload: bytes) -> BurstHeader:
     """The header of a burst payload.
 
     :raises BurstDecodeError: wrong magic or version, or a length that does not match the count.
     """
-    if len(payload) < HEADER.size:
-        raise BurstDecodeError(f"payload of {len(payload)} bytes is shorter than a header")
-    magic, version, count, sender, first_seq, sender_time = HEADER.unpack_from(payload)
+    try:
+        magic, version, count, sender, first_seq, sender_time = _unpack_header(payload)
+    except struct.error:
+        raise BurstDecodeError(f"payload of {len(payload)} bytes is shorter than a "
+                               f"header") from None
     if magic != MAGIC or version != VERSION:
         raise BurstDecodeError(f"not a version-{VERSION} burst (magic 0x{magic:02X}, "
                                f"version {version})")

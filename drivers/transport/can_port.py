@@ -5,6 +5,7 @@ never interpreted as CANopen: they are counted and skipped. Error frames become 
 values, so a bus-off or error-passive report reaches the master instead of vanishing.
 """
 
+import collections
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -13,6 +14,7 @@ from enum import Enum
 import can
 
 from drivers.codec.frame import Frame
+from drivers.transport.burst_codec import FLAG_ERROR
 
 # SocketCAN error-frame classes (linux/can/error.h), as python-can reports them in the id.
 _CAN_ERR_CRTL = 0x00000004
@@ -59,45 +61,79 @@ def classify_error_frame(msg: can.Message) -> BusError:
 
 
 class CanPort:
-    """Sends and receives CANopen frames on a python-can bus it owns."""
+    """Sends and receives CANopen frames on a python-can bus it owns.
+
+    On the virtual bus it moves raw frames (``send_frames`` / ``recv_raw``: a burst in one
+    write, no ``can.Message``); on any other bus it goes through python-can's API.
+    """
 
     def __init__(self, bus: can.BusABC) -> None:
         self.bus = bus
         self.ignored = 0  # 29-bit or RTR frames seen and not interpreted
-        # A burst (RPDOs + SYNC, one drive's TPDOs) travels as one message where the bus can.
-        self._send_burst = getattr(bus, "send_burst", None)
+        self._send_frames = getattr(bus, "send_frames", None)
+        self._recv_raw = getattr(bus, "recv_raw", None)
+        self._pending: collections.deque[Frame | BusError] = collections.deque()
 
     def send(self, frame: Frame) -> None:
         """Send one frame."""
-        self.bus.send(
-            can.Message(arbitration_id=frame.can_id, data=frame.data, is_extended_id=False)
-        )
+        if self._send_frames is not None:
+            self._send_frames((frame,))
+        else:
+            self.bus.send(
+                can.Message(arbitration_id=frame.can_id, data=frame.data, is_extended_id=False)
+            )
 
     def send_many(self, frames: Sequence[Frame]) -> None:
         """Send frames in order, as one burst on buses that support it."""
-        msgs = [
-            can.Message(arbitration_id=f.can_id, data=f.data, is_extended_id=False) for f in frames
-        ]
-        if self._send_burst is not None:
-            self._send_burst(msgs)
-        else:
-            for msg in msgs:
-                self.bus.send(msg)
+        if self._send_frames is not None:
+            self._send_frames(frames)
+            return
+        for f in frames:
+            self.bus.send(can.Message(arbitration_id=f.can_id, data=f.data, is_extended_id=False))
 
     def recv(self, timeout: float | None = 0.0) -> Frame | BusError | None:
         """The next CANopen frame or bus error, None when none came within `timeout` (s)."""
+        pending = self._pending
+        if pending:
+            return pending.popleft()
         deadline = None if timeout is None else time.monotonic() + timeout
         while True:
-            msg = self.bus.recv(timeout)
-            if msg is None:
-                return None
-            if msg.is_error_frame:
-                return classify_error_frame(msg)
-            if not (msg.is_extended_id or msg.is_remote_frame):
-                return Frame(msg.arbitration_id, bytes(msg.data))
-            self.ignored += 1
+            if self._recv_raw is not None:
+                self._take_raw(timeout)
+            else:
+                self._take_message(timeout)
+            if pending:
+                return pending.popleft()
             if deadline is not None:
-                timeout = max(0.0, deadline - time.monotonic())
+                timeout = deadline - time.monotonic()
+                if timeout <= 0.0:
+                    return None
+
+    def _take_raw(self, timeout: float | None) -> None:
+        frames = self._recv_raw(timeout)
+        if not frames:
+            return
+        pending = self._pending
+        for arbitration_id, flags, data in frames:
+            if not flags:
+                pending.append(Frame(arbitration_id, data))
+            elif flags & FLAG_ERROR:
+                pending.append(classify_error_frame(can.Message(
+                    arbitration_id=arbitration_id, is_error_frame=True, data=data,
+                    timestamp=time.time())))
+            else:
+                self.ignored += 1
+
+    def _take_message(self, timeout: float | None) -> None:
+        msg = self.bus.recv(timeout)
+        if msg is None:
+            return
+        if msg.is_error_frame:
+            self._pending.append(classify_error_frame(msg))
+        elif not (msg.is_extended_id or msg.is_remote_frame):
+            self._pending.append(Frame(msg.arbitration_id, bytes(msg.data)))
+        else:
+            self.ignored += 1
 
     def close(self) -> None:
         """Shut the bus down (idempotent)."""

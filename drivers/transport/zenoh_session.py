@@ -18,10 +18,11 @@ import json
 import os
 import socket
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any, Literal
 
 import zenoh
+
+from drivers.transport.runtime_dir import socket_dir
 
 ZenohMode = Literal["peer", "client", "router"]
 ZENOH_MODES: tuple[str, ...] = ("peer", "client", "router")
@@ -41,26 +42,6 @@ DATA_QUEUE_BATCHES = 16  # zenoh's maximum
 
 class ZenohConfigError(ValueError):
     """A Zenoh configuration the bench refuses; the message names the key and the reason."""
-
-
-def socket_dir() -> Path:
-    """The directory for the bench's Unix sockets, created with mode 0700.
-
-    ``$XDG_RUNTIME_DIR/rcm-hil`` when that is set, else ``/tmp/rcm-hil-<uid>``.
-
-    :raises ZenohConfigError: when the directory belongs to another user (someone else could
-        then listen in our place).
-    """
-    runtime = os.environ.get("XDG_RUNTIME_DIR")
-    path = Path(runtime) / "rcm-hil" if runtime else Path(f"/tmp/rcm-hil-{os.getuid()}")
-    path.mkdir(mode=0o700, parents=True, exist_ok=True)
-    info = path.lstat()
-    if info.st_uid != os.getuid() or path.is_symlink():
-        raise ZenohConfigError(f"socket directory {path}: owned by uid {info.st_uid} or a "
-                               f"symlink, refusing to use it")
-    if info.st_mode & 0o077:
-        path.chmod(0o700)
-    return path
 
 
 def default_endpoint(channel: str) -> str:

@@ -1,9 +1,9 @@
 """`rcm-hil emulate`: the three emulated drives and the RCM plant on a bus, until Ctrl-C.
 
-Alone (`rcm-hil emulate --bus virtual --channel bench`) it listens on the channel's default
-endpoint, so python-can tools and a controller can join. Inside a run (`--run-id`, started by
-`rcm-hil run`) it connects to the run's endpoint, publishes `/plant/truth` once per SYNC and
-declares its liveliness token.
+Alone (`rcm-hil emulate --bus virtual --channel bench`) it joins the channel on the local
+carrier, so python-can tools and a controller can join too (with `--endpoint`, on Zenoh).
+Inside a run (`--run-id`, started by `rcm-hil run`) it connects to the run's Zenoh endpoint,
+publishes `/plant/truth` (in batches) and declares its liveliness token.
 """
 
 import argparse
@@ -11,14 +11,13 @@ import signal
 import threading
 
 from drivers.transport.can_port import open_port
-from drivers.transport.zcan import INTERFACE_NAME as VIRTUAL_INTERFACE
+from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from drivers.transport.zenoh_session import open_session
 from plant_emulator.params import motor_to_joint_ratio
 from plant_emulator.physics.plant import truth
 from plant_emulator.runner import Emulator
 from rcm_hil.cli.common import add_config_arguments, load_config
 from rcm_hil.cli.run import VIRTUAL
-from rcm_hil.telemetry import keys
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive
 from rcm_hil.telemetry.messages import PlantTruth
 from rcm_hil.telemetry.publisher import TelemetryPublisher
@@ -34,13 +33,15 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--channel", help="CAN channel (default: the configuration's)")
     parser.add_argument("--clock", choices=("realtime", "lockstep"),
                         help="default: the configuration's")
-    parser.add_argument("--endpoint", help="virtual bus / run Zenoh endpoint")
+    parser.add_argument("--endpoint", help="the run's Zenoh endpoint (with --run-id); alone: "
+                        "carry the virtual bus on Zenoh there")
     parser.add_argument("--run-id", help="publish telemetry and liveliness for this run")
     parser.set_defaults(handler=main)
 
 
 class _TruthPublisher:
-    """Publishes the plant's true state sampled at each SYNC (joint side, SI)."""
+    """Publishes the plant's true state sampled at each SYNC (joint side, SI), at bench time
+    SYNCs × period (s); the publisher batches the samples, so a SYNC costs no Zenoh put."""
 
     def __init__(self, emulator: Emulator, telemetry: TelemetryPublisher) -> None:
         self.emulator = emulator
@@ -71,14 +72,10 @@ def main(args: argparse.Namespace) -> int:
     session = telemetry = token = None
     if args.run_id:
         session = open_session(connect=[args.endpoint], mode="client")
-    if interface == VIRTUAL_INTERFACE:
-        if session is not None:
-            # One session per process: the bus rides on the telemetry session.
-            kwargs |= {"session": session, "key_prefix": keys.run_prefix(args.run_id)}
-        elif args.endpoint:
-            kwargs |= {"endpoint": args.endpoint, "mode": "auto"}
-        else:
-            kwargs["mode"] = "auto"
+    if interface == VIRTUAL_INTERFACE and args.endpoint and session is None:
+        # Alone with an endpoint: the bus rides on Zenoh (a bus that spans machines); in a
+        # run, or alone without one, on the local carrier.
+        kwargs |= {"endpoint": args.endpoint, "mode": "auto"}
     stop = threading.Event()
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda *_: stop.set())

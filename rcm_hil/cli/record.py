@@ -15,8 +15,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--listen", action="store_true",
                         help="listen on the endpoint (router) instead of connecting to it")
     parser.add_argument("--can-interface", metavar="INTERFACE",
-                        help="also record every frame of this python-can bus (real drives)")
-    parser.add_argument("--can-channel", metavar="CHANNEL", help="its channel, e.g. can0")
+                        help="also record every frame of this python-can bus, joined as a "
+                             "member: rcm_virtual (the run's virtual bus), socketcan, …")
+    parser.add_argument("--can-channel", metavar="CHANNEL",
+                        help="its channel, e.g. bench or can0")
     parser.add_argument("--flush-interval", type=float, default=RecorderConfig.flush_interval,
                         metavar="S", help="close a chunk at least this often, s")
     parser.set_defaults(handler=main)

@@ -3,9 +3,10 @@
 import argparse
 from pathlib import Path
 
+from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from rcm_hil.cli.common import add_config_arguments, component_override, load_config
 from rcm_hil.cli.progress import ProgressBar
-from rcm_hil.supervisor.run import run_bench
+from rcm_hil.supervisor.run import RunStart, run_bench
 from rcm_hil.supervisor.summary import format_summary
 
 VIRTUAL = "virtual"
@@ -52,9 +53,19 @@ def overrides_of(args: argparse.Namespace) -> list[str]:
     return extra
 
 
+def start_line(start: RunStart) -> str:
+    """What a run is about to do, and how to watch its bus."""
+    line = f"run {start.run_id}: bus {start.interface} {start.channel!r}"
+    if start.interface == VIRTUAL_INTERFACE:
+        line += f" (watch: python -m can.logger -i {VIRTUAL_INTERFACE} -c {start.channel})"
+    return f"{line}; recording to {start.mcap_path}"
+
+
 def main(args: argparse.Namespace) -> int:
     config = load_config(args, overrides_of(args))
     with ProgressBar(config.duration) as progress:
-        report = run_bench(config, args.out, progress)
+        # Flushed at once: the log of a run that is killed still names it.
+        report = run_bench(config, args.out, progress,
+                           lambda start: print(start_line(start), flush=True))
     print(format_summary(report, config))
     return report.exit_code

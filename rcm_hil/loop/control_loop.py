@@ -219,7 +219,7 @@ class ControlLoop:
                     late,
                 ),
             )
-            stats.add(cycle_period, latency, compute, late, len(result.missing))
+            stats.add(cycle_period, latency, compute, late, len(result.missing), len(result.late))
             previous_start = start
             k += 1
             cause = cause or stop.cause

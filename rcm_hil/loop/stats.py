@@ -39,7 +39,10 @@ class CycleSummary:
     latency: Distribution  # SYNC sent → last TPDO in, over the cycles that had them all
     compute: Distribution  # measurement in → command ready
     late: int  # cycles that started after their deadline
-    missing_samples: int  # TPDO samples not there by the deadline
+    missing_samples: int  # TPDO samples not there by the deadline (late ones included)
+    # TPDO samples that came after their deadline, counted in the cycle they came in: the part
+    # of `missing_samples` that was late rather than lost
+    late_samples: int = 0
 
 
 class CycleStats:
@@ -52,11 +55,20 @@ class CycleStats:
         self.computes: list[float] = []
         self.late = 0
         self.missing_samples = 0
+        self.late_samples = 0
 
     def add(
-        self, period: float | None, latency: float | None, compute: float, late: bool, missing: int
+        self,
+        period: float | None,
+        latency: float | None,
+        compute: float,
+        late: bool,
+        missing: int,
+        late_samples: int = 0,
     ) -> None:
-        """One cycle; period None for the first, latency None when a TPDO was missing."""
+        """One cycle; period None for the first, latency None when a TPDO was missing;
+        `missing` TPDO samples not in by this cycle's deadline, `late_samples` of earlier cycles
+        that came after theirs."""
         if period is not None:
             self.periods.append(period)
         if latency is not None:
@@ -64,6 +76,7 @@ class CycleStats:
         self.computes.append(compute)
         self.late += late
         self.missing_samples += missing
+        self.late_samples += late_samples
 
     def summary(self) -> CycleSummary:
         errors = [abs(p - self.nominal_period) for p in self.periods]
@@ -75,4 +88,5 @@ class CycleStats:
             compute=Distribution.of(self.computes),
             late=self.late,
             missing_samples=self.missing_samples,
+            late_samples=self.late_samples,
         )

@@ -11,12 +11,10 @@ from drivers.transport.burst_codec import (
     FLAG_ERROR,
     FLAG_EXTENDED,
     FLAG_REMOTE,
-    BurstDecodeError,
     decode_header,
     iter_frames,
 )
 
-BurstError = BurstDecodeError
 
 @dataclass(frozen=True, slots=True)
 class CanBurst:

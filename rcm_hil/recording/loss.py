@@ -17,7 +17,8 @@ class SeqGapCounter:
     Sequence numbers start at 0 for every stream, so what was sent before the recorder
     subscribed counts as lost too: the recording does not hold it. ``lost`` is ``highest seq + 1
     − received``, so a message that arrives late fills its gap instead of counting as both lost
-    and received. Not thread-safe: the recorder's writer thread is its only user.
+    and received. One thread adds (the recorder's writer); :meth:`counts` may be called from
+    any thread meanwhile: it never fails, and it is exact once the adding has stopped.
     """
 
     def __init__(self) -> None:
@@ -37,8 +38,10 @@ class SeqGapCounter:
 
     def counts(self) -> dict[str, StreamCount]:
         """Stream → counts so far, streams in the order first seen."""
-        return {stream: StreamCount(received, max(0, self._next[stream] - received))
-                for stream, received in self._received.items()}
+        # list() copies the items at once (no Python code runs meanwhile), so a stream added
+        # by the writer during the loop cannot break it.
+        return {stream: StreamCount(received, max(0, self._next.get(stream, 0) - received))
+                for stream, received in list(self._received.items())}
 
     def total_lost(self) -> int:
         return sum(count.lost for count in self.counts().values())

@@ -1,15 +1,22 @@
 """The recorder: every Zenoh sample of a run into one MCAP file, robust to being killed.
 
-Threads: Zenoh's callbacks only stamp and enqueue (never block: a full queue drops and counts);
-one writer thread parses just enough JSON to read ``seq`` and ``t``, writes the payload bytes
-unchanged (only virtual-bus bursts are split, one message per CAN frame), and closes the open
-chunk every ``flush_interval`` so that a SIGKILL or a power cut loses at most that much.
-``close()`` drains the queue, writes the loss report as a metadata record and the summary.
+Threads: Zenoh's callbacks and the bus taps only stamp each payload with its arrival time and
+append it to an inbox (never block: a full inbox drops and counts). One writer thread takes what
+the inbox holds every 20 ms — no wake-up per payload, which cost more than the writing — splits
+each payload into its samples (a telemetry batch at its newlines, a burst into one message per
+CAN frame), reads each JSON sample's ``seq`` and ``t``, writes the sample's bytes unchanged,
+and closes the open chunk every ``flush_interval`` so that a SIGKILL or a power cut loses at
+most that much. ``close()`` drains the inbox, writes the loss report as a metadata record and
+the summary.
+
+Message times: ``log_time`` is the payload's arrival at the recorder (wall clock, ns; a bus tap
+reads every 5 ms), never decreasing within a channel; ``publish_time`` the sample's bench time
+``t`` (a CAN frame's sender time).
 """
 
+import collections
 import os
 import platform
-import queue
 import signal
 import socket
 import threading
@@ -22,7 +29,7 @@ from pathlib import Path
 
 import orjson
 import zenoh
-from mcap.writer import LIBRARY_IDENTIFIER, CompressionType, Writer
+from mcap.writer import LIBRARY_IDENTIFIER
 
 from drivers.transport.burst_codec import BurstDecodeError
 from drivers.transport.bus_tap import BusTap
@@ -30,10 +37,12 @@ from drivers.transport.zenoh_session import ZenohMode, open_session
 from rcm_hil.recording.can_frames import split_burst
 from rcm_hil.recording.errors import RecordingError
 from rcm_hil.recording.loss import SeqGapCounter, StreamCount
+from rcm_hil.recording.mcap_writer import McapWriter
 from rcm_hil.recording.schemas import MESSAGE_ENCODING, SCHEMA_ENCODING, schema_bytes
 from rcm_hil.recording.topics import Route, route
 from rcm_hil.telemetry import keys
 from rcm_hil.telemetry.liveliness import declare_alive, watch_alive
+from rcm_hil.telemetry.publisher import SAMPLE_END
 
 RECORDER_ROLE = "recorder"
 #: Metadata record names: the run's own (published by the supervisor), the recorder's start
@@ -44,7 +53,11 @@ LOSS_METADATA = "recorder.loss"
 END_METADATA = "run.end"
 
 _NS_PER_S = 1_000_000_000
-_STOP = None  # queue sentinel
+# s between the writer's passes over the inbox. A wake-up per payload cost more than writing
+# it; at 1 kHz a pass finds about 60 bursts and 4 batches (the inbox holds queue_size), and
+# fewer, longer passes measured cheaper than 5 ms ones (benchmarks/recorder.py). The receivers
+# never wait for the writer, so the interval only delays the file (flushed every flush_interval).
+_DRAIN_INTERVAL = 0.02
 
 
 @dataclass(frozen=True, slots=True)
@@ -55,7 +68,8 @@ class RecorderConfig:
         "min": 0.01, "max": 10.0,
         "doc": "time between forced chunk boundaries (and fsyncs), s: the most a kill loses"})
     queue_size: int = field(default=200_000, metadata={
-        "min": 1, "doc": "samples buffered between Zenoh and the writer before dropping"})
+        "min": 1, "doc": "payloads (telemetry batches, CAN bursts) buffered between their "
+                         "receivers and the writer before dropping"})
     chunk_size: int = field(default=1 << 20, metadata={
         "min": 1024, "doc": "uncompressed bytes after which a chunk is closed early, B"})
 
@@ -65,8 +79,9 @@ class RecorderStats:
     """What a recording holds and what it missed.
 
     streams: received and lost (by seq gaps) per topic, and per ``/can/frames/<channel>/<sender>``
-    for CAN frames; queue_overflow: samples dropped because the writer fell behind (also counted
-    as lost); malformed: payloads that were not a JSON object or not a burst, not written.
+    for CAN frames; queue_overflow: payloads dropped because the writer fell behind (their
+    samples count as lost); malformed: samples that were not a JSON object and payloads that
+    were not a burst, not written.
     """
 
     path: str
@@ -108,20 +123,24 @@ class Recorder:
         self._on_end = on_end
         self.path = str(path)
         self._config = config
-        self._queue: queue.Queue = queue.Queue(config.queue_size)
+        # deque.append and popleft are atomic: the receivers' threads and the writer share it
+        # without a lock or a condition to signal.
+        self._inbox: collections.deque[tuple[str, bytes, int]] = collections.deque()
+        self._stopping = threading.Event()
         self._overflow = 0
         self._overflow_lock = threading.Lock()
         self._gaps = SeqGapCounter()
         self._messages = 0
         self._malformed = 0
         self._failure: BaseException | None = None
+        self._routes: dict[str, tuple[Route, str]] = {}
         self._channels: dict[str, int] = {}
         self._schemas: dict[str, int] = {}
+        self._last_log_time: dict[str, int] = {}
         self._prefix = keys.run_prefix(run_id) + "/"
         self._file = open(self.path, "wb")  # noqa: SIM115 - open until close()
-        self._writer = Writer(self._file, chunk_size=config.chunk_size,
-                              compression=CompressionType.ZSTD)
-        self._writer.start(library=f"rcm-hil/{version('rcm-hil')} {LIBRARY_IDENTIFIER}")
+        self._writer = McapWriter(self._file, config.chunk_size,
+                                  library=f"rcm-hil/{version('rcm-hil')} {LIBRARY_IDENTIFIER}")
         key_exprs = (keys.all_keys(run_id), *can_keys)
         self._writer.add_metadata(RECORDER_METADATA, _as_metadata({
             "run_id": run_id, "host": socket.gethostname(), "pid": os.getpid(),
@@ -137,35 +156,34 @@ class Recorder:
                              for key_expr in key_exprs]
         self._closed = False
 
-    # -- Zenoh side: must never block -------------------------------------------------------
+    # -- receivers' side: must never block --------------------------------------------------
 
     def _on_sample(self, sample: zenoh.Sample) -> None:
         self.ingest(str(sample.key_expr), sample.payload.to_bytes())
 
     def ingest(self, key: str, payload: bytes) -> None:
-        """Record `payload` as if it had come on Zenoh key `key` (a bus tap's CAN frames);
-        never blocks."""
-        try:
-            self._queue.put_nowait((key, payload, time.time_ns()))
-        except queue.Full:
+        """Record ``payload`` as if it had come on Zenoh key ``key`` (a bus tap's bursts);
+        never blocks, may be called from any thread."""
+        if len(self._inbox) >= self._config.queue_size:
             with self._overflow_lock:
                 self._overflow += 1
+            return
+        self._inbox.append((key, payload, time.time_ns()))
 
     # -- writer thread ----------------------------------------------------------------------
 
     def _write_loop(self) -> None:
         interval = self._config.flush_interval
         next_flush = time.monotonic() + interval
+        inbox = self._inbox
         try:
             while True:
-                try:
-                    item = self._queue.get(timeout=max(0.0, next_flush - time.monotonic()))
-                except queue.Empty:
-                    item = ()
-                if item is _STOP:
+                stopping = self._stopping.wait(_DRAIN_INTERVAL)
+                # What is there now, not until empty: the flush timer must get its turn.
+                for _ in range(len(inbox)):
+                    self._write_payload(*inbox.popleft())
+                if stopping and not inbox:
                     return
-                if item:
-                    self._write_sample(*item)
                 if time.monotonic() >= next_flush:
                     self._flush_to_disk()
                     next_flush = time.monotonic() + interval
@@ -178,10 +196,16 @@ class Recorder:
 
     def _route(self, key: str) -> tuple[Route, str]:
         """The route of ``key`` and its stream name (the relative key or the CAN channel)."""
+        known = self._routes.get(key)
+        if known is not None:
+            return known
         if key.startswith(self._prefix):
             relative = key[len(self._prefix):]
-            return route(relative), relative.rpartition("/")[2]
-        return route(f"can/{key.rpartition('/')[2]}"), key.rpartition("/")[2]
+            known = route(relative), relative.rpartition("/")[2]
+        else:
+            known = route(f"can/{key.rpartition('/')[2]}"), key.rpartition("/")[2]
+        self._routes[key] = known
+        return known
 
     def _channel(self, topic: str, schema: str | None) -> int:
         channel_id = self._channels.get(topic)
@@ -195,11 +219,21 @@ class Recorder:
             self._channels[topic] = channel_id
         return channel_id
 
-    def _write_sample(self, key: str, payload: bytes, log_time: int) -> None:
+    def _write_payload(self, key: str, payload: bytes, arrival: int) -> None:
         target, name = self._route(key)
+        # Two receivers (a tap and Zenoh) or a wall clock stepped back could stamp a later
+        # payload earlier: log_time stays monotonic per channel, as readers expect.
+        log_time = max(arrival, self._last_log_time.get(target.topic, 0))
+        self._last_log_time[target.topic] = log_time
         if target.kind == "can":
             self._write_burst(target, name, payload, log_time)
-            return
+        elif payload.endswith(SAMPLE_END):  # a batch (rcm_hil.telemetry.publisher)
+            for sample in payload[:-1].split(SAMPLE_END):
+                self._write_sample(target, sample, log_time)
+        else:
+            self._write_sample(target, payload, log_time)
+
+    def _write_sample(self, target: Route, payload: bytes, log_time: int) -> None:
         try:
             message = orjson.loads(payload)
         except orjson.JSONDecodeError:
@@ -250,9 +284,10 @@ class Recorder:
                        len(burst.messages))
         channel_id = self._channel(target.topic, target.schema)
         publish_time = round(burst.sender_time * _NS_PER_S)
+        add_message = self._writer.add_message
         for index, frame in enumerate(burst.messages):
-            self._writer.add_message(channel_id, log_time, frame, publish_time=publish_time,
-                                     sequence=(burst.first_seq + index) & 0xFFFFFFFF)
+            add_message(channel_id, log_time, frame, publish_time=publish_time,
+                        sequence=(burst.first_seq + index) & 0xFFFFFFFF)
         self._messages += len(burst.messages)
 
     # -- life cycle -------------------------------------------------------------------------
@@ -265,7 +300,10 @@ class Recorder:
                              self._malformed)
 
     def close(self) -> RecorderStats:
-        """Stop subscribing, write what is queued, the loss report and the summary.
+        """Stop subscribing, write what is in the inbox, the loss report and the summary.
+
+        Close the bus taps that feed :meth:`ingest` first: what they hand over later is not
+        recorded.
 
         :raises RecordingError: when writing the file failed (the file is then cut at its last
             flushed chunk, which :func:`rcm_hil.recording.reader.read_run` recovers).
@@ -275,7 +313,7 @@ class Recorder:
         self._closed = True
         for subscriber in self._subscribers:
             subscriber.undeclare()
-        self._queue.put(_STOP)
+        self._stopping.set()
         self._thread.join()
         try:
             if self._failure is not None:
@@ -303,12 +341,14 @@ def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
     """Record run ``run_id`` into ``path`` until ``stop`` is set, SIGINT or SIGTERM arrives,
     one of the roles ``stop_when_lost`` (e.g. ``("supervisor",)``) loses its token, or the
     ``run/end`` message of one of the roles ``stop_at_end_of`` has been written.
-    ``can_bus`` = (python-can interface, channel) also records every frame of that bus (a real
-    bus: the virtual one is recorded through its Zenoh key anyway).
+    ``can_bus`` = (python-can interface, channel) also records every frame of that bus, which
+    the recorder joins as a member (:class:`~drivers.transport.bus_tap.BusTap`): the run's
+    virtual bus (``rcm_virtual``) as well as a real one.
 
     Opens its own session on ``endpoint`` (a client of the run's router by default), declares
-    ``alive/recorder`` once subscribed — the supervisor's readiness signal — and ends the file
-    with a valid summary. Signal handlers are installed only when called from the main thread.
+    ``alive/recorder`` once subscribed and joined to the bus — the supervisor's readiness
+    signal — and ends the file with a valid summary. Signal handlers are installed only when
+    called from the main thread.
 
     :returns: the final counts, also written as the ``recorder.loss`` metadata record.
     """
@@ -328,7 +368,7 @@ def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
         if can_bus is not None:
             interface, channel = can_bus
             key = keys.can_channel(run_id, channel)
-            tap = BusTap(interface, channel, lambda payload: recorder.ingest(key, payload))
+            tap = BusTap.open(interface, channel, lambda payload: recorder.ingest(key, payload))
         token = declare_alive(session, run_id, RECORDER_ROLE)
         try:
             # A bounded wait keeps the main thread responsive to signals on every platform.

@@ -2,6 +2,7 @@
 
 import ctypes
 import os
+import select
 import signal
 import subprocess
 import sys
@@ -31,17 +32,64 @@ def describe_exit(returncode: int | None) -> str:
     return f"exited with status {returncode}"
 
 
+class AccountedPopen(subprocess.Popen):
+    """A `Popen` that reaps its child with `os.wait4`, so the child's CPU time is kept.
+
+    `Popen.poll` and `Popen.wait` reap with `waitpid`, which discards the resource usage: both
+    are replaced here, and `send_signal` goes through `poll`, so every way of reaping keeps the
+    account, also for code that holds only the process. Reap from one thread at a time.
+    """
+
+    def __init__(self, *args, **kwargs) -> None:
+        self.cpu_seconds: float | None = None  # user + system over the child's life; None: running
+        super().__init__(*args, **kwargs)
+
+    def poll(self) -> int | None:
+        if self.returncode is None:
+            self._reap(os.WNOHANG)
+        return self.returncode
+
+    def wait(self, timeout: float | None = None) -> int:
+        """Wait for the child's exit, at most `timeout` s (`subprocess.TimeoutExpired`)."""
+        if self.returncode is None and timeout is not None:
+            # A pidfd turns readable when the child exits: a bounded wait without polling.
+            pidfd = os.pidfd_open(self.pid)
+            try:
+                poller = select.poll()  # not select(): a busy process may hold fds beyond 1024
+                poller.register(pidfd, select.POLLIN)
+                exited = poller.poll(max(timeout, 0.0) * 1e3)  # ms; a negative one is infinite
+            finally:
+                os.close(pidfd)
+            if not exited:
+                raise subprocess.TimeoutExpired(self.args, timeout)
+        if self.returncode is None:
+            self._reap(0)
+        return self.returncode
+
+    def _reap(self, options: int) -> None:
+        pid, status, usage = os.wait4(self.pid, options)
+        if pid == self.pid:  # 0 with WNOHANG while the child runs
+            self.returncode = os.waitstatus_to_exitcode(status)
+            self.cpu_seconds = usage.ru_utime + usage.ru_stime
+
+
 @dataclass
 class Child:
     """A started child: its role, process and the file its output goes to."""
 
     role: str
-    process: subprocess.Popen
+    process: AccountedPopen
     log_path: Path
 
     @property
     def pid(self) -> int:
         return self.process.pid
+
+    @property
+    def cpu_seconds(self) -> float | None:
+        """User + system CPU time the child used over its whole life, s; None until reaped
+        (`alive` false, or after `stop`)."""
+        return self.process.cpu_seconds
 
     def alive(self) -> bool:
         return self.process.poll() is None
@@ -75,7 +123,7 @@ def spawn_rcm_hil(role: str, args: Sequence[str], log_path: Path) -> Child:
     """Start `rcm-hil <args>` with this interpreter as a child that dies with its parent."""
     log_path.parent.mkdir(parents=True, exist_ok=True)
     with log_path.open("wb") as log:
-        process = subprocess.Popen(
+        process = AccountedPopen(
             [sys.executable, "-m", "rcm_hil.cli.main", *args],
             stdin=subprocess.DEVNULL,
             stdout=log,

@@ -27,7 +27,8 @@ import yaml
 from drivers.master.errors import BootError, SdoError
 from drivers.master.network import DriveNetwork
 from drivers.transport.can_port import CanPort, open_port
-from drivers.transport.zcan import INTERFACE_NAME as VIRTUAL_INTERFACE
+from drivers.transport.local_carrier import ChannelError, MasterLock
+from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from drivers.transport.zenoh_session import open_session, socket_dir
 from rcm_hil.config.bench import BenchConfig
 from rcm_hil.config.convert import to_data
@@ -41,7 +42,6 @@ from rcm_hil.recording.reader import read_metadata
 from rcm_hil.recording.recorder import LOSS_METADATA
 from rcm_hil.supervisor.bus_budget import check_bus_budget
 from rcm_hil.supervisor.processes import Child, spawn_rcm_hil
-from rcm_hil.telemetry import keys
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive, watch_alive
 from rcm_hil.telemetry.messages import Event
 from rcm_hil.telemetry.publisher import TelemetryPublisher
@@ -58,6 +58,7 @@ class RunReport:
     """What a run did, for the summary and the exit status."""
 
     run_id: str
+    channel: str  # the CAN channel the run used (its own on the virtual bus)
     mcap_path: Path
     outcome: LoopOutcome | None  # None when the run stopped before the loop
     failure: str | None  # why the run failed, None for a run that completed
@@ -66,6 +67,9 @@ class RunReport:
     bus_load: float  # fraction of the period the configured cycle's frames need
     pids: dict[str, int]
     recording: dict[str, str]  # the recorder's loss report, empty when the file has no summary
+    # user + system CPU s per process over the run: "controller" (this process, every thread,
+    # from the start of `run_bench`), and each child's over its whole life
+    cpu_seconds: dict[str, float] = dataclasses.field(default_factory=dict)
 
     @property
     def exit_code(self) -> int:
@@ -75,6 +79,16 @@ class RunReport:
 def new_run_id(now: datetime) -> str:
     """A unique, key-expression-safe run id: UTC stamp and 6 random hex digits."""
     return f"{now:%Y%m%dT%H%M%SZ}-{secrets.token_hex(3)}"
+
+
+def run_channel(config: BenchConfig, run_id: str) -> str:
+    """The CAN channel of a run: on the virtual bus with the run's own emulator, a channel of
+    the run's own (``<bus.channel>-<run id's random part>``), so that runs at the same time
+    never share frames; else the configured one (real drives, a standalone emulator)."""
+    bus = config.bus
+    if bus.interface == VIRTUAL_INTERFACE and bus.emulate:
+        return f"{bus.channel}-{run_id.rpartition('-')[2]}"
+    return bus.channel
 
 
 def default_mcap_path(config: BenchConfig, now: datetime) -> Path:
@@ -101,6 +115,8 @@ class _Run:
         self.config = config
         self.mcap_path = mcap_path
         self.run_id = run_id
+        self.channel = run_channel(config, run_id)
+        self.master_lock: MasterLock | None = None
         self.run_dir = socket_dir() / run_id
         self.endpoint = f"unixsock-stream/{self.run_dir / 'zenoh.sock'}"
         self.children: dict[str, Child] = {}
@@ -113,6 +129,11 @@ class _Run:
     # --- start ----------------------------------------------------------------------------
 
     def start_children(self) -> None:
+        if self.config.bus.interface == VIRTUAL_INTERFACE:
+            try:  # before anything joins the channel: a second master is refused at once
+                self.master_lock = MasterLock(self.channel)
+            except ChannelError as exc:
+                raise _RunFailed(str(exc)) from None
         self.run_dir.mkdir(mode=0o700, parents=True, exist_ok=True)
         resolved = self.run_dir / "resolved.yaml"
         resolved.write_text(yaml.safe_dump(to_data(self.config), sort_keys=False))
@@ -148,7 +169,7 @@ class _Run:
                     "--bus",
                     self.config.bus.interface,
                     "--channel",
-                    self.config.bus.channel,
+                    self.channel,
                 ],
                 Path(f"{logs}.emulator.log"),
             )
@@ -157,11 +178,9 @@ class _Run:
         self._watcher = watch_alive(self.session, self.run_id, roles, self._lost)
 
     def _can_tap_arguments(self) -> list[str]:
-        """A real bus has no Zenoh key to subscribe to: the recorder taps it itself."""
-        bus = self.config.bus
-        if bus.interface == VIRTUAL_INTERFACE:
-            return []
-        return ["--can-interface", bus.interface, "--can-channel", bus.channel]
+        """The recorder joins the run's bus as a member and records every frame on it, the
+        virtual bus (whose frames no longer travel on Zenoh) as a real one."""
+        return ["--can-interface", self.config.bus.interface, "--can-channel", self.channel]
 
     def _wait_ready(self, roles: list[str]) -> None:
         deadline = time.monotonic() + READY_TIMEOUT_S
@@ -198,14 +217,7 @@ class _Run:
 
     def open_system(self) -> Cia402System:
         bus, clock = self.config.bus, self.config.clock
-        kwargs: dict[str, object] = {"bitrate": bus.bitrate}
-        if bus.interface == VIRTUAL_INTERFACE and bus.emulate:
-            # The run's own session carries the bus: one hop to the emulator, not two.
-            kwargs |= {"session": self.session, "key_prefix": keys.run_prefix(self.run_id)}
-        elif bus.interface == VIRTUAL_INTERFACE:
-            # drives on the channel's own virtual bus, e.g. a separate `rcm-hil emulate`
-            kwargs["mode"] = "client"
-        self.port = open_port(bus.interface, bus.channel, **kwargs)
+        self.port = open_port(bus.interface, self.channel, bitrate=bus.bitrate)
         deadline = (
             clock.lockstep_timeout
             if clock.mode == "lockstep"
@@ -255,6 +267,8 @@ class _Run:
             self.telemetry.close()
         if self.session is not None:
             self.session.close()
+        if self.master_lock is not None:
+            self.master_lock.close()
         shutil.rmtree(self.run_dir, ignore_errors=True)
 
 
@@ -262,12 +276,24 @@ class _RunFailed(Exception):
     """The run cannot go on; the message says why."""
 
 
+@dataclass(frozen=True, slots=True)
+class RunStart:
+    """What a run is about to use, announced before anything starts."""
+
+    run_id: str
+    interface: str
+    channel: str
+    mcap_path: Path
+
+
 def run_bench(
     config: BenchConfig,
     mcap_path: Path | None = None,
     progress: Callable[[float], None] | None = None,
+    announce: Callable[[RunStart], None] | None = None,
 ) -> RunReport:
     """Run the bench once as configured; the report says how it went (exit code 0 or 1).
+    ``announce`` is called once the run's id and channel are chosen, before anything starts.
 
     Bad input (trajectory outside the envelope, a bus budget that cannot fit) raises before
     anything starts."""
@@ -278,7 +304,10 @@ def run_bench(
     mcap_path = mcap_path or default_mcap_path(config, now)
     mcap_path.parent.mkdir(parents=True, exist_ok=True)
     run = _Run(config, mcap_path, new_run_id(now))
+    if announce is not None:
+        announce(RunStart(run.run_id, config.bus.interface, run.channel, mcap_path))
     start = time.monotonic()
+    cpu_start = time.process_time()  # = getrusage(RUSAGE_SELF) user + system, all threads
     outcome: LoopOutcome | None = None
     failure: str | None = None
     system: Cia402System | None = None
@@ -342,7 +371,10 @@ def run_bench(
         run.close()
     if crashed:
         failure = "; ".join([failure or "run ended early", *crashed])
+    cpu = {"controller": time.process_time() - cpu_start}
+    # run.close() has reaped every child, so each has its CPU time
+    cpu |= {role: c.cpu_seconds for role, c in run.children.items() if c.cpu_seconds is not None}
     return RunReport(
-        run.run_id, mcap_path, outcome, failure, wall, bus_stats, load, run.pids,
-        read_metadata(mcap_path).get(LOSS_METADATA, {}),
+        run.run_id, run.channel, mcap_path, outcome, failure, wall, bus_stats, load, run.pids,
+        read_metadata(mcap_path).get(LOSS_METADATA, {}), cpu,
     )

@@ -4,6 +4,8 @@ from rcm_hil.config.bench import BenchConfig
 from rcm_hil.supervisor.run import RunReport
 
 _UNITS = ("rad", "rad", "m")
+#: A realtime run with more late cycles than this fraction did not keep its period.
+REALTIME_LATE_LIMIT = 0.01
 
 
 def _ms(seconds: float) -> str:
@@ -14,7 +16,7 @@ def format_summary(report: RunReport, config: BenchConfig) -> str:
     """A plain-text summary: tracking error per joint, timing, CAN, faults, the MCAP path."""
     lines = [
         f"run {report.run_id}: {config.controller.TYPE} on {config.trajectory.TYPE}, "
-        f"{config.clock.mode} clock, {config.bus.interface} {config.bus.channel!r}"
+        f"{config.clock.mode} clock, {config.bus.interface} {report.channel!r}"
     ]
     outcome = report.outcome
     if outcome is not None:
@@ -44,13 +46,21 @@ def format_summary(report: RunReport, config: BenchConfig) -> str:
             f"  late cycles {timing.late}, missing TPDO samples {timing.missing_samples}, "
             f"clamped commands {outcome.clamped}, warnings {outcome.warnings}"
         )
+        if config.clock.mode == "realtime" and timing.late > REALTIME_LATE_LIMIT * outcome.cycles:
+            lines.append(
+                f"  NOT REALTIME: {timing.late / max(outcome.cycles, 1):.1%} of the cycles were "
+                f"late (more than {REALTIME_LATE_LIMIT:.0%}): this machine did not keep the "
+                f"{config.clock.period * 1e3:g} ms period, so these are not realtime figures "
+                f"(a lockstep run gives the controller's own)"
+            )
     lines.append("")
     stats = report.bus_stats
     can_line = f"  CAN: worst-case cycle load {report.bus_load:.1%} of the period"
     if stats is not None:
         can_line += (
             f"; this node sent {stats.frames_sent} frames, received {stats.frames_received}"
-            f", drops seen {stats.drops_seen}"
+            f", drops seen {stats.drops_seen}, undelivered to stalled members "
+            f"{stats.frames_undelivered}"
         )
     lines.append(can_line)
     recording = report.recording

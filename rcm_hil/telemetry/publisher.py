@@ -1,4 +1,19 @@
-"""Publishing the bench's telemetry on Zenoh without ever holding up the control loop."""
+"""Publishing the bench's telemetry on Zenoh without ever holding up the control loop.
+
+The per-cycle topics, ``/controller/state`` and ``/plant/truth``, are batched: each sample is
+appended to its topic's batch, and the batch goes out as one Zenoh message once it spans
+``batch_interval`` of bench time (the newest sample's ``t`` minus the oldest's), from the thread
+that publishes — no thread of its own, so what goes out when is deterministic: one ``put`` per
+batch instead of one per cycle, and no sample waits for more than ``batch_interval`` of bench
+time. Each sample is encoded as a message of its own (:mod:`rcm_hil.telemetry.encoding`, the
+same bytes as when each went out alone) when its batch goes out.
+
+Batch wire format: the samples' JSON bytes in ``seq`` order, each followed by ``b"\\n"``
+(orjson never writes a raw newline, so the split is unambiguous). A batch of one is a single
+message plus its newline; the rare topics (events, drive status, run metadata and end) are
+published at once as one JSON message each, without a newline. A subscriber splits a payload
+that ends with ``b"\\n"`` at every newline and reads anything else as one message.
+"""
 
 import threading
 from collections.abc import Callable, Iterable, Mapping
@@ -17,10 +32,20 @@ from rcm_hil.telemetry.encoding import (
 from rcm_hil.telemetry.messages import ControllerState, DriveStatus, Event, PlantTruth
 
 DEFAULT_NODES: tuple[int, ...] = (5, 6, 7)
+#: Bench time one batch of a per-cycle topic spans by default, s (DESIGN §5: a live subscriber
+#: sees a sample within about 20 ms).
+BATCH_INTERVAL = 0.010
+SAMPLE_END = b"\n"
+# Bench times are multiples of the period computed in floating point: without a margin a batch
+# that spans exactly the interval could be judged a rounding error short of it.
+_SPAN_TOLERANCE = 1e-9  # s
+
+Encode = Callable[[int, float, object], bytes]
 
 
 class _Topic:
-    """One declared Zenoh publisher and the sequence counter of its topic."""
+    """One declared Zenoh publisher and the sequence counter of its topic; one message per
+    sample."""
 
     __slots__ = ("_lock", "_publisher", "sent", "topic")
 
@@ -29,12 +54,11 @@ class _Topic:
         self._publisher = session.declare_publisher(
             key, encoding=zenoh.Encoding.APPLICATION_JSON, congestion_control=congestion)
         self.topic = topic  # its MCAP channel name
-        self.sent = 0  # messages published so far = the next seq
+        self.sent = 0  # samples published so far = the next seq
         # Events come from several threads: each must get a distinct, consecutive number.
         self._lock = threading.Lock()
 
-    def put(self, encode: Callable[[int, float, object], bytes], t: float,
-            value: object) -> int:
+    def put(self, encode: Encode, t: float, value: object) -> int:
         with self._lock:
             seq = self.sent
             self.sent = seq + 1
@@ -45,27 +69,84 @@ class _Topic:
         self._publisher.undeclare()
 
 
+class _BatchedTopic(_Topic):
+    """A per-cycle topic: samples wait in a batch until it spans ``interval`` (s) of bench
+    time, then go out as one message (module docstring: the format).
+
+    A sample is encoded when its batch goes out, all of the batch back to back: the cycles in
+    between only append, and encoding warm costs less than once per cycle after its wake-up.
+    """
+
+    __slots__ = ("_deadline", "_encode", "_interval", "_pending")
+
+    def __init__(self, session: zenoh.Session, key: str, topic: str,
+                 congestion: zenoh.CongestionControl, encode: Encode, interval: float) -> None:
+        super().__init__(session, key, topic, congestion)
+        self._encode = encode
+        self._interval = interval
+        self._pending: list[tuple[int, float, object]] = []  # (seq, t, value) per sample
+        self._deadline = 0.0  # bench time (s) at which the pending batch is due
+
+    def add(self, t: float, value: object) -> int:
+        """Append sample ``value`` at bench time ``t`` (s); returns its seq."""
+        # The lock is uncontended on the control path (one producer); it lets flush() come
+        # from another thread.
+        with self._lock:
+            seq = self.sent
+            self.sent = seq + 1
+            pending = self._pending
+            if not pending:
+                self._deadline = t + self._interval - _SPAN_TOLERANCE
+            pending.append((seq, t, value))
+            if t >= self._deadline:
+                self._send()
+        return seq
+
+    def flush(self) -> None:
+        with self._lock:
+            if self._pending:
+                self._send()
+
+    def _send(self) -> None:
+        encode = self._encode
+        self._publisher.put(b"".join([encode(seq, t, value) + SAMPLE_END
+                                      for seq, t, value in self._pending]))
+        self._pending.clear()
+
+
 class TelemetryPublisher:
-    """One declared publisher per telemetry topic of run ``run_id``; ``seq`` counts from 0.
+    """One declared publisher per telemetry topic of run ``run_id``; ``seq`` counts samples
+    from 0 on every topic.
 
     The control loop's topics use congestion control DROP: when the link to a subscriber is
-    full, Zenoh drops the message instead of waiting, and the recorder sees the gap in ``seq``.
-    ``/run/metadata`` is published once by the supervisor before the loop starts and must not be
-    lost, so it alone uses BLOCK.
+    full, Zenoh drops the message (a whole batch) instead of waiting, and the recorder sees the
+    gap in ``seq``. ``/run/metadata`` is published once by the supervisor before the loop starts
+    and must not be lost, so it alone uses BLOCK.
 
-    Every ``publish_*`` method takes the bench time ``t`` (s) and returns the message's ``seq``.
-    Not thread-safe per topic except ``publish_event`` (callers on several threads are expected
-    there); the other topics each have one producer.
+    Every ``publish_*`` method takes the bench time ``t`` (s) and returns the sample's ``seq``.
+    A batched sample is encoded later: pass values that are not changed afterwards (the frozen
+    dataclasses of :mod:`rcm_hil.telemetry.messages` are not). Not thread-safe per topic except
+    ``publish_event`` (callers on several threads are expected there) and :meth:`flush`; the
+    other topics each have one producer.
     """
 
     def __init__(self, session: zenoh.Session, run_id: str,
-                 nodes: Iterable[int] = DEFAULT_NODES) -> None:
-        """:param nodes: CANopen node ids whose ``/drives/<node>/status`` topic is declared."""
+                 nodes: Iterable[int] = DEFAULT_NODES,
+                 batch_interval: float = BATCH_INTERVAL) -> None:
+        """:param nodes: CANopen node ids whose ``/drives/<node>/status`` topic is declared.
+        :param batch_interval: bench time a batch of ``/controller/state`` or ``/plant/truth``
+            spans before it is published, s; 0 publishes every sample at once (a batch of one).
+        :raises ValueError: a negative ``batch_interval``.
+        """
+        if not batch_interval >= 0.0:
+            raise ValueError(f"batch_interval {batch_interval} s: must be ≥ 0")
         drop, block = zenoh.CongestionControl.DROP, zenoh.CongestionControl.BLOCK
         self.run_id = run_id
-        self._controller_state = _Topic(session, keys.controller_state(run_id),
-                                        "/controller/state", drop)
-        self._plant_truth = _Topic(session, keys.plant_truth(run_id), "/plant/truth", drop)
+        self._controller_state = _BatchedTopic(session, keys.controller_state(run_id),
+                                               "/controller/state", drop,
+                                               encode_controller_state, batch_interval)
+        self._plant_truth = _BatchedTopic(session, keys.plant_truth(run_id), "/plant/truth",
+                                          drop, encode_plant_truth, batch_interval)
         self._events = _Topic(session, keys.events(run_id), "/events", drop)
         self._run_metadata = _Topic(session, keys.run_metadata(run_id), "/run/metadata", block)
         self._drives = {node: _Topic(session, keys.drive_status(run_id, node),
@@ -74,10 +155,10 @@ class TelemetryPublisher:
         self._session = session
 
     def publish_controller_state(self, t: float, state: ControllerState) -> int:
-        return self._controller_state.put(encode_controller_state, t, state)
+        return self._controller_state.add(t, state)
 
     def publish_plant_truth(self, t: float, truth: PlantTruth) -> int:
-        return self._plant_truth.put(encode_plant_truth, t, truth)
+        return self._plant_truth.add(t, truth)
 
     def publish_drive_status(self, t: float, status: DriveStatus) -> int:
         """:raises KeyError: for a node that was not declared at construction."""
@@ -94,9 +175,16 @@ class TelemetryPublisher:
         """Publish the run's metadata (resolved configuration, versions, host, PIDs …)."""
         return self._run_metadata.put(encode_run_metadata, t, metadata)
 
+    def flush(self) -> None:
+        """Publish the pending batches now, whatever they span."""
+        self._controller_state.flush()
+        self._plant_truth.flush()
+
     def publish_run_end(self, t: float, role: str) -> None:
-        """The last message of process ``role``: per topic, how many messages it published, so
-        the recorder counts what was lost at the tail too and knows when it has everything."""
+        """The last message of process ``role``: per topic, how many samples it published, so
+        the recorder counts what was lost at the tail too and knows when it has everything.
+        The pending batches go out first, so that every sample counted was sent before it."""
+        self.flush()
         topics = [self._controller_state, self._plant_truth, self._events, *self._drives.values()]
         sent = {topic.topic: topic.sent for topic in topics if topic.sent}
         end = _Topic(self._session, keys.run_end(self.run_id, role), f"/run/end/{role}",
@@ -105,7 +193,9 @@ class TelemetryPublisher:
         end.undeclare()
 
     def close(self) -> None:
-        """Undeclare every publisher (the session stays open: it belongs to the caller)."""
+        """Publish the pending batches and undeclare every publisher (the session stays open:
+        it belongs to the caller)."""
+        self.flush()
         topics = [self._controller_state, self._plant_truth, self._events, self._run_metadata,
                   *self._drives.values()]
         for topic in topics:

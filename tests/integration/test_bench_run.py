@@ -1,12 +1,15 @@
 """Issue 4 acceptance: `rcm-hil run` end to end, as the user runs it (real processes, real
 Zenoh, real MCAP files)."""
 
+import gzip
 import json
 import math
 import os
 import signal
 import time
+from pathlib import Path
 
+import orjson
 import pytest
 
 from rcm_hil.recording.reader import read_run
@@ -15,10 +18,20 @@ from tests.integration.bench_runs import TIMING_FIELDS, gone, interfere_with_run
 pytestmark = pytest.mark.timeout(180)
 
 
-def test_lockstep_run_records_every_cycle_frame_and_truth(tmp_path):
-    out = tmp_path / "a.mcap"
+GOLDEN = Path(__file__).with_name("data") / "lockstep_fsmcc_5s_controller_state.json.gz"
+
+
+@pytest.fixture(scope="module")
+def lockstep_run(tmp_path_factory):
+    """One 5 s lockstep FSMCC run, shared by the tests that read it."""
+    out = tmp_path_factory.mktemp("lockstep") / "a.mcap"
     result = rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration", "5",
                      "--controller", "fsmcc", "--out", str(out))
+    return out, result
+
+
+def test_lockstep_run_records_every_cycle_frame_and_truth(lockstep_run):
+    out, result = lockstep_run
     assert result.returncode == 0, result.stdout + result.stderr
     assert str(out) in result.stdout
     assert "RMS error" in result.stdout
@@ -50,6 +63,20 @@ def test_lockstep_run_records_every_cycle_frame_and_truth(tmp_path):
 def _state_values(path):
     states = read_run(path).channels["/controller/state"]
     return [{k: v for k, v in m.items() if k not in TIMING_FIELDS} for m in states]
+
+
+def test_lockstep_values_are_those_of_the_bench_before_the_local_carrier(lockstep_run):
+    # Captured from main at ccf8bb1 (Zenoh carrier, one put per message) with the same
+    # command: moving frames and telemetry elsewhere must not change one controller value.
+    out, result = lockstep_run
+    assert result.returncode == 0, result.stdout + result.stderr
+    golden = orjson.loads(gzip.decompress(GOLDEN.read_bytes()))
+    values = _state_values(out)
+    assert len(values) == len(golden) == 5000
+    first_difference = next((i for i, (a, b) in enumerate(zip(values, golden, strict=True))
+                             if a != b), None)
+    assert first_difference is None, (first_difference, values[first_difference],
+                                      golden[first_difference])
 
 
 def test_lockstep_runs_are_deterministic(tmp_path):

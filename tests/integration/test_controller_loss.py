@@ -24,15 +24,15 @@ NODES = (5, 6, 7)
 def test_killed_controller_makes_every_drive_react_to_heartbeat_loss(tmp_path):
     channel = f"loss{os.getpid()}"
     emulator = subprocess.Popen(
-        [sys.executable, "-m", "plant_emulator.runner", "--channel", channel, "--mode",
-         "router", "--clock", "realtime"],
+        [sys.executable, "-m", "plant_emulator.runner", "--channel", channel, "--clock",
+         "realtime"],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
     )
     controller = None
     listener = None
     try:
         assert "emulator ready" in emulator.stdout.readline()
-        listener = open_port("rcm_virtual", channel, mode="client")
+        listener = open_port("rcm_virtual", channel)
         controller = start_rcm_hil("run", "--channel", channel, "--set", "bus.emulate=false",
                                    "--duration", "60", "--out", str(tmp_path / "c.mcap"))
         # Every drive reports operation enabled, then the master's heartbeat comes once more:

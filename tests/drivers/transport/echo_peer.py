@@ -1,6 +1,7 @@
 """A separate process on the virtual bus: echoes every frame back with its id + 1.
 
-Run as ``python echo_peer.py <endpoint>``; prints ``ready`` once it listens for frames and
+Run as ``python echo_peer.py KEY=VALUE…`` (the bus's arguments, e.g. ``endpoint=…`` or
+``directory=…``); prints ``ready`` once it listens for frames and
 exits on a frame with id 0x7FF or after 5 s without traffic.
 """
 
@@ -12,8 +13,9 @@ STOP_ID = 0x7FF
 IDLE_TIMEOUT = 5.0  # s
 
 
-def main(endpoint: str) -> int:
-    with can.Bus(interface="rcm_virtual", channel="test", endpoint=endpoint) as bus:
+def main(arguments: list[str]) -> int:
+    kwargs = dict(argument.split("=", 1) for argument in arguments)
+    with can.Bus(interface="rcm_virtual", channel="test", **kwargs) as bus:
         print("ready", bus.mode, flush=True)
         while (msg := bus.recv(IDLE_TIMEOUT)) is not None and msg.arbitration_id != STOP_ID:
             bus.send(can.Message(arbitration_id=msg.arbitration_id + 1,
@@ -22,4 +24,4 @@ def main(endpoint: str) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1]))
+    sys.exit(main(sys.argv[1:]))

@@ -57,6 +57,7 @@ def test_cycle_stats_summary():
 def test_cycle_stats_of_no_cycle():
     summary = CycleStats(0.001).summary()
     assert summary.cycles == 0 and summary.late == 0 and summary.missing_samples == 0
+    assert summary.late_samples == 0
     assert summary.period == Distribution(0.0, 0.0, 0.0)
 
 
@@ -69,6 +70,15 @@ def test_a_cycle_without_latency_counts_but_stays_out_of_the_latency_distributio
     assert summary.cycles == 3 and summary.missing_samples == 2
     assert summary.latency == Distribution(0.125, 0.25, 0.25)  # of 0.125, 0.25; no 0 or NaN
     assert stats.latencies == [0.125, 0.25]
+
+
+def test_late_samples_are_counted_beside_the_missing_ones():
+    stats = CycleStats(nominal_period=0.25)
+    stats.add(None, latency=None, compute=0.0625, late=False, missing=2)  # 2 not in by deadline
+    stats.add(0.25, latency=0.125, compute=0.0625, late=False, missing=0, late_samples=1)
+    summary = stats.summary()
+    assert summary.missing_samples == 2  # not there by the deadline: late or lost
+    assert summary.late_samples == 1  # of which one came after its deadline
 
 
 def test_percentile_is_nearest_rank():

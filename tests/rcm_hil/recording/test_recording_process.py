@@ -39,11 +39,13 @@ def recorder_process(router, endpoint, run_dir):
 
 
 def publish_paced(publisher: TelemetryPublisher, first: int, count: int) -> None:
-    """Publish at about 1 kHz in bursts, a rate a healthy recorder keeps up with."""
+    """Publish at about 1 kHz in bursts, a rate a healthy recorder keeps up with; the last
+    batch goes out too."""
     for i in range(first, first + count):
         publisher.publish_controller_state(i * 0.001, STATE)
         if i % 20 == 19:
             time.sleep(0.02)
+    publisher.flush()
 
 
 def recorded_seqs(path) -> list[int]:
@@ -107,6 +109,7 @@ def test_a_paused_recorder_costs_the_recorder_data_not_the_publisher(router, rec
     def newest_arrived() -> bool:
         nonlocal sent
         publisher.publish_controller_state(sent * 0.001, STATE)
+        publisher.flush()
         sent += 1
         time.sleep(0.05)
         return recorded_seqs(path)[-1:] == [sent - 1]

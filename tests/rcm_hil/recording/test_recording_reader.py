@@ -39,6 +39,7 @@ def recording():
     for i in range(MESSAGES):
         publisher.publish_controller_state(i * 0.001, ControllerState(
             V, V, (i * 1e-3, 0.0, 0.0), V, V, V, V, None, None, 0.001, 0.0, 0.0, False))
+    publisher.flush()
     assert wait_for(lambda: recorder.stats().messages == MESSAGES)
     recorder.close()
     client.close()

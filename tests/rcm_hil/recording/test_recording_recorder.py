@@ -1,15 +1,19 @@
 """The recorder in-process: what it writes, how it counts losses, what it refuses."""
 
+import time
+
 import can
 import orjson
 from mcap.reader import make_reader
 from recording_waits import wait_for, wait_subscribed
 
 from drivers.transport.burst_codec import encode_burst
+from rcm_hil.recording.loss import StreamCount
 from rcm_hil.recording.reader import read_run
 from rcm_hil.recording.recorder import Recorder
 from rcm_hil.telemetry import keys
-from rcm_hil.telemetry.messages import ControllerState, DriveStatus, Emcy, Event
+from rcm_hil.telemetry.encoding import encode_controller_state
+from rcm_hil.telemetry.messages import ControllerState, DriveStatus, Emcy, Event, PlantTruth
 from rcm_hil.telemetry.publisher import TelemetryPublisher
 
 V = (0.1, 0.2, 0.3)
@@ -24,6 +28,7 @@ def test_what_is_published_is_what_is_read_back(router, client, run_dir):
     publisher.publish_run_metadata(0.0, {"run_id": "r1", "config": {"period": 0.001}})
     for i in range(50):
         publisher.publish_controller_state(i * 0.001, STATE)
+    publisher.flush()
     publisher.publish_drive_status(0.05, DriveStatus(5, "fault", 0x0218,
                                                      Emcy(0x2310, 3, "over-current")))
     publisher.publish_event(0.05, Event("error", "controller", "protective stop"))
@@ -115,3 +120,89 @@ def test_bursts_on_an_extra_can_key_are_recorded_under_their_channel(router, cli
     recorder.close()
     [frame] = read_run(path).channels["/can/frames"]
     assert (frame["channel"], frame["sender"], frame["id"]) == ("can1", 3, 0x701)
+
+
+def test_a_batch_is_written_as_one_message_per_sample_with_its_own_bytes(router, client,
+                                                                          run_dir):
+    path = run_dir / "batch.mcap"
+    recorder = Recorder(client, "r1", path)
+    key = keys.plant_truth("r1")
+    wait_subscribed(router, key)
+    lines = [orjson.dumps({"seq": seq, "t": seq * 0.001, "q": V}) for seq in range(3)]
+    router.put(key, b"".join(line + b"\n" for line in lines))
+    router.put(key, lines[0].replace(b'"seq":0', b'"seq":3'))  # a lone message, no newline
+    assert wait_for(lambda: recorder.stats().messages == 4)
+    recorder.close()
+    with open(path, "rb") as stream:
+        written = [message for _, channel, message in make_reader(stream).iter_messages()
+                   if channel.topic == "/plant/truth"]
+    assert [message.data for message in written[:3]] == lines
+    assert [message.sequence for message in written] == [0, 1, 2, 3]
+    assert [message.publish_time for message in written[:3]] == [0, 1_000_000, 2_000_000]
+    # One arrival: one log time for the whole batch.
+    assert len({message.log_time for message in written[:3]}) == 1
+    assert written[3].log_time >= written[2].log_time
+
+
+def test_publisher_batches_arrive_complete_and_counted_at_the_run_end(router, client, run_dir):
+    path = run_dir / "batched.mcap"
+    ended: list[str] = []
+    recorder = Recorder(client, "r1", path, on_end=ended.append)
+    wait_subscribed(router, keys.run_end("r1", "controller"))
+    publisher = TelemetryPublisher(router, "r1", nodes=())
+    truth = PlantTruth(V, V, V, V)
+    for k in range(123):
+        publisher.publish_controller_state(k * 0.001, STATE)
+        publisher.publish_plant_truth(k * 0.001, truth)
+    publisher.publish_run_end(0.123, "controller")  # flushes the pending batches first
+    assert wait_for(lambda: ended == ["controller"])
+    stats = recorder.close()
+    assert stats.streams["/controller/state"] == StreamCount(123, 0)
+    assert stats.streams["/plant/truth"] == StreamCount(123, 0)
+    with open(path, "rb") as stream:
+        states = [message.data for _, channel, message in make_reader(stream).iter_messages()
+                  if channel.topic == "/controller/state"]
+    assert states == [encode_controller_state(k, k * 0.001, STATE) for k in range(123)]
+
+
+def test_a_lost_batch_counts_each_of_its_samples(router, client, run_dir):
+    path = run_dir / "lost-batch.mcap"
+    recorder = Recorder(client, "r1", path)
+    key = keys.controller_state("r1")
+    wait_subscribed(router, key)
+    for first in (0, 6):  # the batch of seq 3 … 5 never came
+        router.put(key, b"".join(orjson.dumps({"seq": seq, "t": seq * 0.001}) + b"\n"
+                                 for seq in range(first, first + 3)))
+    assert wait_for(lambda: recorder.stats().messages == 6)
+    stats = recorder.close()
+    assert stats.streams["/controller/state"] == StreamCount(received=6, lost=3)
+
+
+def test_a_malformed_sample_of_a_batch_costs_only_itself(router, client, run_dir):
+    path = run_dir / "bad-line.mcap"
+    recorder = Recorder(client, "r1", path)
+    key = keys.controller_state("r1")
+    wait_subscribed(router, key)
+    router.put(key, b'{"seq":0,"t":0.0}\n{"seq":1,"t":\n{"seq":2,"t":0.002}\n')
+    assert wait_for(lambda: recorder.stats().messages == 2)
+    stats = recorder.close()
+    assert stats.malformed == 1
+    assert [m["seq"] for m in read_run(path).channels["/controller/state"]] == [0, 2]
+
+
+def test_log_time_never_decreases_within_a_channel(client, run_dir, monkeypatch):
+    path = run_dir / "clock.mcap"
+    recorder = Recorder(client, "r1", path)
+    bus = keys.can_channel("r1", "can0")
+    # Arrival stamps that step back, as from two receivers' threads or a wall clock reset.
+    stamps = iter([5_000, 3_000, 9_000])
+    with monkeypatch.context() as patch:
+        patch.setattr(time, "time_ns", lambda: next(stamps))
+        for seq in range(3):
+            recorder.ingest(bus, encode_burst(1, seq, 0.0, [can.Message(arbitration_id=0x181)]))
+    assert wait_for(lambda: recorder.stats().messages == 3)
+    recorder.close()
+    with open(path, "rb") as stream:
+        written = [message for _, _, message in make_reader(stream).iter_messages()]
+    assert [message.sequence for message in written] == [0, 1, 2]
+    assert [message.log_time for message in written] == [5_000, 5_000, 9_000]

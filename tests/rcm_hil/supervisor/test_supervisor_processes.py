@@ -1,4 +1,4 @@
-"""Child processes: exit descriptions, logs, stopping, and dying with the parent."""
+"""Child processes: exit descriptions, logs, stopping, CPU time, and dying with the parent."""
 
 import os
 import signal
@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from rcm_hil.supervisor.processes import Child, describe_exit, spawn_rcm_hil
+from rcm_hil.supervisor.processes import AccountedPopen, Child, describe_exit, spawn_rcm_hil
 
 pytestmark = pytest.mark.timeout(30)
 
@@ -35,13 +35,14 @@ def test_spawned_subcommand_output_lands_in_its_log(tmp_path):
     assert child.role == "validator" and child.pid == child.process.pid
     assert child.process.wait(timeout=20) == 0
     assert not child.alive()
+    assert child.cpu_seconds > 0  # reaped by process.wait, as the supervisor reaps the recorder
     assert describe_exit(child.process.returncode) == "exited with status 0"
     assert "valid; worst-case bus load 74.5%" in log.read_text()
     assert "valid" in child.log_tail(1)
 
 
 def test_log_tail_of_a_missing_log_is_empty(tmp_path):
-    process = subprocess.Popen([sys.executable, "-c", "pass"])
+    process = AccountedPopen([sys.executable, "-c", "pass"])
     process.wait()
     assert Child("x", process, tmp_path / "none.log").log_tail() == ""
 
@@ -49,8 +50,8 @@ def test_log_tail_of_a_missing_log_is_empty(tmp_path):
 def test_stop_escalates_to_sigkill_when_sigterm_is_ignored(tmp_path):
     stubborn = "import signal, time; signal.signal(signal.SIGTERM, signal.SIG_IGN); " \
                "print('ready', flush=True); time.sleep(30)"
-    process = subprocess.Popen([sys.executable, "-c", stubborn], stdout=subprocess.PIPE,
-                               text=True)
+    process = AccountedPopen([sys.executable, "-c", stubborn], stdout=subprocess.PIPE,
+                             text=True)
     try:
         assert process.stdout.readline() == "ready\n"  # SIGTERM is ignored from here on
         child = Child("stubborn", process, tmp_path / "none.log")
@@ -64,10 +65,69 @@ def test_stop_escalates_to_sigkill_when_sigterm_is_ignored(tmp_path):
 
 
 def test_stop_of_a_cooperative_child_is_its_sigterm_exit(tmp_path):
-    process = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
+    process = AccountedPopen([sys.executable, "-c", "import time; time.sleep(30)"])
     child = Child("sleeper", process, tmp_path / "none.log")
     assert child.stop(timeout=5.0) == -signal.SIGTERM
     assert child.stop() == -signal.SIGTERM  # stopping a stopped child changes nothing
+
+
+# Burns 0.3 s of CPU time (user and system), then exits by itself.
+_BURN = """
+import os, time
+while time.process_time() < 0.3:
+    os.getppid()
+"""
+
+
+@pytest.mark.parametrize("reap", ["alive", "wait", "wait with timeout"])
+def test_a_child_that_burns_cpu_reports_its_cpu_time_however_it_is_reaped(tmp_path, reap):
+    child = Child("burner", AccountedPopen([sys.executable, "-c", _BURN]), tmp_path / "none.log")
+    assert child.cpu_seconds is None  # not reaped yet
+    if reap == "alive":
+        deadline = time.monotonic() + 20.0
+        while child.alive() and time.monotonic() < deadline:
+            time.sleep(0.01)
+    elif reap == "wait":
+        child.process.wait()
+    else:
+        child.process.wait(timeout=20.0)
+    assert describe_exit(child.process.returncode) == "exited with status 0"
+    # at least what the child measured of itself, at most the wall time it could have had
+    assert 0.3 <= child.cpu_seconds < 20.0
+
+
+def test_wait_with_a_timeout_leaves_a_running_child_running(tmp_path):
+    process = AccountedPopen([sys.executable, "-c", "import time; time.sleep(30)"])
+    child = Child("sleeper", process, tmp_path / "none.log")
+    try:
+        with pytest.raises(subprocess.TimeoutExpired):
+            process.wait(timeout=0.05)
+        assert child.alive() and child.cpu_seconds is None
+    finally:
+        child.stop(signal.SIGKILL)
+
+
+def test_a_child_killed_with_sigkill_reports_its_exit_and_cpu_time(tmp_path):
+    process = AccountedPopen([sys.executable, "-c", "print('ready', flush=True); "
+                              "import time; time.sleep(30)"], stdout=subprocess.PIPE, text=True)
+    child = Child("emulator", process, tmp_path / "none.log")
+    try:
+        assert process.stdout.readline() == "ready\n"
+        os.kill(child.pid, signal.SIGKILL)  # from outside, as the OOM killer would
+        deadline = time.monotonic() + 10.0
+        while child.alive() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert not child.alive()
+        assert child.failure("during the run") == (
+            "emulator process killed by SIGKILL during the run"
+        )
+        assert child.stop() == -signal.SIGKILL
+        assert child.cpu_seconds > 0  # its interpreter's start-up
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait()
+        process.stdout.close()
 
 
 def _gone(pid: int) -> bool:

@@ -1,5 +1,6 @@
 """The end-of-run summary table."""
 
+import dataclasses
 from pathlib import Path
 
 from rcm_hil.config.bench import load_bench_config
@@ -34,6 +35,7 @@ OUTCOME = LoopOutcome(
 def report(outcome=OUTCOME, failure=None, recording=None) -> RunReport:
     return RunReport(
         run_id="20250101T000000Z-abcdef",
+        channel="bench-abcdef",
         mcap_path=Path("logs/run.mcap"),
         outcome=outcome,
         failure=failure,
@@ -48,7 +50,8 @@ def report(outcome=OUTCOME, failure=None, recording=None) -> RunReport:
 def test_summary_of_a_completed_run():
     text = format_summary(report(), CONFIG)
     assert text.splitlines()[0] == (
-        "run 20250101T000000Z-abcdef: fsmcc on sinusoid, realtime clock, rcm_virtual 'bench'"
+        "run 20250101T000000Z-abcdef: fsmcc on sinusoid, realtime clock, rcm_virtual "
+        "'bench-abcdef'"
     )
     # Speed is bench time over the loop's own wall time, not the whole run's.
     assert "2000 cycles = 2.000 s bench time in 0.50 s wall (4.00x real time)" in text
@@ -61,7 +64,19 @@ def test_summary_of_a_completed_run():
     assert "worst-case cycle load 74.5% of the period" in text
     assert "recorder: 12345 messages, lost 0" in text
     assert "faults: none" in text
+    assert "NOT REALTIME" not in text  # 3 late cycles of 2000
     assert text.splitlines()[-1] == "  MCAP: logs/run.mcap"
+
+
+def test_a_realtime_run_that_missed_its_period_says_so_in_words():
+    late = LoopOutcome(None, 2000, 2.0, 2.5, OUTCOME.errors,
+                       dataclasses.replace(TIMING, late=21), 0, 0, 0)
+    text = format_summary(report(late), CONFIG)
+    assert "NOT REALTIME: 1.1% of the cycles were late (more than 1%)" in text
+    assert "did not keep the 1 ms period, so these are not realtime figures" in text
+    lockstep = dataclasses.replace(CONFIG, clock=dataclasses.replace(CONFIG.clock,
+                                                                     mode="lockstep"))
+    assert "NOT REALTIME" not in format_summary(report(late), lockstep)
 
 
 def test_summary_of_a_run_that_failed_before_the_loop():

@@ -1,4 +1,5 @@
-"""TelemetryPublisher and the liveliness helpers over real Zenoh sessions on a Unix socket."""
+"""TelemetryPublisher and the liveliness helpers over real Zenoh sessions on a Unix socket;
+how batches are made, against a stand-in session that keeps every put."""
 
 import threading
 import time
@@ -9,12 +10,48 @@ import zenoh
 
 from drivers.transport.zenoh_session import open_session
 from rcm_hil.telemetry import keys
+from rcm_hil.telemetry.encoding import encode_controller_state, encode_plant_truth
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive, watch_alive
-from rcm_hil.telemetry.messages import DriveStatus, Event, PlantTruth
+from rcm_hil.telemetry.messages import ControllerState, DriveStatus, Event, PlantTruth
 from rcm_hil.telemetry.publisher import TelemetryPublisher
 
 ZERO = (0.0, 0.0, 0.0)
+TRUTH = PlantTruth(ZERO, ZERO, ZERO, ZERO)
+STATE = ControllerState(ZERO, ZERO, ZERO, ZERO, ZERO, ZERO, ZERO, None, None, 0.001, None,
+                        0.0, False)
 SETTLE = 5.0  # s: upper bound for a sample to cross a local socket (never reached when passing)
+
+
+class _PutLog:
+    """A declared publisher of the stand-in session: keeps what is put, in order."""
+
+    def __init__(self, puts: list[tuple[str, bytes]], key: str) -> None:
+        self.puts, self.key = puts, key
+
+    def put(self, payload: bytes) -> None:
+        self.puts.append((self.key, bytes(payload)))
+
+    def undeclare(self) -> None:
+        pass
+
+
+class StandInSession:
+    """Just what TelemetryPublisher asks of a Zenoh session; ``puts`` is every put, in order."""
+
+    def __init__(self) -> None:
+        self.puts: list[tuple[str, bytes]] = []
+
+    def declare_publisher(self, key: str, **_options: object) -> _PutLog:
+        return _PutLog(self.puts, key)
+
+    def on(self, key: str) -> list[bytes]:
+        return [payload for put_key, payload in self.puts if put_key == key]
+
+
+def samples(payload: bytes) -> list[dict]:
+    """The JSON samples of one payload: a batch's lines, or the payload itself."""
+    lines = payload[:-1].split(b"\n") if payload.endswith(b"\n") else [payload]
+    return [orjson.loads(line) for line in lines]
 
 
 def collect(session, key_expr):
@@ -23,7 +60,8 @@ def collect(session, key_expr):
 
     def on_sample(sample):
         with lock:
-            received.append((str(sample.key_expr), orjson.loads(sample.payload.to_bytes())))
+            received.extend((str(sample.key_expr), message)
+                            for message in samples(sample.payload.to_bytes()))
 
     return received, session.declare_subscriber(key_expr, on_sample)
 
@@ -39,12 +77,12 @@ def test_each_topic_numbers_its_messages_from_zero(router, client):
     received, subscriber = collect(client, keys.all_keys("r1"))
     publisher = TelemetryPublisher(router, "r1", nodes=(5, 6))
     time.sleep(0.2)  # subscription propagation to the router
-    truth = PlantTruth(ZERO, ZERO, ZERO, ZERO)
-    seqs = [publisher.publish_plant_truth(i * 0.001, truth) for i in range(5)]
+    seqs = [publisher.publish_plant_truth(i * 0.001, TRUTH) for i in range(5)]
     seqs += [publisher.publish_drive_status(0.0, DriveStatus(6, "switch on disabled", 0x40,
                                                              None))]
     seqs += [publisher.publish_event(0.5, Event("info", "test", "hello")) for _ in range(2)]
     assert seqs == [0, 1, 2, 3, 4, 0, 0, 1]
+    publisher.flush()
     assert wait_for(lambda: len(received) == 8)
     by_key: dict[str, list[int]] = {}
     for key, message in received:
@@ -55,6 +93,69 @@ def test_each_topic_numbers_its_messages_from_zero(router, client):
     assert times == [0.0, 0.001, 0.002, 0.003, 0.004]
     publisher.close()
     subscriber.undeclare()
+
+
+def test_per_cycle_samples_go_out_in_batches_spanning_the_interval():
+    session = StandInSession()
+    publisher = TelemetryPublisher(session, "r1", batch_interval=0.010)
+    seqs = [publisher.publish_controller_state(k * 0.001, STATE) for k in range(25)]
+    assert seqs == list(range(25))
+    # 0 … 10 ms, then 11 … 21 ms; 22 … 24 ms do not span 10 ms yet and wait.
+    batches = session.on(keys.controller_state("r1"))
+    assert [len(samples(batch)) for batch in batches] == [11, 11]
+    publisher.flush()
+    batches = session.on(keys.controller_state("r1"))
+    assert [len(samples(batch)) for batch in batches] == [11, 11, 3]
+    # Each sample's bytes are the encoder's, each followed by a newline.
+    assert b"".join(batches) == b"".join(
+        encode_controller_state(k, k * 0.001, STATE) + b"\n" for k in range(25))
+    publisher.flush()  # nothing pending: nothing sent
+    assert len(session.on(keys.controller_state("r1"))) == 3
+
+
+def test_an_interval_of_zero_sends_every_sample_at_once():
+    session = StandInSession()
+    publisher = TelemetryPublisher(session, "r1", batch_interval=0.0)
+    for k in range(3):
+        publisher.publish_plant_truth(k * 0.001, TRUTH)
+    assert session.on(keys.plant_truth("r1")) == [
+        encode_plant_truth(k, k * 0.001, TRUTH) + b"\n" for k in range(3)]
+
+
+def test_rare_topics_go_out_at_once_while_a_batch_waits():
+    session = StandInSession()
+    publisher = TelemetryPublisher(session, "r1", nodes=(5,))
+    publisher.publish_controller_state(0.0, STATE)
+    publisher.publish_event(0.0, Event("warning", "test", "now"))
+    publisher.publish_drive_status(0.0, DriveStatus(5, "fault", 0x08, None))
+    assert [key for key, _ in session.puts] == [keys.events("r1"), keys.drive_status("r1", 5)]
+    assert orjson.loads(session.puts[0][1])["message"] == "now"  # one message, no newline
+
+
+def test_run_end_sends_the_pending_batches_first_and_counts_samples():
+    session = StandInSession()
+    publisher = TelemetryPublisher(session, "r1", nodes=())
+    for k in range(4):
+        publisher.publish_controller_state(k * 0.001, STATE)
+        publisher.publish_plant_truth(k * 0.001, TRUTH)
+    publisher.publish_run_end(0.004, "controller")
+    assert [key for key, _ in session.puts] == [
+        keys.controller_state("r1"), keys.plant_truth("r1"), keys.run_end("r1", "controller")]
+    end = orjson.loads(session.puts[-1][1])
+    assert end["sent"] == {"/controller/state": 4, "/plant/truth": 4}
+
+
+def test_close_sends_what_is_pending():
+    session = StandInSession()
+    publisher = TelemetryPublisher(session, "r1")
+    publisher.publish_plant_truth(0.0, TRUTH)
+    publisher.close()
+    assert [len(samples(batch)) for batch in session.on(keys.plant_truth("r1"))] == [1]
+
+
+def test_a_negative_batch_interval_is_refused():
+    with pytest.raises(ValueError, match="batch_interval"):
+        TelemetryPublisher(StandInSession(), "r1", batch_interval=-0.001)
 
 
 def test_event_numbers_stay_distinct_across_threads(router):

@@ -9,13 +9,15 @@ import can
 PEER = Path(__file__).with_name("echo_peer.py")
 
 
-def test_a_separate_process_echoes_frames_in_order(make_bus, endpoint: str) -> None:
+def test_a_separate_process_echoes_frames_in_order(make_bus, carrier_kwargs: dict) -> None:
     bus = make_bus()
-    assert bus.mode == "router"
-    peer = subprocess.Popen([sys.executable, str(PEER), endpoint], stdout=subprocess.PIPE,
+    assert bus.mode in ("router", "local")
+    arguments = [f"{key}={value}" for key, value in carrier_kwargs.items()]
+    peer = subprocess.Popen([sys.executable, str(PEER), *arguments], stdout=subprocess.PIPE,
                             text=True)
     try:
-        assert peer.stdout.readline().split() == ["ready", "client"]
+        assert peer.stdout.readline().split() == ["ready",
+                                                  "client" if bus.mode == "router" else "local"]
         assert bus.wait_for_receivers(5.0)
         sent = [can.Message(arbitration_id=0x100 + i, is_extended_id=False,
                             data=i.to_bytes(2, "little")) for i in range(20)]

@@ -1,4 +1,5 @@
-"""ZenohCanBus with python-can semantics: two buses of one process on a private endpoint."""
+"""The virtual bus with python-can semantics, on both carriers: buses of one process on a
+private channel."""
 
 import time
 
@@ -14,25 +15,34 @@ from drivers.transport.faults import (
     FaultPlan,
     FaultRule,
 )
+from drivers.transport.virtual_bus import ReceivedMessage, VirtualCanBus
 from drivers.transport.wire import frame_bits
-from drivers.transport.zcan import ReceivedMessage, ZenohCanBus
 
 
 def std(can_id: int, data: bytes = b"") -> can.Message:
     return can.Message(arbitration_id=can_id, is_extended_id=False, data=data)
 
 
-def drain(bus: ZenohCanBus, timeout: float = 0.2) -> list[can.Message]:
+def drain(bus: VirtualCanBus, timeout: float = 0.2) -> list[can.Message]:
     frames = []
     while (msg := bus.recv(timeout)) is not None:
         frames.append(msg)
     return frames
 
 
-def test_first_bus_routes_and_second_connects(make_bus) -> None:
-    first, second = make_bus(), make_bus()
+def test_first_zenoh_bus_routes_and_second_connects(make_zenoh_bus) -> None:
+    first, second = make_zenoh_bus(), make_zenoh_bus()
     assert (first.mode, second.mode) == ("router", "client")
-    assert isinstance(first, ZenohCanBus)
+    assert isinstance(first, VirtualCanBus) and first.carrier == "zenoh"
+
+
+def test_the_local_carrier_is_the_default(make_bus, carrier) -> None:
+    assert make_bus().carrier == carrier
+    bus = can.Bus(interface="rcm_virtual", channel="rcm-test-default")
+    try:
+        assert (bus.carrier, bus.mode) == ("local", "local")
+    finally:
+        bus.shutdown()
 
 
 def test_frame_round_trip_with_receiver_and_sender_timestamps(connected_pair) -> None:
@@ -202,10 +212,22 @@ def test_frames_classical_can_cannot_carry_are_refused(make_bus) -> None:
     ({"receive_own_messages": "maybe"}, ValueError),
     ({"fd": True}, ValueError),
     ({"endpoint": "tcp/192.168.0.1:7447"}, ValueError),
+    ({"carrier": "pigeon"}, ValueError),
 ])
-def test_bad_arguments_are_refused(make_bus, kwargs: dict, error: type) -> None:
+def test_bad_arguments_are_refused(make_zenoh_bus, kwargs: dict, error: type) -> None:
     with pytest.raises(error):
-        make_bus(**kwargs)
+        make_zenoh_bus(**kwargs)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"carrier": "local", "endpoint": "unixsock-stream//tmp/x.sock"}, "only for carrier zenoh"),
+    ({"carrier": "local", "mode": "client"}, "only for carrier zenoh"),
+    ({"send_timeout": "0"}, "positive"),
+    ({"send_timeout": "soon"}, "send_timeout"),
+])
+def test_bad_local_arguments_are_refused(channel_dir: str, kwargs: dict, match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        can.Bus(interface="rcm_virtual", channel="test", directory=channel_dir, **kwargs)
 
 
 def test_unknown_arguments_are_named_in_the_log(make_bus, caplog: pytest.LogCaptureFixture
@@ -216,9 +238,9 @@ def test_unknown_arguments_are_named_in_the_log(make_bus, caplog: pytest.LogCapt
     assert "ignoring argument(s) endpont\n" in caplog.text
 
 
-def test_client_mode_without_a_router_fails_to_initialise(make_bus) -> None:
+def test_client_mode_without_a_router_fails_to_initialise(make_zenoh_bus) -> None:
     with pytest.raises(can.CanInitializationError):
-        make_bus(mode="client")
+        make_zenoh_bus(mode="client")
 
 
 def test_shutdown_is_idempotent_and_final(make_bus) -> None:

@@ -13,7 +13,7 @@ clock:
   mode: realtime                   # realtime | lockstep
   period: 0.001                    # s: SYNC and control period (1 kHz)
   realtime_deadline: 0.8           # TPDOs due within this fraction of the period
-  lockstep_timeout: 0.02           # s of wall time to wait for one cycle's TPDOs
+  lockstep_timeout: 5.0            # s of wall time: a hang check (cycles end on the emulator's marker)
 
 controller: {include: controllers/fsmcc.yaml}
 trajectory: {include: trajectories/sinusoid.yaml}

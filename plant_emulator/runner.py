@@ -21,7 +21,7 @@ from typing import Literal
 
 from drivers.codec.frame import Frame
 from drivers.codec.sync import SYNC_COB_ID
-from drivers.transport.can_port import BusError, CanPort, open_port
+from drivers.transport.can_port import BusError, CanPort, CycleMarker, open_port
 from plant_emulator.firmware.drive import AxisSensors, EmulatedDrive
 from plant_emulator.firmware.params import DriveParams, default_drive_params
 from plant_emulator.params import PlantParams, default_plant_params
@@ -97,7 +97,7 @@ class Emulator:
                 if self._handler_errors == 1:
                     traceback.print_exc(file=sys.stderr)
 
-    def on_item(self, item: Frame | BusError | None, now: float) -> None:
+    def on_item(self, item: Frame | BusError | CycleMarker | None, now: float) -> None:
         """A frame or bus error received at `now` (s); None when none came."""
         if isinstance(item, Frame):
             self._frames_in += 1
@@ -105,7 +105,7 @@ class Emulator:
                 self.on_sync(now)
             else:
                 self._send([f for drive in self.drives for f in drive.on_frame(item, now)])
-        elif item is not None:
+        elif isinstance(item, BusError):
             self._bus_errors += 1  # the drives see no CAN controller: only counted
 
     def on_poll(self, now: float) -> None:
@@ -119,12 +119,13 @@ class Emulator:
             self._last_sync = now
 
     def on_sync(self, now: float) -> None:
-        """One SYNC at `now` (s): TPDOs of all drives in one burst, then the plant advances."""
+        """One SYNC at `now` (s): TPDOs of all drives in one burst, then the plant advances.
+        In lockstep the burst carries the cycle marker: the answer to this SYNC is complete."""
         sensors = self._sensors
         out = [f for drive, s in zip(self.drives, sensors, strict=True)
                for f in drive.on_sync(now, s)]
-        self._send(out)
         self._syncs += 1
+        self._send(out, self._syncs if self.clock == "lockstep" else 0)
         if self.on_sampled is not None:
             self.on_sampled()
         if self.clock == "lockstep":
@@ -157,9 +158,9 @@ class Emulator:
             AxisSensors(s.encoder_counts[2], s.motor_velocity[2], s.motor_torque[2]),
         )
 
-    def _send(self, frames: list[Frame]) -> None:
-        if frames:
-            self.port.send_many(frames)
+    def _send(self, frames: list[Frame], marker: int = 0) -> None:
+        if frames or marker:
+            self.port.send_many(frames, marker)
             self._frames_out += len(frames)
 
 

@@ -27,7 +27,7 @@ from drivers.master.events import (
 from drivers.master.heartbeat import HeartbeatConsumer, HeartbeatProducer
 from drivers.master.nmt_master import NmtMaster
 from drivers.master.sdo_client import SdoClient
-from drivers.transport.can_port import BusError, CanPort
+from drivers.transport.can_port import BusError, CanPort, CycleMarker
 
 _SYNC = encode_sync()
 
@@ -101,6 +101,10 @@ class DriveNetwork:
 
     `period` (s) is the cycle period; `deadline` (s after the burst) bounds the wait for the
     TPDO1s: a fraction of the period in realtime, a generous wall-clock bound in lockstep.
+
+    Drives that close each cycle with a cycle marker (the bench's lockstep emulator, DESIGN §7)
+    are waited for until their marker, whatever the wall clock says (`deadline` is then only a
+    hang check): a TPDO1 not in by the marker is missing, identically in every run.
     """
 
     def __init__(
@@ -133,6 +137,8 @@ class DriveNetwork:
         self._collecting = False
         self._outstanding = 0
         self._index = 0
+        self._marker = 0  # the newest cycle marker's SYNC count; 0: the drives send none
+        self._closed = False  # the marker of the cycle being collected came
         self._handlers: dict[int, Callable[[Frame, float], None]] = {}
         for node in self._nodes:
             n = node.drive.node
@@ -267,21 +273,25 @@ class DriveNetwork:
         )
 
     def _collect(self, sync_time: float) -> float | None:
-        """Receive until every TPDO1 is in (then also what is already queued, e.g. TPDO2s of the
-        same bursts) or the deadline passes; the latency to the last TPDO1 or None."""
+        """Receive until every TPDO1 is in and, with drives that send cycle markers, the
+        cycle's marker too (then also what is already queued, e.g. TPDO2s of the same bursts),
+        or the deadline passes; the latency to the last TPDO1 or None."""
         deadline = sync_time + self.deadline
         recv, dispatch = self.port.recv, self._dispatch
+        marked = self._marker > 0
         latency = None
         self._collecting = True
+        self._closed = False
         try:
-            while self._outstanding:
+            while self._outstanding or (marked and not self._closed):
                 remaining = deadline - time.monotonic()
                 if remaining <= 0:
-                    return None
+                    return latency
                 item = recv(remaining)
                 if item is not None:
                     dispatch(item)
-            latency = time.monotonic() - sync_time
+                if latency is None and not self._outstanding:
+                    latency = time.monotonic() - sync_time
             self._drain()
         finally:
             self._collecting = False
@@ -296,7 +306,12 @@ class DriveNetwork:
 
     # --- dispatch --------------------------------------------------------------------------
 
-    def _dispatch(self, item: Frame | BusError) -> None:
+    def _dispatch(self, item: Frame | BusError | CycleMarker) -> None:
+        if isinstance(item, CycleMarker):
+            if item.syncs > self._marker:
+                self._marker = item.syncs
+                self._closed = True
+            return
         if isinstance(item, BusError):
             self._events.append(BusErrorSeen(item, time.monotonic()))
             return

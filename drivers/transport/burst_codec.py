@@ -1,10 +1,13 @@
-"""Binary encoding of a burst of classical CAN frames into one Zenoh payload.
+"""Binary encoding of a burst of classical CAN frames into one payload of the virtual bus.
 
 Layout, little endian (``struct``):
 
-- header, 28 bytes: magic ``0xCA`` (u8), version ``1`` (u8), frame count (u16), sender id
+- header, 32 bytes: magic ``0xCA`` (u8), version ``2`` (u8), frame count (u16), sender id
   (u64, random per bus), sequence number of the first frame (u64, per sender, +1 per frame),
-  sender time (f64, ``time.time()`` seconds when the burst was sent);
+  sender time (f64, ``time.time()`` seconds when the burst was sent), cycle marker (u32: 0, or
+  the number of SYNCs the sender has handled, sent by a lockstep emulator with its answer to
+  each SYNC so that the master knows the answer is complete: DESIGN §7; no CAN frame, and
+  on no real wire);
 - then per frame, 14 bytes: arbitration id (u32), flags (u8: bit 0 extended id, bit 1 remote,
   bit 2 error frame), dlc (u8), data (8 bytes, zero padded).
 
@@ -20,8 +23,8 @@ from typing import NamedTuple
 import can
 
 MAGIC = 0xCA
-VERSION = 1
-HEADER = struct.Struct("<BBHQQd")
+VERSION = 2
+HEADER = struct.Struct("<BBHQQdI")
 FRAME = struct.Struct("<IBB8s")
 _unpack_header = HEADER.unpack_from
 MAX_FRAMES_PER_BURST = 0xFFFF
@@ -29,6 +32,9 @@ MAX_FRAMES_PER_BURST = 0xFFFF
 FLAG_EXTENDED = 0x01
 FLAG_REMOTE = 0x02
 FLAG_ERROR = 0x04
+#: Never in a frame record: marks the cycle marker of a burst where a receiver hands frames on
+#: as (id, flags, data) tuples (:meth:`drivers.transport.virtual_bus.VirtualCanBus.recv_raw`).
+FLAG_MARKER = 0x80
 
 _MAX_STANDARD_ID = 0x7FF
 _MAX_EXTENDED_ID = 0x1FFFFFFF
@@ -46,6 +52,7 @@ class BurstHeader(NamedTuple):
     first_seq: int
     count: int
     sender_time: float
+    marker: int = 0
 
 
 def check_frame(msg: can.Message) -> None:
@@ -67,14 +74,15 @@ def check_frame(msg: can.Message) -> None:
 
 
 def encode_burst(sender: int, first_seq: int, sender_time: float,
-                 frames: Sequence[can.Message]) -> bytes:
+                 frames: Sequence[can.Message], marker: int = 0) -> bytes:
     """Encode ``frames`` (already checked with :func:`check_frame`) as one payload.
 
     :param sender: sender id (u64).
     :param first_seq: sequence number of ``frames[0]`` (u64).
     :param sender_time: send time, s since the epoch.
+    :param marker: cycle marker (u32), 0 for none.
     """
-    buf = _header(sender, first_seq, sender_time, len(frames))
+    buf = _header(sender, first_seq, sender_time, len(frames), marker)
     offset = HEADER.size
     pack_into = FRAME.pack_into
     for msg in frames:
@@ -87,15 +95,16 @@ def encode_burst(sender: int, first_seq: int, sender_time: float,
 
 
 def encode_data_frames(sender: int, first_seq: int, sender_time: float,
-                       frames: Sequence[tuple[int, bytes]]) -> bytes:
+                       frames: Sequence[tuple[int, bytes]], marker: int = 0) -> bytes:
     """Encode 11-bit data frames ``(can_id, data)`` as one payload, without `can.Message`
     objects: the bench's own hot path. The caller checks ids (0..0x7FF) and lengths (0..8).
 
     :param sender: sender id (u64).
     :param first_seq: sequence number of ``frames[0]`` (u64).
     :param sender_time: send time, s since the epoch.
+    :param marker: cycle marker (u32), 0 for none.
     """
-    buf = _header(sender, first_seq, sender_time, len(frames))
+    buf = _header(sender, first_seq, sender_time, len(frames), marker)
     offset = HEADER.size
     pack_into = FRAME.pack_into
     for can_id, data in frames:
@@ -104,12 +113,13 @@ def encode_data_frames(sender: int, first_seq: int, sender_time: float,
     return bytes(buf)
 
 
-def _header(sender: int, first_seq: int, sender_time: float, count: int) -> bytearray:
+def _header(sender: int, first_seq: int, sender_time: float, count: int,
+            marker: int) -> bytearray:
     """A payload buffer for ``count`` frames with its header written."""
     if count > MAX_FRAMES_PER_BURST:
         raise ValueError(f"a burst holds at most {MAX_FRAMES_PER_BURST} frames, got {count}")
     buf = bytearray(HEADER.size + FRAME.size * count)
-    HEADER.pack_into(buf, 0, MAGIC, VERSION, count, sender, first_seq, sender_time)
+    HEADER.pack_into(buf, 0, MAGIC, VERSION, count, sender, first_seq, sender_time, marker)
     return buf
 
 
@@ -119,7 +129,7 @@ def decode_header(payload: bytes) -> BurstHeader:
     :raises BurstDecodeError: wrong magic or version, or a length that does not match the count.
     """
     try:
-        magic, version, count, sender, first_seq, sender_time = _unpack_header(payload)
+        magic, version, count, sender, first_seq, sender_time, marker = _unpack_header(payload)
     except struct.error:
         raise BurstDecodeError(f"payload of {len(payload)} bytes is shorter than a "
                                f"header") from None
@@ -129,7 +139,7 @@ def decode_header(payload: bytes) -> BurstHeader:
     if len(payload) != HEADER.size + FRAME.size * count:
         raise BurstDecodeError(f"{count} frames need {HEADER.size + FRAME.size * count} bytes, "
                                f"payload has {len(payload)}")
-    return BurstHeader(sender, first_seq, count, sender_time)
+    return BurstHeader(sender, first_seq, count, sender_time, marker)
 
 
 def iter_frames(payload: bytes) -> Iterator[tuple[int, int, int, bytes]]:

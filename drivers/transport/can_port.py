@@ -10,11 +10,12 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
+from typing import NamedTuple
 
 import can
 
 from drivers.codec.frame import Frame
-from drivers.transport.burst_codec import FLAG_ERROR
+from drivers.transport.burst_codec import FLAG_ERROR, FLAG_MARKER
 
 # SocketCAN error-frame classes (linux/can/error.h), as python-can reports them in the id.
 _CAN_ERR_CRTL = 0x00000004
@@ -60,6 +61,13 @@ def classify_error_frame(msg: can.Message) -> BusError:
     return BusError(kind, error_class, msg.timestamp)
 
 
+class CycleMarker(NamedTuple):
+    """A lockstep emulator's word that it has answered SYNC number ``syncs`` (counted since it
+    started): everything it sends for that SYNC came before (DESIGN §7)."""
+
+    syncs: int
+
+
 class CanPort:
     """Sends and receives CANopen frames on a python-can bus it owns.
 
@@ -72,7 +80,7 @@ class CanPort:
         self.ignored = 0  # 29-bit or RTR frames seen and not interpreted
         self._send_frames = getattr(bus, "send_frames", None)
         self._recv_raw = getattr(bus, "recv_raw", None)
-        self._pending: collections.deque[Frame | BusError] = collections.deque()
+        self._pending: collections.deque[Frame | BusError | CycleMarker] = collections.deque()
 
     def send(self, frame: Frame) -> None:
         """Send one frame."""
@@ -83,16 +91,18 @@ class CanPort:
                 can.Message(arbitration_id=frame.can_id, data=frame.data, is_extended_id=False)
             )
 
-    def send_many(self, frames: Sequence[Frame]) -> None:
-        """Send frames in order, as one burst on buses that support it."""
+    def send_many(self, frames: Sequence[Frame], marker: int = 0) -> None:
+        """Send frames in order, as one burst on buses that support it, with the cycle marker
+        ``marker`` (> 0) beside them where the bus can carry one (the virtual bus)."""
         if self._send_frames is not None:
-            self._send_frames(frames)
+            self._send_frames(frames, marker)
             return
         for f in frames:
             self.bus.send(can.Message(arbitration_id=f.can_id, data=f.data, is_extended_id=False))
 
-    def recv(self, timeout: float | None = 0.0) -> Frame | BusError | None:
-        """The next CANopen frame or bus error, None when none came within `timeout` (s)."""
+    def recv(self, timeout: float | None = 0.0) -> Frame | BusError | CycleMarker | None:
+        """The next CANopen frame, bus error or cycle marker, None when none came within
+        `timeout` (s)."""
         pending = self._pending
         if pending:
             return pending.popleft()
@@ -117,6 +127,8 @@ class CanPort:
         for arbitration_id, flags, data in frames:
             if not flags:
                 pending.append(Frame(arbitration_id, data))
+            elif flags & FLAG_MARKER:
+                pending.append(CycleMarker(arbitration_id))
             elif flags & FLAG_ERROR:
                 pending.append(classify_error_frame(can.Message(
                     arbitration_id=arbitration_id, is_error_frame=True, data=data,

@@ -45,7 +45,8 @@ LOG = logging.getLogger(__name__)
 SEND_BUFFER = 1 << 20  # B asked per connection; the kernel doubles it, wmem_max caps it
 MAX_PAYLOAD = 1 << 16  # B: the largest payload one recv takes whole (bursts are split below)
 DEFAULT_SEND_TIMEOUT = 0.05  # s a send waits for room at a peer before counting it stalled
-JOIN_TIMEOUT = 2.0  # s for the channel's join lock and for each peer's confirmation
+CONFIRM_TIMEOUT = 2.0  # s a joining member waits for the others' confirmations, all together
+LOCK_TIMEOUT = 20.0  # s for the channel's lock: a hang check (a join holds it ~CONFIRM_TIMEOUT)
 _MAX_UNIX_PATH = 107  # sun_path is 108 bytes on Linux, with its terminating NUL
 _SOCKET_SUFFIX = ".sock"
 _JOIN_LOCK = ".join.lock"
@@ -75,7 +76,7 @@ def channel_dir(channel: str) -> Path:
 @contextlib.contextmanager
 def _channel_lock(directory: Path, channel: str):
     """Hold the channel's join lock: members join, leave and clean up one at a time."""
-    deadline = time.monotonic() + JOIN_TIMEOUT
+    deadline = time.monotonic() + LOCK_TIMEOUT
     while True:
         private_dir(directory)  # again: the last member to leave may have removed it
         try:
@@ -90,7 +91,7 @@ def _channel_lock(directory: Path, channel: str):
                 except BlockingIOError:
                     if time.monotonic() > deadline:
                         raise ChannelError(f"channel {channel!r}: another member held its join "
-                                           f"lock for more than {JOIN_TIMEOUT:g} s") from None
+                                           f"lock for more than {LOCK_TIMEOUT:g} s") from None
                     time.sleep(0.002)
             try:  # still the channel's lock file, not one a leaving member just removed?
                 current = os.stat(directory / _JOIN_LOCK).st_ino == os.fstat(lock.fileno()).st_ino
@@ -183,9 +184,9 @@ class LocalCarrier:
             with self._join_lock(channel):
                 self._listener.bind(str(self.path))
                 self._listener.listen(128)
-                for other in sorted(self.directory.glob(f"*{_SOCKET_SUFFIX}")):
-                    if other != self.path:
-                        self._connect(other)
+                pending = [conn for other in sorted(self.directory.glob(f"*{_SOCKET_SUFFIX}"))
+                           if other != self.path and (conn := self._connect(other)) is not None]
+                self._confirm(pending)
         except BaseException:
             self._release()
             raise
@@ -203,10 +204,11 @@ class LocalCarrier:
     def _hello(self, kind: int) -> bytes:
         return _HELLO.pack(0, kind, self.member, os.getpid())
 
-    def _connect(self, other: Path) -> None:
-        """Connect to the member listening on ``other`` and wait for its confirmation."""
+    def _connect(self, other: Path) -> tuple[socket.socket, Path] | None:
+        """Connect to the member listening on ``other`` and greet it; the connection, None when
+        nobody listens there (a dead member's file, removed) or it is gone."""
         conn = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
-        conn.settimeout(JOIN_TIMEOUT)
+        conn.settimeout(CONFIRM_TIMEOUT)
         try:
             conn.connect(str(other))
             conn.send(self._hello(_KIND_HELLO))
@@ -214,31 +216,44 @@ class LocalCarrier:
             conn.close()
             with contextlib.suppress(FileNotFoundError):
                 other.unlink()
-            return
-        except OSError as exc:  # gone meanwhile, or its backlog full for JOIN_TIMEOUT
+            return None
+        except OSError as exc:  # gone meanwhile, or its backlog full for CONFIRM_TIMEOUT
             conn.close()
             LOG.warning("%s: could not connect to member %s (%s)", self.description,
                         other.name, exc)
-            return
-        try:
-            peer = self._parse_hello(conn.recv(_HELLO.size), _KIND_WELCOME)
-        except TimeoutError:
+            return None
+        return conn, other
+
+    def _confirm(self, pending: list[tuple[socket.socket, Path]]) -> None:
+        """Wait for the confirmations of the members connected to, all within one
+        CONFIRM_TIMEOUT, and take them in."""
+        waiting = {conn.fileno(): (conn, other) for conn, other in pending}
+        poller = select.poll()
+        for fd in waiting:
+            poller.register(fd, select.POLLIN)
+        deadline = time.monotonic() + CONFIRM_TIMEOUT
+        while waiting and (remaining := deadline - time.monotonic()) > 0:
+            for fd, _ in poller.poll(remaining * 1000):
+                conn, _other = waiting.pop(fd)
+                poller.unregister(fd)
+                try:
+                    peer = self._parse_hello(conn.recv(_HELLO.size, _DONTWAIT), _KIND_WELCOME)
+                except OSError:
+                    peer = None
+                if peer is None:
+                    conn.close()
+                    continue
+                with self._lock:
+                    self._add(conn, *peer)
+        for conn, other in waiting.values():
             # Connected, but it does not answer: a stopped process. Its connection stays, as a
             # stalled member's; it takes us in when it runs again (its confirmation then
             # arrives among the payloads and is passed over).
             LOG.warning("%s: member %s did not confirm the connection within %g s; counted "
-                        "stalled until it reads", self.description, other.name, JOIN_TIMEOUT)
+                        "stalled until it reads", self.description, other.name, CONFIRM_TIMEOUT)
             pid = int(other.name.partition("-")[0]) if other.name[0].isdigit() else 0
             with self._lock:
                 self._add(conn, 0, pid).stalled = True
-            return
-        except OSError:
-            peer = None
-        if peer is None:
-            conn.close()
-            return
-        with self._lock:
-            self._add(conn, *peer)
 
     def _accept_loop(self) -> None:
         while True:
@@ -249,7 +264,7 @@ class LocalCarrier:
             if self._closed:
                 conn.close()
                 return
-            conn.settimeout(JOIN_TIMEOUT)
+            conn.settimeout(CONFIRM_TIMEOUT)
             try:
                 peer = self._parse_hello(conn.recv(_HELLO.size), _KIND_HELLO)
             except OSError:

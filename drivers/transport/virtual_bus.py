@@ -34,6 +34,7 @@ from drivers.transport import burst_codec
 from drivers.transport.burst_codec import (
     FLAG_ERROR,
     FLAG_EXTENDED,
+    FLAG_MARKER,
     FLAG_REMOTE,
     FRAME,
     HEADER,
@@ -325,9 +326,11 @@ class VirtualCanBus(can.BusABC):
                     raise can.CanOperationError(f"{self.channel_info}: went bus-off (injected)")
             self._transmit(now, sender_time)
 
-    def send_frames(self, frames: Sequence[tuple[int, bytes]]) -> None:
+    def send_frames(self, frames: Sequence[tuple[int, bytes]], marker: int = 0) -> None:
         """Send 11-bit data frames ``(can_id, data)`` as one burst, without ``can.Message``
-        objects (the bench's hot path); otherwise as :meth:`send_burst`.
+        objects (the bench's hot path); otherwise as :meth:`send_burst`. ``marker`` (> 0)
+        rides beside the frames: the cycle marker of a lockstep emulator (the number of SYNCs
+        it has handled), which no fault touches.
 
         :raises ValueError: an id beyond 11 bits or more than 8 data bytes (nothing is sent).
         :raises can.CanOperationError: the bus is off.
@@ -336,6 +339,10 @@ class VirtualCanBus(can.BusABC):
                 or len(frames) > self._max_frames:
             self.send_burst([can.Message(arbitration_id=can_id, data=data, is_extended_id=False)
                              for can_id, data in frames])
+            if marker:
+                with self._send_lock:
+                    self._carrier.send(burst_codec.encode_data_frames(
+                        self.sender_id, self._next_seq, time.time(), (), marker), 0)
             return
         self._check_open()
         bits = 0
@@ -348,7 +355,7 @@ class VirtualCanBus(can.BusABC):
             self._check_bus_on()
             seq = self._next_seq
             self._carrier.send(burst_codec.encode_data_frames(
-                self.sender_id, seq, time.time(), frames), len(frames))
+                self.sender_id, seq, time.time(), frames, marker), len(frames))
             self._next_seq = seq + len(frames)
             self._sent += len(frames)
             self._bits += bits
@@ -476,14 +483,15 @@ class VirtualCanBus(can.BusABC):
 
     def recv_raw(self, timeout: float | None = None) -> list[RawFrame] | None:
         """The frames of the next burst that pass the filters (possibly none), without
-        ``can.Message`` objects: the bench's hot path. None when nothing came within
-        ``timeout`` s. Use either this or python-can's ``recv`` on one bus, not both."""
+        ``can.Message`` objects: the bench's hot path; a burst's cycle marker comes last, as
+        ``(marker, FLAG_MARKER, b"")``. None when nothing came within ``timeout`` s. Use either
+        this or python-can's ``recv`` on one bus, not both."""
         item = self._next(timeout)
         if item is None:
             return None
         if isinstance(item, ReceivedMessage):
             return [(item.arbitration_id, _flags(item), bytes(item.data))]
-        payload = item[1]
+        header, payload = item
         frames = [(arbitration_id, flags, b"" if flags & FLAG_REMOTE else data8[:dlc])
                   for arbitration_id, flags, dlc, data8 in burst_codec.iter_frames(payload)]
         if self._filters_compiled is not None:
@@ -491,7 +499,9 @@ class VirtualCanBus(can.BusABC):
             kept = [f for f in frames if accepts(f[0], f[1])]
             with self._recv_lock:
                 self._filtered += len(frames) - len(kept)
-            return kept
+            frames = kept
+        if header.marker:
+            frames.append((header.marker, FLAG_MARKER, b""))
         return frames
 
     def recv_payload(self, timeout: float | None = None) -> bytes | None:

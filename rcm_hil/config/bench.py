@@ -64,11 +64,12 @@ class ClockConfig:
         },
     )
     lockstep_timeout: float = field(
-        default=0.02,
+        default=5.0,
         metadata={
-            "doc": "lockstep: wall-clock wait for the TPDOs of one cycle, s",
+            "doc": "lockstep: a hang check, s of wall time: the emulator closes each cycle "
+            "with its cycle marker, so this bounds only the wait for one that answers nothing",
             "min": 1e-3,
-            "max": 10.0,
+            "max": 60.0,
         },
     )
 

@@ -178,7 +178,7 @@ class FakePort:
             for drive in self.drives:
                 self.queue.extend(drive.handle(frame))
 
-    def send_many(self, frames: list[Frame]) -> None:
+    def send_many(self, frames: list[Frame], marker: int = 0) -> None:
         for frame in frames:
             self.send(frame)
 

@@ -10,6 +10,7 @@ from drivers.transport.burst_codec import (
     decode_burst,
     decode_header,
     encode_burst,
+    encode_data_frames,
 )
 
 SYNC = can.Message(arbitration_id=0x080, is_extended_id=False, data=b"")
@@ -18,10 +19,11 @@ RPDO1_NODE5 = can.Message(arbitration_id=0x205, is_extended_id=False,
                           data=bytes.fromhex("0F00E803"))
 
 GOLDEN = bytes.fromhex(
-    "CA 01 0200"                      # magic, version, 2 frames
+    "CA 02 0200"                      # magic, version, 2 frames
     "0807060504030201"                # sender id 0x0102030405060708
     "0500000000000000"                # first sequence number 5
     "000000000000F83F"                # sender time 1.5 s (f64)
+    "00000000"                        # no cycle marker
     "80000000 00 00 0000000000000000"  # SYNC 0x080, standard, dlc 0
     "05020000 00 04 0F00E80300000000"  # RPDO1 0x205, dlc 4
 )
@@ -52,18 +54,25 @@ def test_flags_round_trip() -> None:
         assert copy.equals(original, timestamp_delta=None)
 
 
+def test_a_cycle_marker_rides_in_the_header_and_needs_no_frame() -> None:
+    payload = encode_data_frames(0x0102030405060708, 9, 1.5, [], marker=366)
+    assert payload == bytes.fromhex("CA 02 0000 0807060504030201 0900000000000000"
+                                    "000000000000F83F 6E010000")
+    assert decode_header(payload).marker == 366 and decode_header(GOLDEN).marker == 0
+
+
 def test_flag_bits_on_the_wire() -> None:
     payload = encode_burst(1, 0, 0.0, [
         can.Message(arbitration_id=0x1ABCDEF0, is_extended_id=True, data=b""),
         can.Message(arbitration_id=0x605, is_extended_id=False, is_remote_frame=True, dlc=8)])
-    assert payload[28:34] == bytes.fromhex("F0DEBC1A 01 00")
-    assert payload[42:48] == bytes.fromhex("05060000 02 08")
+    assert payload[32:38] == bytes.fromhex("F0DEBC1A 01 00")
+    assert payload[46:52] == bytes.fromhex("05060000 02 08")
 
 
 @pytest.mark.parametrize("payload, reason", [
     (GOLDEN[:27], "shorter than a header"),
     (b"\x00" + GOLDEN[1:], "magic"),
-    (GOLDEN[:1] + b"\x02" + GOLDEN[2:], "version"),
+    (GOLDEN[:1] + b"\x01" + GOLDEN[2:], "version"),
     (GOLDEN[:-1], "payload has"),
 ])
 def test_malformed_payloads_are_refused(payload: bytes, reason: str) -> None:

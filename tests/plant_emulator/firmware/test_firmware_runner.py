@@ -16,7 +16,7 @@ class RecordingPort:
     def __init__(self) -> None:
         self.bursts: list[list[Frame]] = []
 
-    def send_many(self, frames: list[Frame]) -> None:
+    def send_many(self, frames: list[Frame], marker: int = 0) -> None:
         self.bursts.append(list(frames))
 
 

@@ -33,6 +33,7 @@ import os
 import select
 import socket
 import struct
+import sys
 import threading
 import time
 from dataclasses import dataclass
@@ -140,6 +141,7 @@ class _Peer:
     pid: int
     stalled: bool = False
     dropped: int = 0  # frames not delivered to it (stalled)
+    dropped_before: int = 0  # … when its present stall began
     talks: bool = False  # it has sent this member something
 
 
@@ -337,6 +339,7 @@ class LocalCarrier:
                     self._dropped_total += frames
                     if not peer.stalled:
                         peer.stalled = True
+                        peer.dropped_before = peer.dropped - frames
                         LOG.warning("%s: member pid %d has not read for %g s; dropping what is "
                                     "sent to it until it reads", self.description, peer.pid,
                                     self.send_timeout)
@@ -345,8 +348,10 @@ class LocalCarrier:
                 else:
                     if peer.stalled:
                         peer.stalled = False
-                        LOG.warning("%s: member pid %d reads again after %d frames dropped",
-                                    self.description, peer.pid, peer.dropped)
+                        if peer.dropped > peer.dropped_before:
+                            LOG.warning("%s: member pid %d reads again after %d frames dropped",
+                                        self.description, peer.pid,
+                                        peer.dropped - peer.dropped_before)
 
     def wake(self) -> None:
         """Make a reader waiting in :meth:`recv` return ``b""`` (the bus has something of its
@@ -438,7 +443,8 @@ class LocalCarrier:
         with contextlib.suppress(OSError):
             os.eventfd_write(self._wake, 1)  # a reader waiting in epoll returns
         self._release()
-        _clean_up(self.directory, self.description)
+        if not sys.is_finalizing():  # a bus collected at exit: open() is gone; the dir stays
+            _clean_up(self.directory, self.description)
 
     def _release(self) -> None:
         with contextlib.suppress(FileNotFoundError):

@@ -10,11 +10,13 @@ Phases, each a ping-pong between this process and a child process:
     ``send_frames``; both sides receive with ``recv_raw``;
 (c) the same cycle through python-can's plain API on the local carrier: ``can.Message``
     objects, one ``send`` per frame and one ``recv`` per frame, on both sides;
-(d) (b)'s burst cycle over the Zenoh carrier (``send_burst`` / ``recv``, ``can.Message``).
+(d) (b)'s burst cycle over the Zenoh carrier (``send_burst`` / ``recv``, ``can.Message``);
+(e) (b) with the carrier's spin before blocking turned off (``spin=0``): what waking a halted
+    vCPU costs each hop.
 
 The responders answer each SYNC, as a drive does. Every child is started once and its pair is
 warmed up before any timing; then the phases run for ``--phase-seconds`` each, interleaved
-over ``--rounds`` rounds (a b c d a b c d ...), so that each sees the same machine: its
+over ``--rounds`` rounds (a b e c d a b e c d ...), so that each sees the same machine: its
 figure is the median of its rounds' cycles/s, its ratio the median over the rounds of
 phase / (a) of the same round (this machine's ping-pong alone varies 4x within an hour).
 Acceptance: (b) / (a) >= 0.5. Everything stays on Unix sockets in a private temporary folder.
@@ -34,6 +36,8 @@ from collections.abc import Callable
 from pathlib import Path
 
 import can
+
+from drivers.transport.local_carrier import DEFAULT_SPIN
 
 INTERFACE = "rcm_virtual"
 READY_TIMEOUT = 20.0  # s for a child to start and join, and for a warm-up answer
@@ -59,9 +63,11 @@ def as_messages(frames: list[tuple[int, bytes]]) -> list[can.Message]:
 REQUEST_MESSAGES = as_messages(REQUEST_FRAMES)
 TPDO_MESSAGES = as_messages(TPDO_FRAMES)
 
+RAW_PHASES = ("b", "e")  # the bench's hot path: raw frames, no can.Message
 PHASES = {
     "a": "seqpacket ping-pong, 16 B",
     "b": "local, send_frames / recv_raw",
+    "e": "local, the same, never spinning",
     "c": "local, Message send / recv per frame",
     "d": "Zenoh, send_burst / recv",
 }
@@ -85,7 +91,9 @@ def open_bus(phase: str, directory: Path) -> can.BusABC:
         return can.Bus(interface=INTERFACE, channel="zenoh", carrier="zenoh", endpoint=endpoint)
     # The directory is the channel: one per phase, so that (b)'s and (c)'s frames never meet.
     channel = f"phase-{phase}"
-    return can.Bus(interface=INTERFACE, channel=channel, directory=str(directory / channel))
+    spin = {"spin": 0.0} if phase == "e" else {}
+    return can.Bus(interface=INTERFACE, channel=channel, directory=str(directory / channel),
+                   **spin)
 
 
 def respond(phase: str, directory: Path) -> None:
@@ -94,7 +102,7 @@ def respond(phase: str, directory: Path) -> None:
     signal.signal(signal.SIGTERM, lambda _signum, _frame: sys.exit(0))
     with open_bus(phase, directory) as bus:
         print("ready", flush=True)
-        if phase == "b":
+        if phase in RAW_PHASES:
             while True:
                 for can_id, _flags, _data in bus.recv_raw(IDLE_TIMEOUT) or ():
                     if can_id == SYNC_ID:
@@ -170,7 +178,7 @@ def cst_cycle(bus: can.BusABC, phase: str) -> Callable[..., None]:
     def stopped() -> RuntimeError:
         return RuntimeError(f"the responder of phase ({phase}) stopped answering")
 
-    if phase == "b":
+    if phase in RAW_PHASES:
         def raw_cycle(timeout: float = REPLY_TIMEOUT) -> None:
             bus.send_frames(REQUEST_FRAMES)
             received = 0
@@ -216,7 +224,7 @@ def main(rounds: int, phase_seconds: float) -> None:
             contextlib.ExitStack() as stack:
         directory = Path(folder)
         cycles = {"a": start_baseline(stack)}
-        for phase in "bcd":
+        for phase in list(PHASES)[1:]:
             cycles[phase] = start_bus_phase(stack, phase, directory)
         print(f"{rounds} rounds of {' '.join(PHASES)}, {phase_seconds:g} s per phase", flush=True)
         for _ in range(rounds):
@@ -231,7 +239,8 @@ def main(rounds: int, phase_seconds: float) -> None:
               f"{rounds_text}")
         if phase == "b":
             verdict = "PASS" if ratio >= TARGET else "MISS"
-            print(f"    acceptance: (b) / (a) >= {TARGET}: {ratio:.3f} {verdict}")
+            print(f"    acceptance: (b) / (a) >= {TARGET}: {ratio:.3f} {verdict} (the baseline "
+                  f"blocks at once; (b) spins up to {DEFAULT_SPIN * 1e6:.0f} µs first, (e) not)")
 
 
 if __name__ == "__main__":

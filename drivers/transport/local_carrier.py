@@ -46,6 +46,9 @@ LOG = logging.getLogger(__name__)
 SEND_BUFFER = 1 << 20  # B asked per connection; the kernel doubles it, wmem_max caps it
 MAX_PAYLOAD = 1 << 16  # B: the largest payload one recv takes whole (bursts are split below)
 DEFAULT_SEND_TIMEOUT = 0.05  # s a send waits for room at a peer before counting it stalled
+#: s a reader spins by default before it blocks, while its recent waits were shorter (`_wait`).
+DEFAULT_SPIN = 100e-6
+_WAIT_SMOOTHING = 0.1  # weight of the latest wait in the running mean
 CONFIRM_TIMEOUT = 2.0  # s a joining member waits for the others' confirmations, all together
 LOCK_TIMEOUT = 20.0  # s for the channel's lock: a hang check (a join holds it ~CONFIRM_TIMEOUT)
 _MAX_UNIX_PATH = 107  # sun_path is 108 bytes on Linux, with its terminating NUL
@@ -152,13 +155,16 @@ class LocalCarrier:
     :param directory: the channel's directory instead of the default (tests, benchmarks).
     :param send_timeout: s a send waits for room at a peer that does not read before it is
         counted stalled.
+    :param spin: s a reader spins before it blocks while its recent waits were shorter; 0
+        never (see :meth:`_wait`).
     :raises ChannelError: the channel cannot be joined (its path too long, its lock held).
     """
 
     max_payload = MAX_PAYLOAD
 
     def __init__(self, channel: str, *, directory: str | os.PathLike[str] | None = None,
-                 send_timeout: float = DEFAULT_SEND_TIMEOUT) -> None:
+                 send_timeout: float = DEFAULT_SEND_TIMEOUT,
+                 spin: float = DEFAULT_SPIN) -> None:
         self.directory = private_dir(Path(directory)) if directory else channel_dir(channel)
         self.member = int.from_bytes(os.urandom(8), "little") or 1
         self.path = self.directory / f"{os.getpid()}-{self.member:016x}{_SOCKET_SUFFIX}"
@@ -177,6 +183,11 @@ class LocalCarrier:
         self._joined = threading.Condition(self._lock)
         self._ready: collections.deque[int] = collections.deque()
         self._dropped_total = 0
+        self._mean_wait = 0.0  # s, running mean of the waits for a payload
+        if not 0.0 <= spin < 0.1:
+            raise ValueError(f"spin: {spin} s is not in [0, 0.1)")
+        # Spinning on one CPU would only keep the awaited process from running.
+        self._spin = spin if len(os.sched_getaffinity(0)) > 1 else 0.0
         self._closed = False
         self._epoll = select.epoll()
         self._wake = os.eventfd(0, os.EFD_NONBLOCK | os.EFD_CLOEXEC)
@@ -397,12 +408,42 @@ class LocalCarrier:
                 if remaining <= 0.0:
                     return None
             try:
-                events = self._epoll.poll(remaining)
+                events = self._wait(remaining)
             except (OSError, ValueError):  # closed under a reader
                 return None
             if not events and remaining >= 0.0:
                 return None
             ready.extend(fd for fd, _ in events)
+
+    def _wait(self, timeout: float) -> list[tuple[int, int]]:
+        """epoll's events within ``timeout`` s (negative: forever), spinning first while
+        answers have lately come within the spin time (:data:`DEFAULT_SPIN`).
+
+        Why spin: on a virtual machine a process that blocks lets its vCPU halt, and waking it
+        costs tens of µs and cold caches (measured: a ping-pong that spins up to 20 µs before
+        blocking ran 5–15× faster than one that blocks at once). A lockstep cycle's answer
+        comes within a few tens of µs; a realtime wait for the next SYNC does not, and then
+        this member does not spin (the running mean of its waits tells which).
+        """
+        poll = self._epoll.poll
+        spin = self._spin
+        if self._mean_wait >= spin or timeout == 0.0:
+            start = time.perf_counter()
+            events = poll(timeout)
+        else:
+            start = time.perf_counter()
+            spin_end = start + (spin if timeout < 0.0 else min(spin, timeout))
+            while not (events := poll(0)) and time.perf_counter() < spin_end:
+                pass
+            if not events:
+                events = poll(timeout if timeout < 0.0 else
+                              max(0.0, timeout - (time.perf_counter() - start)))
+        if events:
+            waited = time.perf_counter() - start
+            self._mean_wait += (waited - self._mean_wait) * _WAIT_SMOOTHING
+        elif timeout > 0.0:
+            self._mean_wait += (timeout - self._mean_wait) * _WAIT_SMOOTHING
+        return events
 
     # -- state and life cycle ----------------------------------------------------------------
 

@@ -50,7 +50,7 @@ from drivers.transport.faults import (
     error_frame,
     parse_faults,
 )
-from drivers.transport.local_carrier import DEFAULT_SEND_TIMEOUT, LocalCarrier
+from drivers.transport.local_carrier import DEFAULT_SEND_TIMEOUT, DEFAULT_SPIN, LocalCarrier
 from drivers.transport.wire import ERROR_FRAME_BITS, frame_bits
 
 INTERFACE_NAME = "rcm_virtual"
@@ -130,6 +130,13 @@ def _as_positive(name: str, value: object, kind: type) -> Any:
     return number
 
 
+def _as_float(name: str, value: object) -> float:
+    try:
+        return float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a number, got {value!r}") from None
+
+
 def _flags(msg: can.Message) -> int:
     return ((FLAG_EXTENDED if msg.is_extended_id else 0)
             | (FLAG_REMOTE if msg.is_remote_frame else 0)
@@ -148,6 +155,8 @@ class VirtualCanBus(can.BusABC):
         ``<socket dir>/can/<channel>`` (tests, benchmarks).
     :param send_timeout: local carrier: s a send waits for room at a member that does not
         read before its frames are dropped and counted.
+    :param spin: local carrier: s a reader spins before it blocks while answers come that fast
+        (a vCPU that halts wakes slowly); 0: never.
     :param endpoint: Zenoh endpoint of the bus; default a Unix socket named after the channel.
     :param mode: Zenoh: ``auto`` (connect as client if something listens on the endpoint,
         else listen as router), ``client`` or ``router``.
@@ -165,7 +174,8 @@ class VirtualCanBus(can.BusABC):
 
     def __init__(self, channel: str = "bench", can_filters: can.typechecking.CanFilters |
                  None = None, *, carrier: str | None = None, directory: str | None = None,
-                 send_timeout: float | str = DEFAULT_SEND_TIMEOUT, endpoint: str | None = None,
+                 send_timeout: float | str = DEFAULT_SEND_TIMEOUT,
+                 spin: float | str = DEFAULT_SPIN, endpoint: str | None = None,
                  mode: str = "auto", key_prefix: str = "rcm/local",
                  bitrate: int | str = 1_000_000, receive_own_messages: bool | str = False,
                  faults: FaultPlan | str | None = None, config_file: str | None = None,
@@ -207,7 +217,8 @@ class VirtualCanBus(can.BusABC):
             if carrier == "local":
                 self._carrier: Any = LocalCarrier(
                     channel, directory=directory,
-                    send_timeout=_as_positive("send_timeout", send_timeout, float))
+                    send_timeout=_as_positive("send_timeout", send_timeout, float),
+                    spin=_as_float("spin", spin))
                 self.mode = "local"
             else:
                 self._carrier = self._open_zenoh(

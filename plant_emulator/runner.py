@@ -4,7 +4,7 @@ The receive loop hands every frame to the drives. On SYNC each drive applies its
 new torque and samples the plant's sensors, the TPDOs of all drives leave in ONE burst, and only
 then does the plant advance — so the physics costs the next cycle's slack, not the SYNC → TPDO
 latency. `lockstep` advances exactly one period per SYNC (deterministic); `realtime` advances by
-the monotonic time elapsed since the previous SYNC, in sub-steps of at most one period.
+the monotonic time elapsed since the previous SYNC, in steps of at most 1.5 periods.
 Heartbeats, event timers and timeouts run on the monotonic clock in both modes.
 """
 
@@ -28,7 +28,7 @@ from plant_emulator.params import PlantParams, default_plant_params
 from plant_emulator.physics.plant import initial_state, sense, step
 
 ClockMode = Literal["lockstep", "realtime"]
-POLL_INTERVAL_S = 0.001  # resolution of heartbeats, event timers and timeouts
+POLL_INTERVAL_S = 0.002  # resolution of heartbeats, event timers and timeouts
 MAX_CATCH_UP_PERIODS = 100  # realtime: a longer gap (a paused process) is not integrated
 COAST_AFTER_PERIODS = 5  # realtime: no SYNC for this long and the plant moves on without one
 
@@ -89,7 +89,9 @@ class Emulator:
             now = time.monotonic()
             try:
                 self.on_item(item, now)
-                if now >= next_poll:
+                # Within half an interval of due, time passes now: while SYNCs come every
+                # period, the polls ride on them instead of waking the process on their own.
+                if now >= next_poll - POLL_INTERVAL_S / 2:
                     self.on_poll(now)
                     next_poll = now + POLL_INTERVAL_S
             except Exception:  # reception goes on (faults.md): counted, the first one logged
@@ -142,7 +144,9 @@ class Emulator:
             return
         d5, d6, d7 = self.drives
         torque = (d5.torque_command, d6.torque_command, d7.torque_command)
-        steps = max(1, math.ceil(dt / self.period - 1e-9))
+        # Up to 1.5 periods in one step: a SYNC a little late must not double the physics'
+        # cost (and make the next one later still).
+        steps = max(1, math.ceil(dt / self.period - 0.5))
         h = dt / steps
         state = self.state
         for _ in range(steps):

@@ -119,16 +119,23 @@ class Child:
         return self.process.returncode
 
 
-def spawn_rcm_hil(role: str, args: Sequence[str], log_path: Path) -> Child:
-    """Start `rcm-hil <args>` with this interpreter as a child that dies with its parent."""
+def spawn_rcm_hil(role: str, args: Sequence[str], log_path: Path, nice: int = 0) -> Child:
+    """Start `rcm-hil <args>` with this interpreter as a child that dies with its parent,
+    `nice` steps below the supervisor's CPU priority."""
     log_path.parent.mkdir(parents=True, exist_ok=True)
+
+    def prepare() -> None:
+        _die_with_parent()
+        if nice:
+            os.nice(nice)
+
     with log_path.open("wb") as log:
         process = AccountedPopen(
             [sys.executable, "-m", "rcm_hil.cli.main", *args],
             stdin=subprocess.DEVNULL,
             stdout=log,
             stderr=subprocess.STDOUT,
-            preexec_fn=_die_with_parent,
+            preexec_fn=prepare,
             # Its own process group: a Ctrl-C at the terminal reaches the supervisor only, which
             # stops the drives first and then its children in order.
             process_group=0,

@@ -50,7 +50,10 @@ from rcm_hil.trajectories.registry import build_trajectory
 
 READY_TIMEOUT_S = 20.0
 STOP_WAIT_S = 0.5  # per drive command when stopping
-RECORDER_FINISH_S = 10.0  # for the recorder to write what it has after the end-of-run message
+RECORDER_FINISH_S = 10.0
+# The recorder yields the CPU to the controller and the emulator whenever they want it: what it
+# has to write waits in the kernel (its bus connections) and in Zenoh, never a cycle.
+RECORDER_NICE = 10  # for the recorder to write what it has after the end-of-run message
 
 
 @dataclass(frozen=True, slots=True)
@@ -156,6 +159,7 @@ class _Run:
                 *self._can_tap_arguments(),
             ],
             Path(f"{logs}.recorder.log"),
+            nice=RECORDER_NICE,
         )
         roles = ["recorder"]
         if self.config.bus.emulate:

@@ -7,10 +7,10 @@ import pytest
 from drivers.transport.burst_codec import BurstDecodeError, encode_burst
 from rcm_hil.recording.can_frames import split_burst
 
-# Version-1 burst: 2 frames from sender 0x2A, first seq 10, sender time 1.5 s;
-# SYNC (0x080, no data) and RPDO1 of node 5 (0x205: controlword 0x000F, torque 16 ‰).
+# Version-2 burst: 2 frames from sender 0x2A, first seq 10, sender time 1.5 s, no cycle
+# marker; SYNC (0x080, no data) and RPDO1 of node 5 (0x205: controlword 0x000F, torque 16 ‰).
 BURST = bytes.fromhex(
-    "ca01" "0200" "2a00000000000000" "0a00000000000000" "000000000000f83f"
+    "ca02" "0200" "2a00000000000000" "0a00000000000000" "000000000000f83f" "00000000"
     "80000000" "00" "00" "0000000000000000"
     "05020000" "00" "04" "0f00100000000000")
 
@@ -50,8 +50,8 @@ def test_layout_agrees_with_the_burst_codec():
 @pytest.mark.parametrize(("payload", "reason"), [
     (b"", "shorter than a header"),
     (b"\xcb" + BURST[1:], "magic 0xCB"),
-    (BURST[:1] + b"\x02" + BURST[2:], "version 2"),
-    (BURST[:-1], "2 frames need 56 bytes, payload has 55"),
+    (BURST[:1] + b"\x01" + BURST[2:], "version 1"),
+    (BURST[:-1], "2 frames need 60 bytes, payload has 59"),
 ])
 def test_a_payload_that_is_not_a_burst_is_refused(payload, reason):
     with pytest.raises(BurstDecodeError, match=reason):

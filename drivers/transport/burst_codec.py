@@ -17,7 +17,7 @@ how many frames a gap lost.
 """
 
 import struct
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from typing import NamedTuple
 
 import can
@@ -82,16 +82,11 @@ def encode_burst(sender: int, first_seq: int, sender_time: float,
     :param sender_time: send time, s since the epoch.
     :param marker: cycle marker (u32), 0 for none.
     """
-    buf = _header(sender, first_seq, sender_time, len(frames), marker)
-    offset = HEADER.size
-    pack_into = FRAME.pack_into
-    for msg in frames:
-        flags = ((FLAG_EXTENDED if msg.is_extended_id else 0)
-                 | (FLAG_REMOTE if msg.is_remote_frame else 0)
-                 | (FLAG_ERROR if msg.is_error_frame else 0))
-        pack_into(buf, offset, msg.arbitration_id, flags, msg.dlc, msg.data)
-        offset += FRAME.size
-    return bytes(buf)
+    return _pack(sender, first_seq, sender_time, marker, len(frames), (
+        (msg.arbitration_id,
+         (FLAG_EXTENDED if msg.is_extended_id else 0) | (FLAG_REMOTE if msg.is_remote_frame
+                                                         else 0)
+         | (FLAG_ERROR if msg.is_error_frame else 0), msg.dlc, msg.data) for msg in frames))
 
 
 def encode_data_frames(sender: int, first_seq: int, sender_time: float,
@@ -104,23 +99,23 @@ def encode_data_frames(sender: int, first_seq: int, sender_time: float,
     :param sender_time: send time, s since the epoch.
     :param marker: cycle marker (u32), 0 for none.
     """
-    buf = _header(sender, first_seq, sender_time, len(frames), marker)
-    offset = HEADER.size
-    pack_into = FRAME.pack_into
-    for can_id, data in frames:
-        pack_into(buf, offset, can_id, 0, len(data), data)
-        offset += FRAME.size
-    return bytes(buf)
+    return _pack(sender, first_seq, sender_time, marker, len(frames),
+                 ((can_id, 0, len(data), data) for can_id, data in frames))
 
 
-def _header(sender: int, first_seq: int, sender_time: float, count: int,
-            marker: int) -> bytearray:
-    """A payload buffer for ``count`` frames with its header written."""
+def _pack(sender: int, first_seq: int, sender_time: float, marker: int, count: int,
+          records: Iterable[tuple[int, int, int, bytes]]) -> bytes:
+    """The payload of ``count`` frame records ``(id, flags, dlc, data)`` behind its header."""
     if count > MAX_FRAMES_PER_BURST:
         raise ValueError(f"a burst holds at most {MAX_FRAMES_PER_BURST} frames, got {count}")
     buf = bytearray(HEADER.size + FRAME.size * count)
     HEADER.pack_into(buf, 0, MAGIC, VERSION, count, sender, first_seq, sender_time, marker)
-    return buf
+    offset = HEADER.size
+    pack_into = FRAME.pack_into
+    for arbitration_id, flags, dlc, data in records:
+        pack_into(buf, offset, arbitration_id, flags, dlc, data)
+        offset += FRAME.size
+    return bytes(buf)
 
 
 def decode_header(payload: bytes) -> BurstHeader:

@@ -249,15 +249,10 @@ class LocalCarrier:
             for fd, _ in poller.poll(remaining * 1000):
                 conn, _other = waiting.pop(fd)
                 poller.unregister(fd)
-                try:
-                    peer = self._parse_hello(conn.recv(_HELLO.size, _DONTWAIT), _KIND_WELCOME)
-                except OSError:
-                    peer = None
-                if peer is None:
-                    conn.close()
-                    continue
-                with self._lock:
-                    self._add(conn, *peer)
+                peer = self._greeting(conn, _KIND_WELCOME, _DONTWAIT)
+                if peer is not None:
+                    with self._lock:
+                        self._add(conn, *peer)
         for conn, other in waiting.values():
             # Connected, but it does not answer: a stopped process. Its connection stays, as a
             # stalled member's; it takes us in when it runs again (its confirmation then
@@ -278,12 +273,8 @@ class LocalCarrier:
                 conn.close()
                 return
             conn.settimeout(CONFIRM_TIMEOUT)
-            try:
-                peer = self._parse_hello(conn.recv(_HELLO.size), _KIND_HELLO)
-            except OSError:
-                peer = None
+            peer = self._greeting(conn, _KIND_HELLO)
             if peer is None:
-                conn.close()
                 continue
             with self._lock:
                 if self._closed:
@@ -298,11 +289,19 @@ class LocalCarrier:
                     self._remove(self._peers[conn.fileno()])
 
     @staticmethod
-    def _parse_hello(message: bytes, kind: int) -> tuple[int, int] | None:
-        if len(message) != _HELLO.size:
-            return None
-        zero, got, member, pid = _HELLO.unpack(message)
-        return (member, pid) if zero == 0 and got == kind else None
+    def _greeting(conn: socket.socket, kind: int, flags: int = 0) -> tuple[int, int] | None:
+        """The (member id, pid) of a greeting of ``kind`` read from ``conn``; None (and
+        ``conn`` closed) when what came is none."""
+        try:
+            message = conn.recv(_HELLO.size, flags)
+        except OSError:
+            message = b""
+        if len(message) == _HELLO.size:
+            zero, got, member, pid = _HELLO.unpack(message)
+            if zero == 0 and got == kind:
+                return member, pid
+        conn.close()
+        return None
 
     def _add(self, conn: socket.socket, member: int, pid: int) -> _Peer:
         """Take ``conn`` into the send list and the receive set; the caller holds the lock."""

@@ -10,6 +10,7 @@ import time
 
 import pytest
 
+from drivers.transport.local_carrier import MasterLock
 from rcm_hil.recording.reader import read_run
 from tests.integration.bench_runs import rcm_hil, start_rcm_hil
 
@@ -75,3 +76,16 @@ def test_a_run_against_a_standalone_emulator_records_every_frame_on_the_bus(tmp_
     finally:
         emulator.terminate()
         emulator.wait(10)
+
+
+def test_a_second_master_on_a_channel_is_refused_before_anything_starts(tmp_path):
+    channel = f"taken{os.getpid()}"
+    lock = MasterLock(channel)  # another run's master holds the channel
+    try:
+        result = rcm_hil("run", "--set", "bus.emulate=false", "--channel", channel,
+                         "--duration", "1", "--out", str(tmp_path / "second.mcap"))
+    finally:
+        lock.close()
+    assert result.returncode == 1, result.stdout + result.stderr
+    assert f"channel '{channel}' already has a master (pid {os.getpid()})" in result.stdout
+    assert "Traceback" not in result.stderr

@@ -3,9 +3,10 @@
 The receive loop hands every frame to the drives. On SYNC each drive applies its RPDOs, holds its
 new torque and samples the plant's sensors, the TPDOs of all drives leave in ONE burst, and only
 then does the plant advance — so the physics costs the next cycle's slack, not the SYNC → TPDO
-latency. `lockstep` advances exactly one period per SYNC (deterministic); `realtime` advances by
-the monotonic time elapsed since the previous SYNC, in steps of at most 1.5 periods.
-Heartbeats, event timers and timeouts run on the monotonic clock in both modes.
+latency. `lockstep` advances exactly one period per SYNC (deterministic), and the drives' clock is
+bench time (heartbeats, event timers and timeouts count SYNCs); `realtime` advances by the
+monotonic time elapsed since the previous SYNC, in steps of at most 1.5 periods, on the monotonic
+clock.
 """
 
 import argparse
@@ -84,15 +85,16 @@ class Emulator:
         """Serve the bus until `stop` is set."""
         port = self.port
         next_poll = time.monotonic()
+        lockstep = self.clock == "lockstep"
         while not stop.is_set():
             item = port.recv(max(0.0, next_poll - time.monotonic()))
             now = time.monotonic()
             try:
-                self.on_item(item, now)
+                self.on_item(item, self.bench_time if lockstep else now)
                 # Within half an interval of due, time passes now: while SYNCs come every
                 # period, the polls ride on them instead of waking the process on their own.
                 if now >= next_poll - POLL_INTERVAL_S / 2:
-                    self.on_poll(now)
+                    self.on_poll(self.bench_time if lockstep else now)
                     next_poll = now + POLL_INTERVAL_S
             except Exception:  # reception goes on (faults.md): counted, the first one logged
                 self._handler_errors += 1
@@ -120,18 +122,28 @@ class Emulator:
             self.advance(min(now - self._last_sync, MAX_CATCH_UP_PERIODS * self.period))
             self._last_sync = now
 
+    @property
+    def bench_time(self) -> float:
+        """Lockstep time, s: one period per SYNC handled. The drives' clock in lockstep, so
+        that their heartbeats, event timers and SYNC/RPDO timeouts count bench time (DESIGN
+        §7): a slow machine makes a run slower, never different."""
+        return self._syncs * self.period
+
     def on_sync(self, now: float) -> None:
         """One SYNC at `now` (s): TPDOs of all drives in one burst, then the plant advances.
-        In lockstep the burst carries the cycle marker: the answer to this SYNC is complete."""
+        In lockstep the burst carries the cycle marker (the answer to this SYNC is complete)
+        and time then passes for the drives by one period."""
         sensors = self._sensors
         out = [f for drive, s in zip(self.drives, sensors, strict=True)
                for f in drive.on_sync(now, s)]
         self._syncs += 1
-        self._send(out, self._syncs if self.clock == "lockstep" else 0)
+        lockstep = self.clock == "lockstep"
+        self._send(out, self._syncs if lockstep else 0)
         if self.on_sampled is not None:
             self.on_sampled()
-        if self.clock == "lockstep":
+        if lockstep:
             dt = self.period
+            self.on_poll(self.bench_time)
         else:
             last, self._last_sync = self._last_sync, now
             dt = self.period if last is None else min(now - last,

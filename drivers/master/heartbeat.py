@@ -9,6 +9,7 @@ import threading
 import time
 from enum import Enum
 
+from drivers.codec.frame import Frame
 from drivers.codec.nmt import NmtState, encode_heartbeat
 from drivers.master.events import BootTimeout, BootUp, HeartbeatEvent, HeartbeatLost, HeartbeatSeen
 from drivers.transport.can_port import CanPort
@@ -30,6 +31,11 @@ class HeartbeatProducer:
         self._frame = encode_heartbeat(node, NmtState.OPERATIONAL)
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
+
+    @property
+    def frame(self) -> Frame:
+        """The heartbeat frame (for a caller that sends it on its own schedule)."""
+        return self._frame
 
     @property
     def running(self) -> bool:

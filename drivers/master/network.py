@@ -105,6 +105,11 @@ class DriveNetwork:
     Drives that close each cycle with a cycle marker (the bench's lockstep emulator, DESIGN §7)
     are waited for until their marker, whatever the wall clock says (`deadline` is then only a
     hang check): a TPDO1 not in by the marker is missing, identically in every run.
+
+    `bench_time` (lockstep): heartbeats count cycles, not seconds of wall time. The drives'
+    heartbeats are watched against cycle count × period, and the master's own heartbeat goes
+    with the cycle's burst every heartbeat period instead of from a thread: in lockstep no time
+    passes between cycles. The boot keeps its wall-clock timeouts.
     """
 
     def __init__(
@@ -115,6 +120,7 @@ class DriveNetwork:
         *,
         deadline: float | None = None,
         master: MasterConfig = MasterConfig(),
+        bench_time: bool = False,
     ) -> None:
         nodes = [c.node for c in configs]
         if len(set(nodes)) != len(nodes) or master.node in nodes:
@@ -128,6 +134,8 @@ class DriveNetwork:
         self.drives = tuple(Cia402Drive(c) for c in configs)
         self.nmt = NmtMaster(port)
         self.heartbeat = HeartbeatProducer(port, master.node, master.heartbeat_period_ms / 1e3)
+        self.bench_time = bench_time
+        self._beat_every = max(1, round(master.heartbeat_period_ms / 1e3 / period))
         # Events of the cycles the network runs itself (boot, enable, waiting stops).
         self.log: list[NetworkEvent] = []
         self.bad_frames = 0
@@ -156,7 +164,8 @@ class DriveNetwork:
         drive → NMT start → 0x06 → 0x07 → 0x0F confirmed by the statusword. A failure raises
         BootError naming node, object and reason; no drive is enabled then (a drive enabled
         before another failed to enable is disabled again)."""
-        self.heartbeat.start()
+        if not self.bench_time:
+            self.heartbeat.start()
         now = time.monotonic()
         for node in self._nodes:
             node.consumer.expect_boot(now)
@@ -170,7 +179,7 @@ class DriveNetwork:
             self.nmt.start(drive.node)
         for drive in self.drives:
             sdo = SdoClient(self.port, drive.node, self._dispatch, drive.config.sdo_timeout_s)
-            self._events.extend(drive.read_statusword(sdo, time.monotonic()))
+            self._events.extend(drive.read_statusword(sdo, self._now()))
         self.enable()
         return tuple(identities)
 
@@ -220,6 +229,10 @@ class DriveNetwork:
 
     # --- the cycle -------------------------------------------------------------------------
 
+    def _now(self) -> float:
+        """The drives' time, s: cycles × period with `bench_time`, else the monotonic clock."""
+        return self._index * self.period if self.bench_time else time.monotonic()
+
     def cycle(self, torques: Sequence[int]) -> CycleResult:
         """One exchange: the RPDOs (controlword, target torque ‰ per drive) and SYNC in one burst,
         then the TPDOs until every TPDO1 is in or the deadline passes."""
@@ -231,6 +244,9 @@ class DriveNetwork:
             node.late = False
         self._drain()  # what came after the previous deadline: late samples, events
         frames = [node.drive.rpdo(t) for node, t in zip(nodes, torques, strict=True)]
+        if self.bench_time and self._index % self._beat_every == 0:
+            frames.insert(0, self.heartbeat.frame)
+            self.heartbeat.sent += 1
         frames.append(_SYNC)
         for node in nodes:
             node.fresh = False
@@ -238,7 +254,7 @@ class DriveNetwork:
         sync_time = time.monotonic()
         self.port.send_many(frames)
         latency = self._collect(sync_time)
-        now = time.monotonic()
+        now = self._now()
         samples = []
         for node in nodes:
             # A late TPDO1 (the previous SYNC's, taken in before this burst) is no loss: only
@@ -313,20 +329,20 @@ class DriveNetwork:
                 self._closed = True
             return
         if isinstance(item, BusError):
-            self._events.append(BusErrorSeen(item, time.monotonic()))
+            self._events.append(BusErrorSeen(item, self._now()))
             return
         handler = self._handlers.get(item.can_id)
         if handler is None:
             self.foreign_frames += 1
             return
         try:
-            handler(item, time.monotonic())
+            handler(item, self._now())
         except FrameError as bad:
             self.bad_frames += 1
-            self._events.append(BadFrame(item, bad.reason, time.monotonic()))
+            self._events.append(BadFrame(item, bad.reason, self._now()))
         except Exception as failed:  # reception goes on (faults.md); counted and recorded
             self.bad_frames += 1
-            self._events.append(BadFrame(item, f"handler failed: {failed!r}", time.monotonic()))
+            self._events.append(BadFrame(item, f"handler failed: {failed!r}", self._now()))
 
     def _tpdo1_handler(self, node: _Node) -> Callable[[Frame, float], None]:
         decode = node.drive.tpdo1.decode

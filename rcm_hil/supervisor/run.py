@@ -235,7 +235,8 @@ class _Run:
             for j in self.config.joints
         ]
         network = DriveNetwork(
-            self.port, drives, clock.period, deadline=deadline
+            self.port, drives, clock.period, deadline=deadline,
+            bench_time=clock.mode == "lockstep",
         )
         return Cia402System(
             network,

@@ -155,3 +155,22 @@ def test_ctrl_c_stops_the_drives_and_finishes_the_file(tmp_path):
         assert last in ("switch on disabled", "quick stop active"), (node, last)
     assert set(ended.children) == {"emulator", "recorder"}
     assert all(gone(pid) for pid in ended.children.values())
+
+
+def pause(pid: int, seconds: float) -> None:
+    os.kill(pid, signal.SIGSTOP)
+    time.sleep(seconds)
+    os.kill(pid, signal.SIGCONT)
+
+
+@pytest.mark.parametrize("role", ["controller", "emulator"])
+def test_a_paused_process_costs_a_lockstep_run_nothing(tmp_path, role):
+    # DESIGN §7: in lockstep, time is the bench's. A pause of more than twice the heartbeat
+    # timeout (300 ms) of the controller or the emulator is no fault, and changes no value.
+    out = tmp_path / f"paused-{role}.mcap"
+    ended = interfere_with_run(out, 5, lambda run, children: pause(
+        run.pid if role == "controller" else children["emulator"], 0.8))
+    assert ended.returncode == 0, ended.stdout + ended.stderr
+    assert "faults: none" in ended.stdout
+    golden = orjson.loads(gzip.decompress(GOLDEN.read_bytes()))
+    assert _state_values(out) == golden

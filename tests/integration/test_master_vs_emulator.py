@@ -10,7 +10,6 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import time
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import TextIO
@@ -21,6 +20,7 @@ from drivers.cia402 import objects as od
 from drivers.cia402.states import PowerState, decode_statusword
 from drivers.codec.frame import Frame
 from drivers.codec.nmt import NmtState, decode_heartbeat
+from drivers.codec.sync import encode_sync
 from drivers.master.drive import DriveConfig
 from drivers.master.errors import BootError
 from drivers.master.events import PowerStateChanged
@@ -126,20 +126,21 @@ def test_boot_enable_cycle_disable_stop(bench: Bench):
         assert net.disable_all(wait=0.5)
         assert all(d.state is PowerState.SWITCH_ON_DISABLED for d in net.drives)
         net.stop()
-        assert _heartbeat_states(port, seconds=0.5) == {n: NmtState.STOPPED for n in NODES}
+        assert _heartbeat_states(port, syncs=300) == {n: NmtState.STOPPED for n in NODES}
     finally:
         net.close()
 
 
-def _heartbeat_states(port: CanPort, seconds: float) -> dict[int, NmtState]:
-    """The last heartbeat state of each drive heard within `seconds` (producer period 100 ms)."""
+def _heartbeat_states(port: CanPort, syncs: int) -> dict[int, NmtState]:
+    """The last heartbeat state of each drive heard over `syncs` SYNCs (producer period
+    100 ms): the lockstep emulator's time passes one period per SYNC, and only then."""
     states: dict[int, NmtState] = {}
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        item = port.recv(0.05)
-        if isinstance(item, Frame) and item.can_id - 0x700 in NODES:
-            node, state = decode_heartbeat(item)
-            states[node] = state
+    for _ in range(syncs):
+        port.send(encode_sync())
+        while (item := port.recv(0.005)) is not None:
+            if isinstance(item, Frame) and item.can_id - 0x700 in NODES:
+                node, state = decode_heartbeat(item)
+                states[node] = state
     return states
 
 

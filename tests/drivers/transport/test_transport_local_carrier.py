@@ -551,7 +551,7 @@ def test_canopen_master_reads_starts_and_syncs_the_emulator_on_the_local_carrier
     # --mode auto and no endpoint: the emulator's bus is on the local carrier, in the default
     # directory of the (private) runtime directory.
     emulator = spawn(Process, ["-m", "plant_emulator.runner", "--channel", "acceptance",
-                               "--mode", "auto", "--clock", "lockstep"],
+                               "--mode", "auto", "--clock", "realtime"],
                      env={"XDG_RUNTIME_DIR": str(runtime_dir)})
     assert "emulator ready" in emulator.line()
     channel = runtime_dir / "rcm-hil" / "can" / "acceptance"

@@ -152,6 +152,14 @@ class CanPort:
         self.bus.shutdown()
 
 
+def interface_problem(interface: str) -> str | None:
+    """Why python-can has no interface named ``interface`` (with the ones it has), or None."""
+    known = can.interfaces.VALID_INTERFACES
+    if interface in known:
+        return None
+    return f"no python-can interface {interface!r} (known: {', '.join(sorted(known))})"
+
+
 def open_port(interface: str, channel: str, **kwargs: object) -> CanPort:
     """A port on `can.Bus(interface=..., channel=..., **kwargs)`; e.g. ("rcm_virtual", "bench")
     for the bench's virtual bus or ("socketcan", "can0") for real drives."""

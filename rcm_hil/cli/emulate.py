@@ -10,7 +10,7 @@ import argparse
 import signal
 import threading
 
-from drivers.transport.can_port import open_port
+from drivers.transport.can_port import interface_problem, open_port
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from drivers.transport.zenoh_session import open_session
 from plant_emulator.params import motor_to_joint_ratio
@@ -18,6 +18,7 @@ from plant_emulator.physics.plant import truth
 from plant_emulator.runner import Emulator
 from rcm_hil.cli.common import add_config_arguments, load_config
 from rcm_hil.cli.run import VIRTUAL
+from rcm_hil.config.errors import ConfigError
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive
 from rcm_hil.telemetry.messages import PlantTruth
 from rcm_hil.telemetry.publisher import TelemetryPublisher
@@ -67,6 +68,8 @@ class _TruthPublisher:
 def main(args: argparse.Namespace) -> int:
     config = load_config(args)
     interface = VIRTUAL_INTERFACE if args.bus == VIRTUAL else args.bus
+    if (problem := interface_problem(interface)) is not None:
+        raise ConfigError("--bus", "", problem)
     channel = args.channel or config.bus.channel
     kwargs: dict[str, object] = {"bitrate": config.bus.bitrate}
     session = telemetry = token = None

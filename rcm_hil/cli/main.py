@@ -5,6 +5,7 @@ reason, no traceback).
 """
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 
@@ -29,10 +30,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return args.handler(args)
+        status = args.handler(args)
+        sys.stdout.flush()
+        return status
     except BadInputError as exc:
         print(f"rcm-hil {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except BrokenPipeError:
+        # The reader went away (`rcm-hil info run.mcap | head -1`): nothing to say to anyone;
+        # stdout goes to /dev/null so that the interpreter's final flush stays quiet too.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_OK
 
 
 if __name__ == "__main__":

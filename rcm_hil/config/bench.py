@@ -112,7 +112,8 @@ class RecordingConfig:
 class BenchConfig:
     """Everything one run needs."""
 
-    duration: float = field(metadata={"doc": "length of the run, s", "min": 0.0})
+    duration: float = field(metadata={"doc": "length of the run, s (at least a millisecond)",
+                                      "min": 1e-3})
     bus: BusConfig = field(metadata={"doc": "CAN bus"})
     clock: ClockConfig = field(metadata={"doc": "pacing"})
     controller: ControllerParams = field(metadata={"doc": "the controller under test"})

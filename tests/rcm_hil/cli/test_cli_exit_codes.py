@@ -85,3 +85,28 @@ def test_a_bad_command_line_is_exit_2():
     result = rcm_hil("run", "--clock", "sometimes")
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert "invalid choice: 'sometimes'" in result.stderr
+
+
+@pytest.mark.parametrize("command", ["run", "emulate"])
+def test_an_unknown_bus_interface_is_bad_input(command):
+    stderr = assert_bad_input(rcm_hil(command, "--bus", "nosuch"), command)
+    assert "no python-can interface 'nosuch'" in stderr and "socketcan" in stderr
+
+
+def test_run_refuses_an_output_that_is_a_directory(tmp_path):
+    stderr = assert_bad_input(rcm_hil("run", "--out", str(tmp_path)), "run")
+    assert f"--out: {tmp_path} is a directory" in stderr
+
+
+def test_run_refuses_a_duration_of_zero():
+    stderr = assert_bad_input(rcm_hil("run", "--duration", "0"), "run")
+    assert "duration" in stderr
+
+
+def test_output_into_a_closed_pipe_ends_quietly(tmp_path):
+    # `rcm-hil validate | head -0`: the reader is gone before the first line.
+    reader_gone = subprocess.run(
+        f"{sys.executable} -m rcm_hil.cli.main validate | head -c 0", shell=True,
+        capture_output=True, text=True, timeout=30)
+    assert reader_gone.returncode == 0
+    assert "Traceback" not in reader_gone.stderr and "BrokenPipe" not in reader_gone.stderr

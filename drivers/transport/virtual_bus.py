@@ -95,7 +95,8 @@ class BusStats:
     link dropped), ``reorders_seen`` the bursts that arrived behind a later one: both stay 0 on
     a healthy bus, since injected faults happen before sequence numbers are given.
     ``frames_undelivered`` counts frames this bus sent that a stalled member did not get (local
-    carrier). ``faults`` counts the faults this bus injected.
+    carrier). ``bits_received`` are the wire bits (worst-case stuffing) of the frames received.
+    ``faults`` counts the faults this bus injected.
     """
 
     frames_sent: int
@@ -107,6 +108,7 @@ class BusStats:
     reorders_seen: int
     undecodable: int
     frames_undelivered: int
+    bits_received: int
     faults: FaultCounts
 
 
@@ -135,6 +137,17 @@ def _as_float(name: str, value: object) -> float:
         return float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
         raise ValueError(f"{name}: expected a number, got {value!r}") from None
+
+
+def _payload_bits(payload: bytes, count: int) -> int:
+    """Wire bits of a payload's frames (worst-case stuffing), read off their records."""
+    bits = 0
+    for index in range(count):
+        base = HEADER.size + index * FRAME.size
+        flags, dlc = payload[base + 4], payload[base + 5]
+        bits += ERROR_FRAME_BITS if flags & FLAG_ERROR else \
+            _BITS[flags & FLAG_EXTENDED][bool(flags & FLAG_REMOTE)][min(dlc, 8)]
+    return bits
 
 
 def _flags(msg: can.Message) -> int:
@@ -211,6 +224,7 @@ class VirtualCanBus(can.BusABC):
         self._sent = self._bits = 0
         self._received = self._filtered = self._drops = self._reorders = 0
         self._undecodable = 0
+        self._bits_received = 0
         self._expected_seq: dict[int, int] = {}
         super().__init__(channel, can_filters)
         try:
@@ -490,6 +504,7 @@ class VirtualCanBus(can.BusABC):
                 self._reorders += 1
                 self._expected_seq[sender] = max(expected, first_seq + count)
             self._received += count
+            self._bits_received += _payload_bits(payload, count)
         return header
 
     def recv_raw(self, timeout: float | None = None) -> list[RawFrame] | None:
@@ -586,7 +601,8 @@ class VirtualCanBus(can.BusABC):
         return BusStats(frames_sent=sent, frames_received=received, frames_filtered=filtered,
                         bits_sent=bits, busy_time=bits / self.bitrate, drops_seen=drops,
                         reorders_seen=reorders, undecodable=undecodable,
-                        frames_undelivered=self._carrier.dropped, faults=faults)
+                        frames_undelivered=self._carrier.dropped,
+                        bits_received=self._bits_received, faults=faults)
 
     def wait_for_receivers(self, timeout: float) -> bool:
         """Wait until another bus is on the channel, so that frames sent next reach it;

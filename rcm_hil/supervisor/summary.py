@@ -12,11 +12,24 @@ def _ms(seconds: float) -> str:
     return f"{seconds * 1e3:.3f}"
 
 
+def verdict(report: RunReport) -> str:
+    """How the run ended, in one line: "completed 10,000 cycles, no faults", "PROTECTIVE STOP
+    at 0.756 s: velocity limit: …" or "FAILED: …"."""
+    outcome = report.outcome
+    if report.failure is None and outcome is not None:
+        return f"completed {outcome.cycles:,} cycles, no faults"
+    if outcome is not None and outcome.stop is not None:
+        return f"PROTECTIVE STOP at {outcome.bench_time:.3f} s: {outcome.stop}"
+    return f"FAILED: {(report.failure or 'run ended early').splitlines()[0]}"
+
+
 def format_summary(report: RunReport, config: BenchConfig) -> str:
-    """A plain-text summary: tracking error per joint, timing, CAN, faults, the MCAP path."""
+    """A plain-text summary between two lines that say how the run ended: tracking error per
+    joint, timing, CAN, faults, the MCAP path."""
     lines = [
-        f"run {report.run_id}: {config.controller.TYPE} on {config.trajectory.TYPE}, "
-        f"{config.clock.mode} clock, {config.bus.interface} {report.channel!r}"
+        f"run {report.run_id}: {verdict(report)}",
+        f"  {config.controller.TYPE} on {config.trajectory.TYPE}, {config.clock.mode} clock, "
+        f"{config.bus.interface} {report.channel!r}",
     ]
     outcome = report.outcome
     if outcome is not None:
@@ -55,14 +68,19 @@ def format_summary(report: RunReport, config: BenchConfig) -> str:
             )
     lines.append("")
     stats = report.bus_stats
-    can_line = f"  CAN: worst-case cycle load {report.bus_load:.1%} of the period"
+    lines.append(f"  CAN: bus load {report.bus_load:.1%} of the period computed from the "
+                 f"configuration (worst-case stuffing)")
     if stats is not None:
-        can_line += (
-            f"; this node sent {stats.frames_sent} frames, received {stats.frames_received}"
+        if outcome is not None and outcome.bench_time > 0:
+            measured = (stats.bits_sent + stats.bits_received) / (
+                config.bus.bitrate * outcome.bench_time)
+            lines.append(f"  CAN: bus load {measured:.1%} measured: the frames this node sent "
+                         f"and received over the run's bench time")
+        lines.append(
+            f"  CAN: this node sent {stats.frames_sent} frames, received {stats.frames_received}"
             f", drops seen {stats.drops_seen}, undelivered to stalled members "
             f"{stats.frames_undelivered}"
         )
-    lines.append(can_line)
     recording = report.recording
     if recording:
         lines.append(f"  recorder: {recording.get('messages', '?')} messages, "
@@ -71,4 +89,5 @@ def format_summary(report: RunReport, config: BenchConfig) -> str:
         lines.append("  recorder: the file has no summary (cut); rcm-hil info recovers it")
     lines.append(f"  faults: {report.failure or 'none'}")
     lines.append(f"  MCAP: {report.mcap_path}")
+    lines.append(verdict(report))
     return "\n".join(lines)

@@ -3,8 +3,11 @@
 import dataclasses
 from pathlib import Path
 
+from drivers.transport.faults import FaultCounts
+from drivers.transport.virtual_bus import BusStats
 from rcm_hil.config.bench import load_bench_config
 from rcm_hil.loop.control_loop import JointErrors, LoopOutcome
+from rcm_hil.loop.safety import StopCause
 from rcm_hil.loop.stats import CycleSummary, Distribution
 from rcm_hil.supervisor.run import RunReport
 from rcm_hil.supervisor.summary import format_summary
@@ -49,10 +52,9 @@ def report(outcome=OUTCOME, failure=None, recording=None) -> RunReport:
 
 def test_summary_of_a_completed_run():
     text = format_summary(report(), CONFIG)
-    assert text.splitlines()[0] == (
-        "run 20250101T000000Z-abcdef: fsmcc on sinusoid, realtime clock, rcm_virtual "
-        "'bench-abcdef'"
-    )
+    assert text.splitlines()[0] == "run 20250101T000000Z-abcdef: completed 2,000 cycles, no faults"
+    assert text.splitlines()[1] == (
+        "  fsmcc on sinusoid, realtime clock, rcm_virtual 'bench-abcdef'")
     # Speed is bench time over the loop's own wall time, not the whole run's.
     assert "2000 cycles = 2.000 s bench time in 0.50 s wall (4.00x real time)" in text
     assert "whole run 3.00 s" in text
@@ -61,11 +63,12 @@ def test_summary_of_a_completed_run():
     assert "  period error              0.000    0.250    1.000" in text.splitlines()  # ms
     assert "  latency SYNC→TPDO         0.200    0.300    0.500" in text.splitlines()
     assert ("late cycles 3, missing TPDO samples 4, clamped commands 7, warnings 2") in text
-    assert "worst-case cycle load 74.5% of the period" in text
+    assert "bus load 74.5% of the period computed from the configuration" in text
     assert "recorder: 12345 messages, lost 0" in text
     assert "faults: none" in text
     assert "NOT REALTIME" not in text  # 3 late cycles of 2000
-    assert text.splitlines()[-1] == "  MCAP: logs/run.mcap"
+    assert text.splitlines()[-2] == "  MCAP: logs/run.mcap"
+    assert text.splitlines()[-1] == "completed 2,000 cycles, no faults"
 
 
 def test_a_realtime_run_that_missed_its_period_says_so_in_words():
@@ -90,3 +93,30 @@ def test_summary_of_a_run_that_failed_before_the_loop():
 def test_zero_loop_wall_time_gives_zero_speed_not_a_division_error():
     outcome = LoopOutcome(None, 0, 0.0, 0.0, OUTCOME.errors, TIMING, 0, 0, 0)
     assert "(0.00x real time)" in format_summary(report(outcome), CONFIG)
+
+
+def test_a_protective_stop_is_the_first_and_the_last_line():
+    stopped = dataclasses.replace(OUTCOME, stop=StopCause("velocity limit",
+                                                          "joint 6 speed 1.534 beyond 1.5"),
+                                  bench_time=0.756, cycles=756)
+    text = format_summary(report(stopped, failure="protective stop: velocity limit: joint 6 "
+                                                  "speed 1.534 beyond 1.5"), CONFIG)
+    expected = "PROTECTIVE STOP at 0.756 s: velocity limit: joint 6 speed 1.534 beyond 1.5"
+    assert text.splitlines()[0] == f"run 20250101T000000Z-abcdef: {expected}"
+    assert text.splitlines()[-1] == expected
+
+
+def test_a_run_that_failed_before_the_loop_says_so_first_and_last():
+    text = format_summary(report(None, failure="emulator process exited with status 2\n--- "
+                                               "last lines", recording={}), CONFIG)
+    assert text.splitlines()[0].endswith(": FAILED: emulator process exited with status 2")
+    assert text.splitlines()[-1] == "FAILED: emulator process exited with status 2"
+
+
+def test_the_measured_bus_load_counts_the_bits_sent_and_received():
+    stats = BusStats(frames_sent=8000, frames_received=6000, frames_filtered=0,
+                     bits_sent=1_000_000, busy_time=1.0, drops_seen=0, reorders_seen=0,
+                     undecodable=0, frames_undelivered=0, bits_received=500_000,
+                     faults=FaultCounts())
+    text = format_summary(dataclasses.replace(report(), bus_stats=stats), CONFIG)
+    assert "bus load 75.0% measured" in text  # 1.5 Mbit over 2 s at 1 Mbit/s

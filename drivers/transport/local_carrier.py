@@ -118,9 +118,13 @@ def _clean_up(directory: Path, channel: str) -> None:
 
 
 def _remove_if_unused(directory: Path) -> None:
-    """What :func:`_clean_up` does; the caller holds the join lock."""
-    if any(directory.glob(f"*{_SOCKET_SUFFIX}")):
-        return
+    """What :func:`_clean_up` does; the caller holds the join lock. Socket files nobody listens
+    on (members that died) go first."""
+    for path in directory.glob(f"*{_SOCKET_SUFFIX}"):
+        if _listened_on(path):
+            return
+        with contextlib.suppress(FileNotFoundError):
+            path.unlink()
     master = directory / _MASTER_LOCK
     with contextlib.suppress(FileNotFoundError), open(master, "a") as held:
         try:
@@ -132,6 +136,19 @@ def _remove_if_unused(directory: Path) -> None:
         (directory / _JOIN_LOCK).unlink()
     with contextlib.suppress(OSError):  # not empty: something else lives there
         directory.rmdir()
+
+
+def _listened_on(path: Path) -> bool:
+    """Whether a member listens on socket file ``path`` (a refused connection: nobody)."""
+    with socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET) as probe:
+        probe.settimeout(CONFIRM_TIMEOUT)
+        try:
+            probe.connect(str(path))
+        except (ConnectionRefusedError, FileNotFoundError):
+            return False
+        except OSError:
+            return True  # a full backlog, a slow member: someone is there
+        return True
 
 
 @dataclass(slots=True)

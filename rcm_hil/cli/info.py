@@ -4,6 +4,7 @@ import argparse
 from pathlib import Path
 
 from rcm_hil.recording.reader import read_run
+from rcm_hil.recording.topics import LOST_METADATA
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -17,6 +18,9 @@ def main(args: argparse.Namespace) -> int:
     print(f"{log.path}: {'complete' if log.complete else 'recovered prefix'}")
     if log.loss is not None:
         print(f"  loss: {log.loss.describe()}")
+    lost = log.metadata.get(LOST_METADATA)
+    if lost is not None:
+        print(f"  {lost.get('message', 'the run ended without its end-of-run record')}")
     for topic, messages in sorted(log.channels.items()):
         print(f"  {topic:<28} {len(messages):>8} messages")
     for topic, count in sorted(log.undecoded.items()):

@@ -1,8 +1,11 @@
 """`rcm-hil record`: the recorder alone, Zenoh → MCAP, until SIGINT/SIGTERM or the run ends."""
 
 import argparse
+import shutil
 from pathlib import Path
 
+from drivers.transport.runtime_dir import socket_dir
+from drivers.transport.zenoh_session import endpoint_is_live, unix_socket_path
 from rcm_hil.recording.recorder import RecorderConfig, run_recorder
 
 
@@ -36,4 +39,17 @@ def main(args: argparse.Namespace) -> int:
         can_bus=(args.can_interface, args.can_channel) if args.can_interface else None,
     )
     print(f"recorded {stats.messages} messages to {stats.path}, lost {stats.lost}", flush=True)
+    _remove_orphaned_run_dir(args.endpoint, args.run_id)
     return 0
+
+
+def _remove_orphaned_run_dir(endpoint: str, run_id: str) -> None:
+    """A supervisor that was killed cannot remove its run's directory (its Zenoh socket, the
+    resolved configuration): the recorder, the last of the run to go, does, once nobody listens
+    on the run's endpoint any more."""
+    path = unix_socket_path(endpoint)
+    if path is None or endpoint_is_live(endpoint):
+        return
+    run_dir = Path(path).parent
+    if run_dir.name == run_id and run_dir.parent == socket_dir():
+        shutil.rmtree(run_dir, ignore_errors=True)

@@ -23,6 +23,7 @@ from mcap.records import Channel, Footer, Message, Metadata, Schema, Statistics
 from rcm_hil.recording.errors import RecordingError
 from rcm_hil.recording.mcap_scan import Damage, NotMcapError, scan
 from rcm_hil.recording.schemas import MESSAGE_ENCODING
+from rcm_hil.recording.topics import LOST_METADATA
 
 
 class JsonDecoderFactory(DecoderFactory):
@@ -59,7 +60,8 @@ class RunLog:
 
     channels: topic → decoded messages in file order; metadata: record name → key/value map
     (records of the same name merged, later values winning); statistics: the summary's message
-    counts when the file has them; complete: the file ended with its footer and lost nothing;
+    counts when the file has them; complete: the file ended with its footer, lost nothing, and
+    its run's controller ended with its end-of-run record (not ``LOST_METADATA``);
     loss: what was dropped, ``None`` when nothing was; undecoded: topic → messages without a
     decoder for their encoding (not in ``channels``).
     """
@@ -138,8 +140,10 @@ def _assemble(path: str, size: int, items: list, factories: Sequence[DecoderFact
             damage.append(Damage(None, len(message.data), f"undecodable message on "
                                  f"{channel.topic}: {exc}"))
     loss = LossReport(path, size, tuple(damage)) if damage else None
+    # A run whose controller vanished sent what nobody counted: never complete.
     return RunLog(path, dict(decoded), dict(metadata), statistics,
-                  complete=footer_seen and loss is None, loss=loss, undecoded=dict(undecoded))
+                  complete=footer_seen and loss is None and LOST_METADATA not in metadata,
+                  loss=loss, undecoded=dict(undecoded))
 
 
 def _decoder(channel: Channel, schema: Schema | None,

@@ -38,10 +38,12 @@ from rcm_hil.recording.can_frames import split_burst
 from rcm_hil.recording.errors import RecordingError
 from rcm_hil.recording.loss import SeqGapCounter, StreamCount
 from rcm_hil.recording.mcap_writer import McapWriter
-from rcm_hil.recording.schemas import MESSAGE_ENCODING, SCHEMA_ENCODING, schema_bytes
-from rcm_hil.recording.topics import Route, route
+from rcm_hil.recording.schemas import LOG, MESSAGE_ENCODING, SCHEMA_ENCODING, schema_bytes
+from rcm_hil.recording.topics import LOST_METADATA, Route, route
 from rcm_hil.telemetry import keys
+from rcm_hil.telemetry.encoding import encode_event
 from rcm_hil.telemetry.liveliness import declare_alive, watch_alive
+from rcm_hil.telemetry.messages import Event
 from rcm_hil.telemetry.publisher import SAMPLE_END
 
 RECORDER_ROLE = "recorder"
@@ -51,6 +53,8 @@ RUN_METADATA = "run"
 RECORDER_METADATA = "recorder"
 LOSS_METADATA = "recorder.loss"
 END_METADATA = "run.end"
+_CONTROLLER = "controller"
+_EVENTS = "/events"
 
 _NS_PER_S = 1_000_000_000
 # s between the writer's passes over the inbox. A wake-up per payload cost more than writing
@@ -136,6 +140,9 @@ class Recorder:
         self._routes: dict[str, tuple[Route, str]] = {}
         self._channels: dict[str, int] = {}
         self._schemas: dict[str, int] = {}
+        self._last_seen: dict[str, tuple[int, float]] = {}  # topic → (seq, bench time)
+        self._bench_run = False  # the run's metadata came: a bench run, with a controller
+        self._ended: set[str] = set()  # roles whose end-of-run message was written
         self._last_log_time: dict[str, int] = {}
         self._prefix = keys.run_prefix(run_id) + "/"
         self._file = open(self.path, "wb")  # noqa: SIM115 - open until close()
@@ -245,6 +252,7 @@ class Recorder:
         numbered = isinstance(seq, int) and seq >= 0 and isinstance(t, int | float)
         if numbered:
             self._gaps.add(target.topic, seq)
+            self._last_seen[target.topic] = (seq, t)
         if target.kind == "end":
             self._end_of(message)
             return
@@ -254,6 +262,7 @@ class Recorder:
                 self._malformed += 1
                 return
             self._writer.add_metadata(RUN_METADATA, _as_metadata(content))
+            self._bench_run = True
             return
         # Bench time is the publish time; unnumbered messages only have their arrival time.
         publish_time = round(t * _NS_PER_S) if numbered and t >= 0 else log_time
@@ -271,8 +280,26 @@ class Recorder:
             if isinstance(total, int):
                 self._gaps.expect(topic, total)
         self._writer.add_metadata(f"{END_METADATA}.{role}", _as_metadata(sent))
+        self._ended.add(role)
         if self._on_end is not None:
             self._on_end(role)
+
+    def _record_missing_end(self, cause: str) -> None:
+        """The controller sent no end-of-run message: say so in ``/events`` and in a metadata
+        record, with ``cause`` and the bench time it was last heard of."""
+        last = max((t for topic, (_, t) in self._last_seen.items()
+                    if topic in ("/controller/state", _EVENTS)), default=0.0)
+        text = (f"{cause}: the run ended without the controller's end-of-run record; the "
+                f"controller was last heard of at bench time {last:.3f} s")
+        seq = self._last_seen.get(_EVENTS, (-1, 0.0))[0] + 1
+        now = time.time_ns()
+        self._writer.add_message(
+            self._channel(_EVENTS, LOG["title"]), now,
+            encode_event(seq, last, Event("error", cause, text)), publish_time=now,
+            sequence=seq)
+        self._messages += 1
+        self._writer.add_metadata(LOST_METADATA, _as_metadata(
+            {"cause": cause, "last_bench_time": last, "message": text}))
 
     def _write_burst(self, target: Route, channel: str, payload: bytes, log_time: int) -> None:
         try:
@@ -299,8 +326,11 @@ class Recorder:
         return RecorderStats(self.path, self._messages, self._gaps.counts(), overflow,
                              self._malformed)
 
-    def close(self) -> RecorderStats:
+    def close(self, cause: str = "recorder stopped") -> RecorderStats:
         """Stop subscribing, write what is in the inbox, the loss report and the summary.
+        ``cause`` says why, should the run's controller not have sent its end-of-run message
+        (its process lost, the recorder stopped early): recorded in ``/events`` and in the
+        ``run.end.missing`` metadata record.
 
         Close the bus taps that feed :meth:`ingest` first: what they hand over later is not
         recorded.
@@ -318,6 +348,8 @@ class Recorder:
         try:
             if self._failure is not None:
                 raise RecordingError(self.path, f"writing failed: {self._failure!r}")
+            if self._bench_run and _CONTROLLER not in self._ended:
+                self._record_missing_end(cause)
             stats = self.stats()
             self._writer.add_metadata(LOSS_METADATA, _as_metadata({
                 "stopped_utc": _utc_now(), "messages": stats.messages, "lost": stats.lost,
@@ -353,6 +385,7 @@ def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
     :returns: the final counts, also written as the ``recorder.loss`` metadata record.
     """
     stop = stop or threading.Event()
+    parent = os.getppid()
     previous = {}
     if threading.current_thread() is threading.main_thread():
         for signum in (signal.SIGINT, signal.SIGTERM):
@@ -363,7 +396,13 @@ def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
         enders = frozenset(stop_at_end_of)
         recorder = Recorder(session, run_id, Path(path), config,
                             on_end=lambda role: stop.set() if role in enders else None)
-        watcher = watch_alive(session, run_id, stop_when_lost, lambda _role: stop.set())
+        lost: list[str] = []
+
+        def on_lost(role: str) -> None:
+            lost.append(role)
+            stop.set()
+
+        watcher = watch_alive(session, run_id, stop_when_lost, on_lost)
         tap = None
         if can_bus is not None:
             interface, channel = can_bus
@@ -379,7 +418,10 @@ def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
             watcher.undeclare()
             if tap is not None:
                 tap.close()
-            stats = recorder.close()
+            # The controller runs in the supervisor's process: its token gone, or this process
+            # orphaned (its SIGTERM came from PR_SET_PDEATHSIG), is the controller lost.
+            orphaned = os.getppid() != parent
+            stats = recorder.close("controller lost" if lost or orphaned else "recorder stopped")
     finally:
         session.close()
         for signum, handler in previous.items():

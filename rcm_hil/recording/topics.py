@@ -6,6 +6,8 @@ from typing import Literal
 from rcm_hil.recording.schemas import CAN_FRAME, CONTROLLER_STATE, DRIVE_STATUS, LOG, PLANT_TRUTH
 
 CAN_TOPIC = "/can/frames"
+#: The metadata record of a run whose controller vanished without its end-of-run message.
+LOST_METADATA = "run.end.missing"
 
 RouteKind = Literal["json", "can", "metadata", "end"]
 

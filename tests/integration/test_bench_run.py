@@ -5,6 +5,7 @@ import gzip
 import json
 import math
 import os
+import re
 import signal
 import time
 from pathlib import Path
@@ -12,6 +13,7 @@ from pathlib import Path
 import orjson
 import pytest
 
+from drivers.transport.runtime_dir import socket_dir
 from rcm_hil.recording.reader import read_run
 from tests.integration.bench_runs import TIMING_FIELDS, gone, interfere_with_run, kill, rcm_hil
 
@@ -174,3 +176,38 @@ def test_a_paused_process_costs_a_lockstep_run_nothing(tmp_path, role):
     assert "faults: none" in ended.stdout
     golden = orjson.loads(gzip.decompress(GOLDEN.read_bytes()))
     assert _state_values(out) == golden
+
+
+def test_a_killed_controller_leaves_a_file_that_says_so_and_no_files_behind(tmp_path):
+    out = tmp_path / "killed-controller.mcap"
+    run_dir = channel_dir = None
+
+    def kill_the_run(run, children):
+        nonlocal run_dir, channel_dir
+        match = re.match(r"run (\S+): bus rcm_virtual '([^']+)'", run.stdout.readline())
+        assert match, "no start line"
+        run_dir = socket_dir() / match[1]
+        channel_dir = socket_dir() / "can" / match[2]
+        assert run_dir.exists() and channel_dir.exists()
+        kill(run.pid)
+
+    ended = interfere_with_run(out, 60, kill_the_run)
+    assert ended.returncode == -signal.SIGKILL
+    assert all(gone(pid, timeout=10.0) for pid in ended.children.values())
+    assert wait_until_gone(run_dir) and wait_until_gone(channel_dir), (
+        sorted(run_dir.glob("*")) if run_dir.exists() else "",
+        sorted(channel_dir.glob("*")) if channel_dir.exists() else "")
+    log = read_run(out)
+    assert not log.complete
+    assert any(e["name"] == "controller lost" for e in log.channels["/events"])
+    info = rcm_hil("info", str(out))
+    assert info.returncode == 0 and "complete" not in info.stdout.splitlines()[0]
+    assert "controller lost: the run ended without the controller's end-of-run record" in (
+        info.stdout)
+
+
+def wait_until_gone(path: Path, timeout: float = 10.0) -> bool:
+    deadline = time.monotonic() + timeout
+    while path.exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return not path.exists()

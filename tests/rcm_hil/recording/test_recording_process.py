@@ -64,9 +64,11 @@ def test_sigterm_ends_the_file_with_a_valid_summary_and_exact_counts(router, rec
 
     with open(path, "rb") as stream:
         summary = make_reader(stream).get_summary()
-    assert summary.statistics.message_count == 300
+    assert summary.statistics.message_count == 301  # and the recorder's own event
     log = read_run(path)
-    assert log.complete
+    # Stopped before the controller's end-of-run message: all there, but not "complete".
+    assert not log.complete and log.loss is None
+    assert log.metadata["run.end.missing"]["cause"] == "recorder stopped"
     assert [m["seq"] for m in log.channels["/controller/state"]] == list(range(300))
     assert orjson.loads(log.metadata["run"]["pids"]) == {"recorder": process.pid}
     assert orjson.loads(log.metadata["recorder.loss"]["streams"])["/controller/state"] == {

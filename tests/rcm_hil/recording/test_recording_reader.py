@@ -32,15 +32,16 @@ def recording():
     router = open_session(listen=[endpoint], mode="router")
     client = open_session(connect=[endpoint], mode="client")
     path = run_dir / "full.mcap"
-    recorder = Recorder(client, "r1", path, RecorderConfig(chunk_size=4096))
+    ended: list[str] = []
+    recorder = Recorder(client, "r1", path, RecorderConfig(chunk_size=4096), on_end=ended.append)
     wait_subscribed(router, keys.controller_state("r1"))
     publisher = TelemetryPublisher(router, "r1")
     publisher.publish_run_metadata(0.0, {"run_id": "r1"})
     for i in range(MESSAGES):
         publisher.publish_controller_state(i * 0.001, ControllerState(
             V, V, (i * 1e-3, 0.0, 0.0), V, V, V, V, None, None, 0.001, 0.0, 0.0, False))
-    publisher.flush()
-    assert wait_for(lambda: recorder.stats().messages == MESSAGES)
+    publisher.publish_run_end(MESSAGES * 0.001, "controller")  # the run's normal end
+    assert wait_for(lambda: recorder.stats().messages == MESSAGES and ended == ["controller"])
     recorder.close()
     client.close()
     router.close()

@@ -22,7 +22,8 @@ STATE = ControllerState(V, V, V, V, V, V, V, None, None, 0.001, 0.0002, 0.00005,
 
 def test_what_is_published_is_what_is_read_back(router, client, run_dir):
     path = run_dir / "run.mcap"
-    recorder = Recorder(client, "r1", path)
+    ended: list[str] = []
+    recorder = Recorder(client, "r1", path, on_end=ended.append)
     wait_subscribed(router, keys.controller_state("r1"))
     publisher = TelemetryPublisher(router, "r1")
     publisher.publish_run_metadata(0.0, {"run_id": "r1", "config": {"period": 0.001}})
@@ -35,7 +36,8 @@ def test_what_is_published_is_what_is_read_back(router, client, run_dir):
     bus = router.declare_publisher(keys.can_channel("r1", "vcan0"))
     bus.put(encode_burst(9, 0, 100.0, [can.Message(arbitration_id=0x80, is_extended_id=False,
                                                    dlc=0)] * 3))
-    assert wait_for(lambda: recorder.stats().messages == 55)
+    publisher.publish_run_end(0.06, "controller")  # the run's normal end
+    assert wait_for(lambda: recorder.stats().messages == 55 and ended == ["controller"])
     stats = recorder.close()
 
     assert stats.lost == 0 and stats.malformed == 0 and stats.queue_overflow == 0
@@ -206,3 +208,22 @@ def test_log_time_never_decreases_within_a_channel(client, run_dir, monkeypatch)
         written = [message for _, _, message in make_reader(stream).iter_messages()]
     assert [message.sequence for message in written] == [0, 1, 2]
     assert [message.log_time for message in written] == [5_000, 5_000, 9_000]
+
+
+def test_a_run_without_the_controllers_end_is_recorded_as_such(router, client, run_dir):
+    path = run_dir / "lost.mcap"
+    recorder = Recorder(client, "r1", path)
+    wait_subscribed(router, keys.controller_state("r1"))
+    publisher = TelemetryPublisher(router, "r1")
+    publisher.publish_run_metadata(0.0, {"run_id": "r1"})
+    for i in range(20):
+        publisher.publish_controller_state(i * 0.001, STATE)
+    publisher.flush()
+    assert wait_for(lambda: recorder.stats().messages == 20)
+    recorder.close("controller lost")  # no end-of-run message ever came
+
+    log = read_run(path)
+    assert not log.complete and log.loss is None
+    event = log.channels["/events"][-1]
+    assert event["name"] == "controller lost" and "bench time 0.019 s" in event["message"]
+    assert log.metadata["run.end.missing"]["cause"] == "controller lost"

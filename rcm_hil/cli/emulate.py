@@ -91,6 +91,10 @@ def main(args: argparse.Namespace) -> int:
                             args.clock or config.clock.mode, config.clock.period)
         if session is not None:
             telemetry = TelemetryPublisher(session, args.run_id, [])
+            missing = telemetry.wait_subscribed(RECORDER_WAIT_S)
+            if missing:
+                print(f"emulator: the recorder did not subscribe to {', '.join(missing)} "
+                      f"within {RECORDER_WAIT_S:g} s", flush=True)
             emulator.on_sampled = _TruthPublisher(emulator, telemetry)
             token = declare_alive(session, args.run_id, "emulator")
         print(f"emulator: nodes {[d.node for d in config.emulator.drives]} on {interface} "

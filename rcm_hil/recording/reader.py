@@ -23,7 +23,7 @@ from mcap.records import Channel, Footer, Message, Metadata, Schema, Statistics
 from rcm_hil.recording.errors import RecordingError
 from rcm_hil.recording.mcap_scan import Damage, NotMcapError, scan
 from rcm_hil.recording.schemas import MESSAGE_ENCODING
-from rcm_hil.recording.topics import LOST_METADATA
+from rcm_hil.recording.topics import LOSS_METADATA, LOST_METADATA
 
 
 class JsonDecoderFactory(DecoderFactory):
@@ -60,8 +60,8 @@ class RunLog:
 
     channels: topic → decoded messages in file order; metadata: record name → key/value map
     (records of the same name merged, later values winning); statistics: the summary's message
-    counts when the file has them; complete: the file ended with its footer, lost nothing, and
-    its run's controller ended with its end-of-run record (not ``LOST_METADATA``);
+    counts when the file has them; complete: the file ended with its footer, nothing was lost
+    on the way to it or in it, and its run's controller ended with its end-of-run record;
     loss: what was dropped, ``None`` when nothing was; undecoded: topic → messages without a
     decoder for their encoding (not in ``channels``).
     """
@@ -140,9 +140,12 @@ def _assemble(path: str, size: int, items: list, factories: Sequence[DecoderFact
             damage.append(Damage(None, len(message.data), f"undecodable message on "
                                  f"{channel.topic}: {exc}"))
     loss = LossReport(path, size, tuple(damage)) if damage else None
-    # A run whose controller vanished sent what nobody counted: never complete.
+    # A run whose controller vanished sent what nobody counted, and one whose recorder lost
+    # messages lacks them: neither is complete.
+    lost = metadata.get(LOSS_METADATA, {}).get("lost", "0") != "0"
     return RunLog(path, dict(decoded), dict(metadata), statistics,
-                  complete=footer_seen and loss is None and LOST_METADATA not in metadata,
+                  complete=footer_seen and loss is None and not lost
+                  and LOST_METADATA not in metadata,
                   loss=loss, undecoded=dict(undecoded))
 
 

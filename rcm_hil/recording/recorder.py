@@ -39,7 +39,7 @@ from rcm_hil.recording.errors import RecordingError
 from rcm_hil.recording.loss import SeqGapCounter, StreamCount
 from rcm_hil.recording.mcap_writer import McapWriter
 from rcm_hil.recording.schemas import LOG, MESSAGE_ENCODING, SCHEMA_ENCODING, schema_bytes
-from rcm_hil.recording.topics import LOST_METADATA, Route, route
+from rcm_hil.recording.topics import LOSS_METADATA, LOST_METADATA, Route, route
 from rcm_hil.telemetry import keys
 from rcm_hil.telemetry.encoding import encode_event
 from rcm_hil.telemetry.liveliness import declare_alive, watch_alive
@@ -51,7 +51,6 @@ RECORDER_ROLE = "recorder"
 #: record and its final loss report.
 RUN_METADATA = "run"
 RECORDER_METADATA = "recorder"
-LOSS_METADATA = "recorder.loss"
 END_METADATA = "run.end"
 _CONTROLLER = "controller"
 _EVENTS = "/events"

@@ -8,6 +8,8 @@ from rcm_hil.recording.schemas import CAN_FRAME, CONTROLLER_STATE, DRIVE_STATUS,
 CAN_TOPIC = "/can/frames"
 #: The metadata record of a run whose controller vanished without its end-of-run message.
 LOST_METADATA = "run.end.missing"
+#: The recorder's final report: messages written and lost per stream (JSON in "streams").
+LOSS_METADATA = "recorder.loss"
 
 RouteKind = Literal["json", "can", "metadata", "end"]
 

@@ -9,6 +9,7 @@ stopped (the recorder last, so the MCAP gets its summary) and the cause is repor
 import dataclasses
 import getpass
 import importlib.metadata
+import json
 import os
 import platform
 import secrets
@@ -40,7 +41,7 @@ from rcm_hil.loop.pacer import LockstepPacer, RealtimePacer
 from rcm_hil.loop.safety import StopCause
 from rcm_hil.model.nominal import NominalModel
 from rcm_hil.recording.reader import read_metadata
-from rcm_hil.recording.recorder import LOSS_METADATA
+from rcm_hil.recording.topics import LOSS_METADATA
 from rcm_hil.supervisor.bus_budget import check_bus_budget
 from rcm_hil.supervisor.processes import Child, spawn_rcm_hil
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive, watch_alive
@@ -76,8 +77,18 @@ class RunReport:
     cpu_seconds: dict[str, float] = dataclasses.field(default_factory=dict)
 
     @property
+    def recording_missing(self) -> dict[str, int]:
+        """Stream → messages its publisher sent that are not in the file (the recorder's own
+        count against each publisher's): empty for a complete recording."""
+        try:
+            streams = json.loads(self.recording.get("streams", "{}"))
+        except ValueError:
+            return {}
+        return {name: count["lost"] for name, count in streams.items() if count.get("lost")}
+
+    @property
     def exit_code(self) -> int:
-        return 0 if self.failure is None else 1
+        return 0 if self.failure is None and not self.recording_missing else 1
 
 
 def new_run_id(now: datetime) -> str:
@@ -219,6 +230,13 @@ class _Run:
         # Runs on a Zenoh thread: only latch the cause; the loop acts on it next cycle.
         self.stop.set(StopCause("process lost", f"the {role} process disappeared"))
 
+    def check_recording(self) -> None:
+        """Nothing is published before the recorder is subscribed to every topic."""
+        missing = self.telemetry.wait_subscribed(READY_TIMEOUT_S)
+        if missing:
+            raise _RunFailed(f"the recorder did not subscribe to {', '.join(missing)} within "
+                             f"{READY_TIMEOUT_S:g} s")
+
     def publish_metadata(self) -> None:
         self.pids = {"controller": os.getpid(), **{r: c.pid for r, c in self.children.items()}}
         self.telemetry.publish_run_metadata(
@@ -345,6 +363,7 @@ def run_bench(
     }
     try:
         run.start_children()
+        run.check_recording()
         run.publish_metadata()
         system = run.open_system()
         try:

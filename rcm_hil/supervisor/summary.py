@@ -12,10 +12,18 @@ def _ms(seconds: float) -> str:
     return f"{seconds * 1e3:.3f}"
 
 
+def _incomplete(missing: dict[str, int]) -> str:
+    return "RECORDING INCOMPLETE: " + ", ".join(
+        f"{lost} messages missing on {stream}" for stream, lost in missing.items())
+
+
 def verdict(report: RunReport) -> str:
     """How the run ended, in one line: "completed 10,000 cycles, no faults", "PROTECTIVE STOP
     at 0.756 s: velocity limit: …" or "FAILED: …"."""
     outcome = report.outcome
+    missing = report.recording_missing
+    if report.failure is None and outcome is not None and missing:
+        return f"completed {outcome.cycles:,} cycles, no faults; {_incomplete(missing)}"
     if report.failure is None and outcome is not None:
         return f"completed {outcome.cycles:,} cycles, no faults"
     if outcome is not None and outcome.stop is not None:
@@ -85,6 +93,8 @@ def format_summary(report: RunReport, config: BenchConfig) -> str:
     if recording:
         lines.append(f"  recorder: {recording.get('messages', '?')} messages, "
                      f"lost {recording.get('lost', '?')}")
+        if report.recording_missing:
+            lines.append(f"  recorder: {_incomplete(report.recording_missing)}")
     else:
         lines.append("  recorder: the file has no summary (cut); rcm-hil info recovers it")
     lines.append(f"  faults: {report.failure or 'none'}")

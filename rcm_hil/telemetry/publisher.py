@@ -16,6 +16,7 @@ that ends with ``b"\\n"`` at every newline and reads anything else as one messag
 """
 
 import threading
+import time
 from collections.abc import Callable, Iterable, Mapping
 
 import zenoh
@@ -67,6 +68,11 @@ class _Topic:
 
     def undeclare(self) -> None:
         self._publisher.undeclare()
+
+    @property
+    def matched(self) -> bool:
+        """Whether a subscriber of the topic is known to Zenoh's routing."""
+        return self._publisher.matching_status.matching
 
 
 class _BatchedTopic(_Topic):
@@ -153,6 +159,19 @@ class TelemetryPublisher:
                                      f"/drives/{node}/status", drop)
                         for node in nodes}
         self._session = session
+
+    def wait_subscribed(self, timeout: float) -> list[str]:
+        """Wait until every topic of this publisher has a subscriber (the recorder) that Zenoh
+        routes to: a live token says a process is there, this says its subscription arrived,
+        so that nothing published next is lost to start-up. The topics still without one
+        after ``timeout`` s (a hang check)."""
+        topics = [self._controller_state, self._plant_truth, self._events, self._run_metadata,
+                  *self._drives.values()]
+        deadline = time.monotonic() + timeout
+        while (missing := [t.topic for t in topics if not t.matched]) and \
+                time.monotonic() < deadline:
+            time.sleep(0.005)
+        return missing
 
     def publish_controller_state(self, t: float, state: ControllerState) -> int:
         return self._controller_state.add(t, state)

@@ -130,11 +130,10 @@ def pause_for_two_seconds(pid: int) -> None:
 def test_a_paused_recorder_costs_the_recorder_data_not_the_run(tmp_path):
     out = tmp_path / "paused.mcap"
     ended = interfere_with_run(out, 8, lambda run, ch: pause_for_two_seconds(ch["recorder"]))
-    # The control loop went on: no heartbeat loss, no protective stop, a complete file.
-    assert ended.returncode == 0, ended.stdout + ended.stderr
-    assert "faults: none" in ended.stdout
+    # The control loop went on: no heartbeat loss, no protective stop, a finished file.
+    assert "faults: none" in ended.stdout and "completed 8,000 cycles" in ended.stdout
     log = read_run(out)
-    assert log.complete
+    assert log.loss is None and log.statistics is not None
     sent = int(log.metadata["run.end.controller"]["/controller/state"])
     streams = json.loads(log.metadata["recorder.loss"]["streams"])
     counted = streams["/controller/state"]
@@ -142,6 +141,11 @@ def test_a_paused_recorder_costs_the_recorder_data_not_the_run(tmp_path):
     # Whatever did not reach the file is counted as lost, to the message.
     assert counted["received"] == received
     assert received + counted["lost"] == sent == 8000
+    # and a recording that lacks anything says so, and the run's exit status with it.
+    missing = {name: c["lost"] for name, c in streams.items() if c["lost"]}
+    assert (ended.returncode == 1) == bool(missing) == (not log.complete)
+    for name, lost in missing.items():
+        assert f"{lost} messages missing on {name}" in ended.stdout
 
 
 def test_ctrl_c_stops_the_drives_and_finishes_the_file(tmp_path):

@@ -120,3 +120,14 @@ def test_the_measured_bus_load_counts_the_bits_sent_and_received():
                      faults=FaultCounts())
     text = format_summary(dataclasses.replace(report(), bus_stats=stats), CONFIG)
     assert "bus load 75.0% measured" in text  # 1.5 Mbit over 2 s at 1 Mbit/s
+
+
+def test_a_recording_that_lacks_messages_is_named_in_the_verdict_and_the_exit_status():
+    streams = '{"/controller/state": {"received": 1988, "lost": 12}, "/plant/truth": ' \
+              '{"received": 2000, "lost": 0}}'
+    incomplete = report(recording={"messages": "3988", "lost": "12", "streams": streams})
+    text = format_summary(incomplete, CONFIG)
+    expected = ("completed 2,000 cycles, no faults; RECORDING INCOMPLETE: 12 messages missing "
+                "on /controller/state")
+    assert text.splitlines()[0].endswith(expected) and text.splitlines()[-1] == expected
+    assert incomplete.exit_code == 1 and report().exit_code == 0

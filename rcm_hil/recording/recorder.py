@@ -306,8 +306,9 @@ class Recorder:
         except BurstDecodeError:
             self._malformed += 1
             return
-        self._gaps.add(f"{target.topic}/{channel}/{burst.sender}", burst.first_seq,
-                       len(burst.messages))
+        stream = f"{target.topic}/{channel}/{burst.sender}"
+        self._gaps.join(stream, burst.first_seq)  # a member may have sent before we joined
+        self._gaps.add(stream, burst.first_seq, len(burst.messages))
         channel_id = self._channel(target.topic, target.schema)
         publish_time = round(burst.sender_time * _NS_PER_S)
         add_message = self._writer.add_message

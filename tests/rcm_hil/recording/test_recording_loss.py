@@ -24,3 +24,13 @@ def test_ranges_count_every_frame_and_streams_are_separate():
     assert counter.counts() == {"/can/frames/can0/1": StreamCount(5, 2),
                                 "/can/frames/can0/2": StreamCount(1, 0)}
     assert counter.total_lost() == 2
+
+
+def test_a_stream_joined_late_counts_from_its_first_message():
+    # A bus member's frames from before the recorder joined the bus were not sent to it.
+    counter = SeqGapCounter()
+    counter.join("/can/frames/bench/7", 10)
+    counter.add("/can/frames/bench/7", 10, 2)
+    counter.join("/can/frames/bench/7", 14)  # no effect once counting: 12 and 13 are lost
+    counter.add("/can/frames/bench/7", 14, 1)
+    assert counter.counts()["/can/frames/bench/7"] == StreamCount(received=3, lost=2)

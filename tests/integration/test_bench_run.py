@@ -176,10 +176,14 @@ def test_a_paused_process_costs_a_lockstep_run_nothing(tmp_path, role):
     out = tmp_path / f"paused-{role}.mcap"
     ended = interfere_with_run(out, 5, lambda run, children: pause(
         run.pid if role == "controller" else children["emulator"], 0.8))
-    assert ended.returncode == 0, ended.stdout + ended.stderr
-    assert "faults: none" in ended.stdout
+    assert "faults: none" in ended.stdout and "completed 5,000 cycles" in ended.stdout, (
+        ended.stdout + ended.stderr)
     golden = orjson.loads(gzip.decompress(GOLDEN.read_bytes()))
     assert _state_values(out) == golden
+    # The supervisor hosts the run's Zenoh router: pausing it may cost telemetry (publishers
+    # never block the loop), and then the run says so and exits 1; nothing else may fail it.
+    incomplete = "RECORDING INCOMPLETE" in ended.stdout
+    assert ended.returncode == (1 if incomplete else 0), ended.stdout + ended.stderr
 
 
 def test_a_killed_controller_leaves_a_file_that_says_so_and_no_files_behind(tmp_path):

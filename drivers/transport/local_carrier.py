@@ -117,6 +117,15 @@ def _clean_up(directory: Path, channel: str) -> None:
         pass  # busy: whoever holds the lock uses the channel
 
 
+def remove_if_unused(channel: str) -> bool:
+    """Remove local channel ``channel``'s directory if nobody uses it any more (socket files
+    of dead members go first); whether it is gone."""
+    directory = socket_dir() / "can" / channel
+    if directory.exists():
+        _clean_up(directory, channel)
+    return not directory.exists()
+
+
 def _remove_if_unused(directory: Path) -> None:
     """What :func:`_clean_up` does; the caller holds the join lock. Socket files nobody listens
     on (members that died) go first."""

@@ -101,13 +101,17 @@ def main(args: argparse.Namespace) -> int:
               f"{channel!r}, {emulator.clock} clock; Ctrl-C stops", flush=True)
         emulator.run(stop)
     finally:
-        if telemetry is not None:
-            telemetry.publish_run_end(emulator.stats.syncs * emulator.period, "emulator")
-            telemetry.close()
-        if token is not None:
-            token.undeclare()
+        # The bus first: it must leave its channel even when the run's Zenoh router is gone
+        # (a killed supervisor), where the telemetry below may fail.
         port.close()
-        if session is not None:
-            session.close()
+        try:
+            if telemetry is not None:
+                telemetry.publish_run_end(emulator.stats.syncs * emulator.period, "emulator")
+                telemetry.close()
+            if token is not None:
+                token.undeclare()
+        finally:
+            if session is not None:
+                session.close()
     print(f"emulator: stopped after {emulator.stats.syncs} SYNCs", flush=True)
     return 0

@@ -2,11 +2,16 @@
 
 import argparse
 import shutil
+import time
 from pathlib import Path
 
+from drivers.transport.local_carrier import remove_if_unused
 from drivers.transport.runtime_dir import socket_dir
+from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from drivers.transport.zenoh_session import endpoint_is_live, unix_socket_path
 from rcm_hil.recording.recorder import RecorderConfig, run_recorder
+
+ORPHAN_WAIT_S = 5.0  # s for a killed supervisor's socket to close for good
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -39,17 +44,29 @@ def main(args: argparse.Namespace) -> int:
         can_bus=(args.can_interface, args.can_channel) if args.can_interface else None,
     )
     print(f"recorded {stats.messages} messages to {stats.path}, lost {stats.lost}", flush=True)
-    _remove_orphaned_run_dir(args.endpoint, args.run_id)
+    if _remove_orphaned_run_dir(args.endpoint, args.run_id) and \
+            args.can_interface == VIRTUAL_INTERFACE:
+        _remove_orphaned_channel(args.can_channel)
     return 0
 
 
-def _remove_orphaned_run_dir(endpoint: str, run_id: str) -> None:
+def _remove_orphaned_channel(channel: str) -> None:
+    """The run's channel, once the killed supervisor's socket there is closed for good (its
+    process may still be dying, its threads holding the socket, as its children leave)."""
+    deadline = time.monotonic() + ORPHAN_WAIT_S
+    while not remove_if_unused(channel) and time.monotonic() < deadline:
+        time.sleep(0.05)
+
+
+def _remove_orphaned_run_dir(endpoint: str, run_id: str) -> bool:
     """A supervisor that was killed cannot remove its run's directory (its Zenoh socket, the
     resolved configuration): the recorder, the last of the run to go, does, once nobody listens
-    on the run's endpoint any more."""
+    on the run's endpoint any more. Whether it did (the run was orphaned)."""
     path = unix_socket_path(endpoint)
     if path is None or endpoint_is_live(endpoint):
-        return
+        return False
     run_dir = Path(path).parent
-    if run_dir.name == run_id and run_dir.parent == socket_dir():
-        shutil.rmtree(run_dir, ignore_errors=True)
+    if run_dir.name != run_id or run_dir.parent != socket_dir():
+        return False
+    shutil.rmtree(run_dir, ignore_errors=True)
+    return True

@@ -53,6 +53,7 @@ RUN_METADATA = "run"
 RECORDER_METADATA = "recorder"
 END_METADATA = "run.end"
 _CONTROLLER = "controller"
+ORPHAN_GRACE_S = 1.0  # s to tell a dying supervisor from an ordinary stop
 _EVENTS = "/events"
 
 _NS_PER_S = 1_000_000_000
@@ -319,6 +320,10 @@ class Recorder:
 
     # -- life cycle -------------------------------------------------------------------------
 
+    def ended(self, role: str) -> bool:
+        """Whether process ``role``'s end-of-run message has been written."""
+        return role in self._ended
+
     def stats(self) -> RecorderStats:
         """Counts so far (exact once :meth:`close` has returned)."""
         with self._overflow_lock:
@@ -414,13 +419,19 @@ def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
             while not stop.wait(0.1):
                 pass
         finally:
+            # The controller runs in the supervisor's process: its token gone, or this process
+            # orphaned (its SIGTERM came from PR_SET_PDEATHSIG), is the controller lost. A
+            # signal can come while the dying supervisor's other threads still stand: wait a
+            # moment for either before calling it an ordinary stop.
+            deadline = time.monotonic() + ORPHAN_GRACE_S
+            while not (lost or recorder.ended(_CONTROLLER) or os.getppid() != parent) and \
+                    time.monotonic() < deadline:
+                time.sleep(0.02)
+            orphaned = os.getppid() != parent
             token.undeclare()
             watcher.undeclare()
             if tap is not None:
                 tap.close()
-            # The controller runs in the supervisor's process: its token gone, or this process
-            # orphaned (its SIGTERM came from PR_SET_PDEATHSIG), is the controller lost.
-            orphaned = os.getppid() != parent
             stats = recorder.close("controller lost" if lost or orphaned else "recorder stopped")
     finally:
         session.close()

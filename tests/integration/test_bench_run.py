@@ -203,7 +203,7 @@ def test_a_killed_controller_leaves_a_file_that_says_so_and_no_files_behind(tmp_
     assert ended.returncode == -signal.SIGKILL
     assert all(gone(pid, timeout=10.0) for pid in ended.children.values())
     assert wait_until_gone(run_dir) and wait_until_gone(channel_dir), (
-        sorted(run_dir.glob("*")) if run_dir.exists() else "",
+        ended.children, sorted(run_dir.glob("*")) if run_dir.exists() else "",
         sorted(channel_dir.glob("*")) if channel_dir.exists() else "")
     log = read_run(out)
     assert not log.complete

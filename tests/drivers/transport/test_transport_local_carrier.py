@@ -332,6 +332,18 @@ def test_a_process_that_exits_without_shutting_down_its_bus_leaves_without_an_er
     assert not Path(done.stdout.strip()).exists()
 
 
+def test_a_script_that_raises_with_a_bus_open_exits_with_its_traceback(channel_dir: str) -> None:
+    # The carrier's threads are daemons: they never keep an interpreter alive (a hang check).
+    script = ("import can; bus = can.Bus(interface='rcm_virtual', channel='test', "
+              f"directory={channel_dir!r}); bus.send(can.Message(arbitration_id=0x123)); "
+              "raise RuntimeError('the script failed')")
+    done = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True,
+                          text=True, timeout=WAIT)
+    assert done.returncode == 1
+    assert "RuntimeError: the script failed" in done.stderr
+    assert done.stderr.count("Traceback") == 1, done.stderr
+
+
 # -- a member that dies ----------------------------------------------------------------------
 
 

@@ -220,7 +220,7 @@ class LocalCarrier:
         self._epoll.register(self._wake, select.EPOLLIN)
         self._listener = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
         try:
-            with self._join_lock(channel):
+            with _channel_lock(self.directory, channel):
                 self._listener.bind(str(self.path))
                 self._listener.listen(128)
                 pending = [conn for other in sorted(self.directory.glob(f"*{_SOCKET_SUFFIX}"))
@@ -234,11 +234,6 @@ class LocalCarrier:
         self._acceptor.start()
 
     # -- joining ---------------------------------------------------------------------------
-
-    @contextlib.contextmanager
-    def _join_lock(self, channel: str):
-        with _channel_lock(self.directory, channel):
-            yield
 
     def _hello(self, kind: int) -> bytes:
         return _HELLO.pack(0, kind, self.member, os.getpid())

@@ -62,6 +62,12 @@ def make_bus(carrier_kwargs: dict[str, str]) -> Iterator[Callable[..., VirtualCa
 
 
 @pytest.fixture
+def make_local_bus(channel_dir: str) -> Iterator[Callable[..., VirtualCanBus]]:
+    """Buses on the local carrier only, on the test's private channel directory."""
+    yield from _bus_factory({"directory": channel_dir})
+
+
+@pytest.fixture
 def make_zenoh_bus(endpoint: str) -> Iterator[Callable[..., VirtualCanBus]]:
     """Buses on the Zenoh carrier only, for what only it has (router and client roles)."""
     yield from _bus_factory({"endpoint": endpoint})

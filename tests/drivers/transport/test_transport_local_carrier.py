@@ -116,21 +116,15 @@ class Member(Process):
 
 
 @pytest.fixture
-def make_bus(channel_dir: str) -> Iterator[Callable[..., VirtualCanBus]]:
-    """Open buses on the test's private local channel (this module is about the local
-    carrier only: it overrides conftest's fixture of both carriers); all are shut down at the
-    end of the test."""
-    buses: list[VirtualCanBus] = []
-
+def make_bus(make_local_bus: Callable[..., VirtualCanBus]) -> Callable[..., VirtualCanBus]:
+    """This module is about the local carrier only: it overrides conftest's fixture of both
+    carriers with the local one's."""
     def make(**kwargs: object) -> VirtualCanBus:
-        bus = can.Bus(interface="rcm_virtual", channel="test", directory=channel_dir, **kwargs)
+        bus = make_local_bus(**kwargs)
         assert bus.carrier == "local"
-        buses.append(bus)
         return bus
 
-    yield make
-    for bus in buses:
-        bus.shutdown()
+    return make
 
 
 @pytest.fixture

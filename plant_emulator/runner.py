@@ -86,6 +86,7 @@ class Emulator:
         port = self.port
         next_poll = time.monotonic()
         lockstep = self.clock == "lockstep"
+        syncs_at_poll = -1
         while not stop.is_set():
             item = port.recv(max(0.0, next_poll - time.monotonic()))
             now = time.monotonic()
@@ -93,8 +94,12 @@ class Emulator:
                 self.on_item(item, self.bench_time if lockstep else now)
                 # Within half an interval of due, time passes now: while SYNCs come every
                 # period, the polls ride on them instead of waking the process on their own.
+                # In lockstep each SYNC polls already (`on_sync`); this timer only serves while
+                # none come (boot-ups before the first SYNC, after an NMT reset).
                 if now >= next_poll - POLL_INTERVAL_S / 2:
-                    self.on_poll(self.bench_time if lockstep else now)
+                    if not lockstep or self._syncs == syncs_at_poll:
+                        self.on_poll(self.bench_time if lockstep else now)
+                    syncs_at_poll = self._syncs
                     next_poll = now + POLL_INTERVAL_S
             except Exception:  # reception goes on (faults.md): counted, the first one logged
                 self._handler_errors += 1

@@ -84,12 +84,7 @@ class CanPort:
 
     def send(self, frame: Frame) -> None:
         """Send one frame."""
-        if self._send_frames is not None:
-            self._send_frames((frame,))
-        else:
-            self.bus.send(
-                can.Message(arbitration_id=frame.can_id, data=frame.data, is_extended_id=False)
-            )
+        self.send_many((frame,))
 
     def send_many(self, frames: Sequence[Frame], marker: int = 0) -> None:
         """Send frames in order, as one burst on buses that support it, with the cycle marker

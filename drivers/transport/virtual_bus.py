@@ -139,6 +139,11 @@ def _as_float(name: str, value: object) -> float:
         raise ValueError(f"{name}: expected a number, got {value!r}") from None
 
 
+def _remaining(deadline: float | None) -> float | None:
+    """s left until the monotonic ``deadline`` (never negative); None: no deadline."""
+    return None if deadline is None else max(0.0, deadline - time.monotonic())
+
+
 def _payload_bits(payload: bytes, count: int) -> int:
     """Wire bits of a payload's frames (worst-case stuffing), read off their records."""
     bits = 0
@@ -537,8 +542,7 @@ class VirtualCanBus(can.BusABC):
         This bus's own frames are skipped."""
         deadline = None if timeout is None else time.monotonic() + timeout
         while True:
-            item = self._next(None if deadline is None else max(0.0, deadline -
-                                                                time.monotonic()))
+            item = self._next(_remaining(deadline))
             if item is None:
                 return None
             if not isinstance(item, ReceivedMessage):
@@ -552,8 +556,7 @@ class VirtualCanBus(can.BusABC):
             return pending.popleft(), True
         deadline = None if timeout is None else time.monotonic() + timeout
         while True:
-            item = self._next(None if deadline is None else max(0.0, deadline -
-                                                                time.monotonic()))
+            item = self._next(_remaining(deadline))
             if item is None:
                 return None, True
             if isinstance(item, ReceivedMessage):

@@ -159,16 +159,17 @@ class TelemetryPublisher:
                                      f"/drives/{node}/status", drop)
                         for node in nodes}
         self._session = session
+        self._topics: tuple[_Topic, ...] = (
+            self._controller_state, self._plant_truth, self._events, self._run_metadata,
+            *self._drives.values())
 
     def wait_subscribed(self, timeout: float) -> list[str]:
         """Wait until every topic of this publisher has a subscriber (the recorder) that Zenoh
         routes to: a live token says a process is there, this says its subscription arrived,
         so that nothing published next is lost to start-up. The topics still without one
         after ``timeout`` s (a hang check)."""
-        topics = [self._controller_state, self._plant_truth, self._events, self._run_metadata,
-                  *self._drives.values()]
         deadline = time.monotonic() + timeout
-        while (missing := [t.topic for t in topics if not t.matched]) and \
+        while (missing := [t.topic for t in self._topics if not t.matched]) and \
                 time.monotonic() < deadline:
             time.sleep(0.005)
         return missing
@@ -204,8 +205,8 @@ class TelemetryPublisher:
         the recorder counts what was lost at the tail too and knows when it has everything.
         The pending batches go out first, so that every sample counted was sent before it."""
         self.flush()
-        topics = [self._controller_state, self._plant_truth, self._events, *self._drives.values()]
-        sent = {topic.topic: topic.sent for topic in topics if topic.sent}
+        sent = {topic.topic: topic.sent for topic in self._topics
+                if topic.sent and topic is not self._run_metadata}
         end = _Topic(self._session, keys.run_end(self.run_id, role), f"/run/end/{role}",
                      zenoh.CongestionControl.BLOCK)
         end.put(encode_run_end, t, (role, sent))
@@ -215,7 +216,5 @@ class TelemetryPublisher:
         """Publish the pending batches and undeclare every publisher (the session stays open:
         it belongs to the caller)."""
         self.flush()
-        topics = [self._controller_state, self._plant_truth, self._events, self._run_metadata,
-                  *self._drives.values()]
-        for topic in topics:
+        for topic in self._topics:
             topic.undeclare()

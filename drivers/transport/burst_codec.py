@@ -27,6 +27,8 @@ VERSION = 2
 HEADER = struct.Struct("<BBHQQdI")
 FRAME = struct.Struct("<IBB8s")
 _unpack_header = HEADER.unpack_from
+_SENDER_TIME = struct.Struct("<d")
+_SENDER_TIME_OFFSET = 20  # magic, version, count, sender, first seq: 1 + 1 + 2 + 8 + 8 bytes
 MAX_FRAMES_PER_BURST = 0xFFFF
 
 FLAG_EXTENDED = 0x01
@@ -135,6 +137,14 @@ def decode_header(payload: bytes) -> BurstHeader:
         raise BurstDecodeError(f"{count} frames need {HEADER.size + FRAME.size * count} bytes, "
                                f"payload has {len(payload)}")
     return BurstHeader(sender, first_seq, count, sender_time, marker)
+
+
+def sender_time_of(payload: bytes) -> float:
+    """A payload's sender time (s since the epoch) without checking it; 0.0 for one too short
+    to hold a header (its decoding will say what is wrong with it)."""
+    if len(payload) < HEADER.size:
+        return 0.0
+    return _SENDER_TIME.unpack_from(payload, _SENDER_TIME_OFFSET)[0]
 
 
 def iter_frames(payload: bytes) -> Iterator[tuple[int, int, int, bytes]]:

@@ -21,6 +21,7 @@ TAP_SENDER = 0  # frames read one by one carry no sender id: the tap numbers the
 # third of the tap's CPU), and the bus queues them meanwhile (a local member's connections hold
 # thousands of payloads, a SocketCAN receive queue hundreds of frames).
 POLL_INTERVAL = 0.005
+_MAX_PER_READ = 1000  # payloads put in order at a time (a 1 kHz bench sends ~15 per read)
 
 
 class BusTap:
@@ -28,7 +29,10 @@ class BusTap:
     :data:`POLL_INTERVAL`, and calls ``on_payload`` with every burst payload
     (:mod:`drivers.transport.burst_codec`), in the order received.
 
-    Through ``bus.recv_payload`` when the bus has it: the payloads as received, unfiltered.
+    Through ``bus.recv_payload`` when the bus has it: the payloads as received, unfiltered,
+    what one read finds in the order they were sent (:func:`burst_codec.sender_time_of`): each
+    sender's connection is in order, but an answer can be read before the frame it answers,
+    which came on another.
     Otherwise through ``bus.recv``: a one-frame burst per frame (sender :data:`TAP_SENDER`,
     consecutive sequence numbers from 0, the frame's receive timestamp as sender time), error
     frames included; CAN FD frames, which bursts cannot carry, are counted in ``skipped``.
@@ -60,12 +64,14 @@ class BusTap:
                 pass
 
     def _pump_payload(self) -> bool:
-        """Hand on the next payload the bus holds; False when it holds none."""
-        payload = self.bus.recv_payload(0.0)
-        if payload is None:
-            return False
-        self._on_payload(payload)
-        return True
+        """Hand on what the bus holds, oldest first; False when it holds none."""
+        recv, payloads = self.bus.recv_payload, []
+        while len(payloads) < _MAX_PER_READ and (payload := recv(0.0)) is not None:
+            payloads.append(payload)
+        payloads.sort(key=burst_codec.sender_time_of)  # stable: a sender's order stays
+        for payload in payloads:
+            self._on_payload(payload)
+        return bool(payloads)
 
     def _pump_frame(self) -> bool:
         """Hand on the next frame the bus holds as a burst; False when it holds none."""

@@ -10,6 +10,7 @@ from drivers.transport.runtime_dir import socket_dir
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from drivers.transport.zenoh_session import endpoint_is_live, unix_socket_path
 from rcm_hil.recording.recorder import RecorderConfig, run_recorder
+from rcm_hil.recording.time_base import TimeBase
 
 ORPHAN_WAIT_S = 5.0  # s for a killed supervisor's socket to close for good
 
@@ -29,6 +30,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         help="its channel, e.g. bench or can0")
     parser.add_argument("--flush-interval", type=float, default=RecorderConfig.flush_interval,
                         metavar="S", help="close a chunk at least this often, s")
+    parser.add_argument("--start-ns", type=int, metavar="NS",
+                        help="the run's UTC start (bench time 0), ns since the epoch; default: "
+                             "from the run's metadata (every log_time is start + bench time)")
+    parser.add_argument("--period", type=float, metavar="S",
+                        help="the run's control period, s (a CAN frame's bench time counts "
+                             "SYNCs); default: from the run's metadata")
     parser.set_defaults(handler=main)
 
 
@@ -42,6 +49,7 @@ def main(args: argparse.Namespace) -> int:
         stop_when_lost=("supervisor",),
         stop_at_end_of=("controller",),
         can_bus=(args.can_interface, args.can_channel) if args.can_interface else None,
+        time_base=None if args.start_ns is None else TimeBase(args.start_ns, args.period),
     )
     print(f"recorded {stats.messages} messages to {stats.path}, lost {stats.lost}", flush=True)
     if _remove_orphaned_run_dir(args.endpoint, args.run_id) and \

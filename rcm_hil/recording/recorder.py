@@ -1,6 +1,6 @@
 """The recorder: every Zenoh sample of a run into one MCAP file, robust to being killed.
 
-Threads: Zenoh's callbacks and the bus taps only stamp each payload with its arrival time and
+Threads: Zenoh's callbacks and the bus taps only stamp each payload with its send time and
 append it to an inbox (never block: a full inbox drops and counts). One writer thread takes what
 the inbox holds every 20 ms — no wake-up per payload, which cost more than the writing — splits
 each payload into its samples (a telemetry batch at its newlines, a burst into one message per
@@ -9,9 +9,12 @@ and closes the open chunk every ``flush_interval`` so that a SIGKILL or a power 
 most that much. ``close()`` drains the inbox, writes the loss report as a metadata record and
 the summary.
 
-Message times: ``log_time`` is the payload's arrival at the recorder (wall clock, ns; a bus tap
-reads every 5 ms), never decreasing within a channel; ``publish_time`` the sample's bench time
-``t`` (a CAN frame's sender time).
+Message times (:mod:`rcm_hil.recording.time_base`): ``log_time`` is the run's UTC start plus
+the message's bench time ``t`` (a CAN frame's: its cycle's), never decreasing within a channel;
+``publish_time`` the sender's wall clock when it sent the message (a telemetry batch's
+:data:`~rcm_hil.telemetry.publisher.SENT_AT` attachment, a burst's sender time; the arrival here
+for a sample without one). A ``/events`` message's ``foxglove.Log.timestamp`` is set to its
+``log_time``: the one field the recorder changes, so that Foxglove shows the event at its date.
 """
 
 import collections
@@ -34,17 +37,18 @@ from mcap.writer import LIBRARY_IDENTIFIER
 from drivers.transport.burst_codec import BurstDecodeError
 from drivers.transport.bus_tap import BusTap
 from drivers.transport.zenoh_session import ZenohMode, open_session
-from rcm_hil.recording.can_frames import split_burst
+from rcm_hil.recording.can_frames import CanChannel
 from rcm_hil.recording.errors import RecordingError
 from rcm_hil.recording.loss import SeqGapCounter, StreamCount
 from rcm_hil.recording.mcap_writer import McapWriter
-from rcm_hil.recording.schemas import LOG, MESSAGE_ENCODING, SCHEMA_ENCODING, schema_bytes
-from rcm_hil.recording.topics import LOSS_METADATA, LOST_METADATA, Route, route
+from rcm_hil.recording.schemas import CAN_FRAME, LOG, MESSAGE_ENCODING, SCHEMA_ENCODING, schema_bytes
+from rcm_hil.recording.time_base import TimeBase
+from rcm_hil.recording.topics import CAN_TOPIC, LOSS_METADATA, LOST_METADATA, Route, route
 from rcm_hil.telemetry import keys
 from rcm_hil.telemetry.encoding import encode_event
 from rcm_hil.telemetry.liveliness import declare_alive, watch_alive
 from rcm_hil.telemetry.messages import Event
-from rcm_hil.telemetry.publisher import SAMPLE_END
+from rcm_hil.telemetry.publisher import SAMPLE_END, SENT_AT
 
 RECORDER_ROLE = "recorder"
 #: Metadata record names: the run's own (published by the supervisor), the recorder's start
@@ -103,6 +107,12 @@ def _utc_now() -> str:
     return datetime.now(UTC).isoformat(timespec="milliseconds")
 
 
+def _stamped(event: dict, log_time: int) -> bytes:
+    """A ``foxglove.Log`` message whose ``timestamp`` is ``log_time`` (ns)."""
+    event["timestamp"] = {"sec": log_time // _NS_PER_S, "nsec": log_time % _NS_PER_S}
+    return orjson.dumps(event)
+
+
 def _as_metadata(values: Mapping[str, object]) -> dict[str, str]:
     """An MCAP metadata map: strings as they are, anything else as JSON text."""
     return {str(key): value if isinstance(value, str) else orjson.dumps(value).decode()
@@ -117,19 +127,23 @@ class Recorder:
     :param metadata: extra entries for the recorder's own metadata record.
     :param on_end: called (on the writer thread) with the role of each process whose
         ``run/end`` message was written: everything that process published before it is in.
+    :param time_base: the run's UTC start and period (the supervisor gives them to its
+        recorder). Without it, the run's metadata gives them when it comes, and until then (or
+        for a recording that is not of a bench run) the recorder's start, no period.
     """
 
     def __init__(self, session: zenoh.Session, run_id: str, path: str | os.PathLike[str],
                  config: RecorderConfig = RecorderConfig(), *, can_keys: Iterable[str] = (),
                  metadata: Mapping[str, object] | None = None,
-                 on_end: Callable[[str], None] | None = None) -> None:
+                 on_end: Callable[[str], None] | None = None,
+                 time_base: TimeBase | None = None) -> None:
         self.run_id = run_id
         self._on_end = on_end
         self.path = str(path)
         self._config = config
         # deque.append and popleft are atomic: the receivers' threads and the writer share it
         # without a lock or a condition to signal.
-        self._inbox: collections.deque[tuple[str, bytes, int]] = collections.deque()
+        self._inbox: collections.deque[tuple[str, bytes, int]] = collections.deque()  # +sent
         self._stopping = threading.Event()
         self._overflow = 0
         self._overflow_lock = threading.Lock()
@@ -144,6 +158,10 @@ class Recorder:
         self._bench_run = False  # the run's metadata came: a bench run, with a controller
         self._ended: set[str] = set()  # roles whose end-of-run message was written
         self._last_log_time: dict[str, int] = {}
+        self._time_base = time_base or TimeBase(time.time_ns())
+        self._time_base_given = time_base is not None
+        self._latest_t = 0.0  # the newest bench time of any sample, s
+        self._can: dict[str, CanChannel] = {}
         self._prefix = keys.run_prefix(run_id) + "/"
         self._file = open(self.path, "wb")  # noqa: SIM115 - open until close()
         self._writer = McapWriter(self._file, config.chunk_size,
@@ -154,7 +172,10 @@ class Recorder:
             "started_utc": _utc_now(), "key_exprs": list(key_exprs),
             "flush_interval_s": config.flush_interval, "python": platform.python_version(),
             "rcm_hil": version("rcm-hil"), "eclipse_zenoh": version("eclipse-zenoh"),
-            "mcap": version("mcap"), **(metadata or {})}))
+            "mcap": version("mcap"),
+            **({"time_base_ns": time_base.start_ns, "period_s": time_base.period}
+               if time_base is not None else {}),
+            **(metadata or {})}))
         self._writer.flush()
         self._thread = threading.Thread(target=self._write_loop, name="mcap-writer",
                                         daemon=True)
@@ -166,16 +187,23 @@ class Recorder:
     # -- receivers' side: must never block --------------------------------------------------
 
     def _on_sample(self, sample: zenoh.Sample) -> None:
-        self.ingest(str(sample.key_expr), sample.payload.to_bytes())
+        attachment = sample.attachment
+        sent = None
+        if attachment is not None:
+            stamp = attachment.to_bytes()
+            if len(stamp) == SENT_AT.size:
+                sent = SENT_AT.unpack(stamp)[0]
+        self.ingest(str(sample.key_expr), sample.payload.to_bytes(), sent)
 
-    def ingest(self, key: str, payload: bytes) -> None:
-        """Record ``payload`` as if it had come on Zenoh key ``key`` (a bus tap's bursts);
-        never blocks, may be called from any thread."""
+    def ingest(self, key: str, payload: bytes, sent_ns: int | None = None) -> None:
+        """Record ``payload`` as if it had come on Zenoh key ``key`` (a bus tap's bursts),
+        sent at ``sent_ns`` (wall clock, ns; None: now, as it arrives); never blocks, may be
+        called from any thread."""
         if len(self._inbox) >= self._config.queue_size:
             with self._overflow_lock:
                 self._overflow += 1
             return
-        self._inbox.append((key, payload, time.time_ns()))
+        self._inbox.append((key, payload, time.time_ns() if sent_ns is None else sent_ns))
 
     # -- writer thread ----------------------------------------------------------------------
 
@@ -189,7 +217,9 @@ class Recorder:
                 # What is there now, not until empty: the flush timer must get its turn.
                 for _ in range(len(inbox)):
                     self._write_payload(*inbox.popleft())
-                if stopping and not inbox:
+                done = stopping and not inbox
+                self._write_frames(final=done)
+                if done:
                     return
                 if time.monotonic() >= next_flush:
                     self._flush_to_disk()
@@ -226,21 +256,24 @@ class Recorder:
             self._channels[topic] = channel_id
         return channel_id
 
-    def _write_payload(self, key: str, payload: bytes, arrival: int) -> None:
+    def _write_payload(self, key: str, payload: bytes, sent: int) -> None:
         target, name = self._route(key)
-        # Two receivers (a tap and Zenoh) or a wall clock stepped back could stamp a later
-        # payload earlier: log_time stays monotonic per channel, as readers expect.
-        log_time = max(arrival, self._last_log_time.get(target.topic, 0))
-        self._last_log_time[target.topic] = log_time
         if target.kind == "can":
-            self._write_burst(target, name, payload, log_time)
+            self._write_burst(target, name, payload)
         elif payload.endswith(SAMPLE_END):  # a batch (rcm_hil.telemetry.publisher)
             for sample in payload[:-1].split(SAMPLE_END):
-                self._write_sample(target, sample, log_time)
+                self._write_sample(target, sample, sent)
         else:
-            self._write_sample(target, payload, log_time)
+            self._write_sample(target, payload, sent)
 
-    def _write_sample(self, target: Route, payload: bytes, log_time: int) -> None:
+    def _log_time(self, topic: str, t: float) -> int:
+        # Publishers send in bench order; one that did not (or two on a topic) must still not
+        # make log_time go back within a channel, as readers expect.
+        log_time = max(self._time_base.log_time(t), self._last_log_time.get(topic, 0))
+        self._last_log_time[topic] = log_time
+        return log_time
+
+    def _write_sample(self, target: Route, payload: bytes, sent: int) -> None:
         try:
             message = orjson.loads(payload)
         except orjson.JSONDecodeError:
@@ -253,6 +286,7 @@ class Recorder:
         if numbered:
             self._gaps.add(target.topic, seq)
             self._last_seen[target.topic] = (seq, t)
+            self._latest_t = max(self._latest_t, t)
         if target.kind == "end":
             self._end_of(message)
             return
@@ -263,13 +297,26 @@ class Recorder:
                 return
             self._writer.add_metadata(RUN_METADATA, _as_metadata(content))
             self._bench_run = True
+            self._learn_time_base(content)
             return
-        # Bench time is the publish time; unnumbered messages only have their arrival time.
-        publish_time = round(t * _NS_PER_S) if numbered and t >= 0 else log_time
+        # A message without a bench time of its own is put at the newest one seen.
+        log_time = self._log_time(target.topic, t if numbered and t >= 0 else self._latest_t)
+        if target.topic == _EVENTS:
+            payload = _stamped(message, log_time)
         self._writer.add_message(self._channel(target.topic, target.schema), log_time, payload,
-                                 publish_time=publish_time,
-                                 sequence=seq & 0xFFFFFFFF if numbered else 0)
+                                 publish_time=sent, sequence=seq & 0xFFFFFFFF if numbered else 0)
         self._messages += 1
+
+    def _learn_time_base(self, metadata: dict) -> None:
+        """The run's start and period from its metadata, unless the recorder was given them."""
+        if self._time_base_given:
+            return
+        start, config = metadata.get("start_ns"), metadata.get("config")
+        clock = config.get("clock") if isinstance(config, dict) else None
+        period = clock.get("period") if isinstance(clock, dict) else None
+        if isinstance(start, int) and start > 0:
+            known = isinstance(period, float) and period > 0
+            self._time_base = TimeBase(start, period if known else None)
 
     def _end_of(self, message: dict) -> None:
         role, sent = message.get("role"), message.get("sent")
@@ -292,31 +339,41 @@ class Recorder:
         text = (f"{cause}: the run ended without the controller's end-of-run record; the "
                 f"controller was last heard of at bench time {last:.3f} s")
         seq = self._last_seen.get(_EVENTS, (-1, 0.0))[0] + 1
-        now = time.time_ns()
-        self._writer.add_message(
-            self._channel(_EVENTS, LOG["title"]), now,
-            encode_event(seq, last, Event("error", cause, text)), publish_time=now,
-            sequence=seq)
+        log_time = self._log_time(_EVENTS, last)
+        event = orjson.loads(encode_event(seq, last, Event("error", cause, text)))
+        self._writer.add_message(self._channel(_EVENTS, LOG["title"]), log_time,
+                                 _stamped(event, log_time), publish_time=time.time_ns(),
+                                 sequence=seq)
         self._messages += 1
         self._writer.add_metadata(LOST_METADATA, _as_metadata(
             {"cause": cause, "last_bench_time": last, "message": text}))
 
-    def _write_burst(self, target: Route, channel: str, payload: bytes, log_time: int) -> None:
+    def _write_burst(self, target: Route, channel: str, payload: bytes) -> None:
+        can = self._can.get(channel)
+        if can is None:
+            can = self._can[channel] = CanChannel(channel)
         try:
-            burst = split_burst(channel, payload)
+            burst = can.add(payload, self._time_base)
         except BurstDecodeError:
             self._malformed += 1
             return
         stream = f"{target.topic}/{channel}/{burst.sender}"
         self._gaps.join(stream, burst.first_seq)  # a member may have sent before we joined
-        self._gaps.add(stream, burst.first_seq, len(burst.messages))
-        channel_id = self._channel(target.topic, target.schema)
-        publish_time = round(burst.sender_time * _NS_PER_S)
-        add_message = self._writer.add_message
-        for index, frame in enumerate(burst.messages):
-            add_message(channel_id, log_time, frame, publish_time=publish_time,
-                        sequence=(burst.first_seq + index) & 0xFFFFFFFF)
-        self._messages += len(burst.messages)
+        self._gaps.add(stream, burst.first_seq, burst.count)
+        self._messages += burst.count
+
+    def _write_frames(self, final: bool = False) -> None:
+        """Write the CAN frames their channels release (:mod:`rcm_hil.recording.can_frames`)."""
+        for can in self._can.values():
+            frames = can.release(self._time_base, final)
+            if not frames:
+                continue
+            channel_id = self._channel(CAN_TOPIC, CAN_FRAME["title"])
+            add_message, log_time = self._writer.add_message, self._log_time
+            for t, sender_time, seq, message in frames:
+                add_message(channel_id, log_time(CAN_TOPIC, t), message,
+                            publish_time=round(sender_time * _NS_PER_S),
+                            sequence=seq & 0xFFFFFFFF)
 
     # -- life cycle -------------------------------------------------------------------------
 
@@ -374,13 +431,15 @@ def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
                  config: RecorderConfig = RecorderConfig(),
                  stop_when_lost: Iterable[str] = (),
                  stop_at_end_of: Iterable[str] = (),
-                 can_bus: tuple[str, str] | None = None) -> RecorderStats:
+                 can_bus: tuple[str, str] | None = None,
+                 time_base: TimeBase | None = None) -> RecorderStats:
     """Record run ``run_id`` into ``path`` until ``stop`` is set, SIGINT or SIGTERM arrives,
     one of the roles ``stop_when_lost`` (e.g. ``("supervisor",)``) loses its token, or the
     ``run/end`` message of one of the roles ``stop_at_end_of`` has been written.
     ``can_bus`` = (python-can interface, channel) also records every frame of that bus, which
     the recorder joins as a member (:class:`~drivers.transport.bus_tap.BusTap`): the run's
-    virtual bus (``rcm_virtual``) as well as a real one.
+    virtual bus (``rcm_virtual``) as well as a real one. ``time_base``: the run's start and
+    period (:class:`Recorder`).
 
     Opens its own session on ``endpoint`` (a client of the run's router by default), declares
     ``alive/recorder`` once subscribed and joined to the bus — the supervisor's readiness
@@ -400,7 +459,8 @@ def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
     try:
         enders = frozenset(stop_at_end_of)
         recorder = Recorder(session, run_id, Path(path), config,
-                            on_end=lambda role: stop.set() if role in enders else None)
+                            on_end=lambda role: stop.set() if role in enders else None,
+                            time_base=time_base)
         lost: list[str] = []
 
         def on_lost(role: str) -> None:

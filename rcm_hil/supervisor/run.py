@@ -141,10 +141,11 @@ def _versions() -> dict[str, str]:
 class _Run:
     """The resources of one run, released in reverse order whatever happens."""
 
-    def __init__(self, config: BenchConfig, mcap_path: Path, run_id: str) -> None:
+    def __init__(self, config: BenchConfig, mcap_path: Path, run_id: str, start_ns: int) -> None:
         self.config = config
         self.mcap_path = mcap_path
         self.run_id = run_id
+        self.start_ns = start_ns  # UTC time of bench time 0, ns: the recording's time base
         self.channel = run_channel(config, run_id)
         self.master_lock: MasterLock | None = None
         self.run_dir = socket_dir() / run_id
@@ -183,6 +184,10 @@ class _Run:
                 str(self.mcap_path),
                 "--flush-interval",
                 str(self.config.recording.flush_interval),
+                "--start-ns",
+                str(self.start_ns),
+                "--period",
+                repr(self.config.clock.period),
                 *self._can_tap_arguments(),
             ],
             Path(f"{logs}.recorder.log"),
@@ -249,7 +254,8 @@ class _Run:
                 "host": socket.gethostname(),
                 "user": getpass.getuser(),
                 "pids": self.pids,
-                "started": datetime.now(UTC).isoformat(),
+                "started": datetime.fromtimestamp(self.start_ns / 1e9, UTC).isoformat(),
+                "start_ns": self.start_ns,
             },
         )
 
@@ -336,7 +342,8 @@ def run_bench(
 
     Bad input (trajectory outside the envelope, a bus budget that cannot fit) raises before
     anything starts."""
-    now = datetime.now(UTC)
+    start_ns = time.time_ns()
+    now = datetime.fromtimestamp(start_ns / 1e9, UTC)
     trajectory = build_trajectory(config.trajectory)  # a CSV file is read once, here
     check_envelope(trajectory, config.duration, config.envelope)
     load = check_bus_budget(config)
@@ -344,7 +351,7 @@ def run_bench(
         raise ConfigError("configuration", "bus.interface", problem)
     mcap_path = mcap_path or default_mcap_path(config, now)
     check_output(mcap_path)
-    run = _Run(config, mcap_path, new_run_id(now))
+    run = _Run(config, mcap_path, new_run_id(now), start_ns)
     if announce is not None:
         announce(RunStart(run.run_id, config.bus.interface, run.channel, mcap_path))
     start = time.monotonic()

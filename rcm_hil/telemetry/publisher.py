@@ -13,8 +13,12 @@ Batch wire format: the samples' JSON bytes in ``seq`` order, each followed by ``
 message plus its newline; the rare topics (events, drive status, run metadata and end) are
 published at once as one JSON message each, without a newline. A subscriber splits a payload
 that ends with ``b"\\n"`` at every newline and reads anything else as one message.
+
+Every payload carries the wall clock it was sent at as its Zenoh attachment (:data:`SENT_AT`),
+the recording's ``publish_time``: the samples themselves carry bench time only.
 """
 
+import struct
 import threading
 import time
 from collections.abc import Callable, Iterable, Mapping
@@ -37,11 +41,17 @@ DEFAULT_NODES: tuple[int, ...] = (5, 6, 7)
 #: sees a sample within about 20 ms).
 BATCH_INTERVAL = 0.010
 SAMPLE_END = b"\n"
+#: The attachment of every payload: ``time.time_ns()`` when it was put (i64, little endian).
+SENT_AT = struct.Struct("<q")
 # Bench times are multiples of the period computed in floating point: without a margin a batch
 # that spans exactly the interval could be judged a rounding error short of it.
 _SPAN_TOLERANCE = 1e-9  # s
 
 Encode = Callable[[int, float, object], bytes]
+
+
+def _sent_now() -> bytes:
+    return SENT_AT.pack(time.time_ns())
 
 
 class _Topic:
@@ -63,7 +73,7 @@ class _Topic:
         with self._lock:
             seq = self.sent
             self.sent = seq + 1
-        self._publisher.put(encode(seq, t, value))
+        self._publisher.put(encode(seq, t, value), attachment=_sent_now())
         return seq
 
     def undeclare(self) -> None:
@@ -116,7 +126,8 @@ class _BatchedTopic(_Topic):
     def _send(self) -> None:
         encode = self._encode
         self._publisher.put(b"".join([encode(seq, t, value) + SAMPLE_END
-                                      for seq, t, value in self._pending]))
+                                      for seq, t, value in self._pending]),
+                            attachment=_sent_now())
         self._pending.clear()
 
 

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import orjson
 import pytest
+from mcap.reader import make_reader
 
 from drivers.transport.runtime_dir import socket_dir
 from rcm_hil.recording.reader import read_run
@@ -60,6 +61,33 @@ def test_lockstep_run_records_every_cycle_frame_and_truth(lockstep_run):
     assert "config" in run and "versions" in run and run["run_id"]
     # The recording holds exactly what the controller says it sent.
     assert int(log.metadata["run.end.controller"]["/controller/state"]) == len(states)
+
+
+def test_every_message_is_at_the_runs_start_plus_its_bench_time(lockstep_run):
+    out, result = lockstep_run
+    assert result.returncode == 0, result.stdout + result.stderr
+    start_ns = int(read_run(out).metadata["run"]["start_ns"])
+    started = os.stat(out).st_mtime_ns
+    first: dict[str, int] = {}
+    last: dict[str, int] = {}
+    counts: dict[str, int] = {}
+    with open(out, "rb") as stream:
+        for _, channel, message in make_reader(stream).iter_messages(log_time_order=False):
+            topic = channel.topic
+            data = orjson.loads(message.data)
+            assert message.log_time == start_ns + round(data["t"] * 1e9), (topic, data)
+            assert message.log_time >= last.get(topic, 0), topic  # monotonic per channel
+            last[topic] = message.log_time
+            first.setdefault(topic, message.log_time)
+            # The sender's wall clock: from the run's start to the file's last write.
+            assert start_ns <= message.publish_time <= started, (topic, data)
+            if topic == "/events":
+                stamp = data["timestamp"]
+                assert stamp["sec"] * 1_000_000_000 + stamp["nsec"] == message.log_time
+            counts[topic] = counts.get(topic, 0) + 1
+    assert {"/controller/state", "/plant/truth", "/can/frames", "/events"} <= set(counts)
+    # 5,000 cycles of 1 ms: 4.999 s from the first to the last, whatever the wall clock did.
+    assert last["/controller/state"] - first["/controller/state"] == 4_999_000_000
 
 
 def _state_values(path):
@@ -112,7 +140,7 @@ def test_recorder_killed_mid_run_stops_safely_and_file_recovers(tmp_path):
     out = tmp_path / "cut.mcap"
     ended = interfere_with_run(out, 60, lambda run, children: kill(children["recorder"]))
     assert ended.returncode == 1, ended.stdout + ended.stderr
-    assert "recorder" in ended.stdout
+    assert "recorder process killed by SIGKILL during the run" in ended.stdout, ended.stdout
     log = read_run(out)
     assert not log.complete
     assert log.loss is not None

@@ -55,6 +55,22 @@ def test_payloads_of_a_burst_carrier_are_handed_on_unchanged() -> None:
     assert bus.shut
 
 
+def test_what_one_read_finds_is_handed_on_in_the_order_it_was_sent() -> None:
+    bus = PayloadBus()
+    sync = [can.Message(arbitration_id=0x080, dlc=0, is_extended_id=False)]
+    answer = [can.Message(arbitration_id=0x185, data=bytes(8), is_extended_id=False)]
+    # The drive's answer came in on its connection before the master's SYNC on another.
+    master = [encode_burst(0x51, k, 10.0 + k, sync) for k in range(3)]
+    drive = [encode_burst(0x52, k, 10.5 + k, answer) for k in range(3)]
+    for payload in [*drive, *master]:
+        bus.inbox.put(payload)
+    payloads: list[bytes] = []
+    tap = BusTap(bus, payloads.append)
+    assert wait_for(lambda: len(payloads) == 6)
+    tap.close()
+    assert payloads == [master[0], drive[0], master[1], drive[1], master[2], drive[2]]
+
+
 def test_every_frame_becomes_a_one_frame_burst_in_order() -> None:
     payloads: list[bytes] = []
     tap = BusTap.open("virtual", "tap-order", payloads.append)

@@ -11,6 +11,7 @@ from drivers.transport.burst_codec import encode_burst
 from rcm_hil.recording.loss import StreamCount
 from rcm_hil.recording.reader import read_run
 from rcm_hil.recording.recorder import Recorder
+from rcm_hil.recording.time_base import TimeBase
 from rcm_hil.telemetry import keys
 from rcm_hil.telemetry.encoding import encode_controller_state
 from rcm_hil.telemetry.messages import ControllerState, DriveStatus, Emcy, Event, PlantTruth
@@ -65,20 +66,83 @@ def test_what_is_published_is_what_is_read_back(router, client, run_dir):
     assert topics["/controller/state"].message_encoding == "json"
 
 
+START_NS = 1_765_000_000_000_000_000  # a UTC time in December 2025, ns
+TIME_BASE = TimeBase(START_NS, 0.001)
+
+
 def test_payloads_are_written_unchanged(router, client, run_dir):
     path = run_dir / "raw.mcap"
-    recorder = Recorder(client, "r1", path)
+    recorder = Recorder(client, "r1", path, time_base=TIME_BASE)
     key = keys.controller_state("r1")
     wait_subscribed(router, key)
     # Unusual but valid JSON spacing and key order: re-encoding would normalise it.
     payload = b'{ "t": 0.5,  "seq": 0, "extra": [1, 2] }'
-    router.put(key, payload)
+    before = time.time_ns()
+    router.put(key, payload)  # no attachment: published at its arrival
     assert wait_for(lambda: recorder.stats().messages == 1)
     recorder.close()
     with open(path, "rb") as stream:
         [(_, _, message)] = list(make_reader(stream).iter_messages())
     assert message.data == payload
-    assert message.sequence == 0 and message.publish_time == 500_000_000
+    assert message.sequence == 0 and message.log_time == START_NS + 500_000_000
+    assert before <= message.publish_time <= time.time_ns()
+
+
+def test_times_are_the_runs_start_plus_bench_time_and_the_senders_wall_clock(
+        router, client, run_dir):
+    path = run_dir / "times.mcap"
+    ended: list[str] = []
+    recorder = Recorder(client, "r1", path, time_base=TIME_BASE, on_end=ended.append)
+    wait_subscribed(router, keys.run_end("r1", "controller"))
+    publisher = TelemetryPublisher(router, "r1", nodes=())
+    before = time.time_ns()
+    for k in range(30):
+        publisher.publish_controller_state(k * 0.001, STATE)
+    publisher.publish_event(0.0295, Event("info", "bench", "half way"))
+    bus = router.declare_publisher(keys.can_channel("r1", "bench"))
+    bus.put(encode_burst(9, 0, 1_700_000_000.25, [
+        can.Message(arbitration_id=0x080, is_extended_id=False, dlc=0)] * 2))
+    publisher.publish_run_end(0.03, "controller")
+    assert wait_for(lambda: ended == ["controller"])
+    recorder.close()
+    after = time.time_ns()
+    with open(path, "rb") as stream:
+        written = [(channel.topic, orjson.loads(message.data), message)
+                   for _, channel, message in make_reader(stream).iter_messages()]
+    assert len(written) == 33
+    for topic, data, message in written:
+        assert message.log_time == START_NS + round(data["t"] * 1e9), topic
+        if topic == "/can/frames":
+            assert message.publish_time == round(1_700_000_000.25 * 1e9)  # its sender time
+        else:
+            assert before <= message.publish_time <= after, topic  # the batch's send time
+    [(_, event, message)] = [w for w in written if w[0] == "/events"]
+    stamp = event["timestamp"]
+    assert stamp["sec"] * 1_000_000_000 + stamp["nsec"] == message.log_time
+    assert [data["t"] for topic, data, _ in written if topic == "/can/frames"] == [0.0, 0.001]
+
+
+def test_without_a_time_base_the_runs_metadata_gives_it(router, client, run_dir):
+    path = run_dir / "metadata-clock.mcap"
+    recorder = Recorder(client, "r1", path)
+    wait_subscribed(router, keys.controller_state("r1"))
+    publisher = TelemetryPublisher(router, "r1", nodes=())
+    publisher.publish_run_metadata(0.0, {"start_ns": START_NS,
+                                         "config": {"clock": {"period": 0.002}}})
+    publisher.publish_controller_state(0.25, STATE)
+    publisher.flush()
+    bus = router.declare_publisher(keys.can_channel("r1", "bench"))
+    bus.put(encode_burst(9, 0, 1.0, [can.Message(arbitration_id=0x080, is_extended_id=False,
+                                                 dlc=0)] * 3))
+    assert wait_for(lambda: recorder.stats().messages == 4)
+    recorder.close()
+    with open(path, "rb") as stream:
+        times = sorted((channel.topic, message.log_time)
+                       for _, channel, message in make_reader(stream).iter_messages())
+    assert times == [*[("/can/frames", START_NS + k * 2_000_000) for k in range(3)],
+                     ("/controller/state", START_NS + 250_000_000),
+                     # "recorder stopped" (no end-of-run record), when the controller was last seen
+                     ("/events", START_NS + 250_000_000)]
 
 
 def test_sequence_gaps_are_counted_as_lost_per_topic(router, client, run_dir):
@@ -127,7 +191,7 @@ def test_bursts_on_an_extra_can_key_are_recorded_under_their_channel(router, cli
 def test_a_batch_is_written_as_one_message_per_sample_with_its_own_bytes(router, client,
                                                                           run_dir):
     path = run_dir / "batch.mcap"
-    recorder = Recorder(client, "r1", path)
+    recorder = Recorder(client, "r1", path, time_base=TIME_BASE)
     key = keys.plant_truth("r1")
     wait_subscribed(router, key)
     lines = [orjson.dumps({"seq": seq, "t": seq * 0.001, "q": V}) for seq in range(3)]
@@ -140,10 +204,9 @@ def test_a_batch_is_written_as_one_message_per_sample_with_its_own_bytes(router,
                    if channel.topic == "/plant/truth"]
     assert [message.data for message in written[:3]] == lines
     assert [message.sequence for message in written] == [0, 1, 2, 3]
-    assert [message.publish_time for message in written[:3]] == [0, 1_000_000, 2_000_000]
-    # One arrival: one log time for the whole batch.
-    assert len({message.log_time for message in written[:3]}) == 1
-    assert written[3].log_time >= written[2].log_time
+    # Each sample at its bench time; one send: one publish time for the whole batch.
+    assert [message.log_time - START_NS for message in written[:3]] == [0, 1_000_000, 2_000_000]
+    assert len({message.publish_time for message in written[:3]}) == 1
 
 
 def test_publisher_batches_arrive_complete_and_counted_at_the_run_end(router, client, run_dir):
@@ -192,22 +255,18 @@ def test_a_malformed_sample_of_a_batch_costs_only_itself(router, client, run_dir
     assert [m["seq"] for m in read_run(path).channels["/controller/state"]] == [0, 2]
 
 
-def test_log_time_never_decreases_within_a_channel(client, run_dir, monkeypatch):
+def test_log_time_never_decreases_within_a_channel(client, run_dir):
     path = run_dir / "clock.mcap"
-    recorder = Recorder(client, "r1", path)
-    bus = keys.can_channel("r1", "can0")
-    # Arrival stamps that step back, as from two receivers' threads or a wall clock reset.
-    stamps = iter([5_000, 3_000, 9_000])
-    with monkeypatch.context() as patch:
-        patch.setattr(time, "time_ns", lambda: next(stamps))
-        for seq in range(3):
-            recorder.ingest(bus, encode_burst(1, seq, 0.0, [can.Message(arbitration_id=0x181)]))
+    recorder = Recorder(client, "r1", path, time_base=TimeBase(1_000_000, 0.001))
+    # Bench times that step back, as from two publishers on one topic.
+    for seq, t in enumerate((0.005, 0.003, 0.009)):
+        recorder.ingest(keys.events("r1"), orjson.dumps({"seq": seq, "t": t}))
     assert wait_for(lambda: recorder.stats().messages == 3)
     recorder.close()
     with open(path, "rb") as stream:
         written = [message for _, _, message in make_reader(stream).iter_messages()]
     assert [message.sequence for message in written] == [0, 1, 2]
-    assert [message.log_time for message in written] == [5_000, 5_000, 9_000]
+    assert [message.log_time for message in written] == [6_000_000, 6_000_000, 10_000_000]
 
 
 def test_a_run_without_the_controllers_end_is_recorded_as_such(router, client, run_dir):

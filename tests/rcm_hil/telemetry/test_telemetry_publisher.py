@@ -13,7 +13,7 @@ from rcm_hil.telemetry import keys
 from rcm_hil.telemetry.encoding import encode_controller_state, encode_plant_truth
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive, watch_alive
 from rcm_hil.telemetry.messages import ControllerState, DriveStatus, Event, PlantTruth
-from rcm_hil.telemetry.publisher import TelemetryPublisher
+from rcm_hil.telemetry.publisher import SENT_AT, TelemetryPublisher
 
 ZERO = (0.0, 0.0, 0.0)
 TRUTH = PlantTruth(ZERO, ZERO, ZERO, ZERO)
@@ -25,24 +25,27 @@ SETTLE = 5.0  # s: upper bound for a sample to cross a local socket (never reach
 class _PutLog:
     """A declared publisher of the stand-in session: keeps what is put, in order."""
 
-    def __init__(self, puts: list[tuple[str, bytes]], key: str) -> None:
-        self.puts, self.key = puts, key
+    def __init__(self, puts: list[tuple[str, bytes]], key: str, sent: list[int]) -> None:
+        self.puts, self.key, self.sent = puts, key, sent
 
-    def put(self, payload: bytes) -> None:
+    def put(self, payload: bytes, *, attachment: bytes) -> None:
         self.puts.append((self.key, bytes(payload)))
+        self.sent.append(SENT_AT.unpack(attachment)[0])
 
     def undeclare(self) -> None:
         pass
 
 
 class StandInSession:
-    """Just what TelemetryPublisher asks of a Zenoh session; ``puts`` is every put, in order."""
+    """Just what TelemetryPublisher asks of a Zenoh session; ``puts`` is every put, in order,
+    ``sent`` the wall-clock time each was stamped with (ns)."""
 
     def __init__(self) -> None:
         self.puts: list[tuple[str, bytes]] = []
+        self.sent: list[int] = []
 
     def declare_publisher(self, key: str, **_options: object) -> _PutLog:
-        return _PutLog(self.puts, key)
+        return _PutLog(self.puts, key, self.sent)
 
     def on(self, key: str) -> list[bytes]:
         return [payload for put_key, payload in self.puts if put_key == key]
@@ -76,7 +79,7 @@ def wait_for(predicate, timeout=SETTLE):
 def test_each_topic_numbers_its_messages_from_zero(router, client):
     received, subscriber = collect(client, keys.all_keys("r1"))
     publisher = TelemetryPublisher(router, "r1", nodes=(5, 6))
-    time.sleep(0.2)  # subscription propagation to the router
+    assert publisher.wait_subscribed(SETTLE) == []  # the subscription reached the router
     seqs = [publisher.publish_plant_truth(i * 0.001, TRUTH) for i in range(5)]
     seqs += [publisher.publish_drive_status(0.0, DriveStatus(6, "switch on disabled", 0x40,
                                                              None))]
@@ -111,6 +114,19 @@ def test_per_cycle_samples_go_out_in_batches_spanning_the_interval():
         encode_controller_state(k, k * 0.001, STATE) + b"\n" for k in range(25))
     publisher.flush()  # nothing pending: nothing sent
     assert len(session.on(keys.controller_state("r1"))) == 3
+
+
+def test_every_payload_carries_the_wall_clock_it_was_sent_at():
+    session = StandInSession()
+    publisher = TelemetryPublisher(session, "r1", nodes=(5,), batch_interval=0.002)
+    before = time.time_ns()
+    for k in range(6):
+        publisher.publish_controller_state(k * 0.001, STATE)
+    publisher.publish_event(0.006, Event("info", "test", "sent"))
+    publisher.publish_run_end(0.006, "controller")
+    after = time.time_ns()
+    assert len(session.sent) == len(session.puts) == 4  # 2 batches, the event, the end
+    assert before <= session.sent[0] <= session.sent[1] <= session.sent[2] <= after
 
 
 def test_an_interval_of_zero_sends_every_sample_at_once():

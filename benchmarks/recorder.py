@@ -42,8 +42,9 @@ from mcap.writer import CompressionType, Writer
 from drivers.transport.burst_codec import encode_burst
 from drivers.transport.bus_tap import BusTap
 from drivers.transport.zenoh_session import open_session
-from rcm_hil.recording.can_frames import split_burst
+from rcm_hil.recording.can_frames import CanChannel
 from rcm_hil.recording.recorder import Recorder
+from rcm_hil.recording.time_base import TimeBase
 from rcm_hil.telemetry import encoding, keys
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive
 from rcm_hil.telemetry.messages import ControllerState, PlantTruth
@@ -183,8 +184,10 @@ def bare_writer_core(cycles: int) -> float:
     recorder writes them) into memory: its CPU time over the cycles' wall time, core."""
     state = encoding.encode_controller_state(0, 0.0, STATE)
     truth = encoding.encode_plant_truth(0, 0.0, TRUTH)
-    frames = [frame for burst in BURSTS
-              for frame in split_burst(CHANNEL, encode_burst(SENDER, 0, 0.0, burst)).messages]
+    channel, clock = CanChannel(CHANNEL), TimeBase(0, PERIOD)
+    for burst in BURSTS:
+        channel.add(encode_burst(SENDER, 0, 0.0, burst), clock)
+    frames = [frame.message for frame in channel.release(clock, final=True)]
     writer = Writer(io.BytesIO(), compression=CompressionType.ZSTD)
     writer.start()
     ids = [writer.register_channel(topic, "json", 0) for topic in ("/state", "/truth", "/can")]

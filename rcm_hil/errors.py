@@ -4,6 +4,7 @@ from drivers.transport.wire import BusLoadError
 from drivers.transport.zenoh_session import ZenohConfigError
 from rcm_hil.config.errors import ConfigError
 from rcm_hil.recording.reader import RecordingError
+from rcm_hil.trajectories.csv_file import CsvTrajectoryError
 from rcm_hil.trajectories.envelope import TrajectoryEnvelopeError
 
 BadInputError = (
@@ -12,4 +13,5 @@ BadInputError = (
     ZenohConfigError,
     RecordingError,
     TrajectoryEnvelopeError,
+    CsvTrajectoryError,
 )

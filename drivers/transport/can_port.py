@@ -6,6 +6,7 @@ values, so a bus-off or error-passive report reaches the master instead of vanis
 """
 
 import collections
+import socket
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -15,7 +16,9 @@ from typing import NamedTuple
 import can
 
 from drivers.codec.frame import Frame
+from drivers.transport import local_carrier
 from drivers.transport.burst_codec import FLAG_ERROR, FLAG_MARKER
+from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 
 # SocketCAN error-frame classes (linux/can/error.h), as python-can reports them in the id.
 _CAN_ERR_CRTL = 0x00000004
@@ -153,6 +156,28 @@ def interface_problem(interface: str) -> str | None:
     if interface in known:
         return None
     return f"no python-can interface {interface!r} (known: {', '.join(sorted(known))})"
+
+
+def channel_problem(interface: str, channel: str) -> str | None:
+    """Why ``channel`` cannot be opened on ``interface`` here, as far as that can be told
+    without opening it (the virtual bus's channel names; SocketCAN's kernel support and network
+    interfaces), or None. The message names the interface and the channel."""
+    if interface == VIRTUAL_INTERFACE:
+        problem = local_carrier.channel_problem(channel)
+        return None if problem is None else f"{interface} {problem}"
+    if interface == "socketcan":
+        try:
+            socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW).close()
+        except (AttributeError, OSError) as exc:
+            reason = getattr(exc, "strerror", None) or "no AF_CAN"
+            return (f"socketcan channel {channel!r}: this machine's kernel has no SocketCAN "
+                    f"support ({reason})")
+        try:
+            socket.if_nametoindex(channel)
+        except OSError:
+            return (f"socketcan channel {channel!r}: no such network interface here (a virtual "
+                    f"one: ip link add dev {channel} type vcan && ip link set up {channel})")
+    return None
 
 
 def open_port(interface: str, channel: str, **kwargs: object) -> CanPort:

@@ -67,13 +67,26 @@ class ChannelError(RuntimeDirError):
     """A channel that cannot be joined; the message names the channel and why."""
 
 
+def channel_problem(channel: str) -> str | None:
+    """Why ``channel`` cannot name a local channel, or None: not a plain file name, or so long
+    that its members' socket paths would not fit a Unix socket address."""
+    if not channel or "/" in channel or channel in (".", "..") or "\0" in channel:
+        return f"channel {channel!r}: must be a plain name (no '/')"
+    # A member's socket: <pid, at most 7 digits>-<member id, 16 hex digits>.sock
+    longest = socket_dir() / "can" / channel / f"{'9' * 7}-{'f' * 16}{_SOCKET_SUFFIX}"
+    if len(os.fsencode(longest)) > _MAX_UNIX_PATH:
+        return (f"channel {channel!r}: too long, its members' socket paths ({longest}) would "
+                f"exceed {_MAX_UNIX_PATH} bytes")
+    return None
+
+
 def channel_dir(channel: str) -> Path:
     """The directory of local channel ``channel``: ``<socket dir>/can/<channel>``, mode 0700.
 
-    :raises ChannelError: a channel name that is not a plain file name.
+    :raises ChannelError: see :func:`channel_problem`.
     """
-    if not channel or "/" in channel or channel in (".", "..") or "\0" in channel:
-        raise ChannelError(f"channel {channel!r}: must be a plain name (no '/')")
+    if (problem := channel_problem(channel)) is not None:
+        raise ChannelError(problem)
     return private_dir(private_dir(socket_dir() / "can") / channel)
 
 

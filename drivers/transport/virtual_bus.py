@@ -261,12 +261,13 @@ class VirtualCanBus(can.BusABC):
         import zenoh
 
         from drivers.transport.zenoh_carrier import ZenohCarrier
+        from drivers.transport.zenoh_session import ZenohOpenError
 
         try:
             return ZenohCarrier(channel, endpoint=endpoint, mode=mode, key_prefix=key_prefix,
                                 config_file=config_file, allow_remote=allow_remote,
                                 session=session)
-        except zenoh.ZError as exc:
+        except (zenoh.ZError, ZenohOpenError) as exc:
             raise can.CanInitializationError(
                 f"rcm_virtual channel {channel!r} on Zenoh {endpoint or 'default'}: {exc}"
             ) from exc

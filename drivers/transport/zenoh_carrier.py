@@ -12,7 +12,12 @@ import threading
 import zenoh
 
 from drivers.transport.inbox import Inbox
-from drivers.transport.zenoh_session import default_endpoint, endpoint_is_live, open_session
+from drivers.transport.zenoh_session import (
+    ZenohOpenError,
+    default_endpoint,
+    endpoint_is_live,
+    open_session,
+)
 
 CARRIER_MODES = ("auto", "client", "router")
 # Attempts of auto mode: a listener found may vanish, or another bus may win the listen race.
@@ -30,7 +35,8 @@ class ZenohCarrier:
     :param allow_remote: accept endpoints beyond loopback (remote benches).
     :param session: an open session of this process to ride on (not closed by the carrier);
         ``endpoint``, ``mode``, ``config_file`` and ``allow_remote`` are then its business.
-    :raises zenoh.ZError: the session or its declarations failed.
+    :raises ZenohOpenError: the session could not open.
+    :raises zenoh.ZError: its declarations failed.
     """
 
     max_payload = 1 << 20  # B: Zenoh fragments large payloads itself
@@ -81,13 +87,13 @@ class ZenohCarrier:
             return as_client(), "client"
         if mode == "router":
             return as_router(), "router"
-        error: zenoh.ZError | None = None
+        error: ZenohOpenError | None = None
         for _ in range(_AUTO_ATTEMPTS):
             try:
                 if endpoint_is_live(self.endpoint):
                     return as_client(), "client"
                 return as_router(), "router"
-            except zenoh.ZError as exc:
+            except ZenohOpenError as exc:  # the listener came or went meanwhile: look again
                 error = exc
         assert error is not None
         raise error

@@ -44,6 +44,11 @@ class ZenohConfigError(ValueError):
     """A Zenoh configuration the bench refuses; the message names the key and the reason."""
 
 
+class ZenohOpenError(ZenohConfigError):
+    """Zenoh could not open a session: nothing listens where it should connect, or the place
+    it should listen on is taken. The message names the endpoints and Zenoh's reason."""
+
+
 def default_endpoint(channel: str) -> str:
     """The Unix-socket endpoint of a local channel: ``unixsock-stream/<dir>/<channel>.sock``
     with ``<dir>`` = :func:`socket_dir`."""
@@ -222,11 +227,18 @@ def open_session(*, connect: Sequence[str] = (), listen: Sequence[str] = (),
     :param config_file: a Zenoh JSON5/YAML configuration file; explicit endpoints override it.
     :param allow_remote: accept endpoints and files beyond loopback (remote benches only).
     :raises ZenohConfigError: for a configuration that breaks the policy.
-    :raises zenoh.ZError: when Zenoh cannot open, e.g. a live process holds a listen socket
+    :raises ZenohOpenError: when Zenoh cannot open, e.g. a live process holds a listen socket
         or nothing listens on the client's connect endpoints.
     """
     config = build_config(connect=connect, listen=listen, mode=mode, config_file=config_file,
                           allow_remote=allow_remote)
     for endpoint in _endpoint_lists(_read(config, "listen/endpoints")):
         _remove_stale_socket(endpoint)
-    return zenoh.open(config)
+    try:
+        return zenoh.open(config)
+    except zenoh.ZError as exc:
+        # Zenoh's message ends in the Rust source location it was raised at: not for a user.
+        reason = str(exc).partition("  at /")[0].strip().rstrip("!")
+        where = ", ".join([*(f"connect to {e}" for e in connect),
+                           *(f"listen on {e}" for e in listen)]) or "as configured"
+        raise ZenohOpenError(f"cannot open a Zenoh session ({where}): {reason}") from None

@@ -10,13 +10,13 @@ import argparse
 import signal
 import threading
 
-from drivers.transport.can_port import interface_problem, open_port
+from drivers.transport.can_port import channel_problem, interface_problem, open_port
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from drivers.transport.zenoh_session import open_session
 from plant_emulator.params import motor_to_joint_ratio
 from plant_emulator.physics.plant import truth
 from plant_emulator.runner import Emulator
-from rcm_hil.cli.common import add_config_arguments, load_config
+from rcm_hil.cli.common import add_config_arguments, check_run_id, load_config
 from rcm_hil.cli.run import VIRTUAL
 from rcm_hil.config.errors import ConfigError
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive
@@ -71,6 +71,12 @@ def main(args: argparse.Namespace) -> int:
     if (problem := interface_problem(interface)) is not None:
         raise ConfigError("--bus", "", problem)
     channel = args.channel or config.bus.channel
+    if (problem := channel_problem(interface, channel)) is not None:
+        raise ConfigError("--channel", "", problem)
+    if args.run_id:
+        check_run_id(args.run_id)
+        if not args.endpoint:
+            raise ConfigError("--run-id", "", "needs --endpoint, the run's Zenoh endpoint")
     kwargs: dict[str, object] = {"bitrate": config.bus.bitrate}
     session = telemetry = token = None
     if args.run_id:

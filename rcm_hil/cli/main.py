@@ -8,6 +8,7 @@ import argparse
 import os
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 from rcm_hil.cli import emulate, info, record, run, validate
 from rcm_hil.errors import BadInputError
@@ -16,8 +17,16 @@ EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 _COMMANDS = (run, emulate, record, info, validate)
 
 
+class _Parser(argparse.ArgumentParser):
+    """Bad arguments get one line, the usage being one ``--help`` away. The subcommands'
+    parsers are of this class too (argparse makes them of their parent's)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="rcm-hil", description="Hardware-in-the-loop bench for the RCM of a surgical robot."
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")

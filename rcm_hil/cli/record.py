@@ -5,10 +5,15 @@ import shutil
 import time
 from pathlib import Path
 
+from drivers.transport.can_port import channel_problem, interface_problem
 from drivers.transport.local_carrier import remove_if_unused
 from drivers.transport.runtime_dir import socket_dir
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from drivers.transport.zenoh_session import endpoint_is_live, unix_socket_path
+from rcm_hil.cli.common import check_run_id, positive
+from rcm_hil.config.convert import from_data
+from rcm_hil.config.errors import ConfigError
+from rcm_hil.recording.output import check_output
 from rcm_hil.recording.recorder import RecorderConfig, run_recorder
 from rcm_hil.recording.time_base import TimeBase
 
@@ -28,24 +33,39 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                              "member: rcm_virtual (the run's virtual bus), socketcan, …")
     parser.add_argument("--can-channel", metavar="CHANNEL",
                         help="its channel, e.g. bench or can0")
-    parser.add_argument("--flush-interval", type=float, default=RecorderConfig.flush_interval,
+    parser.add_argument("--flush-interval", type=float, default=RecorderConfig().flush_interval,
                         metavar="S", help="close a chunk at least this often, s")
-    parser.add_argument("--start-ns", type=int, metavar="NS",
+    parser.add_argument("--start-ns", type=positive(int), metavar="NS",
                         help="the run's UTC start (bench time 0), ns since the epoch; default: "
                              "from the run's metadata (every log_time is start + bench time)")
-    parser.add_argument("--period", type=float, metavar="S",
+    parser.add_argument("--period", type=positive(float), metavar="S",
                         help="the run's control period, s (a CAN frame's bench time counts "
                              "SYNCs); default: from the run's metadata")
     parser.set_defaults(handler=main)
 
 
 def main(args: argparse.Namespace) -> int:
+    check_run_id(args.run_id)
+    check_output(args.out, "--out")
+    config = from_data(RecorderConfig, {"flush_interval": args.flush_interval}, "--flush-interval")
+    if args.can_interface is not None:
+        if (problem := interface_problem(args.can_interface)) is not None:
+            raise ConfigError("--can-interface", "", problem)
+        if args.can_channel is None:
+            raise ConfigError("--can-interface", "", "needs --can-channel")
+        if (problem := channel_problem(args.can_interface, args.can_channel)) is not None:
+            raise ConfigError("--can-channel", "", problem)
+    elif args.can_channel is not None:
+        raise ConfigError("--can-channel", "", "needs --can-interface")
+    if args.period is not None and args.start_ns is None:
+        raise ConfigError("--period", "", "needs --start-ns (without both, the run's metadata "
+                                          "gives them)")
     stats = run_recorder(
         args.endpoint,
         args.run_id,
         args.out,
         mode="router" if args.listen else "client",
-        config=RecorderConfig(flush_interval=args.flush_interval),
+        config=config,
         stop_when_lost=("supervisor",),
         stop_at_end_of=("controller",),
         can_bus=(args.can_interface, args.can_channel) if args.can_interface else None,

@@ -43,7 +43,8 @@ def overrides_of(args: argparse.Namespace) -> list[str]:
     if args.clock:
         extra.append(f"clock.mode={args.clock}")
     if args.duration is not None:
-        extra.append(f"duration={args.duration!r}")
+        # Tagged: YAML 1.1 reads 1e-09 (a float's repr without a dot) as a string.
+        extra.append(f"duration=!!float {args.duration!r}")
     if args.controller:
         extra.append(component_override("controller", args.controller, args.config, "controllers"))
     if args.trajectory:

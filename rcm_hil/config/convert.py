@@ -203,6 +203,8 @@ def set_path(node: Any, keys: list[str], value: Any, source: str) -> None:
     for depth, key in enumerate(keys):
         if isinstance(node, list) and key.isdigit() and int(key) < len(node):
             key = int(key)
+        elif isinstance(node, dict) and key == "params" and "type" in node:
+            node.setdefault("params", {})  # a component given by its type alone
         elif not isinstance(node, dict) or (key not in node and depth < len(keys) - 1):
             raise ConfigError(source, ".".join(keys[: depth + 1]), "no such key")
         if depth == len(keys) - 1:

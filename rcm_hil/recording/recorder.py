@@ -41,7 +41,13 @@ from rcm_hil.recording.can_frames import CanChannel
 from rcm_hil.recording.errors import RecordingError
 from rcm_hil.recording.loss import SeqGapCounter, StreamCount
 from rcm_hil.recording.mcap_writer import McapWriter
-from rcm_hil.recording.schemas import CAN_FRAME, LOG, MESSAGE_ENCODING, SCHEMA_ENCODING, schema_bytes
+from rcm_hil.recording.schemas import (
+    CAN_FRAME,
+    LOG,
+    MESSAGE_ENCODING,
+    SCHEMA_ENCODING,
+    schema_bytes,
+)
 from rcm_hil.recording.time_base import TimeBase
 from rcm_hil.recording.topics import CAN_TOPIC, LOSS_METADATA, LOST_METADATA, Route, route
 from rcm_hil.telemetry import keys

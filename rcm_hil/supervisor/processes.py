@@ -94,18 +94,23 @@ class Child:
     def alive(self) -> bool:
         return self.process.poll() is None
 
-    def log_tail(self, lines: int = 15) -> str:
+    def last_words(self) -> str:
+        """The last non-empty line of the child's log: its own error message when it failed
+        (a one-line error, or the last line of a traceback), "" without a log."""
         try:
             text = self.log_path.read_text(encoding="utf-8", errors="replace")
         except OSError:
             return ""
-        return "\n".join(text.splitlines()[-lines:])
+        return next((line.strip() for line in reversed(text.splitlines()) if line.strip()), "")
 
     def failure(self, when: str) -> str:
-        """'emulator process killed by SIGKILL <when>' and the last lines of its log."""
-        tail = self.log_tail()
-        detail = f"\n--- last lines of {self.log_path} ---\n{tail}" if tail else ""
-        return f"{self.role} process {describe_exit(self.process.poll())} {when}{detail}"
+        """One line: 'emulator process exited with status 2 <when>: <its last words> (log:
+        PATH)'; a child killed by a signal said nothing about it, so nothing is quoted."""
+        code = self.process.poll()
+        said = self.last_words() if code is not None and code > 0 else ""
+        quote = f": {said}" if said else ""
+        log = f" (log: {self.log_path})" if self.log_path.exists() else ""
+        return f"{self.role} process {describe_exit(code)} {when}{quote}{log}"
 
     def stop(self, sig: signal.Signals = signal.SIGTERM, timeout: float = 5.0) -> int:
         """Ask the child to stop with `sig`, SIGKILL it after `timeout` s; its return code."""

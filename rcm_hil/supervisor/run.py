@@ -27,7 +27,7 @@ import yaml
 
 from drivers.master.errors import BootError, SdoError
 from drivers.master.network import DriveNetwork
-from drivers.transport.can_port import CanPort, interface_problem, open_port
+from drivers.transport.can_port import CanPort, channel_problem, interface_problem, open_port
 from drivers.transport.local_carrier import ChannelError, MasterLock
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from drivers.transport.zenoh_session import open_session, socket_dir
@@ -40,6 +40,7 @@ from rcm_hil.loop.control_loop import ControlLoop, LoopOutcome, StopSignal
 from rcm_hil.loop.pacer import LockstepPacer, RealtimePacer
 from rcm_hil.loop.safety import StopCause
 from rcm_hil.model.nominal import NominalModel
+from rcm_hil.recording.output import check_output
 from rcm_hil.recording.reader import read_metadata
 from rcm_hil.recording.topics import LOSS_METADATA
 from rcm_hil.supervisor.bus_budget import check_bus_budget
@@ -94,21 +95,6 @@ class RunReport:
 def new_run_id(now: datetime) -> str:
     """A unique, key-expression-safe run id: UTC stamp and 6 random hex digits."""
     return f"{now:%Y%m%dT%H%M%SZ}-{secrets.token_hex(3)}"
-
-
-def check_output(path: Path) -> None:
-    """Make sure the MCAP file can be written before anything starts.
-
-    :raises ConfigError: a directory, or a place this user cannot write.
-    """
-    if path.is_dir():
-        raise ConfigError("--out", "", f"{path} is a directory, not an MCAP file")
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ConfigError("--out", "", f"cannot create {path.parent}: {exc.strerror}") from None
-    if not os.access(path.parent, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
-        raise ConfigError("--out", "", f"{path}: not writable")
 
 
 def run_channel(config: BenchConfig, run_id: str) -> str:
@@ -347,11 +333,15 @@ def run_bench(
     trajectory = build_trajectory(config.trajectory)  # a CSV file is read once, here
     check_envelope(trajectory, config.duration, config.envelope)
     load = check_bus_budget(config)
-    if (problem := interface_problem(config.bus.interface)) is not None:
+    bus = config.bus
+    if (problem := interface_problem(bus.interface)) is not None:
         raise ConfigError("configuration", "bus.interface", problem)
+    run_id = new_run_id(now)
+    if (problem := channel_problem(bus.interface, run_channel(config, run_id))) is not None:
+        raise ConfigError("configuration", "bus", problem)
     mcap_path = mcap_path or default_mcap_path(config, now)
-    check_output(mcap_path)
-    run = _Run(config, mcap_path, new_run_id(now), start_ns)
+    check_output(mcap_path, "--out")
+    run = _Run(config, mcap_path, run_id, start_ns)
     if announce is not None:
         announce(RunStart(run.run_id, config.bus.interface, run.channel, mcap_path))
     start = time.monotonic()

@@ -51,30 +51,44 @@ class TrajectorySamples:
                 raise ValueError(f"times must increase strictly (sample {k}: t = {self.t[k]})")
 
 
+class CsvTrajectoryError(ValueError):
+    """A trajectory CSV file that cannot be used; the message names the file (and line) and
+    the reason."""
+
+
 def read_csv_samples(path: str | Path) -> TrajectorySamples:
-    """Parse a trajectory CSV; ValueError naming the file, line and column on bad input."""
-    with open(path, newline="", encoding="utf-8") as handle:
-        reader = csv.DictReader(handle)
-        columns = set(reader.fieldnames or ())
-        missing = {"t", *_POSITION_COLUMNS} - columns
-        if missing:
-            raise ValueError(f"{path}: missing column(s) {', '.join(sorted(missing))}")
-        with_velocity = set(_VELOCITY_COLUMNS) <= columns
-        t: list[float] = []
-        q: list[Vec3] = []
-        dq: list[Vec3] = []
-        for line, row in enumerate(reader, start=2):
-            try:
-                t.append(float(row["t"]))
-                q.append(tuple(float(row[c]) for c in _POSITION_COLUMNS))  # type: ignore[arg-type]
-                if with_velocity:
-                    dq.append(tuple(float(row[c]) for c in _VELOCITY_COLUMNS))  # type: ignore[arg-type]
-            except (TypeError, ValueError) as exc:
-                raise ValueError(f"{path}:{line}: not a number ({exc})") from None
+    """Parse a trajectory CSV.
+
+    :raises CsvTrajectoryError: unreadable, a missing column, a bad number (its line), times
+        that do not increase.
+    """
+    try:
+        with open(path, newline="", encoding="utf-8") as handle:
+            reader = csv.DictReader(handle)
+            columns = set(reader.fieldnames or ())
+            missing = {"t", *_POSITION_COLUMNS} - columns
+            if missing:
+                raise CsvTrajectoryError(f"{path}: missing column(s) {', '.join(sorted(missing))}")
+            with_velocity = set(_VELOCITY_COLUMNS) <= columns
+            t: list[float] = []
+            q: list[Vec3] = []
+            dq: list[Vec3] = []
+            for line, row in enumerate(reader, start=2):
+                try:
+                    t.append(float(row["t"]))
+                    q.append(tuple(float(row[c]) for c in _POSITION_COLUMNS))  # type: ignore[arg-type]
+                    if with_velocity:
+                        dq.append(tuple(float(row[c]) for c in _VELOCITY_COLUMNS))  # type: ignore[arg-type]
+                except (TypeError, ValueError) as exc:
+                    raise CsvTrajectoryError(f"{path}:{line}: not a number ({exc})") from None
+    except OSError as exc:
+        raise CsvTrajectoryError(f"{path}: cannot read: {exc.strerror}") from None
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise CsvTrajectoryError(f"{path}: not a UTF-8 CSV file ({exc})") from None
     try:
         return TrajectorySamples(tuple(t), tuple(q), tuple(dq) if with_velocity else None)
     except ValueError as exc:
-        raise ValueError(f"{path}: {exc}") from None
+        raise CsvTrajectoryError(f"{path}: {exc}") from None
 
 
 def _finite_difference_slopes(t: tuple[float, ...], q: tuple[Vec3, ...]) -> tuple[Vec3, ...]:

@@ -10,6 +10,7 @@ import zenoh
 
 from drivers.transport.zenoh_session import (
     ZenohConfigError,
+    ZenohOpenError,
     build_config,
     default_endpoint,
     effective_config_problems,
@@ -150,7 +151,7 @@ def test_a_stale_socket_file_is_removed_before_listening(endpoint: str) -> None:
 def test_a_live_listener_is_not_removed(endpoint: str) -> None:
     session = open_session(listen=[endpoint], mode="router")
     try:
-        with pytest.raises(zenoh.ZError):
+        with pytest.raises(ZenohOpenError, match=f"listen on {endpoint}"):
             open_session(listen=[endpoint], mode="router")
         assert os.path.exists(unix_socket_path(endpoint))
     finally:

@@ -38,13 +38,23 @@ def test_spawned_subcommand_output_lands_in_its_log(tmp_path):
     assert child.cpu_seconds > 0  # reaped by process.wait, as the supervisor reaps the recorder
     assert describe_exit(child.process.returncode) == "exited with status 0"
     assert "valid; worst-case bus load 74.5%" in log.read_text()
-    assert "valid" in child.log_tail(1)
+    assert child.last_words().endswith("(above the CiA 70 % planning guideline)")
 
 
-def test_log_tail_of_a_missing_log_is_empty(tmp_path):
+def test_a_child_without_a_log_has_no_last_words(tmp_path):
     process = AccountedPopen([sys.executable, "-c", "pass"])
     process.wait()
-    assert Child("x", process, tmp_path / "none.log").log_tail() == ""
+    assert Child("x", process, tmp_path / "none.log").last_words() == ""
+
+
+def test_a_failed_child_is_one_line_with_its_own_message_once_and_its_log(tmp_path):
+    log = tmp_path / "emulator.log"
+    child = spawn_rcm_hil("emulator", ["emulate", "--channel", "no/such"], log)
+    assert child.process.wait(timeout=20) == 2
+    assert child.failure("before it was ready") == (
+        "emulator process exited with status 2 before it was ready: rcm-hil emulate: error: "
+        "--channel: rcm_virtual channel 'no/such': must be a plain name (no '/') "
+        f"(log: {log})")
 
 
 def test_stop_escalates_to_sigkill_when_sigterm_is_ignored(tmp_path):

@@ -1,0 +1,136 @@
+"""Every option of every subcommand, given a bad value, and every bad input a user was seen to
+try: exit status 2, one line on stderr that names the value, no traceback, nothing started.
+
+The corpus is checked against the parsers themselves: an option added without a bad value
+here fails :func:`test_every_option_of_every_subcommand_has_a_bad_value`.
+"""
+
+import argparse
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import pytest
+
+from rcm_hil.cli.main import build_parser
+
+pytestmark = pytest.mark.timeout(120)
+
+NOBODY = "unixsock-stream//tmp/rcm-hil-no-such-dir/nobody.sock"  # nothing listens there
+# What a command needs besides the option under test, so that only that option is wrong.
+BASE = {
+    "run": ["--out", "{tmp}/never.mcap"],
+    "emulate": [],
+    "record": ["--endpoint", NOBODY, "--run-id", "r1", "--out", "{tmp}/never.mcap"],
+    "info": [],
+    "validate": [],
+}
+# (command, option) → cases of (arguments, the text the error line must contain). A flag's bad
+# value is an explicit argument it does not take; a positional argument's option is its name.
+CORPUS: dict[tuple[str, str], list[tuple[list[str], str]]] = {
+    ("run", "--config"): [(["--config", "/no/such/bench.yaml"], "/no/such/bench.yaml")],
+    ("run", "--set"): [(["--set", "nosuch.key=1"], "nosuch"),
+                       (["--set", "duration"], "duration"),
+                       (["--set", "trajectory={type: csv, params: {path: {tmp}/none.csv}}"],
+                        "none.csv")],
+    ("run", "--bus"): [(["--bus", "nosuch"], "nosuch"),
+                       (["--bus", "socketcan", "--channel", "vcan0"], "socketcan")],
+    ("run", "--channel"): [(["--channel", "bad/chan"], "bad/chan")],
+    ("run", "--emulate"): [(["--emulate=yes"], "yes")],
+    ("run", "--clock"): [(["--clock", "sometimes"], "sometimes")],
+    ("run", "--duration"): [(["--duration", "-1"], "-1"), (["--duration", "0"], "0.0"),
+                            (["--duration", "1e-9"], "1e-09"), (["--duration", "nan"], "nan"),
+                            (["--duration", "abc"], "abc")],
+    ("run", "--controller"): [(["--controller", "nosuch"], "nosuch")],
+    ("run", "--trajectory"): [(["--trajectory", "nosuch"], "nosuch"),
+                              (["--trajectory", "csv", "--set",
+                                "trajectory.params.path={tmp}/columns.csv"], "q7")],
+    ("run", "--out"): [(["--out", "{tmp}"], "{tmp}"),
+                       (["--out", "/proc/rcm-hil/x.mcap"], "/proc/rcm-hil/x.mcap")],
+    ("emulate", "--config"): [(["--config", "/no/such/bench.yaml"], "/no/such/bench.yaml")],
+    ("emulate", "--set"): [(["--set", "emulator.nosuch=1"], "nosuch")],
+    ("emulate", "--bus"): [(["--bus", "nosuch"], "nosuch"),
+                           (["--bus", "socketcan", "--channel", "vcan0"], "socketcan")],
+    ("emulate", "--channel"): [(["--channel", "bad/chan"], "bad/chan")],
+    ("emulate", "--clock"): [(["--clock", "sometimes"], "sometimes")],
+    ("emulate", "--endpoint"): [(["--endpoint", "tcp/192.0.2.1:7447"], "192.0.2.1"),
+                                (["--endpoint", "garbage"], "garbage"),
+                                (["--run-id", "r1", "--endpoint", NOBODY], NOBODY)],
+    ("emulate", "--run-id"): [(["--run-id", "a/b", "--endpoint", NOBODY], "a/b"),
+                              (["--run-id", "r1"], "--endpoint")],
+    ("record", "--endpoint"): [(["--endpoint", NOBODY], NOBODY),
+                               (["--endpoint", "tcp/192.0.2.1:7447"], "192.0.2.1")],
+    ("record", "--run-id"): [(["--run-id", "a*b"], "a*b")],
+    ("record", "--out"): [(["--out", "{tmp}"], "{tmp}"),
+                          (["--out", "/proc/rcm-hil/x.mcap"], "/proc/rcm-hil/x.mcap")],
+    ("record", "--listen"): [(["--listen=yes"], "yes")],
+    ("record", "--can-interface"): [(["--can-interface", "nosuch", "--can-channel", "c"],
+                                     "nosuch"),
+                                    (["--can-interface", "rcm_virtual"], "--can-channel")],
+    ("record", "--can-channel"): [(["--can-interface", "rcm_virtual", "--can-channel", "a/b"],
+                                   "a/b"),
+                                  (["--can-channel", "bench"], "--can-interface")],
+    ("record", "--flush-interval"): [(["--flush-interval", "100"], "100"),
+                                     (["--flush-interval", "abc"], "abc")],
+    ("record", "--start-ns"): [(["--start-ns", "-5"], "-5"), (["--start-ns", "1.5"], "1.5")],
+    ("record", "--period"): [(["--period", "nan"], "nan"),
+                             (["--period", "0.001"], "--start-ns")],
+    ("info", "file"): [(["{tmp}/none.mcap"], "none.mcap"), (["{tmp}"], "{tmp}"),
+                       (["{tmp}/columns.csv"], "columns.csv")],
+    ("validate", "--config"): [(["--config", "{tmp}/columns.csv"], "columns.csv")],
+    ("validate", "--set"): [(["--set", "clock.period=-0.001"], "-0.001"),
+                            (["--set", "trajectory={type: csv, params: {path: {tmp}}}"],
+                             "{tmp}")],
+}
+
+
+def options_of_every_subcommand() -> set[tuple[str, str]]:
+    parser = build_parser()
+    [commands] = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    return {(name, action.option_strings[-1] if action.option_strings else action.dest)
+            for name, sub in commands.choices.items() for action in sub._actions
+            if not isinstance(action, argparse._HelpAction)}
+
+
+def test_every_option_of_every_subcommand_has_a_bad_value():
+    options = options_of_every_subcommand()
+    assert options - set(CORPUS) == set(), "options without a bad value in the corpus"
+    assert set(CORPUS) - options == set(), "corpus entries for options that do not exist"
+
+
+CASES = {f"{command} {' '.join(args)}": (command, args, expected)
+         for (command, _), cases in CORPUS.items() for args, expected in cases}
+
+
+def run_case(directory: Path, command: str, args: list[str]) -> subprocess.CompletedProcess:
+    directory.mkdir()
+    (directory / "columns.csv").write_text("t,q5,q6\n0,0,0\n1,0,0\n")
+    fill = [arg.replace("{tmp}", str(directory)) for arg in [*BASE[command], *args]]
+    return subprocess.run([sys.executable, "-m", "rcm_hil.cli.main", command, *fill],
+                          capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL)
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory) -> dict[str, tuple[Path, subprocess.CompletedProcess]]:
+    """Every case run once, four at a time (each is an interpreter's start-up, mostly)."""
+    root = tmp_path_factory.mktemp("bad-input")
+    with ThreadPoolExecutor(4) as pool:
+        futures = {name: (root / str(n), pool.submit(run_case, root / str(n), command, args))
+                   for n, (name, (command, args, _)) in enumerate(CASES.items())}
+        return {name: (directory, future.result())
+                for name, (directory, future) in futures.items()}
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_a_bad_value_gets_one_line_exit_2_and_no_traceback(name, results):
+    command, _, expected = CASES[name]
+    directory, result = results[name]
+    assert result.returncode == 2, result.stdout + result.stderr
+    assert "Traceback" not in result.stderr + result.stdout
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith(f"rcm-hil {command}: error: "), lines[0]
+    assert expected.replace("{tmp}", str(directory)) in lines[0], lines[0]
+    assert [p.name for p in directory.iterdir()] == ["columns.csv"]  # refused before anything
+    assert not Path("/proc/rcm-hil").exists()

@@ -56,8 +56,13 @@ def test_killed_controller_makes_every_drive_react_to_heartbeat_loss(tmp_path):
         controller.wait(10)
         emcy: dict[int, list[int]] = {n: [] for n in NODES}
         states: dict[int, PowerState | None] = {}
-        deadline = time.monotonic() + 3.0
-        while time.monotonic() < deadline and not all(0x8130 in c for c in emcy.values()):
+        faulted = (PowerState.FAULT_REACTION_ACTIVE, PowerState.FAULT)
+
+        def reacted() -> bool:
+            return all(0x8130 in emcy[n] and states.get(n) in faulted for n in NODES)
+
+        deadline = time.monotonic() + 10.0  # a hang check: the timeouts are 100 and 300 ms
+        while not reacted() and time.monotonic() < deadline:
             item = listener.recv(0.1)
             if not isinstance(item, Frame):
                 continue
@@ -68,8 +73,7 @@ def test_killed_controller_makes_every_drive_react_to_heartbeat_loss(tmp_path):
                 states[item.can_id - 0x280] = decode_statusword(
                     int.from_bytes(item.data[:2], "little"))
         assert emcy == {n: [0x8250, 0x8130] for n in NODES}
-        assert all(states[n] in (PowerState.FAULT_REACTION_ACTIVE, PowerState.FAULT)
-                   for n in NODES), states
+        assert all(states.get(n) in faulted for n in NODES), states
     finally:
         if controller is not None:
             controller.kill()

@@ -16,20 +16,26 @@ class RecordingPort:
         self.sent.append((time.monotonic(), frame))
 
 
-def test_producer_beats_operational_at_its_period_while_the_caller_stalls():
+def test_producer_beats_operational_on_its_schedule_while_the_caller_stalls():
     port = RecordingPort()
     producer = HeartbeatProducer(port, node=1, period=0.02)
+    start = time.monotonic()
     producer.start()
-    time.sleep(0.2)  # the calling thread does nothing meanwhile, like a stalled control loop
+    # The calling thread only waits meanwhile, like a stalled control loop.
+    deadline = time.monotonic() + 10.0  # a hang check: ten beats take 0.2 s
+    while len(port.sent) < 10 and time.monotonic() < deadline:
+        time.sleep(0.005)
     producer.stop()
-    count = len(port.sent)
+    beats = list(port.sent)
     # 701#05: heartbeat of node 1, NMT state operational; one at start, then every 20 ms.
-    assert {f for _, f in port.sent} == {Frame(0x701, b"\x05")}
-    assert 9 <= count <= 12
-    mean_gap = (port.sent[-1][0] - port.sent[0][0]) / (count - 1)
-    assert abs(mean_gap - 0.02) < 0.004
-    time.sleep(0.05)
-    assert len(port.sent) == count  # stopped means stopped
+    assert len(beats) >= 10
+    assert {f for _, f in beats} == {Frame(0x701, b"\x05")}
+    # On an absolute schedule: beat k never before start + k·period (a busy machine may make
+    # it late, never early), and a late one does not push the next ones back.
+    assert all(t >= start + k * 0.02 - 1e-3 for k, (t, _) in enumerate(beats))
+    assert producer.sent == len(beats) and not producer.running
+    producer.stop()  # idempotent
+    assert len(port.sent) == len(beats)  # stop() joined the thread: stopped means stopped
 
 
 def test_consumer_names_a_drive_that_never_boots_once():

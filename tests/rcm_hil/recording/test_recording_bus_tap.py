@@ -2,7 +2,6 @@
 recorded on /can/frames like the virtual bus: every frame, numbered, on its channel."""
 
 import threading
-import time
 
 import can
 
@@ -27,7 +26,8 @@ def test_run_recorder_taps_a_python_can_bus(router, endpoint, run_dir):
         for n in range(5):
             sender.send(can.Message(arbitration_id=0x185, is_extended_id=False,
                                     data=n.to_bytes(8, "little")))
-        time.sleep(0.3)  # the tap reads on its own thread: let it take them in
+        # No wait: a tap hands on at its close what its bus received before, and python-can's
+        # virtual bus has delivered a frame when send() returns.
     finally:
         stop.set()
         recorder.join(10)

@@ -44,3 +44,7 @@ emulator:
 recording:
   out_dir: logs
   flush_interval: 0.25             # s
+
+faults:                            # injected into the virtual bus (rcm-hil run --inject adds)
+  inject: []                       # e.g. ["drop:probability=0.02,from=drives"]
+  seed: 0

@@ -80,6 +80,8 @@ class BusErrorSeen:
     time: float  # monotonic s
 
     def describe(self) -> str:
+        if self.error.detail:
+            return f"CAN {self.error.kind.value}: {self.error.detail}"
         return f"CAN {self.error.kind.value} (class 0x{self.error.error_class:X})"
 
 

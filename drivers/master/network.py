@@ -299,7 +299,9 @@ class DriveNetwork:
         self._collecting = True
         self._closed = False
         try:
-            while self._outstanding or (marked and not self._closed):
+            # With markers the marker alone closes the cycle: a TPDO1 not in by then is
+            # missing (dropped, delayed), identically in every run.
+            while not self._closed if marked else self._outstanding:
                 remaining = deadline - time.monotonic()
                 if remaining <= 0:
                     return latency

@@ -37,15 +37,18 @@ class BusErrorKind(Enum):
     ERROR_WARNING = "error warning"
     RESTARTED = "restarted after bus-off"
     OTHER = "error frame"
+    SEND_FAILED = "send failed"  # no error frame: the bus refused a frame (bus-off, link down)
 
 
 @dataclass(frozen=True, slots=True)
 class BusError:
-    """A decoded error frame: its kind and the raw error class bits."""
+    """A decoded error frame (its kind and the raw error class bits), or a send the bus
+    refused (``detail``: the bus's words)."""
 
     kind: BusErrorKind
     error_class: int
     timestamp: float
+    detail: str = ""
 
 
 def classify_error_frame(msg: can.Message) -> BusError:
@@ -81,6 +84,8 @@ class CanPort:
     def __init__(self, bus: can.BusABC) -> None:
         self.bus = bus
         self.ignored = 0  # 29-bit or RTR frames seen and not interpreted
+        self.send_failures = 0  # sends the bus refused (see send_many)
+        self._failing = False
         self._send_frames = getattr(bus, "send_frames", None)
         self._recv_raw = getattr(bus, "recv_raw", None)
         self._pending: collections.deque[Frame | BusError | CycleMarker] = collections.deque()
@@ -91,12 +96,27 @@ class CanPort:
 
     def send_many(self, frames: Sequence[Frame], marker: int = 0) -> None:
         """Send frames in order, as one burst on buses that support it, with the cycle marker
-        ``marker`` (> 0) beside them where the bus can carry one (the virtual bus)."""
-        if self._send_frames is not None:
-            self._send_frames(frames, marker)
+        ``marker`` (> 0) beside them where the bus can carry one (the virtual bus).
+
+        A bus that refuses (python-can's ``CanOperationError``: bus-off, interface down) is a
+        bus event, not an exception: a :class:`BusError` of kind ``SEND_FAILED`` is received
+        next (once per run of failures), so that the loop stops the drives as for any other bus
+        fault instead of unwinding past them; ``send_failures`` counts the refused sends."""
+        try:
+            if self._send_frames is not None:
+                self._send_frames(frames, marker)
+            else:
+                for f in frames:
+                    self.bus.send(can.Message(arbitration_id=f.can_id, data=f.data,
+                                              is_extended_id=False))
+        except can.CanOperationError as refused:
+            self.send_failures += 1
+            if not self._failing:
+                self._failing = True
+                self._pending.append(BusError(BusErrorKind.SEND_FAILED, 0, time.time(),
+                                              str(refused)))
             return
-        for f in frames:
-            self.bus.send(can.Message(arbitration_id=f.can_id, data=f.data, is_extended_id=False))
+        self._failing = False
 
     def recv(self, timeout: float | None = 0.0) -> Frame | BusError | CycleMarker | None:
         """The next CANopen frame, bus error or cycle marker, None when none came within

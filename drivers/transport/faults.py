@@ -2,8 +2,10 @@
 
 A :class:`FaultPlan` is a list of :class:`FaultRule` and a seed; a :class:`FaultInjector` runs
 a plan over the frames a bus sends and says, per frame, what goes on the wire now, what goes
-later and whether the sender fell off the bus. The injector keeps only counters and a seeded
-``random.Random``, so the same plan over the same frames injects the same faults.
+later and whether the sender fell off the bus. The injector keeps only counters and seeded
+``random.Random`` streams, one per rule and arbitration id, so the same plan over the same
+frames injects the same faults, and frames of other ids (a heartbeat, a tool's frames) never
+shift the draws for an id.
 
 Kinds, modelled on what a real bus shows a receiver:
 
@@ -205,7 +207,7 @@ class FaultInjector:
 
     def __init__(self, plan: FaultPlan) -> None:
         self.plan = plan
-        self._rng = random.Random(plan.seed)
+        self._rngs: dict[tuple[int, int], random.Random] = {}  # (rule, id) → its stream
         self._ids = [frozenset(rule.ids) for rule in plan.rules]
         self._tried = [0] * len(plan.rules)
         self._hits = [0] * len(plan.rules)
@@ -222,7 +224,7 @@ class FaultInjector:
             for index, rule in enumerate(self.plan.rules):
                 if self._fires(index, rule, msg):
                     self._counts[rule.kind] += 1
-                    return self._inject(rule, msg)
+                    return self._inject(index, rule, msg)
         return Verdict(now=(msg,))
 
     def _fires(self, index: int, rule: FaultRule, msg: can.Message) -> bool:
@@ -237,12 +239,19 @@ class FaultInjector:
             return False
         if rule.count is not None and self._hits[index] >= rule.count:
             return False
-        if rule.probability < 1.0 and self._rng.random() >= rule.probability:
+        if rule.probability < 1.0 and self._rng(index, msg).random() >= rule.probability:
             return False
         self._hits[index] += 1
         return True
 
-    def _inject(self, rule: FaultRule, msg: can.Message) -> Verdict:
+    def _rng(self, index: int, msg: can.Message) -> random.Random:
+        key = (index, msg.arbitration_id)
+        rng = self._rngs.get(key)
+        if rng is None:  # a str seed is hashed with SHA-512: the same stream in every process
+            rng = self._rngs[key] = random.Random(f"{self.plan.seed}/{index}/{key[1]}")
+        return rng
+
+    def _inject(self, index: int, rule: FaultRule, msg: can.Message) -> Verdict:
         kind = rule.kind
         if kind == "drop":
             return Verdict(now=())
@@ -252,7 +261,7 @@ class FaultInjector:
             return Verdict(now=(msg, msg))
         if kind == "corrupt":
             bits = 8 * len(msg.data)
-            bit = rule.bit if rule.bit is not None else self._rng.randrange(bits)
+            bit = rule.bit if rule.bit is not None else self._rng(index, msg).randrange(bits)
             if bit >= bits:
                 raise FaultPlanError(f"corrupt: bit {bit} beyond the {bits} data bits of "
                                      f"frame 0x{msg.arbitration_id:X}")

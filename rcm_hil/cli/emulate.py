@@ -9,8 +9,10 @@ publishes `/plant/truth` (in batches) and declares its liveliness token.
 import argparse
 import signal
 import threading
+from collections.abc import Callable
 
-from drivers.transport.can_port import channel_problem, interface_problem, open_port
+from drivers.transport.can_port import CanPort, channel_problem, interface_problem, open_port
+from drivers.transport.faults import FaultPlan
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from drivers.transport.zenoh_session import open_session
 from plant_emulator.params import motor_to_joint_ratio
@@ -19,6 +21,7 @@ from plant_emulator.runner import Emulator
 from rcm_hil.cli.common import add_config_arguments, check_run_id, load_config
 from rcm_hil.cli.run import VIRTUAL
 from rcm_hil.config.errors import ConfigError
+from rcm_hil.config.faults import describe_faults, injected
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive
 from rcm_hil.telemetry.messages import PlantTruth
 from rcm_hil.telemetry.publisher import TelemetryPublisher
@@ -65,6 +68,30 @@ class _TruthPublisher:
         self.syncs += 1
 
 
+class _FaultsFromFirstSync:
+    """Arms the fault plan on the emulator's bus once it has answered its first SYNC: from
+    bench time 0 on, as on the controller's side, so that the boot is never faulted."""
+
+    def __init__(self, port: CanPort, plan: FaultPlan) -> None:
+        self.port, self.plan, self.armed = port, plan, False
+
+    def __call__(self) -> None:
+        if not self.armed:
+            self.port.bus.faults = self.plan
+            self.armed = True
+
+
+def _call_all(hooks: list[Callable[[], None]]) -> Callable[[], None]:
+    if len(hooks) == 1:
+        return hooks[0]
+
+    def call() -> None:
+        for hook in hooks:
+            hook()
+
+    return call
+
+
 def main(args: argparse.Namespace) -> int:
     config = load_config(args)
     interface = VIRTUAL_INTERFACE if args.bus == VIRTUAL else args.bus
@@ -95,29 +122,37 @@ def main(args: argparse.Namespace) -> int:
             wait_alive(session, args.run_id, ["recorder"], timeout=RECORDER_WAIT_S)
         emulator = Emulator(port, config.emulator.drives, config.emulator.plant,
                             args.clock or config.clock.mode, config.clock.period)
+        hooks: list[Callable[[], None]] = []
         if session is not None:
             telemetry = TelemetryPublisher(session, args.run_id, [])
             missing = telemetry.wait_subscribed(RECORDER_WAIT_S)
             if missing:
                 print(f"emulator: the recorder did not subscribe to {', '.join(missing)} "
                       f"within {RECORDER_WAIT_S:g} s", flush=True)
-            emulator.on_sampled = _TruthPublisher(emulator, telemetry)
+            hooks.append(_TruthPublisher(emulator, telemetry))
             token = declare_alive(session, args.run_id, "emulator")
+        if config.faults.active:  # the drives' side of the run's faults
+            hooks.append(_FaultsFromFirstSync(port, config.faults.plan("drives")))
+        emulator.on_sampled = _call_all(hooks) if hooks else None
         print(f"emulator: nodes {[d.node for d in config.emulator.drives]} on {interface} "
               f"{channel!r}, {emulator.clock} clock; Ctrl-C stops", flush=True)
         emulator.run(stop)
     finally:
         # The bus first: it must leave its channel even when the run's Zenoh router is gone
         # (a killed supervisor), where the telemetry below may fail.
+        faults = injected(port) if config.faults.active else None
         port.close()
         try:
             if telemetry is not None:
-                telemetry.publish_run_end(emulator.stats.syncs * emulator.period, "emulator")
+                telemetry.publish_run_end(emulator.stats.syncs * emulator.period, "emulator",
+                                          faults)
                 telemetry.close()
             if token is not None:
                 token.undeclare()
         finally:
             if session is not None:
                 session.close()
-    print(f"emulator: stopped after {emulator.stats.syncs} SYNCs", flush=True)
+    print(f"emulator: stopped after {emulator.stats.syncs} SYNCs"
+          + (f"; faults injected: {describe_faults(faults)}" if faults is not None else ""),
+          flush=True)
     return 0

@@ -1,11 +1,14 @@
 """`rcm-hil run`: the controller under test against the (emulated) RCM, recorded to MCAP."""
 
 import argparse
+import dataclasses
 from pathlib import Path
 
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from rcm_hil.cli.common import add_config_arguments, component_override, load_config
 from rcm_hil.cli.progress import ProgressBar
+from rcm_hil.config.bench import BenchConfig
+from rcm_hil.config.errors import ConfigError
 from rcm_hil.supervisor.run import RunStart, run_bench
 from rcm_hil.supervisor.summary import format_summary
 
@@ -28,6 +31,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--controller", metavar="NAME", help="pid, smc or fsmcc")
     parser.add_argument("--trajectory", metavar="NAME", help="sinusoid, multisine, quintic, …")
     parser.add_argument("--out", type=Path, metavar="PATH", help="MCAP file (default: logs/…)")
+    parser.add_argument(
+        "--inject", action="append", default=[], metavar="SPEC",
+        help="inject faults into the virtual bus (repeatable), e.g. "
+             "'drop:probability=0.02,from=drives;seed=7' (see faults: in the configuration)")
     parser.set_defaults(handler=main)
 
 
@@ -62,8 +69,24 @@ def start_line(start: RunStart) -> str:
     return f"{line}; recording to {start.mcap_path}"
 
 
+def with_injected(config: BenchConfig, specs: list[str]) -> BenchConfig:
+    """``config`` with the faults of every ``--inject`` SPEC added.
+
+    :raises ConfigError: a SPEC that is not a fault plan, or faults on a real bus."""
+    faults = config.faults
+    for spec in specs:
+        try:
+            faults = faults.with_spec(spec)
+        except ValueError as exc:
+            raise ConfigError("--inject", "", str(exc)) from None
+    if faults.active and config.bus.interface != VIRTUAL_INTERFACE:
+        raise ConfigError("--inject", "", f"only the bench's virtual bus ({VIRTUAL_INTERFACE}) "
+                                          f"can inject faults, not {config.bus.interface}")
+    return dataclasses.replace(config, faults=faults)
+
+
 def main(args: argparse.Namespace) -> int:
-    config = load_config(args, overrides_of(args))
+    config = with_injected(load_config(args, overrides_of(args)), args.inject)
     with ProgressBar(config.duration) as progress:
         # Flushed at once: the log of a run that is killed still names it.
         report = run_bench(config, args.out, progress,

@@ -5,10 +5,12 @@ from pathlib import Path
 from typing import Any, Literal
 
 from drivers.master.drive import DriveConfig
+from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from plant_emulator.firmware.params import DriveParams
 from plant_emulator.params import PlantParams
 from rcm_hil.config.convert import apply_override, from_data
 from rcm_hil.config.errors import ConfigError
+from rcm_hil.config.faults import FaultsConfig
 from rcm_hil.config.yaml_file import parse_yaml, read_yaml
 from rcm_hil.controllers.registry import ControllerParams
 from rcm_hil.hardware.transmission import TransmissionParams
@@ -126,6 +128,9 @@ class BenchConfig:
     envelope: EnvelopeLimits = field(
         default=EnvelopeLimits(), metadata={"doc": "the paper's motion envelope, checked first"}
     )
+    faults: FaultsConfig = field(
+        default=FaultsConfig(), metadata={"doc": "faults injected into the virtual bus"}
+    )
 
     def __post_init__(self) -> None:
         nodes = [j.drive.node for j in self.joints]
@@ -134,6 +139,9 @@ class BenchConfig:
         if self.bus.emulate and [d.node for d in self.emulator.drives] != nodes:
             emulated = [d.node for d in self.emulator.drives]
             raise ValueError(f"emulated drive nodes {emulated} differ from the joints' {nodes}")
+        if self.faults.active and self.bus.interface != VIRTUAL_INTERFACE:
+            raise ValueError(f"faults: only the bench's virtual bus ({VIRTUAL_INTERFACE}) can "
+                             f"inject them, not {self.bus.interface}")
 
 
 def _include(name: str, including: str) -> tuple[Any, str]:

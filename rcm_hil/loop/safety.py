@@ -132,4 +132,6 @@ def stop_cause_of(event: NetworkEvent) -> StopCause | None:
         return StopCause("drive left operation", event.describe())
     if isinstance(event, BusErrorSeen) and event.error.kind is BusErrorKind.BUS_OFF:
         return StopCause("bus-off", event.describe())
+    if isinstance(event, BusErrorSeen) and event.error.kind is BusErrorKind.SEND_FAILED:
+        return StopCause("bus fault", event.describe())
     return None

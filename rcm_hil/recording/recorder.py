@@ -49,7 +49,14 @@ from rcm_hil.recording.schemas import (
     schema_bytes,
 )
 from rcm_hil.recording.time_base import TimeBase
-from rcm_hil.recording.topics import CAN_TOPIC, LOSS_METADATA, LOST_METADATA, Route, route
+from rcm_hil.recording.topics import (
+    CAN_TOPIC,
+    FAULTS_METADATA,
+    LOSS_METADATA,
+    LOST_METADATA,
+    Route,
+    route,
+)
 from rcm_hil.telemetry import keys
 from rcm_hil.telemetry.encoding import encode_event
 from rcm_hil.telemetry.liveliness import declare_alive, watch_alive
@@ -333,6 +340,9 @@ class Recorder:
             if isinstance(total, int):
                 self._gaps.expect(topic, total)
         self._writer.add_metadata(f"{END_METADATA}.{role}", _as_metadata(sent))
+        faults = message.get("faults")
+        if isinstance(faults, dict):
+            self._writer.add_metadata(f"{FAULTS_METADATA}.{role}", _as_metadata(faults))
         self._ended.add(role)
         if self._on_end is not None:
             self._on_end(role)

@@ -10,6 +10,8 @@ CAN_TOPIC = "/can/frames"
 LOST_METADATA = "run.end.missing"
 #: The recorder's final report: messages written and lost per stream (JSON in "streams").
 LOSS_METADATA = "recorder.loss"
+#: ``faults.<role>``: the faults a process's bus injected, per kind (its end-of-run message).
+FAULTS_METADATA = "faults"
 
 RouteKind = Literal["json", "can", "metadata", "end"]
 

@@ -34,6 +34,7 @@ from drivers.transport.zenoh_session import open_session, socket_dir
 from rcm_hil.config.bench import BenchConfig
 from rcm_hil.config.convert import to_data
 from rcm_hil.config.errors import ConfigError
+from rcm_hil.config.faults import injected
 from rcm_hil.controllers.registry import build_controller
 from rcm_hil.hardware.cia402_system import Cia402System
 from rcm_hil.loop.control_loop import ControlLoop, LoopOutcome, StopSignal
@@ -42,7 +43,7 @@ from rcm_hil.loop.safety import StopCause
 from rcm_hil.model.nominal import NominalModel
 from rcm_hil.recording.output import check_output
 from rcm_hil.recording.reader import read_metadata
-from rcm_hil.recording.topics import LOSS_METADATA
+from rcm_hil.recording.topics import FAULTS_METADATA, LOSS_METADATA
 from rcm_hil.supervisor.bus_budget import check_bus_budget
 from rcm_hil.supervisor.processes import Child, spawn_rcm_hil
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive, watch_alive
@@ -76,6 +77,9 @@ class RunReport:
     # user + system CPU s per process over the run: "controller" (this process, every thread,
     # from the start of `run_bench`), and each child's over its whole life
     cpu_seconds: dict[str, float] = dataclasses.field(default_factory=dict)
+    # faults injected per direction and kind (None: that side's count is not known, its
+    # process gone without its end-of-run record); empty when none were configured
+    faults_injected: dict[str, dict[str, int] | None] = dataclasses.field(default_factory=dict)
 
     @property
     def recording_missing(self) -> dict[str, int]:
@@ -276,14 +280,14 @@ class _Run:
 
     # --- stop -----------------------------------------------------------------------------
 
-    def stop_children(self, bench_time: float) -> None:
+    def stop_children(self, bench_time: float, faults: dict[str, int] | None) -> None:
         """Emulator first; then this process's end-of-run message, after which the recorder
         has everything, closes the MCAP and exits by itself (SIGTERM if it does not)."""
         emulator = self.children.get("emulator")
         if emulator is not None:
             emulator.stop(signal.SIGTERM)
         if self.telemetry is not None:
-            self.telemetry.publish_run_end(bench_time, "controller")
+            self.telemetry.publish_run_end(bench_time, "controller", faults)
         recorder = self.children.get("recorder")
         if recorder is not None:
             try:
@@ -367,6 +371,8 @@ def run_bench(
             system.boot()
         except (BootError, SdoError) as exc:
             raise _RunFailed(str(exc)) from None
+        if config.faults.active:  # from bench time 0 on: a faulted boot is a fault of its own
+            run.port.bus.faults = config.faults.plan("controller")
         model = NominalModel(config.model)
         loop = ControlLoop(
             system,
@@ -401,9 +407,10 @@ def run_bench(
         # Children that ended on their own before being asked are part of the cause.
         crashed = [c.failure("during the run") for c in run.children.values()
                    if not c.alive()]
+        faults = injected(run.port) if config.faults.active and run.port is not None else None
         if system is not None:
             system.close()
-        run.stop_children(outcome.bench_time if outcome is not None else 0.0)
+        run.stop_children(outcome.bench_time if outcome is not None else 0.0, faults)
         for signum, handler in previous.items():
             signal.signal(signum, handler)
         bus_stats = getattr(run.port.bus, "stats", None) if run.port is not None else None
@@ -413,7 +420,14 @@ def run_bench(
     cpu = {"controller": time.process_time() - cpu_start}
     # run.close() has reaped every child, so each has its CPU time
     cpu |= {role: c.cpu_seconds for role, c in run.children.items() if c.cpu_seconds is not None}
+    metadata = read_metadata(mcap_path)
+    injections = {}
+    if config.faults.active:
+        drives = metadata.get(f"{FAULTS_METADATA}.emulator")
+        injections = {"controller → drives": faults or {},
+                      "drives → controller": None if drives is None else
+                      {kind: int(n) for kind, n in drives.items()}}
     return RunReport(
         run.run_id, run.channel, mcap_path, outcome, failure, wall, bus_stats, load, run.pids,
-        read_metadata(mcap_path).get(LOSS_METADATA, {}), cpu,
+        metadata.get(LOSS_METADATA, {}), cpu, injections,
     )

@@ -1,6 +1,7 @@
 """The table printed at the end of a run (DESIGN §10)."""
 
 from rcm_hil.config.bench import BenchConfig
+from rcm_hil.config.faults import describe_faults
 from rcm_hil.supervisor.run import RunReport
 
 _UNITS = ("rad", "rad", "m")
@@ -97,6 +98,9 @@ def format_summary(report: RunReport, config: BenchConfig) -> str:
             lines.append(f"  recorder: {_incomplete(report.recording_missing)}")
     else:
         lines.append("  recorder: the file has no summary (cut); rcm-hil info recovers it")
+    for direction, counts in report.faults_injected.items():
+        said = "unknown (no end-of-run record)" if counts is None else describe_faults(counts)
+        lines.append(f"  faults injected {direction}: {said}")
     lines.append(f"  faults: {report.failure or 'none'}")
     lines.append(f"  MCAP: {report.mcap_path}")
     lines.append(verdict(report))

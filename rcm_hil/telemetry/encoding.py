@@ -73,7 +73,12 @@ def encode_run_metadata(seq: int, t: float, metadata: Mapping[str, object]) -> b
     return orjson.dumps({"seq": seq, "t": t, "metadata": metadata})
 
 
-def encode_run_end(seq: int, t: float, end: tuple[str, Mapping[str, int]]) -> bytes:
-    """``/run/end/<role>`` message: the role and, per MCAP topic, how many messages it sent."""
-    role, sent = end
-    return orjson.dumps({"seq": seq, "t": t, "role": role, "sent": sent})
+def encode_run_end(seq: int, t: float,
+                   end: tuple[str, Mapping[str, int], Mapping[str, int] | None]) -> bytes:
+    """``/run/end/<role>`` message: the role, per MCAP topic how many messages it sent, and
+    (``faults``, when there were any to inject) the faults its bus injected per kind."""
+    role, sent, faults = end
+    message = {"seq": seq, "t": t, "role": role, "sent": sent}
+    if faults is not None:
+        message["faults"] = faults
+    return orjson.dumps(message)

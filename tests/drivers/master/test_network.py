@@ -18,7 +18,7 @@ from drivers.master.events import (
     LeftOperation,
 )
 from drivers.master.network import DriveNetwork, MasterConfig
-from drivers.transport.can_port import BusError, BusErrorKind
+from drivers.transport.can_port import BusError, BusErrorKind, CycleMarker
 
 NODES = (5, 6, 7)
 
@@ -210,3 +210,44 @@ def test_a_handler_that_raises_is_recorded_and_reception_goes_on(booted):
     assert [e.frame.can_id for e in bad] == [0x085]
     assert "decoder bug" in bad[0].reason
     assert result.missing == ()  # the TPDOs of the same cycle were still taken in
+
+
+class MarkingPort(FakePort):
+    """Fake drives that close each SYNC's answer with a cycle marker, as the lockstep emulator
+    does; ``waits`` counts the receives that found nothing and would have waited."""
+
+    def __init__(self, drives: list[FakeDrive]) -> None:
+        super().__init__(drives)
+        self.syncs = 0
+        self.waits = 0
+
+    def send_many(self, frames: list[Frame], marker: int = 0) -> None:
+        super().send_many(frames, marker)
+        if any(f.can_id == 0x080 for f in frames):
+            self.syncs += 1
+            self.queue.append(CycleMarker(self.syncs))
+
+    def recv(self, timeout: float | None = 0.0):
+        if not self.queue and timeout:
+            self.waits += 1
+            return None
+        return super().recv(0.0)
+
+
+def test_with_cycle_markers_the_marker_closes_a_cycle_whatever_is_missing():
+    drives = {n: FakeDrive(n) for n in NODES}
+    port = MarkingPort(list(drives.values()))
+    configs = [DriveConfig(node=n, boot_timeout_s=0.1, sdo_timeout_s=0.05, enable_timeout_s=0.2)
+               for n in NODES]
+    # A deadline of an hour: a cycle that waited for the silent drive would hang the test.
+    net = DriveNetwork(port, configs, period=0.001, deadline=3600.0,
+                       master=MasterConfig(node=1), bench_time=True)
+    net.boot()
+    try:
+        drives[6].silent = True
+        waits = port.waits
+        results = [net.cycle((0, 0, 0)) for _ in range(3)]
+        assert [r.missing for r in results] == [(6,), (6,), (6,)]
+        assert port.waits == waits  # closed by each marker, never waiting for node 6
+    finally:
+        net.close()

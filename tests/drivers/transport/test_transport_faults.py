@@ -89,6 +89,17 @@ def test_probability_is_deterministic_with_a_seed_and_near_its_value() -> None:
     assert other != first
 
 
+def test_each_id_draws_from_its_own_stream() -> None:
+    # Frames of another id (a heartbeat, a tool's frames) between them do not shift the draws
+    # for 0x185: the same frames of 0x185 are hit.
+    plan = FaultPlan((FaultRule("drop", probability=0.1),), seed=7)
+    alone = [not v.now for v in run(plan, [frame(0x185)] * 500)[1]]
+    mixed_frames = [f for _ in range(500) for f in (frame(0x185), frame(0x701, b"\x05"))]
+    mixed = [not v.now for f, v in zip(mixed_frames, run(plan, mixed_frames)[1], strict=True)
+             if f.arbitration_id == 0x185]
+    assert mixed == alone and any(alone)
+
+
 def test_first_rule_that_fires_wins() -> None:
     plan = FaultPlan((FaultRule("duplicate", count=1), FaultRule("drop", count=1)))
     injector, verdicts = run(plan, [frame(), frame(), frame()])

@@ -3,10 +3,16 @@
 The receive loop hands every frame to the drives. On SYNC each drive applies its RPDOs, holds its
 new torque and samples the plant's sensors, the TPDOs of all drives leave in ONE burst, and only
 then does the plant advance — so the physics costs the next cycle's slack, not the SYNC → TPDO
-latency. `lockstep` advances exactly one period per SYNC (deterministic), and the drives' clock is
-bench time (heartbeats, event timers and timeouts count SYNCs); `realtime` advances by the
+latency. `lockstep` advances exactly one period per cycle (deterministic), and the drives' clock
+is bench time (heartbeats, event timers and timeouts count cycles); `realtime` advances by the
 monotonic time elapsed since the previous SYNC, in steps of at most 1.5 periods, on the monotonic
 clock.
+
+In lockstep a cycle is the master's: its cycle burst carries a cycle marker beside the RPDOs and
+the SYNC (DESIGN §7), and the emulator answers at that marker. A SYNC lost on the way (a fault)
+then costs the drives their SYNC, not the bench its time: the plant advances one period, the
+drives see no SYNC (no TPDO; their SYNC timeout counts on), and the emulator's marker closes the
+cycle as ever. A master that sends no markers is answered at each SYNC.
 """
 
 import argparse
@@ -48,6 +54,8 @@ class EmulatorStats:
     """Error frames received, 1."""
     handler_errors: int
     """Frames whose handling raised (reception went on), 1."""
+    lost_syncs: int = 0
+    """Lockstep: cycles whose SYNC never came (the master's marker did), 1."""
 
 
 class Emulator:
@@ -74,12 +82,21 @@ class Emulator:
         # plant still at the sampled instant: telemetry of the truth.
         self.on_sampled: Callable[[], None] | None = None
         self._syncs = self._frames_in = self._frames_out = self._bus_errors = 0
-        self._handler_errors = 0
+        self._handler_errors = self._lost_syncs = 0
+        self._master_marks = False  # the master closes its cycle bursts with a marker
+        self._sync_waiting = False  # a SYNC came; answered at its burst's marker
+        self._answered = False  # this cycle's SYNC was answered before the master marked any
 
     @property
     def stats(self) -> EmulatorStats:
         return EmulatorStats(self._syncs, self._frames_in, self._frames_out, self._bus_errors,
-                             self._handler_errors)
+                             self._handler_errors, self._lost_syncs)
+
+    @property
+    def sampled_at(self) -> float:
+        """Bench time of the newest cycle's sample, s: (cycle number − 1) · period, the
+        control loop's convention (DESIGN §7)."""
+        return max(self._syncs - 1, 0) * self.period
 
     def run(self, stop: threading.Event) -> None:
         """Serve the bus until `stop` is set."""
@@ -111,11 +128,35 @@ class Emulator:
         if isinstance(item, Frame):
             self._frames_in += 1
             if item.can_id == SYNC_COB_ID:
-                self.on_sync(now)
+                if self._master_marks and self.clock == "lockstep":
+                    self._sync_waiting = True
+                else:
+                    self.on_sync(now)
+                    self._answered = True
             else:
                 self._send([f for drive in self.drives for f in drive.on_frame(item, now)])
+        elif isinstance(item, CycleMarker):
+            if self.clock == "lockstep":
+                self.on_cycle_marker()
         elif isinstance(item, BusError):
             self._bus_errors += 1  # the drives see no CAN controller: only counted
+
+    def on_cycle_marker(self) -> None:
+        """Lockstep: the master's cycle burst is complete. Answer its SYNC, or pass the cycle
+        without one when it was lost."""
+        if self._sync_waiting:
+            self._sync_waiting = False
+            self.on_sync(self.bench_time)
+        elif not self._answered:  # the SYNC of this cycle never came
+            self._lost_syncs += 1
+            self._syncs += 1
+            self._send([], self._syncs)
+            if self.on_sampled is not None:
+                self.on_sampled()
+            self.on_poll(self.bench_time)
+            self.advance(self.period)
+        self._answered = False
+        self._master_marks = True
 
     def on_poll(self, now: float) -> None:
         """Heartbeats, event timers and timeouts at `now` (s). In realtime the plant also
@@ -129,9 +170,9 @@ class Emulator:
 
     @property
     def bench_time(self) -> float:
-        """Lockstep time, s: one period per SYNC handled. The drives' clock in lockstep, so
-        that their heartbeats, event timers and SYNC/RPDO timeouts count bench time (DESIGN
-        §7): a slow machine makes a run slower, never different."""
+        """Lockstep time, s: one period per cycle (SYNC handled or lost). The drives' clock in
+        lockstep, so that their heartbeats, event timers and SYNC/RPDO timeouts count bench
+        time (DESIGN §7): a slow machine makes a run slower, never different."""
         return self._syncs * self.period
 
     def on_sync(self, now: float) -> None:
@@ -179,7 +220,15 @@ class Emulator:
             AxisSensors(s.encoder_counts[2], s.motor_velocity[2], s.motor_torque[2]),
         )
 
-    def _send(self, frames: list[Frame], marker: int = 0) -> None:
+    def _send(self, frames: list[Frame], marker: int | None = None) -> None:
+        """Send ``frames``, with ``marker`` (> 0: the answer to that cycle is complete, sent
+        even without frames). By default, in lockstep, frames carry the newest cycle's marker:
+        the master's cycle closes on a new one only, and a recording puts each frame in its
+        cycle whatever order it reads them in."""
+        if marker is None:
+            if not frames:
+                return
+            marker = self._syncs if self.clock == "lockstep" else 0
         if frames or marker:
             self.port.send_many(frames, marker)
             self._frames_out += len(frames)

@@ -252,8 +252,12 @@ class DriveNetwork:
             node.fresh = False
         self._outstanding = len(nodes)
         sync_time = time.monotonic()
-        self.port.send_many(frames)
-        latency = self._collect(sync_time)
+        refused = self.port.send_failures
+        # In bench time the burst carries the cycle's marker: a lockstep emulator answers at
+        # it, and passes the cycle even when a fault lost the SYNC (DESIGN §7).
+        self.port.send_many(frames, self._index if self.bench_time else 0)
+        # A burst the bus refused (bus-off) was not sent: nothing will answer it.
+        latency = self._collect(sync_time) if self.port.send_failures == refused else None
         now = self._now()
         samples = []
         for node in nodes:
@@ -399,6 +403,7 @@ class DriveNetwork:
         return self._settle(wait)
 
     def _settle(self, wait: float) -> bool:
+        self.port.recover()  # a stop must reach the drives, also after a bus-off
         powered = (PowerState.OPERATION_ENABLED, PowerState.QUICK_STOP_ACTIVE)
         start = time.monotonic()
         zero = (0,) * len(self.drives)

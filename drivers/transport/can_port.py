@@ -118,6 +118,20 @@ class CanPort:
             return
         self._failing = False
 
+    def recover(self) -> bool:
+        """After refused sends, restart the bus (a CAN controller's bus-off recovery, which
+        SocketCAN does on its own with restart-ms) so that a protective stop reaches the
+        drives; re-enabling them stays the operator's. Whether the bus takes frames again
+        (True at once for a bus that never refused)."""
+        if not self._failing:
+            return True
+        try:
+            self.bus.state = can.BusState.ACTIVE
+        except (NotImplementedError, can.CanError):
+            return False
+        self._failing = False
+        return True
+
     def recv(self, timeout: float | None = 0.0) -> Frame | BusError | CycleMarker | None:
         """The next CANopen frame, bus error or cycle marker, None when none came within
         `timeout` (s)."""

@@ -328,8 +328,9 @@ class VirtualCanBus(can.BusABC):
         """
         self.send_burst((msg,))
 
-    def send_burst(self, msgs: Sequence[can.Message]) -> None:
-        """Send frames as one burst; receivers get them in this order.
+    def send_burst(self, msgs: Sequence[can.Message], marker: int = 0) -> None:
+        """Send frames as one burst; receivers get them in this order. ``marker``: as for
+        :meth:`send_frames`, carried even when faults leave no frame to send.
 
         :raises ValueError: a frame classical CAN cannot carry (nothing is sent).
         :raises can.CanOperationError: the bus is off, or went off during this burst (the
@@ -342,7 +343,7 @@ class VirtualCanBus(can.BusABC):
             self._check_bus_on()
             injector = self._injector
             if injector is None:
-                self._transmit(msgs, time.time())
+                self._transmit(msgs, time.time(), marker)
                 return
             now: list[can.Message] = []
             sender_time = time.time()
@@ -355,7 +356,7 @@ class VirtualCanBus(can.BusABC):
                     self._transmit(now, sender_time)
                     self._enter_bus_off()
                     raise can.CanOperationError(f"{self.channel_info}: went bus-off (injected)")
-            self._transmit(now, sender_time)
+            self._transmit(now, sender_time, marker)
 
     def send_frames(self, frames: Sequence[tuple[int, bytes]], marker: int = 0) -> None:
         """Send 11-bit data frames ``(can_id, data)`` as one burst, without ``can.Message``
@@ -369,11 +370,7 @@ class VirtualCanBus(can.BusABC):
         if self._injector is not None or self.receive_own_messages \
                 or len(frames) > self._max_frames:
             self.send_burst([can.Message(arbitration_id=can_id, data=data, is_extended_id=False)
-                             for can_id, data in frames])
-            if marker:
-                with self._send_lock:
-                    self._carrier.send(burst_codec.encode_data_frames(
-                        self.sender_id, self._next_seq, time.time(), (), marker), 0)
+                             for can_id, data in frames], marker)
             return
         self._check_open()
         bits = 0
@@ -396,13 +393,19 @@ class VirtualCanBus(can.BusABC):
             raise can.CanOperationError(f"{self.channel_info}: bus-off, restart with "
                                         f"bus.state = can.BusState.ACTIVE")
 
-    def _transmit(self, frames: Sequence[can.Message], sender_time: float) -> None:
-        """Put frames on the wire; the caller holds the send lock."""
+    def _transmit(self, frames: Sequence[can.Message], sender_time: float,
+                  marker: int = 0) -> None:
+        """Put frames on the wire, ``marker`` with the last part (alone when there are no
+        frames); the caller holds the send lock."""
+        if not frames and marker:
+            self._carrier.send(burst_codec.encode_burst(self.sender_id, self._next_seq,
+                                                        sender_time, (), marker), 0)
         for start in range(0, len(frames), self._max_frames):
             part = frames[start:start + self._max_frames]
             seq = self._next_seq
-            self._carrier.send(burst_codec.encode_burst(self.sender_id, seq, sender_time, part),
-                               len(part))
+            last = start + self._max_frames >= len(frames)
+            self._carrier.send(burst_codec.encode_burst(self.sender_id, seq, sender_time, part,
+                                                        marker if last else 0), len(part))
             self._next_seq = seq + len(part)
             self._sent += len(part)
             bits = 0

@@ -44,20 +44,19 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 class _TruthPublisher:
-    """Publishes the plant's true state sampled at each SYNC (joint side, SI), at bench time
-    SYNCs × period (s); the publisher batches the samples, so a SYNC costs no Zenoh put."""
+    """Publishes the plant's true state sampled at each cycle (joint side, SI), at the cycle's
+    bench time (s); the publisher batches the samples, so a cycle costs no Zenoh put."""
 
     def __init__(self, emulator: Emulator, telemetry: TelemetryPublisher) -> None:
         self.emulator = emulator
         self.telemetry = telemetry
         self.ratios = tuple(motor_to_joint_ratio(j) for j in emulator.plant_params.joints)
-        self.syncs = 0
 
     def __call__(self) -> None:
         sampled = truth(self.emulator.state)
         n = self.ratios
         self.telemetry.publish_plant_truth(
-            self.syncs * self.emulator.period,
+            self.emulator.sampled_at,
             PlantTruth(
                 sampled.q,
                 sampled.dq,
@@ -65,7 +64,6 @@ class _TruthPublisher:
                 tuple(t * r for t, r in zip(sampled.motor_torque, n, strict=True)),
             ),
         )
-        self.syncs += 1
 
 
 class _FaultsFromFirstSync:

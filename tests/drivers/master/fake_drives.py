@@ -170,6 +170,7 @@ class FakePort:
         self.sent: list[Frame] = []
         self.queue: deque[Frame | BusError] = deque()
         self.closed = False
+        self.send_failures = 0  # CanPort's: this port never refuses
         self._lock = threading.Lock()  # the heartbeat thread sends too
 
     def send(self, frame: Frame) -> None:
@@ -188,6 +189,9 @@ class FakePort:
         if timeout:
             time.sleep(timeout)
         return self.queue.popleft() if self.queue else None
+
+    def recover(self) -> bool:
+        return True
 
     def close(self) -> None:
         self.closed = True

@@ -5,6 +5,7 @@ from firmware_helpers import enable, nmt, remap_bench_pdos, rpdo1
 
 from drivers.codec.frame import Frame
 from drivers.codec.nmt import NmtCommand
+from drivers.transport.can_port import CycleMarker
 from plant_emulator.firmware.params import default_drive_params
 from plant_emulator.params import default_plant_params
 from plant_emulator.runner import Emulator
@@ -15,9 +16,11 @@ class RecordingPort:
 
     def __init__(self) -> None:
         self.bursts: list[list[Frame]] = []
+        self.markers: list[int] = []
 
     def send_many(self, frames: list[Frame], marker: int = 0) -> None:
         self.bursts.append(list(frames))
+        self.markers.append(marker)
 
 
 def _emulator(clock: str) -> tuple[Emulator, RecordingPort]:
@@ -79,6 +82,32 @@ def test_lockstep_plant_never_moves_without_sync() -> None:
     emulator.on_sync(1.0)
     emulator.on_poll(2.0)
     assert emulator.state.t == pytest.approx(0.001)
+
+
+SYNC = Frame(0x080, b"")
+
+
+def test_lockstep_answers_at_the_masters_marker_and_passes_a_cycle_whose_sync_was_lost():
+    emulator, port = _emulator("lockstep")
+    emulator.on_item(SYNC, 0.0)  # before the master has marked a burst: answered at once
+    assert port.markers[-1] == 1 and [f.can_id for f in port.bursts[-1]] == [0x185, 0x186,
+                                                                               0x187]
+    emulator.on_item(CycleMarker(1), 0.0)  # the same cycle's marker: nothing more
+    assert len(port.bursts) == 1
+    emulator.on_item(SYNC, 0.0)
+    assert len(port.bursts) == 1  # held until its burst's marker
+    emulator.on_item(CycleMarker(2), 0.0)
+    assert port.markers[-1] == 2 and len(port.bursts[-1]) == 3
+    emulator.on_item(CycleMarker(3), 0.0)  # a cycle whose SYNC a fault dropped
+    assert (port.bursts[-1], port.markers[-1]) == ([], 3)  # no TPDO, the cycle closed
+    assert emulator.state.t == pytest.approx(0.003)  # the plant's time went on
+    assert emulator.stats.lost_syncs == 1 and emulator.bench_time == pytest.approx(0.003)
+
+
+def test_realtime_ignores_cycle_markers():
+    emulator, port = _emulator("realtime")
+    emulator.on_item(CycleMarker(1), 1.0)
+    assert port.bursts == [] and emulator.state.t == 0.0
 
 
 class ScriptedPort(RecordingPort):

@@ -29,6 +29,7 @@ from typing import Literal
 from drivers.codec.frame import Frame
 from drivers.codec.sync import SYNC_COB_ID
 from drivers.transport.can_port import BusError, CanPort, CycleMarker, open_port
+from plant_emulator.faults import DriveFault
 from plant_emulator.firmware.drive import AxisSensors, EmulatedDrive
 from plant_emulator.firmware.params import DriveParams, default_drive_params
 from plant_emulator.params import PlantParams, default_plant_params
@@ -62,8 +63,9 @@ class Emulator:
     """Three emulated drives and the plant on one CAN port."""
 
     def __init__(self, port: CanPort, drives: Sequence[DriveParams], plant: PlantParams,
-                 clock: ClockMode, period: float) -> None:
-        """`drives`: one per joint in joint order 5, 6, 7; `period`: SYNC period, s."""
+                 clock: ClockMode, period: float, faults: Sequence[DriveFault] = ()) -> None:
+        """`drives`: one per joint in joint order 5, 6, 7; `period`: SYNC period, s; `faults`:
+        drive faults to inject (:mod:`plant_emulator.faults`), at the bench time of a cycle."""
         if len(drives) != 3:
             raise ValueError(f"the RCM has 3 joints, got {len(drives)} drives")
         if clock not in ("lockstep", "realtime"):
@@ -72,6 +74,17 @@ class Emulator:
             raise ValueError(f"period must be positive, got {period}")
         self.port = port
         self.drives = tuple(EmulatedDrive(p) for p in drives)
+        self._by_node = {d.node: d for d in self.drives}
+        unknown = sorted({f.node for f in faults} - set(self._by_node))
+        if unknown:
+            raise ValueError(f"drive faults for node(s) {unknown}: the emulated drives are "
+                             f"nodes {sorted(self._by_node)}")
+        self._faults = tuple(faults)
+        self._fired: set[int] = set()  # indices of the faults that have started
+        self._silent: frozenset[int] = frozenset()  # nodes whose frames never leave
+        self._deaf: frozenset[int] = frozenset()  # nodes that see no SYNC
+        # Called with each drive fault as it starts, and its bench time (s): /events.
+        self.on_fault: Callable[[DriveFault, float], None] | None = None
         self.plant_params = plant
         self.clock = clock
         self.period = period
@@ -148,9 +161,10 @@ class Emulator:
             self._sync_waiting = False
             self.on_sync(self.bench_time)
         elif not self._answered:  # the SYNC of this cycle never came
+            out = self._inject(self.bench_time) if self._faults else []
             self._lost_syncs += 1
             self._syncs += 1
-            self._send([], self._syncs)
+            self._send(out, self._syncs)
             if self.on_sampled is not None:
                 self.on_sampled()
             self.on_poll(self.bench_time)
@@ -180,8 +194,10 @@ class Emulator:
         In lockstep the burst carries the cycle marker (the answer to this SYNC is complete)
         and time then passes for the drives by one period."""
         sensors = self._sensors
-        out = [f for drive, s in zip(self.drives, sensors, strict=True)
-               for f in drive.on_sync(now, s)]
+        out = self._inject(now) if self._faults else []
+        deaf = self._deaf
+        out += [f for drive, s in zip(self.drives, sensors, strict=True)
+                if drive.node not in deaf for f in drive.on_sync(now, s)]
         self._syncs += 1
         lockstep = self.clock == "lockstep"
         self._send(out, self._syncs if lockstep else 0)
@@ -195,6 +211,27 @@ class Emulator:
             dt = self.period if last is None else min(now - last,
                                                       MAX_CATCH_UP_PERIODS * self.period)
         self.advance(dt)
+
+    def _inject(self, now: float) -> list[Frame]:
+        """Start the drive faults due at this cycle's bench time; the frames they send."""
+        t = self._syncs * self.period  # the cycle's bench time: (SYNC number − 1) · period
+        out: list[Frame] = []
+        for index, fault in enumerate(self._faults):
+            if index in self._fired or fault.at > t:
+                continue
+            self._fired.add(index)
+            drive = self._by_node[fault.node]
+            if fault.kind == "reboot":
+                out += drive.reboot(now)
+            elif fault.kind == "emcy":
+                drive.device.fault(fault.code)
+            if self.on_fault is not None:
+                self.on_fault(fault, t)
+        self._silent = frozenset(f.node for f in self._faults
+                                 if f.kind == "silent" and f.active(t))
+        self._deaf = frozenset(f.node for f in self._faults
+                               if f.kind == "sync_lost" and f.active(t))
+        return out
 
     def advance(self, dt: float) -> None:
         """Integrate the plant over dt (s) under the drives' held torques, in steps ≤ period."""
@@ -225,6 +262,8 @@ class Emulator:
         even without frames). By default, in lockstep, frames carry the newest cycle's marker:
         the master's cycle closes on a new one only, and a recording puts each frame in its
         cycle whatever order it reads them in."""
+        if self._silent:  # a silent node's frames never reach the wire
+            frames = [f for f in frames if f.can_id & 0x7F not in self._silent]
         if marker is None:
             if not frames:
                 return

@@ -143,6 +143,12 @@ class EmulatedDrive:
             out.append(heartbeat)
         return out + self._outputs(now)
 
+    def reboot(self, now: float) -> list[Frame]:
+        """The drive resets itself (a watchdog, a power dip) at `now` (s): as NMT reset node,
+        but nobody asked; the frames to send (its boot-up)."""
+        self.device.update(now)
+        return self._reset(Reset.NODE, now)
+
     def _on_nmt(self, frame: Frame, now: float) -> list[Frame]:
         try:
             command, target = decode_nmt(frame)

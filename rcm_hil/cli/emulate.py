@@ -15,6 +15,7 @@ from drivers.transport.can_port import CanPort, channel_problem, interface_probl
 from drivers.transport.faults import FaultPlan
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from drivers.transport.zenoh_session import open_session
+from plant_emulator.faults import DriveFault
 from plant_emulator.params import motor_to_joint_ratio
 from plant_emulator.physics.plant import truth
 from plant_emulator.runner import Emulator
@@ -23,7 +24,7 @@ from rcm_hil.cli.run import VIRTUAL
 from rcm_hil.config.errors import ConfigError
 from rcm_hil.config.faults import describe_faults, injected
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive
-from rcm_hil.telemetry.messages import PlantTruth
+from rcm_hil.telemetry.messages import Event, PlantTruth
 from rcm_hil.telemetry.publisher import TelemetryPublisher
 
 RECORDER_WAIT_S = 10.0
@@ -64,6 +65,22 @@ class _TruthPublisher:
                 tuple(t * r for t, r in zip(sampled.motor_torque, n, strict=True)),
             ),
         )
+
+
+class _FaultEvents:
+    """Each drive fault as it starts, in ``/events``: what, where, bench time."""
+
+    def __init__(self, telemetry: TelemetryPublisher) -> None:
+        self.telemetry = telemetry
+
+    def __call__(self, fault: DriveFault, t: float) -> None:
+        what = f"{fault.kind} on node {fault.node}"
+        if fault.kind == "emcy":
+            what += f" (code 0x{fault.code:04X})"
+        if fault.duration is not None:
+            what += f" for {fault.duration:g} s"
+        self.telemetry.publish_event(t, Event("warning", "fault injected",
+                                              f"{what} at bench time {t:.3f} s"))
 
 
 class _FaultsFromFirstSync:
@@ -119,7 +136,8 @@ def main(args: argparse.Namespace) -> int:
             # The drives' power-on boot-up frames belong in the recording: wait for its ear.
             wait_alive(session, args.run_id, ["recorder"], timeout=RECORDER_WAIT_S)
         emulator = Emulator(port, config.emulator.drives, config.emulator.plant,
-                            args.clock or config.clock.mode, config.clock.period)
+                            args.clock or config.clock.mode, config.clock.period,
+                            config.faults.drive_faults())
         hooks: list[Callable[[], None]] = []
         if session is not None:
             telemetry = TelemetryPublisher(session, args.run_id, [])
@@ -128,6 +146,7 @@ def main(args: argparse.Namespace) -> int:
                 print(f"emulator: the recorder did not subscribe to {', '.join(missing)} "
                       f"within {RECORDER_WAIT_S:g} s", flush=True)
             hooks.append(_TruthPublisher(emulator, telemetry))
+            emulator.on_fault = _FaultEvents(telemetry)
             token = declare_alive(session, args.run_id, "emulator")
         if config.faults.active:  # the drives' side of the run's faults
             hooks.append(_FaultsFromFirstSync(port, config.faults.plan("drives")))

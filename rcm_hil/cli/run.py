@@ -13,6 +13,7 @@ from rcm_hil.supervisor.run import RunStart, run_bench
 from rcm_hil.supervisor.summary import format_summary
 
 VIRTUAL = "virtual"
+FAULTS_FOLDER = "faults"  # beside the configuration: one campaign file per fault
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -31,6 +32,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--controller", metavar="NAME", help="pid, smc or fsmcc")
     parser.add_argument("--trajectory", metavar="NAME", help="sinusoid, multisine, quintic, …")
     parser.add_argument("--out", type=Path, metavar="PATH", help="MCAP file (default: logs/…)")
+    parser.add_argument("--faults", metavar="NAME",
+                        help="a fault campaign file, configs/faults/NAME.yaml (the faults: "
+                             "section), e.g. node_silent")
     parser.add_argument(
         "--inject", action="append", default=[], metavar="SPEC",
         help="inject faults into the virtual bus (repeatable), e.g. "
@@ -58,6 +62,12 @@ def overrides_of(args: argparse.Namespace) -> list[str]:
         extra.append(
             component_override("trajectory", args.trajectory, args.config, "trajectories")
         )
+    if args.faults:
+        folder = args.config.parent / FAULTS_FOLDER
+        if not (folder / f"{args.faults}.yaml").is_file():
+            known = ", ".join(sorted(p.stem for p in folder.glob("*.yaml"))) or "none"
+            raise ConfigError("--faults", "", f"no {folder / args.faults}.yaml (known: {known})")
+        extra.append(f"faults={{include: {FAULTS_FOLDER}/{args.faults}.yaml}}")
     return extra
 
 

@@ -139,6 +139,11 @@ class BenchConfig:
         if self.bus.emulate and [d.node for d in self.emulator.drives] != nodes:
             emulated = [d.node for d in self.emulator.drives]
             raise ValueError(f"emulated drive nodes {emulated} differ from the joints' {nodes}")
+        emulated = [d.node for d in self.emulator.drives]
+        for fault in self.faults.drive_faults():
+            if not self.bus.emulate or fault.node not in emulated:
+                raise ValueError(f"faults: {fault.kind} on node {fault.node}: drive faults need "
+                                 f"the run's emulator, whose drives are nodes {emulated}")
         if self.faults.active and self.bus.interface != VIRTUAL_INTERFACE:
             raise ValueError(f"faults: only the bench's virtual bus ({VIRTUAL_INTERFACE}) can "
                              f"inject them, not {self.bus.interface}")

@@ -1,10 +1,15 @@
 """The faults a run injects (``faults:`` of the bench configuration, ``rcm-hil run --inject``).
 
-Bus faults of the virtual bus (:mod:`drivers.transport.faults`), in its text form, each rule with
-an optional ``from=controller`` or ``from=drives``: whose frames it hits (the controller's bus
-sends controller → drives, the emulator's drives → controller); without it, both. Each side
-draws from its own seeded streams (the controller's with ``seed``, the drives' with ``seed + 1``),
-one per rule and arbitration id, so the same configuration fires the same faults in lockstep.
+One grammar, ``kind:key=value,…``, for two families:
+
+- bus faults of the virtual bus (:mod:`drivers.transport.faults`: drop, delay, duplicate,
+  corrupt, error_frame, bus_off), each rule with an optional ``from=controller`` or
+  ``from=drives``: whose frames it hits (the controller's bus sends controller → drives, the
+  emulator's drives → controller); without it, both. Each side draws from its own seeded
+  streams (the controller's with ``seed``, the drives' with ``seed + 1``), one per rule and
+  arbitration id, so the same configuration fires the same faults in lockstep;
+- drive faults of the emulator (:mod:`plant_emulator.faults`: silent, reboot, emcy,
+  sync_lost), at a bench time, on one node.
 """
 
 import dataclasses
@@ -13,10 +18,15 @@ from typing import Literal
 
 from drivers.transport.can_port import CanPort
 from drivers.transport.faults import FaultPlan
+from plant_emulator.faults import DRIVE_FAULT_KINDS, DriveFault
 
 FaultSide = Literal["controller", "drives"]
 SIDES: tuple[FaultSide, ...] = ("controller", "drives")
 _FROM = "from="
+
+
+def _is_drive_fault(rule: str) -> bool:
+    return rule.partition(":")[0].strip() in DRIVE_FAULT_KINDS
 
 
 def _side_of(rule: str) -> tuple[str, tuple[str, ...]]:
@@ -52,6 +62,7 @@ class FaultsConfig:
     def __post_init__(self) -> None:
         for side in SIDES:
             self.plan(side)  # raises naming the rule that is wrong
+        self.drive_faults()
 
     def plan(self, side: FaultSide) -> FaultPlan:
         """The plan of the bus of ``side``.
@@ -60,10 +71,19 @@ class FaultsConfig:
         """
         rules = []
         for rule in self.inject:
+            if _is_drive_fault(rule):
+                continue
             text, sides = _side_of(rule)
             if side in sides:
                 rules.extend(FaultPlan.parse(text).rules)
         return FaultPlan(tuple(rules), self.seed + SIDES.index(side))
+
+    def drive_faults(self) -> tuple[DriveFault, ...]:
+        """The emulator's drive faults.
+
+        :raises ValueError: one that cannot be injected, naming it.
+        """
+        return tuple(DriveFault.parse(rule) for rule in self.inject if _is_drive_fault(rule))
 
     def with_spec(self, spec: str) -> "FaultsConfig":
         """These faults and those of ``spec`` (``rule;rule;seed=N``, as ``--inject`` takes).

@@ -23,9 +23,14 @@ def std(can_id: int, data: bytes = b"") -> can.Message:
     return can.Message(arbitration_id=can_id, is_extended_id=False, data=data)
 
 
-def drain(bus: VirtualCanBus, timeout: float = 0.2) -> list[can.Message]:
+def drain(bus: VirtualCanBus, count: int, settle: float = 0.05) -> list[can.Message]:
+    """The ``count`` frames a test expects, each waited for at most 10 s (a hang check: a busy
+    machine may hold a carrier's delivery back for long), then any extra one that follows
+    within ``settle`` s (there should be none: the test compares the list)."""
     frames = []
-    while (msg := bus.recv(timeout)) is not None:
+    while len(frames) < count and (msg := bus.recv(10.0)) is not None:
+        frames.append(msg)
+    while (msg := bus.recv(settle)) is not None:
         frames.append(msg)
     return frames
 
@@ -76,7 +81,7 @@ def test_burst_and_single_frames_arrive_in_send_order(connected_pair) -> None:
     sender.send_burst([std(0x080)] + [std(0x200 + n, bytes(4)) for n in (5, 6, 7)])
     for i in range(50):
         sender.send(std(0x300, i.to_bytes(1, "little")))
-    frames = drain(receiver)
+    frames = drain(receiver, 54)
     assert [f.arbitration_id for f in frames[:4]] == [0x080, 0x205, 0x206, 0x207]
     assert [f.data[0] for f in frames[4:]] == list(range(50))
     assert [f.sequence for f in frames] == list(range(54))
@@ -105,7 +110,7 @@ def test_every_other_bus_receives_every_frame(make_bus) -> None:
     time.sleep(0.05)  # the sender's router learns both subscriptions
     sender.send_burst([std(0x701, b"\x05"), std(0x702, b"\x05")])
     for bus in (first, second):
-        assert [f.arbitration_id for f in drain(bus)] == [0x701, 0x702]
+        assert [f.arbitration_id for f in drain(bus, 2)] == [0x701, 0x702]
 
 
 def test_filters_select_by_id_mask_and_format(connected_pair) -> None:
@@ -119,7 +124,7 @@ def test_filters_select_by_id_mask_and_format(connected_pair) -> None:
         can.Message(arbitration_id=CAN_ERR_BUSOFF, is_error_frame=True, is_extended_id=False,
                     data=bytes(8)),
     ])
-    got = [(f.arbitration_id, f.is_extended_id, f.is_error_frame) for f in drain(receiver)]
+    got = [(f.arbitration_id, f.is_extended_id, f.is_error_frame) for f in drain(receiver, 4)]
     assert got == [(0x185, False, False), (0x187, False, False), (0x1000, True, False),
                    (CAN_ERR_BUSOFF, False, True)]
     assert receiver.stats.frames_received == 6 and receiver.stats.frames_filtered == 2
@@ -131,7 +136,7 @@ def test_filters_select_by_id_mask_and_format(connected_pair) -> None:
 def test_stats_count_frames_and_worst_case_bits(connected_pair) -> None:
     sender, receiver = connected_pair(bitrate="500000")
     sender.send_burst([std(0x080), std(0x205, bytes(4)), std(0x185, bytes(8))])
-    drain(receiver)
+    drain(receiver, 3)
     stats = sender.stats
     bits = frame_bits(0) + frame_bits(4) + frame_bits(8)
     assert (stats.frames_sent, stats.bits_sent) == (3, bits)
@@ -143,7 +148,7 @@ def test_drop_fault_through_the_bus(connected_pair) -> None:
     sender, receiver = connected_pair()
     sender.faults = FaultPlan((FaultRule("drop", ids=(0x186,)),))
     sender.send_burst([std(0x185), std(0x186), std(0x187)])
-    assert [f.arbitration_id for f in drain(receiver)] == [0x185, 0x187]
+    assert [f.arbitration_id for f in drain(receiver, 2)] == [0x185, 0x187]
     assert sender.stats.faults == FaultCounts(drop=1)
     # Injected before sequence numbers are given: the transport itself lost nothing.
     assert receiver.stats.drops_seen == 0
@@ -165,7 +170,7 @@ def test_duplicate_and_corrupt_faults(connected_pair) -> None:
     sender, receiver = connected_pair()
     sender.faults = "duplicate:ids=0x185;corrupt:ids=0x186,bit=0"
     sender.send_burst([std(0x185, b"\x10"), std(0x186, b"\x10")])
-    got = [(f.arbitration_id, bytes(f.data)) for f in drain(receiver)]
+    got = [(f.arbitration_id, bytes(f.data)) for f in drain(receiver, 3)]
     assert got == [(0x185, b"\x10"), (0x185, b"\x10"), (0x186, b"\x11")]
     assert sender.stats.faults == FaultCounts(duplicate=1, corrupt=1)
 
@@ -191,7 +196,7 @@ def test_bus_off_fault_silences_the_sender_until_restart(connected_pair) -> None
     assert notice.is_error_frame and notice.arbitration_id & CAN_ERR_BUSOFF
     with pytest.raises(can.CanOperationError, match="bus-off"):
         sender.send(std(0x188))
-    assert [f.arbitration_id for f in drain(receiver)] == [0x185]
+    assert [f.arbitration_id for f in drain(receiver, 1)] == [0x185]
     sender.state = can.BusState.ACTIVE
     assert sender.recv(1.0).arbitration_id == CAN_ERR_RESTARTED
     sender.send(std(0x189))

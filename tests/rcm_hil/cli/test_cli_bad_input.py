@@ -46,6 +46,7 @@ CORPUS: dict[tuple[str, str], list[tuple[list[str], str]]] = {
     ("run", "--trajectory"): [(["--trajectory", "nosuch"], "nosuch"),
                               (["--trajectory", "csv", "--set",
                                 "trajectory.params.path={tmp}/columns.csv"], "q7")],
+    ("run", "--faults"): [(["--faults", "nosuch"], "nosuch")],
     ("run", "--inject"): [(["--inject", "nonsense"], "nonsense"),
                           (["--inject", "drop:probability=2"], "2"),
                           (["--inject", "drop:from=nowhere"], "nowhere"),

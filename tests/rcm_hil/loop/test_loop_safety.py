@@ -125,6 +125,13 @@ def test_bus_off_is_a_stop_error_passive_is_not():
     assert stop_cause_of(passive) is None
 
 
+def test_a_send_the_bus_refused_is_a_stop_with_the_bus_words():
+    refused = BusError(BusErrorKind.SEND_FAILED, 0, 1.0, "can0: Network is down")
+    cause = stop_cause_of(BusErrorSeen(refused, 1.0))
+    assert cause is not None and cause.kind == "bus fault"
+    assert cause.detail == "CAN send failed: can0: Network is down"
+
+
 @pytest.mark.parametrize(
     "event",
     [

@@ -1,0 +1,71 @@
+"""Drive faults the emulator injects: what one emulated drive does wrong, and when.
+
+Text form, the grammar of the bus faults (:mod:`drivers.transport.faults`):
+``kind:key=value,…`` with keys ``node`` (required), ``at`` (bench time it starts, s), ``duration``
+(s it lasts, for the kinds that last; default to the end) and ``code`` (kind emcy)::
+
+    silent:node=6,at=0.5          the node stops sending: heartbeat, TPDOs, EMCY (a cut wire)
+    reboot:node=5,at=0.5          the node resets itself: boot-up, pre-operational
+    emcy:node=5,at=0.5,code=0x2310    an error the drive detects (0x2310 over-current, 0x4210
+                                  over-temperature …): EMCY, fault reaction, fault
+    sync_lost:node=7,at=0.5,duration=0.05   the node sees no SYNC: no TPDO while it lasts
+"""
+
+from dataclasses import dataclass
+from typing import Literal, get_args
+
+DriveFaultKind = Literal["silent", "reboot", "emcy", "sync_lost"]
+DRIVE_FAULT_KINDS: tuple[str, ...] = get_args(DriveFaultKind)
+_LASTING = ("silent", "sync_lost")
+OVER_CURRENT = 0x2310
+
+
+@dataclass(frozen=True, slots=True)
+class DriveFault:
+    """One drive fault: its kind, node, start (bench time, s), how long it lasts (s, None: to
+    the end) and, for ``emcy``, the EMCY error code."""
+
+    kind: DriveFaultKind
+    node: int
+    at: float = 0.0
+    duration: float | None = None
+    code: int = OVER_CURRENT
+
+    def __post_init__(self) -> None:
+        if self.kind not in DRIVE_FAULT_KINDS:
+            raise ValueError(f"unknown drive fault {self.kind!r}; one of {DRIVE_FAULT_KINDS}")
+        if not 1 <= self.node <= 127:
+            raise ValueError(f"{self.kind}: node {self.node} outside 1..127")
+        if not self.at >= 0.0:
+            raise ValueError(f"{self.kind}: at={self.at} s must be ≥ 0")
+        if self.duration is not None and (self.kind not in _LASTING or not self.duration > 0):
+            raise ValueError(f"{self.kind}: duration={self.duration} needs a kind that lasts "
+                             f"({', '.join(_LASTING)}) and a value above 0 s")
+        if not 0x1000 <= self.code <= 0xFFFF:
+            raise ValueError(f"{self.kind}: code 0x{self.code:X} is not an EMCY error code")
+
+    def active(self, t: float) -> bool:
+        """Whether a lasting fault holds at bench time ``t`` (s)."""
+        return self.at <= t and (self.duration is None or t < self.at + self.duration)
+
+    @classmethod
+    def parse(cls, text: str) -> "DriveFault":
+        """:raises ValueError: naming the rule and what is wrong with it."""
+        kind, _, params = text.partition(":")
+        values: dict[str, object] = {}
+        try:
+            for pair in filter(None, (p.strip() for p in params.split(","))):
+                key, sep, value = pair.partition("=")
+                if not sep or key not in _PARSERS:
+                    raise ValueError(f"{pair!r} is not one of "
+                                     f"{', '.join(k + '=' for k in _PARSERS)}")
+                values[key] = _PARSERS[key](value)
+            if "node" not in values:
+                raise ValueError("node= is required")
+            return cls(kind.strip(), **values)  # type: ignore[arg-type]
+        except ValueError as exc:
+            raise ValueError(f"fault {text!r}: {exc}") from None
+
+
+_PARSERS = {"node": lambda v: int(v, 0), "at": float, "duration": float,
+            "code": lambda v: int(v, 0)}

@@ -1,0 +1,156 @@
+"""The fault campaign (issue 9): each file of configs/faults/ run in lockstep, its row of
+faults.md's reaction asserted from the run's raw /can/frames (which stop, how fast in SYNCs,
+every reachable drive stopped, nothing enabled afterwards), not from the bench's own summary."""
+
+from pathlib import Path
+
+import pytest
+
+from drivers.cia402.states import PowerState, decode_statusword
+from rcm_hil.recording.reader import read_run
+from tests.integration.bench_runs import rcm_hil
+
+pytestmark = pytest.mark.timeout(180)
+
+CAMPAIGN = Path(__file__).resolve().parents[2] / "configs" / "faults"
+NODES = (5, 6, 7)
+PERIOD = 0.001
+FAULT_AT = 0.3  # s: when the campaign's drive faults start
+MISSING_LIMIT = 20  # safety.max_consecutive_missing
+HEARTBEAT_TIMEOUT = 0.3  # s: the master's consumer time for a drive
+STOPPED = (PowerState.QUICK_STOP_ACTIVE, PowerState.SWITCH_ON_DISABLED,
+           PowerState.FAULT_REACTION_ACTIVE, PowerState.FAULT)
+
+
+class Run:
+    """One campaign file's lockstep run: exit status, verdict and the raw frames."""
+
+    def __init__(self, name: str, tmp_path: Path) -> None:
+        out = tmp_path / f"{name}.mcap"
+        self.result = rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration",
+                              "1", "--faults", name, "--out", str(out))
+        assert "Traceback" not in self.result.stderr, self.result.stderr
+        self.verdict = self.result.stdout.splitlines()[-1]
+        log = read_run(out)
+        assert log.complete
+        self.frames = log.channels["/can/frames"]
+        self.events = log.channels.get("/events", [])
+
+    def words(self, can_id: int) -> list[tuple[float, int]]:
+        """(bench time, first u16) of every frame of ``can_id``: statusword, controlword,
+        EMCY code."""
+        return [(f["t"], int.from_bytes(bytes.fromhex(f["data"])[:2], "little"))
+                for f in self.frames if f["id"] == can_id and not f["error"]]
+
+    def first_quick_stop(self) -> float:
+        """Bench time of the first controlword that asks for quick stop (bit 2 low) after
+        operation enabled was commanded, on any drive."""
+        times = []
+        for node in NODES:
+            words = self.words(0x200 + node)
+            enabled = next(i for i, (_, cw) in enumerate(words) if cw & 0x0F == 0x0F)
+            times += [t for t, cw in words[enabled:] if cw & 0x04 == 0]
+        return min(times)
+
+    def assert_stopped(self, nodes=NODES) -> float:
+        """Every drive of ``nodes`` shows a stop after the quick stop was asked for and is
+        never asked to enable again; the stop's bench time."""
+        stop = self.first_quick_stop()
+        for node in nodes:
+            after = [decode_statusword(sw) for t, sw in self.words(0x280 + node) if t >= stop]
+            assert after and after[-1] in STOPPED, (node, after[-3:])
+            assert PowerState.OPERATION_ENABLED not in after[1:], node
+            enables = [t for t, cw in self.words(0x200 + node) if t > stop and cw & 0x0F == 0x0F]
+            assert enables == [], (node, enables[:3])
+        return stop
+
+    def last_frame_of(self, can_id: int) -> float:
+        return max(f["t"] for f in self.frames if f["id"] == can_id)
+
+
+def test_every_campaign_file_has_a_test():
+    assert {p.stem for p in CAMPAIGN.glob("*.yaml")} == set(CHECKS)
+
+
+def check_node_silent(run: Run) -> None:
+    assert run.result.returncode == 1 and "node 6" in run.verdict, run.verdict
+    sent_by_node_6 = {0x086, 0x186, 0x286, 0x586, 0x706}  # EMCY, TPDO1/2, SDO, heartbeat
+    from_node_6 = [f for f in run.frames if f["id"] in sent_by_node_6 and f["t"] > FAULT_AT]
+    assert from_node_6 == []  # nothing from node 6 after its silence began
+    stop = run.assert_stopped(nodes=(5, 7))
+    assert stop - FAULT_AT <= HEARTBEAT_TIMEOUT + 2 * PERIOD  # within the heartbeat budget
+    assert any(e["name"] == "fault injected" and "silent on node 6" in e["message"]
+               for e in run.events)
+
+
+def check_emcy(node: int, code: int):
+    def check(run: Run) -> None:
+        assert run.result.returncode == 1 and "EMCY" in run.verdict, run.verdict
+        [(t, seen)] = [(t, c) for t, c in run.words(0x080 + node) if c]
+        assert seen == code and abs(t - FAULT_AT) <= PERIOD
+        drive = [decode_statusword(sw) for ts, sw in run.words(0x280 + node) if ts >= t]
+        assert PowerState.FAULT in drive or PowerState.FAULT_REACTION_ACTIVE in drive
+        stop = run.assert_stopped(nodes=tuple(n for n in NODES if n != node))
+        assert stop - t <= 3 * PERIOD  # the EMCY's cycle or the next
+    return check
+
+
+def check_bus_off(run: Run) -> None:
+    assert run.result.returncode == 1 and "bus-off" in run.verdict, run.verdict
+    run.assert_stopped()
+
+
+def check_drops(run: Run) -> None:
+    assert run.result.returncode == 0, run.result.stdout
+    assert run.verdict == "completed 1,000 cycles, no faults"
+    for direction in ("controller → drives", "drives → controller"):
+        line = next(li for li in run.result.stdout.splitlines()
+                    if f"faults injected {direction}: drop" in li)
+        assert int(line.rpartition(" ")[2]) > 0, line
+    quick_stops = [t for n in NODES for t, cw in run.words(0x200 + n)
+                   if cw & 0x0F == 0x0B]  # an enabled drive asked to quick stop
+    assert quick_stops == []
+
+
+def check_missing(node: int, cause: str):
+    def check(run: Run) -> None:
+        assert run.result.returncode == 1 and cause in run.verdict, run.verdict
+        assert f"node {node}" in run.verdict
+        stop = run.assert_stopped(nodes=tuple(n for n in NODES if n != node))
+        last = run.last_frame_of(0x180 + node)
+        assert stop - last <= (MISSING_LIMIT + 2) * PERIOD, (stop, last)
+    return check
+
+
+def check_drive_reboot(run: Run) -> None:
+    assert run.result.returncode == 1 and "rebooted" in run.verdict, run.verdict
+    [boot] = [f for f in run.frames if f["id"] == 0x705 and f["data"] == "00"
+              and f["t"] > 0.0]
+    assert abs(boot["t"] - FAULT_AT) <= PERIOD
+    run.assert_stopped(nodes=(6, 7))
+    enables = [t for t, cw in run.words(0x205) if t > boot["t"] and cw & 0x0F == 0x0F]
+    assert enables == []  # never re-enabled
+
+
+def check_error_frames(run: Run) -> None:
+    assert run.result.returncode == 0 and run.verdict == "completed 1,000 cycles, no faults"
+    errors = [f for f in run.frames if f["error"]]
+    assert len(errors) > 5  # recorded as every node saw them
+
+
+CHECKS = {
+    "node_silent": check_node_silent,
+    "emcy_over_current": check_emcy(5, 0x2310),
+    "emcy_over_temperature": check_emcy(7, 0x4210),
+    "bus_off": check_bus_off,
+    "drops": check_drops,
+    "tpdo_lost": check_missing(6, "TPDO missing"),
+    "sync_lost": check_missing(7, "TPDO missing"),
+    "drive_reboot": check_drive_reboot,
+    "error_frames": check_error_frames,
+}
+
+
+@pytest.mark.parametrize("name", sorted(CHECKS))
+def test_campaign_file_gives_its_rows_reaction(name, tmp_path):
+    CHECKS[name](Run(name, tmp_path))

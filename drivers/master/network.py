@@ -31,6 +31,8 @@ from drivers.transport.can_port import BusError, CanPort, CycleMarker
 
 _SYNC = encode_sync()
 
+_WAIT_SLICE = 0.1  # s: the longest single receive while a cycle waits
+
 
 @dataclass(frozen=True, slots=True)
 class MasterConfig:
@@ -146,6 +148,7 @@ class DriveNetwork:
         self._outstanding = 0
         self._index = 0
         self._marker = 0  # the newest cycle marker's SYNC count; 0: the drives send none
+        self._gone = False  # give_up() was called
         self._closed = False  # the marker of the cycle being collected came
         self._handlers: dict[int, Callable[[Frame, float], None]] = {}
         for node in self._nodes:
@@ -307,9 +310,10 @@ class DriveNetwork:
             # missing (dropped, delayed), identically in every run.
             while not self._closed if marked else self._outstanding:
                 remaining = deadline - time.monotonic()
-                if remaining <= 0:
+                if remaining <= 0 or self._gone:
                     return latency
-                item = recv(remaining)
+                # In slices: a long wait (lockstep's hang check) ends soon after `give_up`.
+                item = recv(min(remaining, _WAIT_SLICE))
                 if item is not None:
                     dispatch(item)
                 if latency is None and not self._outstanding:
@@ -318,6 +322,12 @@ class DriveNetwork:
         finally:
             self._collecting = False
         return latency
+
+    def give_up(self) -> None:
+        """The drives' side is gone (the emulator process lost): from now on a cycle waits
+        for nothing, so that the stop that follows takes its own time, not the hang checks'.
+        May be called from any thread."""
+        self._gone = True
 
     def _drain(self) -> None:
         recv, dispatch = self.port.recv, self._dispatch

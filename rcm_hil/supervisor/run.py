@@ -145,6 +145,7 @@ class _Run:
         self.session = None
         self.telemetry: TelemetryPublisher | None = None
         self.port: CanPort | None = None
+        self.network: DriveNetwork | None = None
         self.pids: dict[str, int] = {}
 
     # --- start ----------------------------------------------------------------------------
@@ -222,8 +223,11 @@ class _Run:
                     raise _RunFailed(f"not ready within {READY_TIMEOUT_S:g} s: {missing}") from None
 
     def _lost(self, role: str) -> None:
-        # Runs on a Zenoh thread: only latch the cause; the loop acts on it next cycle.
+        # Runs on a Zenoh thread: latch the cause (the loop acts on it after this cycle) and,
+        # for the emulator, stop waiting for its answers.
         self.stop.set(StopCause("process lost", f"the {role} process disappeared"))
+        if role == "emulator" and self.network is not None:
+            self.network.give_up()
 
     def check_recording(self) -> None:
         """Nothing is published before the recorder is subscribed to every topic."""
@@ -264,7 +268,7 @@ class _Run:
             )
             for j in self.config.joints
         ]
-        network = DriveNetwork(
+        network = self.network = DriveNetwork(
             self.port, drives, clock.period, deadline=deadline,
             bench_time=clock.mode == "lockstep",
         )

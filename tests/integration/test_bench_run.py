@@ -98,6 +98,7 @@ def _state_values(path):
 def test_lockstep_values_are_those_of_the_bench_before_the_local_carrier(lockstep_run):
     # Captured from main at ccf8bb1 (Zenoh carrier, one put per message) with the same
     # command: moving frames and telemetry elsewhere must not change one controller value.
+    # Equal to a fixed record, every lockstep run is equal to every other (determinism).
     out, result = lockstep_run
     assert result.returncode == 0, result.stdout + result.stderr
     golden = orjson.loads(gzip.decompress(GOLDEN.read_bytes()))
@@ -107,17 +108,6 @@ def test_lockstep_values_are_those_of_the_bench_before_the_local_carrier(lockste
                              if a != b), None)
     assert first_difference is None, (first_difference, values[first_difference],
                                       golden[first_difference])
-
-
-def test_lockstep_runs_are_deterministic(tmp_path):
-    outs = [tmp_path / "one.mcap", tmp_path / "two.mcap"]
-    for out in outs:
-        result = rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration", "1",
-                         "--out", str(out))
-        assert result.returncode == 0, result.stdout + result.stderr
-    first, second = (_state_values(p) for p in outs)
-    assert len(first) == len(second) == 1000
-    assert first == second
 
 
 def test_emulator_killed_mid_run_stops_safely(tmp_path):

@@ -80,19 +80,17 @@ def start_line(start: RunStart) -> str:
 
 
 def with_injected(config: BenchConfig, specs: list[str]) -> BenchConfig:
-    """``config`` with the faults of every ``--inject`` SPEC added.
+    """``config`` with the faults of every ``--inject`` SPEC added, checked as the
+    configuration's own are (:class:`BenchConfig`: e.g. faults only on the virtual bus).
 
-    :raises ConfigError: a SPEC that is not a fault plan, or faults on a real bus."""
+    :raises ConfigError: a SPEC that is not a fault plan, or faults the configuration refuses."""
     faults = config.faults
-    for spec in specs:
-        try:
+    try:
+        for spec in specs:
             faults = faults.with_spec(spec)
-        except ValueError as exc:
-            raise ConfigError("--inject", "", str(exc)) from None
-    if faults.active and config.bus.interface != VIRTUAL_INTERFACE:
-        raise ConfigError("--inject", "", f"only the bench's virtual bus ({VIRTUAL_INTERFACE}) "
-                                          f"can inject faults, not {config.bus.interface}")
-    return dataclasses.replace(config, faults=faults)
+        return dataclasses.replace(config, faults=faults)
+    except ValueError as exc:
+        raise ConfigError("--inject", "", str(exc)) from None
 
 
 def main(args: argparse.Namespace) -> int:

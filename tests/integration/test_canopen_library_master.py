@@ -17,6 +17,8 @@ import canopen
 import pytest
 from canopen.sdo.exceptions import SdoAbortedError
 
+from tests.canopen_setup import map_position_velocity_tpdo1
+
 ROOT = Path(__file__).resolve().parents[2]
 NODE = 5
 
@@ -90,14 +92,7 @@ def test_canopen_master_reads_starts_and_syncs(network: canopen.Network) -> None
     assert refused.value.code == 0x06010002
 
     # The bench's TPDO1 (position, velocity) on every SYNC, written as a master would.
-    node.sdo.download(0x1800, 1, (0x80000185).to_bytes(4, "little"))
-    node.sdo.download(0x1A00, 0, b"\x00")
-    node.sdo.download(0x1A00, 1, (0x60640020).to_bytes(4, "little"))
-    node.sdo.download(0x1A00, 2, (0x606C0020).to_bytes(4, "little"))
-    node.sdo.download(0x1A00, 0, b"\x02")
-    node.sdo.download(0x1800, 2, b"\x01")
-    node.sdo.download(0x1800, 1, (0x185).to_bytes(4, "little"))
-    node.sdo.download(0x1017, 0, (20).to_bytes(2, "little"))
+    map_position_velocity_tpdo1(node)
 
     received: list[bytes] = []
     got_tpdo1 = threading.Event()

@@ -28,6 +28,7 @@ import pytest
 
 from drivers.transport.local_carrier import ChannelError, MasterLock
 from drivers.transport.virtual_bus import VirtualCanBus
+from tests.canopen_setup import map_position_velocity_tpdo1
 
 ROOT = Path(__file__).resolve().parents[3]
 MEMBER = Path(__file__).with_name("carrier_member.py")
@@ -574,14 +575,7 @@ def test_canopen_master_reads_starts_and_syncs_the_emulator_on_the_local_carrier
         assert int.from_bytes(node.sdo.upload(0x1000, 0), "little") == 0x00020192
         assert node.sdo.upload(0x1008, 0).decode() == "RCM-HIL emulated CiA 402 drive, joint 5"
 
-        node.sdo.download(0x1800, 1, (0x80000185).to_bytes(4, "little"))
-        node.sdo.download(0x1A00, 0, b"\x00")
-        node.sdo.download(0x1A00, 1, (0x60640020).to_bytes(4, "little"))
-        node.sdo.download(0x1A00, 2, (0x606C0020).to_bytes(4, "little"))
-        node.sdo.download(0x1A00, 0, b"\x02")
-        node.sdo.download(0x1800, 2, b"\x01")
-        node.sdo.download(0x1800, 1, (0x185).to_bytes(4, "little"))
-        node.sdo.download(0x1017, 0, (20).to_bytes(2, "little"))  # heartbeat every 20 ms
+        map_position_velocity_tpdo1(node)  # heartbeat every 20 ms too
         received: queue.Queue[bytes] = queue.Queue()
         network.subscribe(0x185, lambda _id, data, _ts: received.put(bytes(data)))
 
@@ -604,6 +598,17 @@ def lock_holder(channel_dir: str, spawn) -> Process:
     return holder
 
 
+def assert_this_process_can_take_the_lock(channel_dir: str) -> None:
+    """The lock is free: this process takes it, a second master (here: itself) is refused
+    naming this process, and it is released again."""
+    lock = MasterLock("test", directory=channel_dir)
+    try:
+        with pytest.raises(ChannelError, match=rf"\(pid {os.getpid()}\)"):
+            MasterLock("test", directory=channel_dir)
+    finally:
+        lock.close()
+
+
 def test_a_second_master_on_a_channel_is_refused_naming_the_holders_pid(
         channel_dir: str, spawn) -> None:
     holder = lock_holder(channel_dir, spawn)
@@ -615,12 +620,7 @@ def test_the_master_lock_is_released_by_close(channel_dir: str, spawn) -> None:
     holder = lock_holder(channel_dir, spawn)
     holder.send("close\n")
     assert holder.line() == "released"
-    lock = MasterLock("test", directory=channel_dir)
-    try:
-        with pytest.raises(ChannelError, match=rf"\(pid {os.getpid()}\)"):
-            MasterLock("test", directory=channel_dir)
-    finally:
-        lock.close()
+    assert_this_process_can_take_the_lock(channel_dir)
     MasterLock("test", directory=channel_dir).close()
 
 
@@ -628,9 +628,4 @@ def test_the_master_lock_is_released_when_its_process_dies(channel_dir: str, spa
     holder = lock_holder(channel_dir, spawn)
     os.kill(holder.pid, signal.SIGKILL)
     assert holder.popen.wait(WAIT) == -signal.SIGKILL
-    lock = MasterLock("test", directory=channel_dir)
-    try:
-        with pytest.raises(ChannelError, match=rf"\(pid {os.getpid()}\)"):
-            MasterLock("test", directory=channel_dir)
-    finally:
-        lock.close()
+    assert_this_process_can_take_the_lock(channel_dir)

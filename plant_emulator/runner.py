@@ -46,7 +46,7 @@ class EmulatorStats:
     """Counters of one emulator run."""
 
     syncs: int
-    """SYNC frames handled, 1."""
+    """Cycles: SYNC frames handled, and in lockstep the cycles whose SYNC was lost, 1."""
     frames_in: int
     """Frames received (SYNC included), 1."""
     frames_out: int
@@ -157,18 +157,9 @@ class Emulator:
     def on_cycle_marker(self) -> None:
         """Lockstep: the master's cycle burst is complete. Answer its SYNC, or pass the cycle
         without one when it was lost."""
-        if self._sync_waiting:
+        if self._sync_waiting or not self._answered:
+            self.on_sync(self.bench_time, seen=self._sync_waiting)
             self._sync_waiting = False
-            self.on_sync(self.bench_time)
-        elif not self._answered:  # the SYNC of this cycle never came
-            out = self._inject(self.bench_time) if self._faults else []
-            self._lost_syncs += 1
-            self._syncs += 1
-            self._send(out, self._syncs)
-            if self.on_sampled is not None:
-                self.on_sampled()
-            self.on_poll(self.bench_time)
-            self.advance(self.period)
         self._answered = False
         self._master_marks = True
 
@@ -189,15 +180,19 @@ class Emulator:
         time (DESIGN §7): a slow machine makes a run slower, never different."""
         return self._syncs * self.period
 
-    def on_sync(self, now: float) -> None:
+    def on_sync(self, now: float, seen: bool = True) -> None:
         """One SYNC at `now` (s): TPDOs of all drives in one burst, then the plant advances.
         In lockstep the burst carries the cycle marker (the answer to this SYNC is complete)
-        and time then passes for the drives by one period."""
+        and time then passes for the drives by one period. ``seen`` False: a lockstep cycle
+        whose SYNC was lost, which no drive answers (the marker goes out alone)."""
         sensors = self._sensors
         out = self._inject(now) if self._faults else []
-        deaf = self._deaf
-        out += [f for drive, s in zip(self.drives, sensors, strict=True)
-                if drive.node not in deaf for f in drive.on_sync(now, s)]
+        if seen:
+            deaf = self._deaf
+            out += [f for drive, s in zip(self.drives, sensors, strict=True)
+                    if drive.node not in deaf for f in drive.on_sync(now, s)]
+        else:
+            self._lost_syncs += 1
         self._syncs += 1
         lockstep = self.clock == "lockstep"
         self._send(out, self._syncs if lockstep else 0)

@@ -156,7 +156,8 @@ class Recorder:
         self._config = config
         # deque.append and popleft are atomic: the receivers' threads and the writer share it
         # without a lock or a condition to signal.
-        self._inbox: collections.deque[tuple[str, bytes, int]] = collections.deque()  # +sent
+        # (key, payload, its send time in ns) per payload received
+        self._inbox: collections.deque[tuple[str, bytes, int]] = collections.deque()
         self._stopping = threading.Event()
         self._overflow = 0
         self._overflow_lock = threading.Lock()

@@ -97,7 +97,10 @@ def statusword_over_sdo(port: CanPort, node: int) -> int:
 
 def test_boot_enable_cycle_disable_stop(bench: Bench):
     port = bench.port()
-    net = DriveNetwork(port, configs(), PERIOD, deadline=LOCKSTEP_DEADLINE)
+    # In bench time, as the bench drives a lockstep emulator: its drives count heartbeats in
+    # cycles, so a master beating on the wall clock every 100 ms would be 300 cycles late
+    # whenever 1,000 cycles took less than a second.
+    net = DriveNetwork(port, configs(), PERIOD, deadline=LOCKSTEP_DEADLINE, bench_time=True)
     try:
         identities = net.boot()
         assert [i.serial for i in identities] == list(NODES)
@@ -132,11 +135,12 @@ def test_boot_enable_cycle_disable_stop(bench: Bench):
 
 
 def _heartbeat_states(port: CanPort, syncs: int) -> dict[int, NmtState]:
-    """The last heartbeat state of each drive heard over `syncs` SYNCs (producer period
-    100 ms): the lockstep emulator's time passes one period per SYNC, and only then."""
+    """The last heartbeat state of each drive heard over `syncs` cycles (producer period
+    100 ms): the lockstep emulator's time passes one period per cycle, and only then. Each
+    SYNC goes with a cycle marker, as a bench-time master sends it."""
     states: dict[int, NmtState] = {}
-    for _ in range(syncs):
-        port.send(encode_sync())
+    for k in range(syncs):
+        port.send_many([encode_sync()], marker=k + 1)
         while (item := port.recv(0.005)) is not None:
             if isinstance(item, Frame) and item.can_id - 0x700 in NODES:
                 node, state = decode_heartbeat(item)

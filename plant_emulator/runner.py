@@ -122,6 +122,11 @@ class Emulator:
             now = time.monotonic()
             try:
                 self.on_item(item, self.bench_time if lockstep else now)
+                if lockstep and item is not None and self._syncs == 0:
+                    # Before the first SYNC bench time stands at 0: a poll after each item
+                    # makes what the boot set up (a heartbeat switched on by an SDO write)
+                    # start at 0, not at whichever cycle the wall-clock timer next fell in.
+                    self.on_poll(0.0)
                 # Within half an interval of due, time passes now: while SYNCs come every
                 # period, the polls ride on them instead of waking the process on their own.
                 # In lockstep each SYNC polls already (`on_sync`); this timer only serves while

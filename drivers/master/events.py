@@ -8,6 +8,7 @@ from drivers.codec.emcy import Emcy
 from drivers.codec.frame import Frame
 from drivers.codec.nmt import NmtState
 from drivers.transport.can_port import BusError
+from drivers.transport.faults import InjectedFault
 
 
 @dataclass(frozen=True, slots=True)
@@ -128,6 +129,20 @@ class BadFrame:
         return f"bad frame 0x{self.frame.can_id:03X}#{self.frame.data.hex().upper()}: {self.reason}"
 
 
+@dataclass(frozen=True, slots=True)
+class FaultInjected:
+    """A fault the bus injected into a frame this master sent (a fault plan of the virtual
+    bus, to test the bench): recorded, never a cause of its own."""
+
+    fault: InjectedFault
+    cycle: int  # the network's cycle (SYNC number) whose burst the frame was in
+    time: float  # monotonic s
+
+    def describe(self) -> str:
+        return f"{self.fault.describe()}, controller → drives"
+
+
 NetworkEvent = (
     HeartbeatEvent | EmcyReceived | BusErrorSeen | PowerStateChanged | LeftOperation | BadFrame
+    | FaultInjected
 )

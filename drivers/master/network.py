@@ -22,6 +22,7 @@ from drivers.master.events import (
     BootTimeout,
     BusErrorSeen,
     EmcyReceived,
+    FaultInjected,
     NetworkEvent,
 )
 from drivers.master.heartbeat import HeartbeatConsumer, HeartbeatProducer
@@ -259,6 +260,8 @@ class DriveNetwork:
         # In bench time the burst carries the cycle's marker: a lockstep emulator answers at
         # it, and passes the cycle even when a fault lost the SYNC (DESIGN §7).
         self.port.send_many(frames, self._index if self.bench_time else 0)
+        for fault in self.port.take_injected():
+            self._events.append(FaultInjected(fault, self._index, sync_time))
         # A burst the bus refused (bus-off) was not sent: nothing will answer it.
         latency = self._collect(sync_time) if self.port.send_failures == refused else None
         now = self._now()

@@ -18,6 +18,7 @@ import can
 from drivers.codec.frame import Frame
 from drivers.transport import local_carrier
 from drivers.transport.burst_codec import FLAG_ERROR, FLAG_MARKER
+from drivers.transport.faults import InjectedFault
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 
 # SocketCAN error-frame classes (linux/can/error.h), as python-can reports them in the id.
@@ -88,6 +89,7 @@ class CanPort:
         self._failing = False
         self._send_frames = getattr(bus, "send_frames", None)
         self._recv_raw = getattr(bus, "recv_raw", None)
+        self._take_injected = getattr(bus, "take_injected", None)
         self._pending: collections.deque[Frame | BusError | CycleMarker] = collections.deque()
 
     def send(self, frame: Frame) -> None:
@@ -117,6 +119,11 @@ class CanPort:
                                               str(refused)))
             return
         self._failing = False
+
+    def take_injected(self) -> list[InjectedFault]:
+        """The faults the bus injected into this port's frames since the previous call (the
+        virtual bus's fault plan; none on any other bus)."""
+        return self._take_injected() if self._take_injected is not None else []
 
     def recover(self) -> bool:
         """After refused sends, restart the bus (a CAN controller's bus-off recovery, which

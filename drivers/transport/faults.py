@@ -11,7 +11,9 @@ Kinds, modelled on what a real bus shows a receiver:
 
 - ``drop``: the frame never arrives.
 - ``delay``: the frame arrives ``delay`` seconds later, after frames sent meanwhile
-  (reordering); it keeps its original sender time so its age can be checked.
+  (reordering); it keeps its original sender time so its age can be checked. On a bus that
+  counts bench time (lockstep, ``VirtualCanBus.cycle_period``) the delay counts cycles: the
+  frame opens the sender's burst of the cycle it is due in.
 - ``duplicate``: the frame arrives twice.
 - ``corrupt``: one data bit is flipped (an error the CRC missed; frames with data only).
 - ``error_frame``: every node sees a bus error frame (SocketCAN style, ``CAN_ERR_PROT |
@@ -170,6 +172,17 @@ class FaultCounts:
 
 
 @dataclass(frozen=True, slots=True)
+class InjectedFault:
+    """One fault as it fired: its kind and the arbitration id of the frame it hit."""
+
+    kind: FaultKind
+    can_id: int
+
+    def describe(self) -> str:
+        return f"{self.kind.replace('_', ' ')} of frame 0x{self.can_id:03X}"
+
+
+@dataclass(frozen=True, slots=True)
 class Verdict:
     """What the wire does with one frame.
 
@@ -212,6 +225,14 @@ class FaultInjector:
         self._tried = [0] * len(plan.rules)
         self._hits = [0] * len(plan.rules)
         self._counts = dict.fromkeys(FAULT_KINDS, 0)
+        # Each fault as it fires, for an owner that records them; kept from the first
+        # take_fired() on, so that a bus nobody asks (a python-can tool's) keeps no journal.
+        self._fired: list[InjectedFault] | None = None
+
+    def take_fired(self) -> list[InjectedFault]:
+        """The faults fired since the previous call, in order (the first call: none)."""
+        fired, self._fired = self._fired or [], []
+        return fired
 
     @property
     def counts(self) -> FaultCounts:
@@ -224,6 +245,8 @@ class FaultInjector:
             for index, rule in enumerate(self.plan.rules):
                 if self._fires(index, rule, msg):
                     self._counts[rule.kind] += 1
+                    if self._fired is not None:
+                        self._fired.append(InjectedFault(rule.kind, msg.arbitration_id))
                     return self._inject(index, rule, msg)
         return Verdict(now=(msg,))
 

@@ -20,6 +20,8 @@ to it, so lockstep runs go as fast as the machine allows. Faults
 """
 
 import collections
+import heapq
+import itertools
 import logging
 import os
 import threading
@@ -47,6 +49,7 @@ from drivers.transport.faults import (
     FaultCounts,
     FaultInjector,
     FaultPlan,
+    InjectedFault,
     error_frame,
     parse_faults,
 )
@@ -182,6 +185,9 @@ class VirtualCanBus(can.BusABC):
     :param bitrate: bit/s, for the wire-time accounting.
     :param receive_own_messages: also receive the frames this bus sends (``is_rx`` False).
     :param faults: a :class:`FaultPlan`, its text form or ``None``.
+    :param cycle_period: s; given, a burst's cycle marker is this bus's clock (a lockstep
+        bench, DESIGN §7): an injected delay counts cycles of this period instead of the
+        monotonic clock (see :attr:`cycle_period`).
     :param config_file: a Zenoh configuration file (remote benches).
     :param allow_remote: accept Zenoh endpoints beyond loopback (remote benches).
     :param session: an open Zenoh session of this process to carry the bus (not closed by the
@@ -196,7 +202,8 @@ class VirtualCanBus(can.BusABC):
                  spin: float | str = DEFAULT_SPIN, endpoint: str | None = None,
                  mode: str = "auto", key_prefix: str = "rcm/local",
                  bitrate: int | str = 1_000_000, receive_own_messages: bool | str = False,
-                 faults: FaultPlan | str | None = None, config_file: str | None = None,
+                 faults: FaultPlan | str | None = None,
+                 cycle_period: float | str | None = None, config_file: str | None = None,
                  allow_remote: bool | str = False, session: Any = None,
                  **kwargs: Any) -> None:
         self._check_generic_kwargs(kwargs)
@@ -226,6 +233,12 @@ class VirtualCanBus(can.BusABC):
         self.faults = parse_faults(faults)
         self._delay_line: DelayLine[tuple[float, can.Message]] = DelayLine(
             self._transmit_delayed, name=f"rcm_virtual-{channel}-delay")
+        # Delayed frames in bench time: (due marker, put order, frame).
+        self._due: list[tuple[int, int, can.Message]] = []
+        self._due_order = itertools.count()
+        self._marker = 0  # the newest cycle marker this bus sent
+        self.cycle_period = None if cycle_period is None else _as_positive(
+            "cycle_period", cycle_period, float)
         self._sent = self._bits = 0
         self._received = self._filtered = self._drops = self._reorders = 0
         self._undecodable = 0
@@ -298,6 +311,27 @@ class VirtualCanBus(can.BusABC):
             self._injector = FaultInjector(plan) if plan.rules else None
             self._fault_base = previous
 
+    @property
+    def cycle_period(self) -> float | None:
+        """None: injected delays count the monotonic clock. A period (s): the cycle markers of
+        this bus's bursts count bench time (lockstep), and a frame delayed by ``delay`` s in
+        the cycle of marker m goes out first in the burst of marker m + round(delay /
+        period) (at least one cycle later), so that the same faults give the same run; its
+        age is then in cycles, and it carries that burst's sender time."""
+        return self._cycle_period
+
+    @cycle_period.setter
+    def cycle_period(self, period: float | None) -> None:
+        if period is not None and not period > 0.0:
+            raise ValueError(f"cycle_period: {period} s is not above 0")
+        self._cycle_period = period
+
+    def take_injected(self) -> list[InjectedFault]:
+        """The faults injected since the previous call, in order; the first call starts the
+        journal (a bus nobody asks keeps none)."""
+        with self._send_lock:
+            return self._injector.take_fired() if self._injector is not None else []
+
     def _apply_filters(self, filters: can.typechecking.CanFilters | None) -> None:
         # Filtering on arrival spares the Message objects of frames nobody asked for, as a
         # controller's acceptance filter does.
@@ -345,18 +379,33 @@ class VirtualCanBus(can.BusABC):
             if injector is None:
                 self._transmit(msgs, time.time(), marker)
                 return
-            now: list[can.Message] = []
             sender_time = time.time()
+            period = self._cycle_period
+            if period is not None and marker > self._marker:
+                self._marker = marker
+            now = self._take_due() if period is not None and marker else []
             for msg in msgs:
                 verdict = injector.apply(msg)
                 now.extend(verdict.now)
                 for delay, late in verdict.later:
-                    self._delay_line.put(delay, (sender_time, late))
+                    if period is None:
+                        self._delay_line.put(delay, (sender_time, late))
+                    else:
+                        due = self._marker + max(1, round(delay / period))
+                        heapq.heappush(self._due, (due, next(self._due_order), late))
                 if verdict.bus_off:
                     self._transmit(now, sender_time)
                     self._enter_bus_off()
                     raise can.CanOperationError(f"{self.channel_info}: went bus-off (injected)")
             self._transmit(now, sender_time, marker)
+
+    def _take_due(self) -> list[can.Message]:
+        """The delayed frames due by the newest marker (bench time), in due order: they open
+        that cycle's burst, and so arrive in it (and are recorded at its bench time)."""
+        due: list[can.Message] = []
+        while self._due and self._due[0][0] <= self._marker:
+            due.append(heapq.heappop(self._due)[2])
+        return due
 
     def send_frames(self, frames: Sequence[tuple[int, bytes]], marker: int = 0) -> None:
         """Send 11-bit data frames ``(can_id, data)`` as one burst, without ``can.Message``

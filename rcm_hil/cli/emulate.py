@@ -11,7 +11,7 @@ import signal
 import threading
 from collections.abc import Callable
 
-from drivers.transport.can_port import CanPort, channel_problem, interface_problem, open_port
+from drivers.transport.can_port import channel_problem, interface_problem, open_port
 from drivers.transport.faults import FaultPlan
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from drivers.transport.zenoh_session import open_session
@@ -24,7 +24,7 @@ from rcm_hil.cli.run import VIRTUAL
 from rcm_hil.config.errors import ConfigError
 from rcm_hil.config.faults import describe_faults, injected
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive
-from rcm_hil.telemetry.messages import Event, PlantTruth
+from rcm_hil.telemetry.messages import PlantTruth, fault_injected
 from rcm_hil.telemetry.publisher import TelemetryPublisher
 
 RECORDER_WAIT_S = 10.0
@@ -79,21 +79,30 @@ class _FaultEvents:
             what += f" (code 0x{fault.code:04X})"
         if fault.duration is not None:
             what += f" for {fault.duration:g} s"
-        self.telemetry.publish_event(t, Event("warning", "fault injected",
-                                              f"{what} at bench time {t:.3f} s"))
+        self.telemetry.publish_event(t, fault_injected(what, t))
 
 
-class _FaultsFromFirstSync:
+class _BusFaults:
     """Arms the fault plan on the emulator's bus once it has answered its first SYNC: from
-    bench time 0 on, as on the controller's side, so that the boot is never faulted."""
+    bench time 0 on, as on the controller's side, so that the boot is never faulted; then,
+    with telemetry, puts each fault as it fires in ``/events`` at its cycle's bench time."""
 
-    def __init__(self, port: CanPort, plan: FaultPlan) -> None:
-        self.port, self.plan, self.armed = port, plan, False
+    def __init__(self, emulator: Emulator, plan: FaultPlan,
+                 telemetry: TelemetryPublisher | None) -> None:
+        self.emulator, self.plan, self.telemetry, self.armed = emulator, plan, telemetry, False
 
     def __call__(self) -> None:
+        bus = self.emulator.port.bus
         if not self.armed:
-            self.port.bus.faults = self.plan
+            if self.emulator.clock == "lockstep":  # a delay counts cycles, as the run does
+                bus.cycle_period = self.emulator.period
+            bus.faults = self.plan
             self.armed = True
+        if self.telemetry is not None:
+            t = self.emulator.sampled_at
+            for fault in bus.take_injected():
+                self.telemetry.publish_event(
+                    t, fault_injected(f"{fault.describe()}, drives → controller", t))
 
 
 def _call_all(hooks: list[Callable[[], None]]) -> Callable[[], None]:
@@ -149,7 +158,7 @@ def main(args: argparse.Namespace) -> int:
             emulator.on_fault = _FaultEvents(telemetry)
             token = declare_alive(session, args.run_id, "emulator")
         if config.faults.active:  # the drives' side of the run's faults
-            hooks.append(_FaultsFromFirstSync(port, config.faults.plan("drives")))
+            hooks.append(_BusFaults(emulator, config.faults.plan("drives"), telemetry))
         emulator.on_sampled = _call_all(hooks) if hooks else None
         print(f"emulator: nodes {[d.node for d in config.emulator.drives]} on {interface} "
               f"{channel!r}, {emulator.clock} clock; Ctrl-C stops", flush=True)

@@ -21,6 +21,7 @@ from drivers.master.events import (
     BootUp,
     BusErrorSeen,
     EmcyReceived,
+    FaultInjected,
     NetworkEvent,
     PowerStateChanged,
 )
@@ -35,7 +36,7 @@ from rcm_hil.loop.safety import (
     stop_cause_of,
 )
 from rcm_hil.loop.stats import CycleStats, CycleSummary
-from rcm_hil.telemetry.messages import ControllerState, DriveStatus, Emcy, Event
+from rcm_hil.telemetry.messages import ControllerState, DriveStatus, Emcy, Event, fault_injected
 from rcm_hil.telemetry.publisher import TelemetryPublisher
 from rcm_hil.trajectories.base import Trajectory
 
@@ -108,8 +109,11 @@ class ControlLoop:
         self.warnings = 0
 
     def _event(self, t: float, level: str, name: str, message: str) -> None:
+        self._publish(t, Event(level, name, message))
+
+    def _publish(self, t: float, event: Event) -> None:
         self.events += 1
-        self.telemetry.publish_event(t, Event(level, name, message))
+        self.telemetry.publish_event(t, event)
 
     def record_events(self, t: float, events: Sequence[NetworkEvent]) -> StopCause | None:
         """Record network events of a cycle; the first that demands a protective stop."""
@@ -135,6 +139,9 @@ class ControlLoop:
             self._drive_status(t, event.node, None, event.emcy)
         elif isinstance(event, PowerStateChanged):
             self._drive_status(t, event.node, event.state, None)
+        elif isinstance(event, FaultInjected):  # at its own cycle's bench time, also in a stop
+            at = (event.cycle - 1) * self.period
+            self._publish(at, fault_injected(event.describe(), at))
         elif isinstance(event, BadFrame | BusErrorSeen) and stop_cause_of(event) is None:
             # error passive / warning, a frame with a wrong DLC: counted and recorded
             self.warnings += 1

@@ -376,6 +376,8 @@ def run_bench(
         except (BootError, SdoError) as exc:
             raise _RunFailed(str(exc)) from None
         if config.faults.active:  # from bench time 0 on: a faulted boot is a fault of its own
+            if config.clock.mode == "lockstep":  # a delay counts cycles, as the run does
+                run.port.bus.cycle_period = config.clock.period
             run.port.bus.faults = config.faults.plan("controller")
         model = NominalModel(config.model)
         loop = ControlLoop(

@@ -82,3 +82,9 @@ class Event:
     def __post_init__(self) -> None:
         if self.level not in LOG_LEVELS:
             raise ValueError(f"event level {self.level!r}: one of {tuple(LOG_LEVELS)}")
+
+
+def fault_injected(what: str, t: float) -> Event:
+    """The ``/events`` record of an injected fault as it fires: what and where, at bench time
+    ``t`` (s)."""
+    return Event("warning", "fault injected", f"{what} at bench time {t:.3f} s")

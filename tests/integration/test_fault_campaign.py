@@ -2,6 +2,8 @@
 faults.md's reaction asserted from the run's raw /can/frames (which stop, how fast in SYNCs,
 every reachable drive stopped, nothing enabled afterwards), not from the bench's own summary."""
 
+import collections
+import re
 from pathlib import Path
 
 import pytest
@@ -103,13 +105,67 @@ def check_bus_off(run: Run) -> None:
 def check_drops(run: Run) -> None:
     assert run.result.returncode == 0, run.result.stdout
     assert run.verdict == "completed 1,000 cycles, no faults"
+    dropped = collections.Counter()  # (direction, COB-ID) → drops in /events
+    for (direction, can_id, _), n in injected_faults(run, "drop").items():
+        dropped[direction, can_id] += n
+    assert sum(dropped.values()) == sum(e["name"] == "fault injected" for e in run.events)
     for direction in ("controller → drives", "drives → controller"):
         line = next(li for li in run.result.stdout.splitlines()
                     if f"faults injected {direction}: drop" in li)
-        assert int(line.rpartition(" ")[2]) > 0, line
+        reported = int(line.rpartition(" ")[2])
+        assert reported > 0 and reported == sum(
+            n for (side, _), n in dropped.items() if side == direction), line
+    # Frames sent once a cycle: those missing from the wire are exactly the drops recorded.
+    seen = collections.Counter(f["id"] for f in run.frames if not f["error"])
+    cycles = round(max(f["t"] for f in run.frames) / PERIOD) + 1
+    for can_id in (0x080, *(0x200 + n for n in NODES)):  # SYNC, RPDO1: every cycle
+        assert cycles - seen[can_id] == dropped["controller → drives", can_id], hex(can_id)
+    for can_id in (0x180 + n for n in NODES):  # TPDO1: every SYNC on the wire
+        assert seen[0x080] - seen[can_id] == dropped["drives → controller", can_id], can_id
     quick_stops = [t for n in NODES for t, cw in run.words(0x200 + n)
                    if cw & 0x0F == 0x0B]  # an enabled drive asked to quick stop
     assert quick_stops == []
+
+
+def injected_faults(run: Run, kind: str) -> collections.Counter:
+    """(direction, COB-ID, cycle) → faults of ``kind`` that ``/events`` records."""
+    fired = collections.Counter()
+    for event in run.events:
+        what = re.fullmatch(rf"{kind} of frame 0x(\w+), (.+) at bench time ([0-9.]+) s",
+                            event["message"]) if event["name"] == "fault injected" else None
+        if what:
+            fired[what[2], int(what[1], 16), round(float(what[3]) / PERIOD)] += 1
+    return fired
+
+
+def check_delays(run: Run) -> None:
+    assert run.result.returncode == 0 and run.verdict == "completed 1,000 cycles, no faults"
+    delayed = injected_faults(run, "delay")
+    for direction in ("controller → drives", "drives → controller"):
+        line = next(li for li in run.result.stdout.splitlines()
+                    if f"faults injected {direction}: delay" in li)
+        assert int(line.rpartition(" ")[2]) == sum(
+            n for (side, _, _), n in delayed.items() if side == direction) > 10, line
+    times = [f["t"] for f in run.frames]
+    assert times == sorted(times)  # no time reversal in the log
+    # Each delayed frame is missing from its cycle and arrives two cycles (2 ms) later, in
+    # bench time: the frames per cycle the wire shows are exactly what that predicts.
+    seen = collections.Counter((f["id"], round(f["t"] / PERIOD)) for f in run.frames)
+    last = max(cycle for _, cycle in seen)
+
+    def predicted(direction: str, can_id: int, sent: int, cycle: int) -> int:
+        return (sent - delayed[direction, can_id, cycle]
+                + delayed[direction, can_id, cycle - 2])
+
+    for can_id in (0x080, *(0x200 + n for n in NODES)):  # the master's, every cycle
+        for cycle in range(5, last + 1):
+            assert seen[can_id, cycle] == predicted("controller → drives", can_id, 1, cycle), (
+                hex(can_id), cycle)
+    for can_id in (0x180 + n for n in NODES):  # the drives answer each cycle with a SYNC
+        for cycle in range(5, last + 1):
+            answered = 1 if seen[0x080, cycle] else 0
+            assert seen[can_id, cycle] == predicted(
+                "drives → controller", can_id, answered, cycle), (hex(can_id), cycle)
 
 
 def check_missing(node: int, cause: str):
@@ -144,6 +200,7 @@ CHECKS = {
     "emcy_over_temperature": check_emcy(7, 0x4210),
     "bus_off": check_bus_off,
     "drops": check_drops,
+    "delays": check_delays,
     "tpdo_lost": check_missing(6, "TPDO missing"),
     "sync_lost": check_missing(7, "TPDO missing"),
     "drive_reboot": check_drive_reboot,

@@ -193,6 +193,9 @@ class FakePort:
     def recover(self) -> bool:
         return True
 
+    def take_injected(self) -> list:
+        return []  # CanPort's: no fault plan here
+
     def close(self) -> None:
         self.closed = True
 

@@ -14,6 +14,7 @@ from drivers.transport.faults import (
     FaultCounts,
     FaultPlan,
     FaultRule,
+    InjectedFault,
 )
 from drivers.transport.virtual_bus import ReceivedMessage, VirtualCanBus
 from drivers.transport.wire import frame_bits
@@ -164,6 +165,35 @@ def test_delay_fault_reorders_and_keeps_the_sender_time(connected_pair) -> None:
     assert late.timestamp - late.sender_timestamp >= 0.09
     assert late.sender_timestamp == pytest.approx(sent_at, abs=0.05)
     assert sender.stats.faults.delay == 1
+
+
+def test_in_bench_time_a_delay_counts_cycle_markers_not_the_clock(connected_pair) -> None:
+    sender, receiver = connected_pair()
+    sender.cycle_period = 0.001
+    sender.faults = "delay:delay=0.002,ids=0x185"
+    sender.send_burst([std(0x185, b"\x01"), std(0x186, b"\x01")], marker=10)
+    receiver.recv(2.0)
+    time.sleep(0.05)  # 25 delays of wall time: nothing comes until bench time reaches it
+    sender.send_burst([std(0x186, b"\x02")], marker=11)
+    sender.send_burst([std(0x186, b"\x03")], marker=12)
+    got = drain(receiver, 3)
+    # due at marker 12: it opens that cycle's burst
+    assert [(f.arbitration_id, bytes(f.data)) for f in got] == [
+        (0x186, b"\x02"), (0x185, b"\x01"), (0x186, b"\x03")]
+    assert got[1].sender_timestamp == got[2].sender_timestamp > got[0].sender_timestamp
+    assert sender.stats.faults.delay == 1
+
+
+def test_the_bus_journals_each_injected_fault_once_asked(connected_pair) -> None:
+    sender, _ = connected_pair()
+    sender.faults = "drop:ids=0x185;duplicate:ids=0x186"
+    sender.send_burst([std(0x185), std(0x186)])
+    assert sender.take_injected() == []  # the journal starts with the first question
+    sender.send_burst([std(0x186), std(0x185), std(0x187)])
+    assert sender.take_injected() == [InjectedFault("duplicate", 0x186),
+                                      InjectedFault("drop", 0x185)]
+    assert sender.take_injected() == []
+    assert InjectedFault("bus_off", 0x206).describe() == "bus off of frame 0x206"
 
 
 def test_duplicate_and_corrupt_faults(connected_pair) -> None:

@@ -28,12 +28,15 @@ joints:
   - name: joint 5
     drive: {node: 5, max_torque_permille: 2000, tpdo2_inhibit_100us: 0}
     transmission: {counts_per_rev: 4096, ratio: 350.0, lead: 0.0, rated_torque: 0.2}
+    following_error: 0.15             # rad: the drive's window (0x6065), inside safety's 0.2
   - name: joint 6
     drive: {node: 6, max_torque_permille: 2000, tpdo2_inhibit_100us: 0}
     transmission: {counts_per_rev: 4096, ratio: 370.0, lead: 0.0, rated_torque: 0.2}
+    following_error: 0.15             # rad
   - name: joint 7
     drive: {node: 7, max_torque_permille: 2000, tpdo2_inhibit_100us: 0}
     transmission: {counts_per_rev: 4096, ratio: 132.0, lead: 0.1, rated_torque: 0.05}
+    following_error: 0.015            # m
 
 safety: {}                          # rcm_hil.loop.safety.SafetyLimits defaults
 

@@ -9,12 +9,16 @@ Text form, the grammar of the bus faults (:mod:`drivers.transport.faults`):
     emcy:node=5,at=0.5,code=0x2310    an error the drive detects (0x2310 over-current, 0x4210
                                   over-temperature …): EMCY, fault reaction, fault
     sync_lost:node=7,at=0.5,duration=0.05   the node sees no SYNC: no TPDO while it lasts
+    locked:node=6,at=0.5          the node's joint runs into an obstacle: a mechanical stop
+                                  where it is, against its direction of motion, to the end
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal, get_args
 
-DriveFaultKind = Literal["silent", "reboot", "emcy", "sync_lost"]
+from plant_emulator.params import PlantParams
+
+DriveFaultKind = Literal["silent", "reboot", "emcy", "sync_lost", "locked"]
 DRIVE_FAULT_KINDS: tuple[str, ...] = get_args(DriveFaultKind)
 _LASTING = ("silent", "sync_lost")
 OVER_CURRENT = 0x2310
@@ -69,3 +73,14 @@ class DriveFault:
 
 _PARSERS = {"node": lambda v: int(v, 0), "at": float, "duration": float,
             "code": lambda v: int(v, 0)}
+
+
+def obstacle(params: PlantParams, joint: int, q: float, dq: float) -> PlantParams:
+    """The plant with a mechanical stop on ``joint`` (0, 1, 2: joints 5, 6, 7) at position
+    ``q`` (rad or m) against its motion ``dq`` (rad/s or m/s): the joint may back away from
+    it, not go on (an inelastic end stop, as the plant's own)."""
+    old = params.joints[joint]
+    stop = replace(old, q_max=q) if dq >= 0.0 else replace(old, q_min=q)
+    joints = tuple(stop if i == joint else j for i, j in enumerate(params.joints))
+    q0 = tuple(q if i == joint else x for i, x in enumerate(params.q0))  # only read at start
+    return replace(params, joints=joints, q0=q0)  # type: ignore[arg-type]

@@ -29,7 +29,7 @@ from typing import Literal
 from drivers.codec.frame import Frame
 from drivers.codec.sync import SYNC_COB_ID
 from drivers.transport.can_port import BusError, CanPort, CycleMarker, open_port
-from plant_emulator.faults import DriveFault
+from plant_emulator.faults import DriveFault, obstacle
 from plant_emulator.firmware.drive import AxisSensors, EmulatedDrive
 from plant_emulator.firmware.params import DriveParams, default_drive_params
 from plant_emulator.params import PlantParams, default_plant_params
@@ -225,6 +225,10 @@ class Emulator:
                 out += drive.reboot(now)
             elif fault.kind == "emcy":
                 drive.device.fault(fault.code)
+            elif fault.kind == "locked":
+                joint = self.drives.index(drive)
+                self.plant_params = obstacle(self.plant_params, joint, self.state.q[joint],
+                                             self.state.dq[joint])
             if self.on_fault is not None:
                 self.on_fault(fault, t)
         self._silent = frozenset(f.node for f in self._faults

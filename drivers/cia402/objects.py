@@ -18,6 +18,7 @@ FAULT_REACTION_OPTION = 0x605E
 MODES_OF_OPERATION = 0x6060
 MODES_OF_OPERATION_DISPLAY = 0x6061
 POSITION_ACTUAL = 0x6064
+TARGET_POSITION = 0x607A
 FOLLOWING_ERROR_WINDOW = 0x6065
 FOLLOWING_ERROR_TIMEOUT = 0x6066
 VELOCITY_ACTUAL = 0x606C
@@ -34,12 +35,17 @@ MODE_CST = 10  # cyclic synchronous torque
 
 # Abort connection option 0x6007 values (cia402.md; the EPOS4 column is the default).
 ABORT_NO_ACTION, ABORT_FAULT, ABORT_DISABLE_VOLTAGE, ABORT_QUICK_STOP = 0, 1, 2, 3
+# A following-error window of 0 or 0xFFFFFFFF switches the drive's check off (cia402.md).
+FOLLOWING_ERROR_OFF = (0, 0xFFFFFFFF)
 
 # The bench's PDO mapping (DESIGN §3).
 RPDO1_MAPPING = (
     PdoEntry(CONTROLWORD, 0, 16, signed=False),
     PdoEntry(TARGET_TORQUE, 0, 16, signed=True),
 )
+# RPDO2: the position demand, for the drive's following-error check (0x6065/0x6066); in CST
+# it is no set-point (drivers.master.network sends it to one drive a cycle, in rotation).
+RPDO2_MAPPING = (PdoEntry(TARGET_POSITION, 0, 32, signed=True),)
 TPDO1_MAPPING = (
     PdoEntry(POSITION_ACTUAL, 0, 32, signed=True),
     PdoEntry(VELOCITY_ACTUAL, 0, 32, signed=True),

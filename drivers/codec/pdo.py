@@ -28,6 +28,11 @@ _FORMATS = {
 }
 
 
+def wrap_i32(value: int) -> int:
+    """An unbounded count as the i32 the wire carries (wrapping like a hardware counter)."""
+    return ((value + 0x80000000) & 0xFFFFFFFF) - 0x80000000
+
+
 def tpdo_cob_id(number: int, node: int) -> int:
     """Default COB-ID of TPDO `number` (1..4) of a node."""
     return TPDO_BASES[number - 1] + node

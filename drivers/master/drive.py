@@ -29,6 +29,7 @@ from drivers.codec.pdo import (
     PdoCodec,
     rpdo_cob_id,
     tpdo_cob_id,
+    wrap_i32,
 )
 from drivers.master.errors import BootError, SdoError, object_name
 from drivers.master.events import LeftOperation, NetworkEvent, PowerStateChanged
@@ -81,6 +82,18 @@ class DriveConfig:
     max_torque_permille: int = field(
         default=1000, metadata=_doc("0x6072 max torque, ‰ of rated torque 0x6076", 0, 65535)
     )
+    following_error_window: int | None = field(
+        default=None,
+        metadata=_doc("0x6065 following error window, encoder counts; given, the position "
+                      "demand goes to the drive in RPDO2 and it faults (EMCY 0x8611) past the "
+                      "window; None: neither (the bench sets it from joints[].following_error)",
+                      1, 0xFFFFFFFE),
+    )
+    following_error_timeout_ms: int = field(
+        default=50,
+        metadata=_doc("0x6066 following error time out: how long the error may exceed the "
+                      "window, ms", 0, 65535),
+    )
     tpdo2_event_timer_ms: int = field(
         default=50, metadata=_doc("TPDO2 (statusword, torque) event timer, ms", 0, 65535)
     )
@@ -98,6 +111,11 @@ class DriveConfig:
     def __post_init__(self) -> None:
         if not 1 <= self.node <= 127:
             raise ValueError(f"node id {self.node} outside 1..127")
+        if self.following_error_window in od.FOLLOWING_ERROR_OFF:
+            raise ValueError(
+                f"node {self.node}: following error window {self.following_error_window} "
+                f"would switch the drive's check off; give 1..0xFFFFFFFE counts"
+            )
         if self.heartbeat_timeout_ms <= self.producer_heartbeat_ms:
             raise ValueError(
                 f"node {self.node}: heartbeat timeout {self.heartbeat_timeout_ms} ms must exceed "
@@ -132,7 +150,9 @@ class Cia402Drive:
         self.rpdo1_cob_id = rpdo_cob_id(1, self.node)
         self.tpdo1_cob_id = tpdo_cob_id(1, self.node)
         self.tpdo2_cob_id = tpdo_cob_id(2, self.node)
+        self.rpdo2_cob_id = rpdo_cob_id(2, self.node)
         self.rpdo1 = PdoCodec(od.RPDO1_MAPPING)
+        self.rpdo2 = PdoCodec(od.RPDO2_MAPPING)
         self.tpdo1 = PdoCodec(od.TPDO1_MAPPING)
         self.tpdo2 = PdoCodec(od.TPDO2_MAPPING)
         self.identity: Identity | None = None
@@ -146,8 +166,13 @@ class Cia402Drive:
     # --- boot ------------------------------------------------------------------------------
 
     def pdo_setups(self) -> tuple[PdoSetup, ...]:
-        """RPDO1, TPDO1 and TPDO2 as DESIGN §3 maps them."""
+        """RPDO1, TPDO1 and TPDO2 as DESIGN §3 maps them; RPDO2 (the position demand) with a
+        following-error window."""
         cfg = self.config
+        demand = () if cfg.following_error_window is None else (
+            PdoSetup(RPDO_COMM + 1, RPDO_MAP + 1, self.rpdo2_cob_id, od.RPDO2_MAPPING,
+                     TRANSMISSION_EVERY_SYNC),
+        )
         return (
             PdoSetup(
                 RPDO_COMM, RPDO_MAP, self.rpdo1_cob_id, od.RPDO1_MAPPING, TRANSMISSION_EVERY_SYNC
@@ -164,6 +189,7 @@ class Cia402Drive:
                 inhibit_100us=cfg.tpdo2_inhibit_100us,
                 event_timer_ms=cfg.tpdo2_event_timer_ms,
             ),
+            *demand,
         )
 
     def configure(self, sdo: SdoClient, master_node: int) -> Identity:
@@ -195,6 +221,9 @@ class Cia402Drive:
                 verify_pdo(sdo, setup)
             sdo.write_i8(od.MODES_OF_OPERATION, 0, od.MODE_CST)
             sdo.write_u16(od.MAX_TORQUE, 0, cfg.max_torque_permille)
+            if cfg.following_error_window is not None:
+                sdo.write_u32(od.FOLLOWING_ERROR_WINDOW, 0, cfg.following_error_window)
+                sdo.write_u16(od.FOLLOWING_ERROR_TIMEOUT, 0, cfg.following_error_timeout_ms)
             sdo.write_u16(od.PRODUCER_HEARTBEAT, 0, cfg.producer_heartbeat_ms)
             sdo.write_u32(od.CONSUMER_HEARTBEAT, 1, master_node << 16 | cfg.consumer_heartbeat_ms)
             sdo.write_i16(od.ABORT_CONNECTION_OPTION, 0, cfg.abort_connection_option)
@@ -285,3 +314,8 @@ class Cia402Drive:
         controlword = self.next_controlword()
         torque = torque_permille if self.target is Target.ENABLED and self.enabled else 0
         return self.rpdo1.encode(self.rpdo1_cob_id, controlword, torque)
+
+    def position_demand(self, counts: int) -> Frame:
+        """RPDO2: the position the drive should be at by this cycle's SYNC, encoder counts
+        (wrapped to i32 as the encoder counter wraps)."""
+        return self.rpdo2.encode(self.rpdo2_cob_id, wrap_i32(counts))

@@ -99,6 +99,9 @@ class _Node:
         self.misses = 0
 
 
+POSITION_DEMAND_EVERY = 10  # cycles between two position demands (RPDO2) of one drive
+
+
 class DriveNetwork:
     """The bench's drives on one port (which it owns and closes).
 
@@ -237,9 +240,14 @@ class DriveNetwork:
         """The drives' time, s: cycles × period with `bench_time`, else the monotonic clock."""
         return self._index * self.period if self.bench_time else time.monotonic()
 
-    def cycle(self, torques: Sequence[int]) -> CycleResult:
+    def cycle(self, torques: Sequence[int], demands: Sequence[int] | None = None) -> CycleResult:
         """One exchange: the RPDOs (controlword, target torque ‰ per drive) and SYNC in one burst,
-        then the TPDOs until every TPDO1 is in or the deadline passes."""
+        then the TPDOs until every TPDO1 is in or the deadline passes.
+
+        `demands`: where each joint should be at this SYNC, encoder counts (None: where it
+        was, as in the network's own cycles). A drive with a following-error window gets its
+        demand (RPDO2) every POSITION_DEMAND_EVERY cycles, one drive a cycle, so that no cycle
+        carries more than one extra frame."""
         if len(torques) != len(self._nodes):
             raise ValueError(f"{len(torques)} torques for {len(self._nodes)} drives")
         self._index += 1
@@ -248,6 +256,11 @@ class DriveNetwork:
             node.late = False
         self._drain()  # what came after the previous deadline: late samples, events
         frames = [node.drive.rpdo(t) for node, t in zip(nodes, torques, strict=True)]
+        slot = self._index % POSITION_DEMAND_EVERY
+        if slot < len(nodes) and nodes[slot].drive.config.following_error_window is not None:
+            node = nodes[slot]
+            frames.append(node.drive.position_demand(
+                node.position if demands is None else demands[slot]))
         if self.bench_time and self._index % self._beat_every == 0:
             frames.insert(0, self.heartbeat.frame)
             self.heartbeat.sent += 1

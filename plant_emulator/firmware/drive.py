@@ -13,9 +13,11 @@ from dataclasses import dataclass
 from drivers.cia402 import objects as obj
 from drivers.codec.frame import Frame, FrameError
 from drivers.codec.nmt import HEARTBEAT_BASE, NMT_COB_ID, NmtState, decode_nmt
+from drivers.codec.pdo import wrap_i32
 from plant_emulator.firmware.cia402_device import CONNECTION_LOST, Cia402Device
 from plant_emulator.firmware.drive_objects import build_drive_dictionary
 from plant_emulator.firmware.emcy import EmcyProducer
+from plant_emulator.firmware.following_error import EMCY_FOLLOWING_ERROR, FollowingErrorCheck
 from plant_emulator.firmware.heartbeat_consumer import HeartbeatConsumer
 from plant_emulator.firmware.nmt_slave import NmtSlave, Reset
 from plant_emulator.firmware.params import DriveParams
@@ -43,11 +45,6 @@ class AxisSensors:
     """Torque actual of the current loop, motor N·m."""
 
 
-def wrap_i32(value: int) -> int:
-    """An unbounded count as the i32 the wire carries (wrapping like a hardware counter)."""
-    return ((value + 0x80000000) & 0xFFFFFFFF) - 0x80000000
-
-
 def velocity_units_per_rad_s(velocity_unit_rpm: float) -> float:
     """Velocity actual 0x606C per motor rad/s, for a unit of `velocity_unit_rpm` motor rpm."""
     return 60.0 / (2.0 * math.pi) / velocity_unit_rpm
@@ -71,6 +68,7 @@ class EmulatedDrive:
         self.sdo = SdoServer(self.node, self.od)
         self.heartbeat = HeartbeatConsumer(self.od)
         self.pdos = PdoSet(self.od)
+        self.following = FollowingErrorCheck(self.od)
         self._sdo_cob_id = self.sdo.request_cob_id
         # rad/s → drive velocity units, N·m → ‰ and back, computed once.
         self._velocity_scale = velocity_units_per_rad_s(params.velocity_unit_rpm)
@@ -115,12 +113,15 @@ class EmulatedDrive:
             self.pdos.apply_pending()
         self.device.sample_torque(now)  # held until the next SYNC: `torque_command`
         values = self.od.values
-        values[_POSITION] = wrap_i32(sensors.encoder_counts)
+        position = values[_POSITION] = wrap_i32(sensors.encoder_counts)
         values[_VELOCITY] = velocity_actual(sensors.motor_velocity, self._velocity_scale)
         actual = round(sensors.motor_torque * self._permille_per_nm)
         values[_TORQUE] = min(max(actual, _I16_MIN), _I16_MAX)
         if not operational:
             return self._outputs(now)
+        device = self.device
+        if self.following.exceeded(now, position, device.enabled_since is not None):
+            device.fault(EMCY_FOLLOWING_ERROR)
         frames = self.emcy.take() if self.emcy.pending else []
         frames += self.pdos.sync_frames(now)
         return frames
@@ -177,6 +178,7 @@ class EmulatedDrive:
             self.device.lose_connection(CONNECTION_LOST)
         self.pdos.reload()
         self.heartbeat.reload()
+        self.following.reset()
         self.sdo.reset()
         # The boot-up message comes first (CiA 301); an EMCY of the reaction follows it.
         return [self.nmt.boot(now), *self.emcy.take()]

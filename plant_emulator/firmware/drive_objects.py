@@ -2,8 +2,9 @@
 
 The PDO defaults are the EPOS4's, not the bench's: no default PDO carries torque, so the master
 has to remap (and read back) as it must with a real drive. RPDO1 and TPDO1 are valid at boot,
-the others are not. 0x607A target position and 0x60FF target velocity exist only because the
-EPOS4 default RPDO3/RPDO4 map them: they are stored and never acted upon (only CST is emulated).
+the others are not. 0x60FF target velocity exists only because the EPOS4 default RPDO4 maps it:
+it is stored and never acted upon (only CST is emulated); 0x607A target position is the demand
+of the following-error check (:mod:`plant_emulator.firmware.following_error`).
 """
 
 from drivers.cia402 import objects as obj
@@ -34,7 +35,7 @@ def _map(entries: tuple[tuple[int, int], ...]) -> tuple[int, ...]:
 _RPDO_DEFAULT_MAPS = (
     _map(((obj.CONTROLWORD, 16),)),
     _map(((obj.CONTROLWORD, 16), (obj.MODES_OF_OPERATION, 8))),
-    _map(((obj.CONTROLWORD, 16), (0x607A, 32))),
+    _map(((obj.CONTROLWORD, 16), (obj.TARGET_POSITION, 32))),
     _map(((obj.CONTROLWORD, 16), (0x60FF, 32))),
 )
 _TPDO_DEFAULT_MAPS = (
@@ -139,8 +140,8 @@ def build_drive_dictionary(params: DriveParams) -> ObjectDictionary:
              params.rated_torque_mnm),
         _var(obj.TORQUE_ACTUAL, "torque actual value, ‰ of 0x6076", _I16, _RO, 0,
              mappable=True),
-        _var(0x607A, "target position, increments (stored, not acted upon)", _I32, _RW, 0,
-             mappable=True),
+        _var(obj.TARGET_POSITION, "target position, increments (in CST: the demand the "
+             "following-error check compares with)", _I32, _RW, 0, mappable=True),
         _var(obj.SOFTWARE_POSITION_LIMIT, "software position limit highest subindex", _U8,
              _CONST, 2),
         _var(obj.SOFTWARE_POSITION_LIMIT, "min position limit, increments", _I32, _RW,

@@ -4,6 +4,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
+from drivers.cia402.objects import FOLLOWING_ERROR_OFF
 from drivers.master.drive import DriveConfig
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from plant_emulator.firmware.params import DriveParams
@@ -13,7 +14,7 @@ from rcm_hil.config.errors import ConfigError
 from rcm_hil.config.faults import FaultsConfig
 from rcm_hil.config.yaml_file import parse_yaml, read_yaml
 from rcm_hil.controllers.registry import ControllerParams
-from rcm_hil.hardware.transmission import TransmissionParams
+from rcm_hil.hardware.transmission import TransmissionParams, position_to_counts
 from rcm_hil.loop.safety import SafetyLimits
 from rcm_hil.model.params import ModelParams
 from rcm_hil.trajectories.envelope import EnvelopeLimits
@@ -83,6 +84,25 @@ class JointConfig:
     name: str = field(metadata={"doc": "joint name for messages (joint 5 …)"})
     drive: DriveConfig = field(metadata={"doc": "what the master writes to the drive at boot"})
     transmission: TransmissionParams = field(metadata={"doc": "SI ↔ wire units"})
+    following_error: float | None = field(default=None, metadata={
+        "doc": "the drive's following error window 0x6065, rad or m: past it for "
+               "drive.following_error_timeout_ms the drive faults (EMCY 0x8611); an outer "
+               "bound beyond safety.tracking_error_max; None: the drive does not check",
+        "min": 0.0})
+
+    def __post_init__(self) -> None:
+        counts = self.following_error_counts
+        if counts is not None and not 0 < counts < FOLLOWING_ERROR_OFF[1]:
+            raise ValueError(
+                f"following_error {self.following_error} is {counts} encoder counts: 0 or "
+                f"0xFFFFFFFF and beyond would switch the drive's check off")
+
+    @property
+    def following_error_counts(self) -> int | None:
+        """The window in encoder counts, as 0x6065 takes it."""
+        if self.following_error is None:
+            return None
+        return abs(position_to_counts(self.following_error, self.transmission))
 
 
 @dataclass(frozen=True, slots=True)

@@ -13,6 +13,7 @@ from rcm_hil.hardware.transmission import (
     TransmissionParams,
     counts_to_position,
     joint_torque_to_permille,
+    position_to_counts,
     wire_velocity_to_joint,
 )
 
@@ -42,14 +43,18 @@ class Cia402System:
         """Boot, configure and enable every drive (BootError names the node and object)."""
         return self.network.boot()
 
-    def exchange(self, tau: Vec3) -> HardwareSample:
-        """Send joint torques τ (N·m, N·m, N) for this SYNC and read back the sampled state."""
+    def exchange(self, tau: Vec3, q_demand: Vec3 | None = None) -> HardwareSample:
+        """Send joint torques τ (N·m, N·m, N) for this SYNC and read back the sampled state;
+        `q_demand` (rad, rad, m): where the joints should be at this SYNC, for the drives'
+        following-error check (None: where they are)."""
         tx = self.transmissions
         permille = tuple(
             joint_torque_to_permille(t, p, m)
             for t, p, m in zip(tau, tx, self.max_permille, strict=True)
         )
-        result = self.network.cycle(permille)
+        demands = None if q_demand is None else tuple(
+            position_to_counts(q, p) for q, p in zip(q_demand, tx, strict=True))
+        result = self.network.cycle(permille, demands)
         s0, s1, s2 = result.samples
         q = (
             counts_to_position(s0.position, tx[0]),

@@ -66,6 +66,11 @@ def counts_to_position(counts: int, p: TransmissionParams) -> float:
     return p.sign * counts * 2.0 * math.pi / (p.counts_per_rev * motor_per_joint(p))
 
 
+def position_to_counts(q: float, p: TransmissionParams) -> int:
+    """The motor encoder count 0x6064 at joint position q (rad or m), unwrapped."""
+    return round(p.sign * q * p.counts_per_rev * motor_per_joint(p) / (2.0 * math.pi))
+
+
 def wire_velocity_to_joint(value: int, p: TransmissionParams) -> float:
     """Joint velocity (rad/s or m/s) from the drive's velocity actual 0x606C."""
     motor_rad_per_s = value * p.velocity_unit_rpm * 2.0 * math.pi / 60.0

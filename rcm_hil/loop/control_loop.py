@@ -178,7 +178,9 @@ class ControlLoop:
         self.pacer.start()
         while k < self.cycles:
             start = time.monotonic()
-            sample = system.exchange(tau)
+            t_ref = k * period
+            ref = trajectory.sample(t_ref)  # where the joints should be at this SYNC
+            sample = system.exchange(tau, ref.q)
             result = sample.result
             t = (result.index - 1) * period
             if result.events:
@@ -188,8 +190,6 @@ class ControlLoop:
                     cause = cause or StopCause(
                         "TPDO missing", f"node {s.node}: {s.misses} cycles in a row without TPDO1"
                     )
-            t_ref = k * period
-            ref = trajectory.sample(t_ref)
             meas = sample.measurement
             compute_start = time.monotonic()
             command, state, internals = controller.update(t_ref, state, ref, meas, period)

@@ -261,10 +261,12 @@ class _Run:
             if clock.mode == "lockstep"
             else clock.realtime_deadline * clock.period
         )
-        # The drive's 0x6076 must be the transmission's rated torque: checked at boot.
+        # The drive's 0x6076 must be the transmission's rated torque: checked at boot; its
+        # following-error window is the joint's, in counts.
         drives = [
             dataclasses.replace(
-                j.drive, rated_torque_mnm=round(j.transmission.rated_torque * 1000.0)
+                j.drive, rated_torque_mnm=round(j.transmission.rated_torque * 1000.0),
+                following_error_window=j.following_error_counts,
             )
             for j in self.config.joints
         ]

@@ -20,6 +20,8 @@ PERIOD = 0.001
 FAULT_AT = 0.3  # s: when the campaign's drive faults start
 MISSING_LIMIT = 20  # safety.max_consecutive_missing
 HEARTBEAT_TIMEOUT = 0.3  # s: the master's consumer time for a drive
+WINDOW_6, TIMEOUT = 0.15, 0.05  # joint 6's following-error window (rad) and 0x6066 (s)
+DEMAND_EVERY = 10  # cycles between two position demands of a drive
 STOPPED = (PowerState.QUICK_STOP_ACTIVE, PowerState.SWITCH_ON_DISABLED,
            PowerState.FAULT_REACTION_ACTIVE, PowerState.FAULT)
 
@@ -28,7 +30,7 @@ class Run:
     """One campaign file's lockstep run: exit status, verdict and the raw frames."""
 
     def __init__(self, name: str, tmp_path: Path) -> None:
-        out = tmp_path / f"{name}.mcap"
+        out = self.out = tmp_path / f"{name}.mcap"
         self.result = rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration",
                               "1", "--faults", name, "--out", str(out))
         assert "Traceback" not in self.result.stderr, self.result.stderr
@@ -95,6 +97,21 @@ def check_emcy(node: int, code: int):
         stop = run.assert_stopped(nodes=tuple(n for n in NODES if n != node))
         assert stop - t <= 3 * PERIOD  # the EMCY's cycle or the next
     return check
+
+
+def check_following_error(run: Run) -> None:
+    assert run.result.returncode == 1 and "0x8611" in run.verdict, run.verdict
+    [(t, code)] = [(t, c) for t, c in run.words(0x086) if c]
+    assert code == 0x8611
+    # The drive checks the demand of every 10th cycle against its window (0.15 rad) and
+    # faults once the error has been past it for 0x6066 = 50 ms.
+    states = read_run(run.out).channels["/controller/state"]
+    past = min(s["t"] for s in states if abs(s["e"][1]) > WINDOW_6)
+    assert past + TIMEOUT <= t + PERIOD <= past + TIMEOUT + DEMAND_EVERY * PERIOD + PERIOD
+    drive = [decode_statusword(sw) for ts, sw in run.words(0x286) if ts >= t]
+    assert PowerState.FAULT in drive or PowerState.FAULT_REACTION_ACTIVE in drive
+    stop = run.assert_stopped(nodes=(5, 7))
+    assert stop - t <= 3 * PERIOD
 
 
 def check_bus_off(run: Run) -> None:
@@ -204,6 +221,7 @@ CHECKS = {
     "tpdo_lost": check_missing(6, "TPDO missing"),
     "sync_lost": check_missing(7, "TPDO missing"),
     "drive_reboot": check_drive_reboot,
+    "following_error": check_following_error,
     "error_frames": check_error_frames,
 }
 

@@ -135,3 +135,19 @@ def test_a_missing_file_is_a_config_error(tmp_path):
     with pytest.raises(ConfigError) as raised:
         load_bench_config(tmp_path / "nope.yaml")
     assert raised.value.source == str(tmp_path / "nope.yaml")
+
+
+# 0 counts, and 1,000 m on joint 7: 5.4 · 10⁹ counts (5.4 million per m), beyond 0xFFFFFFFF.
+@pytest.mark.parametrize("window", ["0", "1000.0"])
+def test_a_following_error_window_that_switches_the_drives_check_off_is_refused(tmp_path,
+                                                                                window):
+    text = DEFAULT_CONFIG.read_text().replace("following_error: 0.015",
+                                              f"following_error: {window}")
+    path = tmp_path / "bench.yaml"
+    path.write_text(text)
+    for include in DEFAULT_CONFIG.parent.iterdir():
+        if include.is_dir():
+            (tmp_path / include.name).symlink_to(include)
+    with pytest.raises(ConfigError) as raised:
+        load_bench_config(path)
+    assert "joints[2]" in str(raised.value) and "switch the drive's check off" in str(raised.value)

@@ -17,11 +17,13 @@ class FakeNetwork:
 
     def __init__(self, positions=(0, 0, 0), velocities=(0, 0, 0)) -> None:
         self.sent: list[tuple[int, ...]] = []
+        self.demands: list[tuple[int, ...] | None] = []
         self.positions, self.velocities = positions, velocities
         self.result: CycleResult | None = None
 
-    def cycle(self, torques):
+    def cycle(self, torques, demands=None):
         self.sent.append(tuple(torques))
+        self.demands.append(demands)
         samples = tuple(
             DriveSample(node, p, v, 0, 0x0237, PowerState.OPERATION_ENABLED, 0x000F, True, 0)
             for node, p, v in zip((5, 6, 7), self.positions, self.velocities, strict=True)
@@ -71,6 +73,16 @@ def test_wire_position_and_velocity_become_joint_si():
         (2 * math.pi / 60, -2 * 2 * math.pi / 60, 0.1), rel=1e-12
     )
     assert sample.result is network.result
+
+
+def test_position_demands_become_encoder_counts_and_none_stays_none():
+    network = FakeNetwork()
+    sys_ = system(network)
+    sys_.exchange((0.0, 0.0, 0.0))
+    # counts = q · 4096 · N / 2π with N = 350, 370 and 132·2π/0.1 m: 0.1 rad → 22,816.5;
+    # −0.05 rad → −12,060.1; 0.1 m → 540,672 (132 motor rev per 0.1 m, 4096 counts each).
+    sys_.exchange((0.0, 0.0, 0.0), (0.1, -0.05, 0.1))
+    assert network.demands == [None, (22816, -12060, 540672)]
 
 
 def test_a_reversed_motor_flips_torque_position_and_velocity():

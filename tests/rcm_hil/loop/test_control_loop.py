@@ -70,7 +70,7 @@ class FakeHardware:
         self.sent: list[tuple[float, float, float]] = []
         self.misses = dict.fromkeys(NODES, 0)
 
-    def exchange(self, tau):
+    def exchange(self, tau, q_demand=None):
         k = len(self.sent)
         self.sent.append(tau)
         script = self.script

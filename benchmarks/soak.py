@@ -7,9 +7,11 @@ sinusoid, recording on), ``--minutes`` of bench time each:
 1. clean: no fault;
 2. soak: 2 % of every frame dropped and 1 % delayed by 2 ms, both directions, seeded: no
    protective stop, RMS tracking error of joints 5 and 6 within 2 × the clean run's; the drops
-   each side reports counted independently from the recording: per COB-ID, the frames each
-   sender would have sent (one per cycle for SYNC and RPDO1, one per SYNC on the wire for
-   TPDO1) minus those in `/can/frames`, printed beside what each side reports;
+   each side reports (summary) against those `/events` records one by one, and, per COB-ID of
+   the frames sent once a cycle, against the frames missing in `/can/frames` counted
+   independently: one per cycle for SYNC and RPDO1, one per SYNC on the wire for TPDO1 (a
+   delayed frame still arrives: not missing). Event-driven frames (TPDO2, heartbeats, SDO)
+   have no schedule to count against: their drops are listed from `/events` alone;
 3. the soak with node 6 silenced at half time: a protective stop naming node 6 within the
    heartbeat budget (0.3 s of bench time).
 
@@ -59,11 +61,22 @@ def verdict(stdout: str) -> str:
     return stdout.strip().splitlines()[-1]
 
 
+def recorded_drops(path: Path) -> collections.Counter:
+    """(direction, COB-ID) → drops in the run's `/events`."""
+    drops: collections.Counter = collections.Counter()
+    for event in read_run(path).channels.get("/events", []):
+        what = re.fullmatch(r"drop of frame 0x(\w+), (.+) at bench time [0-9.]+ s",
+                            event["message"])
+        if event["name"] == "fault injected" and what:
+            drops[what[2], int(what[1], 16)] += 1
+    return drops
+
+
 def missing_per_id(path: Path, period: float) -> dict[int, int]:
     """Frames of each once-per-cycle COB-ID that are not in the recording: SYNC and RPDO1 once
     per cycle of the run (cycles counted from the frames' bench times), TPDO1 once per SYNC on
-    the wire (a drive answers the SYNCs it sees). TPDO2 is event-driven: not counted."""
-    frames = read_run(path).channels["/can/frames"]
+    the wire (a drive answers the SYNCs it sees)."""
+    frames = [f for f in read_run(path).channels["/can/frames"] if not f["error"]]
     seen = collections.Counter(f["id"] for f in frames)
     cycles = round(max(f["t"] for f in frames) / period) + 1
     expected = {can_id: cycles for can_id in MASTER_IDS} | {
@@ -90,13 +103,20 @@ def main() -> None:
                   f"{rms(clean)[joint]:.3e}, ratio {ratio:.2f} (target <= 2): "
                   f"{'PASS' if ratio <= 2 else 'MISS'}")
         counts = injected(soak)
+        drops = recorded_drops(base / "soak.mcap")
         missing = missing_per_id(base / "soak.mcap", PERIOD)
-        master = sum(missing[i] for i in MASTER_IDS)
-        drives = sum(missing[i] for i in DRIVE_IDS)
-        print(f"  drops reported: {counts}")
-        print(f"  once-per-cycle frames missing in /can/frames: controller → drives {master}, "
-              f"drives → controller (TPDO1 only) {drives}; delayed frames arrive: not missing")
-        print("  missing per COB-ID: " + ", ".join(f"0x{i:03X} {n}" for i, n in missing.items()))
+        for direction, ids in (("controller → drives", MASTER_IDS),
+                               ("drives → controller", DRIVE_IDS)):
+            recorded = sum(n for (side, _), n in drops.items() if side == direction)
+            print(f"  {direction}: summary {counts.get(direction)}, /events {recorded}: "
+                  f"{'EQUAL' if counts.get(direction) == recorded else 'DIFFER'}")
+            for can_id in ids:
+                got = drops[direction, can_id]
+                print(f"    0x{can_id:03X}: missing in /can/frames {missing[can_id]}, dropped "
+                      f"{got}: {'EQUAL' if missing[can_id] == got else 'DIFFER'}")
+            others = sorted((i, n) for (side, i), n in drops.items()
+                            if side == direction and i not in ids)
+            print("    event-driven: " + ", ".join(f"0x{i:03X} {n}" for i, n in others))
         print(f"silent node 6 at {half:g} s: {verdict(silent)} (exit {silent_rc})")
         match = re.search(r"PROTECTIVE STOP at ([0-9.]+) s", silent)
         if match:

@@ -148,6 +148,16 @@ def test_rpdo1_of_the_default_mapping():
     assert rpdo1.decode(frame("205#0F009CFF")) == (0x000F, -100)
 
 
+def test_rpdo2_carries_the_position_demand():
+    # RPDO2 0x300 + id = 0x607A target position i32 (counts), little-endian; the mapping entry
+    # 0x607A0020. A demand of -2 counts, and one beyond i32 wraps as the encoder counter does.
+    rpdo2 = pdo.PdoCodec(od.RPDO2_MAPPING)
+    assert od.RPDO2_MAPPING[0].mapping_value() == 0x607A0020
+    assert rpdo2.encode(pdo.rpdo_cob_id(2, 6), -2) == frame("306#FEFFFFFF")
+    assert rpdo2.encode(pdo.rpdo_cob_id(2, 6), pdo.wrap_i32(0x80000000)) == frame("306#00000080")
+    assert rpdo2.decode(frame("306#00000080")) == (-0x80000000,)
+
+
 def test_tpdo1_and_tpdo2_of_the_default_mapping():
     # TPDO1 0x180 + id = position actual i32, velocity actual i32; TPDO2 0x280 + id =
     # statusword u16 (0x1237: operation enabled, remote, follows command), torque actual i16.

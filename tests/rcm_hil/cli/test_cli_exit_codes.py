@@ -28,7 +28,7 @@ def test_validate_of_the_default_configuration_succeeds():
     result = rcm_hil("validate")
     assert result.returncode == 0, result.stderr
     assert result.stdout == (
-        f"{DEFAULT_CONFIG}: valid; worst-case bus load 74.5% of each cycle "
+        f"{DEFAULT_CONFIG}: valid; worst-case bus load 84.0% of each cycle "
         "(above the CiA 70 % planning guideline)\n"
     )
 
@@ -67,7 +67,7 @@ def test_run_on_a_bus_too_slow_for_the_cycle_refuses_before_starting(tmp_path: P
     out = tmp_path / "never.mcap"
     result = rcm_hil("run", "--set", "bus.bitrate=500000", "--out", str(out))
     stderr = assert_bad_input(result, "run")
-    assert "745 bits" in stderr and "500000 bit/s" in stderr and "149%" in stderr
+    assert "840 bits" in stderr and "500000 bit/s" in stderr and "168%" in stderr
     assert not out.exists() and list(tmp_path.iterdir()) == []
 
 

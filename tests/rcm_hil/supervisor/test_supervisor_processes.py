@@ -37,7 +37,7 @@ def test_spawned_subcommand_output_lands_in_its_log(tmp_path):
     assert not child.alive()
     assert child.cpu_seconds > 0  # reaped by process.wait, as the supervisor reaps the recorder
     assert describe_exit(child.process.returncode) == "exited with status 0"
-    assert "valid; worst-case bus load 74.5%" in log.read_text()
+    assert "valid; worst-case bus load 84.0%" in log.read_text()
     assert child.last_words().endswith("(above the CiA 70 % planning guideline)")
 
 

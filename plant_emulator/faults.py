@@ -11,6 +11,11 @@ Text form, the grammar of the bus faults (:mod:`drivers.transport.faults`):
     sync_lost:node=7,at=0.5,duration=0.05   the node sees no SYNC: no TPDO while it lasts
     locked:node=6,at=0.5          the node's joint runs into an obstacle: a mechanical stop
                                   where it is, against its direction of motion, to the end
+    encoder_frozen:node=5,at=0.5  the node's encoder reads the same count from then on (a
+                                  broken or slipping encoder): position actual frozen,
+                                  velocity actual 0
+    encoder_spike:node=5,at=0.5,counts=100000   one sample of position actual off by
+                                  ``counts`` (an encoder glitch), the next ones true again
 """
 
 from dataclasses import dataclass, replace
@@ -18,22 +23,24 @@ from typing import Literal, get_args
 
 from plant_emulator.params import PlantParams
 
-DriveFaultKind = Literal["silent", "reboot", "emcy", "sync_lost", "locked"]
+DriveFaultKind = Literal["silent", "reboot", "emcy", "sync_lost", "locked", "encoder_frozen",
+                         "encoder_spike"]
 DRIVE_FAULT_KINDS: tuple[str, ...] = get_args(DriveFaultKind)
-_LASTING = ("silent", "sync_lost")
+_LASTING = ("silent", "sync_lost", "encoder_frozen")
 OVER_CURRENT = 0x2310
 
 
 @dataclass(frozen=True, slots=True)
 class DriveFault:
     """One drive fault: its kind, node, start (bench time, s), how long it lasts (s, None: to
-    the end) and, for ``emcy``, the EMCY error code."""
+    the end), for ``emcy`` the EMCY error code, for ``encoder_spike`` the counts it adds."""
 
     kind: DriveFaultKind
     node: int
     at: float = 0.0
     duration: float | None = None
     code: int = OVER_CURRENT
+    counts: int = 0
 
     def __post_init__(self) -> None:
         if self.kind not in DRIVE_FAULT_KINDS:
@@ -47,6 +54,9 @@ class DriveFault:
                              f"({', '.join(_LASTING)}) and a value above 0 s")
         if not 0x1000 <= self.code <= 0xFFFF:
             raise ValueError(f"{self.kind}: code 0x{self.code:X} is not an EMCY error code")
+        if (self.kind == "encoder_spike") != (self.counts != 0):
+            raise ValueError(f"{self.kind}: counts={self.counts} needs kind encoder_spike, "
+                             f"which needs counts other than 0")
 
     def active(self, t: float) -> bool:
         """Whether a lasting fault holds at bench time ``t`` (s)."""
@@ -72,7 +82,7 @@ class DriveFault:
 
 
 _PARSERS = {"node": lambda v: int(v, 0), "at": float, "duration": float,
-            "code": lambda v: int(v, 0)}
+            "code": lambda v: int(v, 0), "counts": lambda v: int(v, 0)}
 
 
 def obstacle(params: PlantParams, joint: int, q: float, dq: float) -> PlantParams:

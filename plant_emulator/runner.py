@@ -83,6 +83,8 @@ class Emulator:
         self._fired: set[int] = set()  # indices of the faults that have started
         self._silent: frozenset[int] = frozenset()  # nodes whose frames never leave
         self._deaf: frozenset[int] = frozenset()  # nodes that see no SYNC
+        self._frozen: dict[int, AxisSensors] = {}  # node → what its frozen encoder reads
+        self._spikes: dict[int, int] = {}  # node → counts added to this cycle's sample
         # Called with each drive fault as it starts, and its bench time (s): /events.
         self.on_fault: Callable[[DriveFault, float], None] | None = None
         self.plant_params = plant
@@ -190,8 +192,10 @@ class Emulator:
         In lockstep the burst carries the cycle marker (the answer to this SYNC is complete)
         and time then passes for the drives by one period. ``seen`` False: a lockstep cycle
         whose SYNC was lost, which no drive answers (the marker goes out alone)."""
-        sensors = self._sensors
         out = self._inject(now) if self._faults else []
+        sensors = self._sensors
+        if self._frozen or self._spikes:
+            sensors = self._faulty(sensors)
         if seen:
             deaf = self._deaf
             out += [f for drive, s in zip(self.drives, sensors, strict=True)
@@ -216,6 +220,7 @@ class Emulator:
         """Start the drive faults due at this cycle's bench time; the frames they send."""
         t = self._syncs * self.period  # the cycle's bench time: (SYNC number − 1) · period
         out: list[Frame] = []
+        spikes: dict[int, int] = {}
         for index, fault in enumerate(self._faults):
             if index in self._fired or fault.at > t:
                 continue
@@ -225,17 +230,41 @@ class Emulator:
                 out += drive.reboot(now)
             elif fault.kind == "emcy":
                 drive.device.fault(fault.code)
+            elif fault.kind == "encoder_spike":
+                spikes[fault.node] = fault.counts
             elif fault.kind == "locked":
                 joint = self.drives.index(drive)
                 self.plant_params = obstacle(self.plant_params, joint, self.state.q[joint],
                                              self.state.dq[joint])
             if self.on_fault is not None:
                 self.on_fault(fault, t)
+        self._spikes = spikes
+        frozen = {f.node for f in self._faults if f.kind == "encoder_frozen" and f.active(t)}
+        self._frozen = {node: self._frozen.get(node) or self._stuck(node) for node in frozen}
         self._silent = frozenset(f.node for f in self._faults
                                  if f.kind == "silent" and f.active(t))
         self._deaf = frozenset(f.node for f in self._faults
                                if f.kind == "sync_lost" and f.active(t))
         return out
+
+    def _stuck(self, node: int) -> AxisSensors:
+        """What the encoder of ``node`` reads from now on, frozen: this count, no motion."""
+        now = self._sensors[self.drives.index(self._by_node[node])]
+        return AxisSensors(now.encoder_counts, 0.0, now.motor_torque)
+
+    def _faulty(self, sensors: tuple[AxisSensors, ...]) -> tuple[AxisSensors, ...]:
+        """This cycle's samples as the faulty encoders give them."""
+        out = []
+        for drive, sample in zip(self.drives, sensors, strict=True):
+            frozen = self._frozen.get(drive.node)
+            if frozen is not None:
+                sample = AxisSensors(frozen.encoder_counts, 0.0, sample.motor_torque)
+            spike = self._spikes.get(drive.node)
+            if spike:
+                sample = AxisSensors(sample.encoder_counts + spike, sample.motor_velocity,
+                                     sample.motor_torque)
+            out.append(sample)
+        return tuple(out)
 
     def advance(self, dt: float) -> None:
         """Integrate the plant over dt (s) under the drives' held torques, in steps ≤ period."""

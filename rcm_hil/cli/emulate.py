@@ -77,6 +77,8 @@ class _FaultEvents:
         what = f"{fault.kind} on node {fault.node}"
         if fault.kind == "emcy":
             what += f" (code 0x{fault.code:04X})"
+        elif fault.kind == "encoder_spike":
+            what += f" ({fault.counts:+d} counts)"
         if fault.duration is not None:
             what += f" for {fault.duration:g} s"
         self.telemetry.publish_event(t, fault_injected(what, t))

@@ -62,6 +62,9 @@ class LoopOutcome:
     clamped: int  # cycles whose command was clamped to the torque limits
     warnings: int  # error-passive reports, bad frames
     events: int
+    # Bench time of the cycle that latched the stop, s, on the recording's clock ((SYNC
+    # number − 1) · period, which counts the enable cycles before tracking began too).
+    stopped_at: float | None = None
 
 
 class StopSignal:
@@ -171,6 +174,7 @@ class ControlLoop:
         max_e = [0.0, 0.0, 0.0]
         clamped_cycles = 0
         cause: StopCause | None = None
+        stopped_at: float | None = None
         previous_start: float | None = None
         late = False
         k = 0
@@ -232,6 +236,7 @@ class ControlLoop:
             cause = cause or stop.cause
             if cause is not None:
                 self._event(t, "error", "protective stop", str(cause))
+                stopped_at = t
                 break
             tau = command
             if self.progress is not None and k % 100 == 0:
@@ -249,4 +254,5 @@ class ControlLoop:
             clamped_cycles,
             self.warnings,
             self.events,
+            stopped_at,
         )

@@ -28,7 +28,8 @@ def verdict(report: RunReport) -> str:
     if report.failure is None and outcome is not None:
         return f"completed {outcome.cycles:,} cycles, no faults"
     if outcome is not None and outcome.stop is not None:
-        return f"PROTECTIVE STOP at {outcome.bench_time:.3f} s: {outcome.stop}"
+        at = outcome.bench_time if outcome.stopped_at is None else outcome.stopped_at
+        return f"PROTECTIVE STOP at {at:.3f} s: {outcome.stop}"
     return f"FAILED: {(report.failure or 'run ended early').splitlines()[0]}"
 
 

@@ -3,6 +3,7 @@ faults.md's reaction asserted from the run's raw /can/frames (which stop, how fa
 every reachable drive stopped, nothing enabled afterwards), not from the bench's own summary."""
 
 import collections
+import itertools
 import re
 from pathlib import Path
 
@@ -114,6 +115,26 @@ def check_following_error(run: Run) -> None:
     assert stop - t <= 3 * PERIOD
 
 
+def check_encoder_frozen(run: Run) -> None:
+    assert run.result.returncode == 1 and "node 5" in run.verdict and "0x8611" in run.verdict
+    frozen = {f["data"][:8] for f in run.frames if f["id"] == 0x185 and f["t"] >= FAULT_AT}
+    assert len(frozen) == 1  # position actual never changes again
+    [(t, code)] = [(t, c) for t, c in run.words(0x085) if c]
+    assert code == 0x8611 and t > FAULT_AT + TIMEOUT
+    stop = run.assert_stopped(nodes=(6, 7))
+    assert stop - t <= 3 * PERIOD
+
+
+def check_encoder_spike(run: Run) -> None:
+    assert run.result.returncode == 1 and "following error: joint 5" in run.verdict, run.verdict
+    positions = [(f["t"], int.from_bytes(bytes.fromhex(f["data"])[:4], "little", signed=True))
+                 for f in run.frames if f["id"] == 0x185]
+    jumps = [t for (_, p), (t, q) in itertools.pairwise(positions) if abs(q - p) > 50_000]
+    assert jumps and abs(jumps[0] - FAULT_AT) < PERIOD / 2  # the glitch, at 0.3 s
+    stop = run.assert_stopped()
+    assert stop - FAULT_AT <= 2 * PERIOD  # the glitch's cycle or the next
+
+
 def check_bus_off(run: Run) -> None:
     assert run.result.returncode == 1 and "bus-off" in run.verdict, run.verdict
     run.assert_stopped()
@@ -222,6 +243,8 @@ CHECKS = {
     "sync_lost": check_missing(7, "TPDO missing"),
     "drive_reboot": check_drive_reboot,
     "following_error": check_following_error,
+    "encoder_frozen": check_encoder_frozen,
+    "encoder_spike": check_encoder_spike,
     "error_frames": check_error_frames,
 }
 

@@ -106,6 +106,14 @@ def test_a_protective_stop_is_the_first_and_the_last_line():
     assert text.splitlines()[-1] == expected
 
 
+def test_the_stop_is_at_the_bench_time_of_the_cycle_that_latched_it():
+    # The recording's clock counts the enable cycles before tracking too: 3 ms ahead here.
+    stopped = dataclasses.replace(OUTCOME, stop=StopCause("EMCY", "node 6: EMCY 0x8611"),
+                                  bench_time=0.437, cycles=437, stopped_at=0.44)
+    text = format_summary(report(stopped, failure="protective stop: EMCY: node 6"), CONFIG)
+    assert text.splitlines()[-1] == "PROTECTIVE STOP at 0.440 s: EMCY: node 6: EMCY 0x8611"
+
+
 def test_a_run_that_failed_before_the_loop_says_so_first_and_last():
     text = format_summary(report(None, failure="emulator process exited with status 2\n--- "
                                                "last lines", recording={}), CONFIG)

@@ -1,7 +1,8 @@
 """faults.md, first rows: the controller process killed while the drives are enabled. Each
 drive's RPDO timeout (100 ms, EMCY 0x8250, fault) fires first, then its heartbeat consumer
 (0x1016, 300 ms) times out with EMCY 0x8130; the drive has left operation enabled and stays
-out. Real processes: emulator, `rcm-hil run`, and a listener on the bus."""
+out, and the joints come to rest. Real processes: emulator, `rcm-hil run`, and a listener on
+the bus."""
 
 import os
 import signal
@@ -74,6 +75,33 @@ def test_killed_controller_makes_every_drive_react_to_heartbeat_loss(tmp_path):
                     int.from_bytes(item.data[:2], "little"))
         assert emcy == {n: [0x8250, 0x8130] for n in NODES}
         assert all(states.get(n) in faulted for n in NODES), states
+        # The drives stop following the last torque: after a second of coasting they answer a
+        # tool's SYNCs with no torque (TPDO2), and joint 5 at rest. Joints 6 and 7 carry
+        # gravity and have no brake (faults.md's brake row, the emulator has none yet): they
+        # sink, one way, towards their end stops.
+        time.sleep(1.0)
+        samples: dict[int, list[tuple[int, int]]] = {n: [] for n in NODES}
+        torques: dict[int, int] = {}
+        for _ in range(20):
+            listener.send(Frame(0x080, b""))
+            end = time.monotonic() + 0.01
+            while (left := end - time.monotonic()) > 0:
+                item = listener.recv(left)
+                if isinstance(item, Frame) and 0x185 <= item.can_id <= 0x187:
+                    samples[item.can_id - 0x180].append(
+                        (int.from_bytes(item.data[:4], "little", signed=True),
+                         int.from_bytes(item.data[4:], "little", signed=True)))
+                elif isinstance(item, Frame) and 0x285 <= item.can_id <= 0x287:
+                    torques[item.can_id - 0x280] = int.from_bytes(item.data[2:4], "little",
+                                                                  signed=True)
+        assert torques == dict.fromkeys(NODES, 0)
+        for node in NODES:
+            last = samples[node][-5:]
+            assert len(last) == 5, (node, samples[node])
+            if node == 5:
+                assert {p for p, _ in last} == {last[0][0]} and {v for _, v in last} == {0}, last
+            else:
+                assert len({v > 0 for _, v in last if v}) == 1, (node, last)  # one way: down
     finally:
         if controller is not None:
             controller.kill()

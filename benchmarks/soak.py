@@ -9,8 +9,8 @@ sinusoid, recording on), ``--minutes`` of bench time each:
    protective stop, RMS tracking error of joints 5 and 6 within 2 × the clean run's; the drops
    each side reports (summary) against those `/events` records one by one, and, per COB-ID of
    the frames sent once a cycle, against the frames missing in `/can/frames` counted
-   independently: one per cycle for SYNC and RPDO1, one per SYNC on the wire for TPDO1 (a
-   delayed frame still arrives: not missing). Event-driven frames (TPDO2, heartbeats, SDO)
+   independently: one per cycle for SYNC and RPDO1, one per cycle with a SYNC on the wire for
+   TPDO1 (a delayed frame still arrives: not missing). Event-driven frames (TPDO2, heartbeats, SDO)
    have no schedule to count against: their drops are listed from `/events` alone;
 3. the soak with node 6 silenced at half time: a protective stop naming node 6 within the
    heartbeat budget (0.3 s of bench time).
@@ -74,13 +74,15 @@ def recorded_drops(path: Path) -> collections.Counter:
 
 def missing_per_id(path: Path, period: float) -> dict[int, int]:
     """Frames of each once-per-cycle COB-ID that are not in the recording: SYNC and RPDO1 once
-    per cycle of the run (cycles counted from the frames' bench times), TPDO1 once per SYNC on
-    the wire (a drive answers the SYNCs it sees)."""
+    per cycle of the run (cycles counted from the frames' bench times), TPDO1 once per cycle
+    with a SYNC on the wire."""
     frames = [f for f in read_run(path).channels["/can/frames"] if not f["error"]]
     seen = collections.Counter(f["id"] for f in frames)
     cycles = round(max(f["t"] for f in frames) / period) + 1
-    expected = {can_id: cycles for can_id in MASTER_IDS} | {
-        can_id: seen[0x080] for can_id in DRIVE_IDS}
+    # A drive answers each cycle in which a SYNC reached it; a SYNC delayed into a later
+    # cycle shares that cycle's answer (and its own cycle has none).
+    synced = len({round(f["t"] / period) for f in frames if f["id"] == 0x080})
+    expected = {can_id: cycles for can_id in MASTER_IDS} | dict.fromkeys(DRIVE_IDS, synced)
     return {can_id: expected[can_id] - seen[can_id] for can_id in MASTER_IDS + DRIVE_IDS}
 
 

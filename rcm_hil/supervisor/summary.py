@@ -2,6 +2,7 @@
 
 from rcm_hil.config.bench import BenchConfig
 from rcm_hil.config.faults import describe_faults
+from rcm_hil.loop.control_loop import LoopOutcome
 from rcm_hil.supervisor.run import RunReport
 
 _UNITS = ("rad", "rad", "m")
@@ -31,6 +32,20 @@ def verdict(report: RunReport) -> str:
         at = outcome.bench_time if outcome.stopped_at is None else outcome.stopped_at
         return f"PROTECTIVE STOP at {at:.3f} s: {outcome.stop}"
     return f"FAILED: {(report.failure or 'run ended early').splitlines()[0]}"
+
+
+def _reaction(outcome: LoopOutcome, config: BenchConfig) -> str:
+    """What the bench did about the injected faults: carried on (they were counted), or a
+    protective stop, timed from the latest drive fault that had started by then."""
+    if outcome.stop is None:
+        return "none needed: the faults were counted and recorded, no protective stop"
+    at = outcome.bench_time if outcome.stopped_at is None else outcome.stopped_at
+    started = [f for f in config.faults.drive_faults() if f.at <= at]
+    if not started:
+        return f"protective stop at {at:.3f} s ({outcome.stop.kind})"
+    fault = max(started, key=lambda f: f.at)
+    return (f"protective stop {(at - fault.at) * 1000:.0f} ms of bench time after "
+            f"{fault.kind} on node {fault.node} ({outcome.stop.kind})")
 
 
 def format_summary(report: RunReport, config: BenchConfig) -> str:
@@ -102,6 +117,8 @@ def format_summary(report: RunReport, config: BenchConfig) -> str:
     for direction, counts in report.faults_injected.items():
         said = "unknown (no end-of-run record)" if counts is None else describe_faults(counts)
         lines.append(f"  faults injected {direction}: {said}")
+    if config.faults.active and outcome is not None:
+        lines.append(f"  reaction: {_reaction(outcome, config)}")
     lines.append(f"  faults: {report.failure or 'none'}")
     lines.append(f"  MCAP: {report.mcap_path}")
     lines.append(verdict(report))

@@ -6,6 +6,7 @@ from pathlib import Path
 from drivers.transport.faults import FaultCounts
 from drivers.transport.virtual_bus import BusStats
 from rcm_hil.config.bench import load_bench_config
+from rcm_hil.config.faults import FaultsConfig
 from rcm_hil.loop.control_loop import JointErrors, LoopOutcome
 from rcm_hil.loop.safety import StopCause
 from rcm_hil.loop.stats import CycleSummary, Distribution
@@ -112,6 +113,20 @@ def test_the_stop_is_at_the_bench_time_of_the_cycle_that_latched_it():
                                   bench_time=0.437, cycles=437, stopped_at=0.44)
     text = format_summary(report(stopped, failure="protective stop: EMCY: node 6"), CONFIG)
     assert text.splitlines()[-1] == "PROTECTIVE STOP at 0.440 s: EMCY: node 6: EMCY 0x8611"
+
+
+def test_the_reaction_to_injected_faults_is_timed_from_the_drive_fault_before_it():
+    faulted = dataclasses.replace(CONFIG, faults=FaultsConfig(
+        inject=("drop:probability=0.02", "silent:node=6,at=0.3", "reboot:node=5,at=0.9")))
+    stopped = dataclasses.replace(OUTCOME, stop=StopCause("heartbeat lost", "node 6"),
+                                  bench_time=0.315, cycles=315, stopped_at=0.317)
+    text = format_summary(report(stopped, failure="protective stop: heartbeat lost"), faulted)
+    assert ("  reaction: protective stop 17 ms of bench time after silent on node 6 "
+            "(heartbeat lost)") in text.splitlines()
+    completed = format_summary(report(OUTCOME), faulted)
+    assert ("  reaction: none needed: the faults were counted and recorded, no protective "
+            "stop") in completed.splitlines()
+    assert "reaction" not in format_summary(report(OUTCOME), CONFIG)  # nothing injected
 
 
 def test_a_run_that_failed_before_the_loop_says_so_first_and_last():

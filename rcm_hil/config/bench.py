@@ -164,6 +164,10 @@ class BenchConfig:
             if not self.bus.emulate or fault.node not in emulated:
                 raise ValueError(f"faults: {fault.kind} on node {fault.node}: drive faults need "
                                  f"the run's emulator, whose drives are nodes {emulated}")
+        for process_fault in self.faults.process_faults():
+            if process_fault.process == "emulator" and not self.bus.emulate:
+                raise ValueError(f"faults: {process_fault.describe()}: this run starts no "
+                                 f"emulator (bus.emulate is false)")
         if self.faults.active and self.bus.interface != VIRTUAL_INTERFACE:
             raise ValueError(f"faults: only the bench's virtual bus ({VIRTUAL_INTERFACE}) can "
                              f"inject them, not {self.bus.interface}")

@@ -9,7 +9,9 @@ One grammar, ``kind:key=value,…``, for two families:
   streams (the controller's with ``seed``, the drives' with ``seed + 1``), one per rule and
   arbitration id, so the same configuration fires the same faults in lockstep;
 - drive faults of the emulator (:mod:`plant_emulator.faults`: silent, reboot, emcy,
-  sync_lost), at a bench time, on one node.
+  sync_lost, locked, encoder_frozen, encoder_spike), at a bench time, on one node;
+- process faults the run fires (:mod:`rcm_hil.supervisor.process_faults`: stall, pause, kill,
+  interrupt), at a bench time, on one process.
 """
 
 import dataclasses
@@ -19,14 +21,23 @@ from typing import Literal
 from drivers.transport.can_port import CanPort
 from drivers.transport.faults import FaultPlan
 from plant_emulator.faults import DRIVE_FAULT_KINDS, DriveFault
+from rcm_hil.supervisor.process_faults import PROCESS_FAULT_KINDS, ProcessFault
 
 FaultSide = Literal["controller", "drives"]
 SIDES: tuple[FaultSide, ...] = ("controller", "drives")
 _FROM = "from="
 
 
+def _kind(rule: str) -> str:
+    return rule.partition(":")[0].strip()
+
+
 def _is_drive_fault(rule: str) -> bool:
-    return rule.partition(":")[0].strip() in DRIVE_FAULT_KINDS
+    return _kind(rule) in DRIVE_FAULT_KINDS
+
+
+def _is_process_fault(rule: str) -> bool:
+    return _kind(rule) in PROCESS_FAULT_KINDS
 
 
 def _side_of(rule: str) -> tuple[str, tuple[str, ...]]:
@@ -63,6 +74,7 @@ class FaultsConfig:
         for side in SIDES:
             self.plan(side)  # raises naming the rule that is wrong
         self.drive_faults()
+        self.process_faults()
 
     def plan(self, side: FaultSide) -> FaultPlan:
         """The plan of the bus of ``side``.
@@ -71,7 +83,7 @@ class FaultsConfig:
         """
         rules = []
         for rule in self.inject:
-            if _is_drive_fault(rule):
+            if _is_drive_fault(rule) or _is_process_fault(rule):
                 continue
             text, sides = _side_of(rule)
             if side in sides:
@@ -84,6 +96,13 @@ class FaultsConfig:
         :raises ValueError: one that cannot be injected, naming it.
         """
         return tuple(DriveFault.parse(rule) for rule in self.inject if _is_drive_fault(rule))
+
+    def process_faults(self) -> tuple[ProcessFault, ...]:
+        """The faults the run fires on its own processes.
+
+        :raises ValueError: one that cannot be injected, naming it.
+        """
+        return tuple(ProcessFault.parse(r) for r in self.inject if _is_process_fault(r))
 
     def with_spec(self, spec: str) -> "FaultsConfig":
         """These faults and those of ``spec`` (``rule;rule;seed=N``, as ``--inject`` takes).

@@ -98,7 +98,10 @@ class ControlLoop:
         duration: float,
         telemetry: TelemetryPublisher,
         progress: Callable[[float], None] | None = None,
+        on_cycle: Callable[[float], None] | None = None,
     ) -> None:
+        """`on_cycle`: called at each cycle with its bench time (s) once its samples are in,
+        before the controller runs (the run's process faults)."""
         self.system = system
         self.controller = controller
         self.trajectory = trajectory
@@ -108,6 +111,7 @@ class ControlLoop:
         self.cycles = round(duration / period)
         self.telemetry = telemetry
         self.progress = progress
+        self.on_cycle = on_cycle
         self.events = 0
         self.warnings = 0
 
@@ -187,6 +191,8 @@ class ControlLoop:
             sample = system.exchange(tau, ref.q)
             result = sample.result
             t = (result.index - 1) * period
+            if self.on_cycle is not None:
+                self.on_cycle(t)
             if result.events:
                 cause = self.record_events(t, result.events)
             for s in result.samples:

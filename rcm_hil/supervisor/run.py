@@ -45,9 +45,10 @@ from rcm_hil.recording.output import check_output
 from rcm_hil.recording.reader import read_metadata
 from rcm_hil.recording.topics import FAULTS_METADATA, LOSS_METADATA
 from rcm_hil.supervisor.bus_budget import check_bus_budget
+from rcm_hil.supervisor.process_faults import ProcessFaults
 from rcm_hil.supervisor.processes import Child, spawn_rcm_hil
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive, watch_alive
-from rcm_hil.telemetry.messages import Event
+from rcm_hil.telemetry.messages import Event, fault_injected
 from rcm_hil.telemetry.publisher import TelemetryPublisher
 from rcm_hil.trajectories.envelope import check_envelope
 from rcm_hil.trajectories.registry import build_trajectory
@@ -359,6 +360,7 @@ def run_bench(
     outcome: LoopOutcome | None = None
     failure: str | None = None
     system: Cia402System | None = None
+    process_faults: ProcessFaults | None = None
     previous = {
         s: signal.signal(
             s,
@@ -381,6 +383,9 @@ def run_bench(
             if config.clock.mode == "lockstep":  # a delay counts cycles, as the run does
                 run.port.bus.cycle_period = config.clock.period
             run.port.bus.faults = config.faults.plan("controller")
+        process_faults = ProcessFaults(
+            config.faults.process_faults(), run.pids,
+            lambda fault, t: run.telemetry.publish_event(t, fault_injected(fault.describe(), t)))
         model = NominalModel(config.model)
         loop = ControlLoop(
             system,
@@ -394,6 +399,7 @@ def run_bench(
             config.duration,
             run.telemetry,
             progress,
+            process_faults if config.faults.process_faults() else None,
         )
         network = system.network
         loop.record_network_log(0.0, network.log)  # the state changes of boot and enable
@@ -411,6 +417,8 @@ def run_bench(
         if system is not None:
             system.protective_stop(STOP_WAIT_S)
     finally:
+        if process_faults is not None:
+            process_faults.close()
         wall = time.monotonic() - start
         # Children that ended on their own before being asked are part of the cause.
         crashed = [c.failure("during the run") for c in run.children.values()

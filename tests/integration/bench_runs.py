@@ -1,5 +1,6 @@
 """Helpers for tests that run the whole bench as a user does: `rcm-hil run` in a subprocess."""
 
+import gzip
 import os
 import signal
 import subprocess
@@ -9,7 +10,24 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+import orjson
+
+from rcm_hil.recording.reader import read_run
+
 TIMING_FIELDS = ("period", "latency", "compute", "late")
+# /controller/state of `rcm-hil run --bus virtual --clock lockstep --duration 5 --controller
+# fsmcc` without its timing fields, captured from main at ccf8bb1.
+GOLDEN = Path(__file__).with_name("data") / "lockstep_fsmcc_5s_controller_state.json.gz"
+
+
+def golden_values() -> list[dict]:
+    return orjson.loads(gzip.decompress(GOLDEN.read_bytes()))
+
+
+def state_values(path: Path) -> list[dict]:
+    """The /controller/state messages of a recording without their timing fields."""
+    states = read_run(path).channels["/controller/state"]
+    return [{k: v for k, v in m.items() if k not in TIMING_FIELDS} for m in states]
 
 
 def rcm_hil(*args: str, timeout: float = 120.0) -> subprocess.CompletedProcess:

@@ -1,7 +1,6 @@
 """Issue 4 acceptance: `rcm-hil run` end to end, as the user runs it (real processes, real
 Zenoh, real MCAP files)."""
 
-import gzip
 import json
 import math
 import os
@@ -16,12 +15,16 @@ from mcap.reader import make_reader
 
 from drivers.transport.runtime_dir import socket_dir
 from rcm_hil.recording.reader import read_run
-from tests.integration.bench_runs import TIMING_FIELDS, gone, interfere_with_run, kill, rcm_hil
+from tests.integration.bench_runs import (
+    golden_values,
+    gone,
+    interfere_with_run,
+    kill,
+    rcm_hil,
+    state_values,
+)
 
 pytestmark = pytest.mark.timeout(180)
-
-
-GOLDEN = Path(__file__).with_name("data") / "lockstep_fsmcc_5s_controller_state.json.gz"
 
 
 @pytest.fixture(scope="module")
@@ -90,19 +93,14 @@ def test_every_message_is_at_the_runs_start_plus_its_bench_time(lockstep_run):
     assert last["/controller/state"] - first["/controller/state"] == 4_999_000_000
 
 
-def _state_values(path):
-    states = read_run(path).channels["/controller/state"]
-    return [{k: v for k, v in m.items() if k not in TIMING_FIELDS} for m in states]
-
-
 def test_lockstep_values_are_those_of_the_bench_before_the_local_carrier(lockstep_run):
     # Captured from main at ccf8bb1 (Zenoh carrier, one put per message) with the same
     # command: moving frames and telemetry elsewhere must not change one controller value.
     # Equal to a fixed record, every lockstep run is equal to every other (determinism).
     out, result = lockstep_run
     assert result.returncode == 0, result.stdout + result.stderr
-    golden = orjson.loads(gzip.decompress(GOLDEN.read_bytes()))
-    values = _state_values(out)
+    golden = golden_values()
+    values = state_values(out)
     assert len(values) == len(golden) == 5000
     first_difference = next((i for i, (a, b) in enumerate(zip(values, golden, strict=True))
                              if a != b), None)
@@ -196,8 +194,8 @@ def test_a_paused_process_costs_a_lockstep_run_nothing(tmp_path, role):
         run.pid if role == "controller" else children["emulator"], 0.8))
     assert "faults: none" in ended.stdout and "completed 5,000 cycles" in ended.stdout, (
         ended.stdout + ended.stderr)
-    golden = orjson.loads(gzip.decompress(GOLDEN.read_bytes()))
-    assert _state_values(out) == golden
+    golden = golden_values()
+    assert state_values(out) == golden
     # The supervisor hosts the run's Zenoh router: pausing it may cost telemetry (publishers
     # never block the loop), and then the run says so and exits 1; nothing else may fail it.
     incomplete = "RECORDING INCOMPLETE" in ended.stdout

@@ -8,10 +8,11 @@ import re
 from pathlib import Path
 
 import pytest
+from mcap.reader import make_reader
 
 from drivers.cia402.states import PowerState, decode_statusword
 from rcm_hil.recording.reader import read_run
-from tests.integration.bench_runs import rcm_hil
+from tests.integration.bench_runs import golden_values, rcm_hil, state_values
 
 pytestmark = pytest.mark.timeout(180)
 
@@ -27,18 +28,27 @@ STOPPED = (PowerState.QUICK_STOP_ACTIVE, PowerState.SWITCH_ON_DISABLED,
            PowerState.FAULT_REACTION_ACTIVE, PowerState.FAULT)
 
 
+# Runs other than 1 s in lockstep: (clock, duration s). A stall shows only in realtime (in
+# lockstep bench time waits for it); a lost recorder is noticed in wall time, which a 1 s
+# lockstep run (0.4 s of wall time) may not last; a pause is compared with the 5 s golden run.
+RUNS = {"controller_stall": ("realtime", 2), "recorder_killed": ("lockstep", 10),
+        "recorder_interrupted": ("lockstep", 10), "emulator_paused": ("lockstep", 5),
+        "emulator_killed": ("lockstep", 10)}
+
+
 class Run:
-    """One campaign file's lockstep run: exit status, verdict and the raw frames."""
+    """One campaign file's run, lockstep unless RUNS says otherwise: exit status, verdict and
+    the raw frames."""
 
     def __init__(self, name: str, tmp_path: Path) -> None:
         out = self.out = tmp_path / f"{name}.mcap"
-        self.result = rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration",
-                              "1", "--faults", name, "--out", str(out))
+        clock, duration = RUNS.get(name, ("lockstep", 1))
+        self.result = rcm_hil("run", "--bus", "virtual", "--clock", clock, "--duration",
+                              str(duration), "--faults", name, "--out", str(out))
         assert "Traceback" not in self.result.stderr, self.result.stderr
         self.verdict = self.result.stdout.splitlines()[-1]
-        log = read_run(out)
-        assert log.complete
-        self.frames = log.channels["/can/frames"]
+        self.log = log = read_run(out)
+        self.frames = log.channels.get("/can/frames", [])
         self.events = log.channels.get("/events", [])
 
     def words(self, can_id: int) -> list[tuple[float, int]]:
@@ -133,6 +143,54 @@ def check_encoder_spike(run: Run) -> None:
     assert jumps and abs(jumps[0] - FAULT_AT) < PERIOD / 2  # the glitch, at 0.3 s
     stop = run.assert_stopped()
     assert stop - FAULT_AT <= 2 * PERIOD  # the glitch's cycle or the next
+
+
+def check_controller_stall(run: Run) -> None:
+    assert run.result.returncode == 1 and "0x8250" in run.verdict, run.verdict
+    for node in NODES:  # every drive's RPDO timeout, latched: in fault to the end, never
+        [(t, _)] = [(t, c) for t, c in run.words(0x080 + node) if c]  # re-enabled
+        after = [decode_statusword(sw) for ts, sw in run.words(0x280 + node) if ts > t]
+        assert after and after[-1] is PowerState.FAULT, (node, after[-3:])
+        assert PowerState.OPERATION_ENABLED not in after[after.index(PowerState.FAULT):], node
+        assert [ts for ts, cw in run.words(0x200 + node) if ts > t and cw == 0x0F] == []
+        assert t >= 0.5  # in the stall
+    assert any(e["message"].startswith("stall of the controller for 0.3 s") for e in run.events)
+
+
+def check_recorder_killed(run: Run) -> None:
+    assert run.result.returncode == 1 and "the recorder process disappeared" in run.verdict
+    assert not run.log.complete and run.log.loss  # a prefix, recovered, and said so
+    # Up to its last complete chunk: a prefix of the run, without a gap (on a busy machine
+    # the prefix may be short: the recorder runs at a lower priority).
+    states = run.log.channels.get("/controller/state", [])
+    assert [s["seq"] for s in states] == list(range(len(states))) and len(states) < 10_000
+
+
+def check_recorder_interrupted(run: Run) -> None:
+    assert run.result.returncode == 1 and "the recorder process disappeared" in run.verdict
+    with run.out.open("rb") as f:
+        summary = make_reader(f).get_summary()  # the file ends with a valid summary …
+    assert summary is not None
+    counts = summary.statistics.channel_message_counts
+    for channel_id, channel in summary.channels.items():  # … whose counts are its messages
+        assert counts.get(channel_id, 0) == len(run.log.channels.get(channel.topic, [])), (
+            channel.topic)
+    states = run.log.channels["/controller/state"]
+    assert [s["seq"] for s in states] == list(range(len(states)))  # none lost before the end
+
+
+def check_emulator_paused(run: Run) -> None:
+    assert run.result.returncode == 0 and run.verdict == "completed 5,000 cycles, no faults"
+    assert state_values(run.out) == golden_values()  # lockstep: the same values as unpaused
+
+
+def check_emulator_killed(run: Run) -> None:
+    assert run.result.returncode == 1 and "the emulator process disappeared" in run.verdict
+    drives = {0x80 + n for n in NODES} | {0x180 + n for n in NODES} | {0x280 + n for n in NODES}
+    last = max(f["t"] for f in run.frames if f["id"] in drives)
+    assert 0.5 <= last < 0.5 + 2 * PERIOD  # nothing from the drives once it was killed
+    enables = [t for n in NODES for t, cw in run.words(0x200 + n) if t > last and cw == 0x0F]
+    assert enables[:1] == [] or max(enables) < run.first_quick_stop()  # stop asked for
 
 
 def check_bus_off(run: Run) -> None:
@@ -245,10 +303,18 @@ CHECKS = {
     "following_error": check_following_error,
     "encoder_frozen": check_encoder_frozen,
     "encoder_spike": check_encoder_spike,
+    "controller_stall": check_controller_stall,
+    "recorder_killed": check_recorder_killed,
+    "recorder_interrupted": check_recorder_interrupted,
+    "emulator_paused": check_emulator_paused,
+    "emulator_killed": check_emulator_killed,
     "error_frames": check_error_frames,
 }
 
 
 @pytest.mark.parametrize("name", sorted(CHECKS))
 def test_campaign_file_gives_its_rows_reaction(name, tmp_path):
-    CHECKS[name](Run(name, tmp_path))
+    run = Run(name, tmp_path)
+    if name not in ("recorder_killed", "recorder_interrupted"):  # their recorder ends early
+        assert run.log.complete
+    CHECKS[name](run)

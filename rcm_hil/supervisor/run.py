@@ -93,8 +93,14 @@ class RunReport:
         return {name: count["lost"] for name, count in streams.items() if count.get("lost")}
 
     @property
+    def recording_cut(self) -> bool:
+        """The file has no recorder's loss report: the recorder died before ending it."""
+        return not self.recording
+
+    @property
     def exit_code(self) -> int:
-        return 0 if self.failure is None and not self.recording_missing else 1
+        return 0 if self.failure is None and not self.recording_missing \
+            and not self.recording_cut else 1
 
 
 def new_run_id(now: datetime) -> str:

@@ -26,6 +26,9 @@ def verdict(report: RunReport) -> str:
     missing = report.recording_missing
     if report.failure is None and outcome is not None and missing:
         return f"completed {outcome.cycles:,} cycles, no faults; {_incomplete(missing)}"
+    if report.failure is None and outcome is not None and report.recording_cut:
+        return (f"completed {outcome.cycles:,} cycles, no faults; RECORDING CUT: the file has "
+                f"no summary (rcm-hil info recovers it)")
     if report.failure is None and outcome is not None:
         return f"completed {outcome.cycles:,} cycles, no faults"
     if outcome is not None and outcome.stop is not None:

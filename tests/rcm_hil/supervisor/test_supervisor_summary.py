@@ -154,3 +154,12 @@ def test_a_recording_that_lacks_messages_is_named_in_the_verdict_and_the_exit_st
                 "on /controller/state")
     assert text.splitlines()[0].endswith(expected) and text.splitlines()[-1] == expected
     assert incomplete.exit_code == 1 and report().exit_code == 0
+
+
+def test_a_recording_cut_short_fails_the_run_even_when_the_loop_completed():
+    # The recorder died (its loss report never came) but no one noticed in time: a lockstep
+    # run can outrun the news of a lost process.
+    cut = report(recording={})
+    expected = ("completed 2,000 cycles, no faults; RECORDING CUT: the file has no summary "
+                "(rcm-hil info recovers it)")
+    assert format_summary(cut, CONFIG).splitlines()[-1] == expected and cut.exit_code == 1

@@ -149,7 +149,8 @@ def check_controller_stall(run: Run) -> None:
     assert run.result.returncode == 1 and "0x8250" in run.verdict, run.verdict
     for node in NODES:  # every drive's RPDO timeout, latched: in fault to the end, never
         [(t, _)] = [(t, c) for t, c in run.words(0x080 + node) if c]  # re-enabled
-        after = [decode_statusword(sw) for ts, sw in run.words(0x280 + node) if ts > t]
+        # in realtime the stalled loop sends no SYNC: bench time, which counts them, stands
+        after = [decode_statusword(sw) for ts, sw in run.words(0x280 + node) if ts >= t]
         assert after and after[-1] is PowerState.FAULT, (node, after[-3:])
         assert PowerState.OPERATION_ENABLED not in after[after.index(PowerState.FAULT):], node
         assert [ts for ts, cw in run.words(0x200 + node) if ts > t and cw == 0x0F] == []

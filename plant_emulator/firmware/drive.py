@@ -23,6 +23,7 @@ from plant_emulator.firmware.nmt_slave import NmtSlave, Reset
 from plant_emulator.firmware.params import DriveParams
 from plant_emulator.firmware.pdo import EMCY_RPDO_TIMEOUT, PdoSet
 from plant_emulator.firmware.sdo_server import SdoServer
+from plant_emulator.firmware.thermal import EMCY_OVER_TEMPERATURE, ThermalModel
 
 EMCY_HEARTBEAT = 0x8130
 _SDO_STATES = frozenset({NmtState.PRE_OPERATIONAL, NmtState.OPERATIONAL})
@@ -69,6 +70,8 @@ class EmulatedDrive:
         self.heartbeat = HeartbeatConsumer(self.od)
         self.pdos = PdoSet(self.od)
         self.following = FollowingErrorCheck(self.od)
+        self.thermal = ThermalModel(params.thermal_time_constant_s, params.thermal_limit)
+        self._last_sync: float | None = None
         self._sdo_cob_id = self.sdo.request_cob_id
         # rad/s → drive velocity units, N·m → ‰ and back, computed once.
         self._velocity_scale = velocity_units_per_rad_s(params.velocity_unit_rpm)
@@ -117,11 +120,16 @@ class EmulatedDrive:
         values[_VELOCITY] = velocity_actual(sensors.motor_velocity, self._velocity_scale)
         actual = round(sensors.motor_torque * self._permille_per_nm)
         values[_TORQUE] = min(max(actual, _I16_MIN), _I16_MAX)
+        last, self._last_sync = self._last_sync, now
+        hot = self.thermal.step(actual / 1000.0, 0.0 if last is None else now - last)
         if not operational:
             return self._outputs(now)
         device = self.device
-        if self.following.exceeded(now, position, device.enabled_since is not None):
+        enabled = device.enabled_since is not None
+        if self.following.exceeded(now, position, enabled):
             device.fault(EMCY_FOLLOWING_ERROR)
+        elif hot and enabled:
+            device.fault(EMCY_OVER_TEMPERATURE)
         frames = self.emcy.take() if self.emcy.pending else []
         frames += self.pdos.sync_frames(now)
         return frames

@@ -87,6 +87,17 @@ class DriveParams:
         metadata=_doc("default RPDO deadline (0x1400+n:5) while operation is enabled, ms; "
                       "0 = not monitored", min=0, max=0xFFFF),
     )
+    thermal_time_constant_s: float = field(
+        default=20.0,
+        metadata=_doc("the motor winding's thermal time constant of the drive's I²t model, s",
+                      min=1e-3),
+    )
+    thermal_limit: float = field(
+        default=1.0,
+        metadata=_doc("I²t load at which the drive faults with EMCY 0x4210 (over-temperature), "
+                      "in units of the load the rated torque held forever gives, 1",
+                      min=1e-3),
+    )
 
 
 def default_drive_params() -> tuple[DriveParams, DriveParams, DriveParams]:

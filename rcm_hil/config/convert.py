@@ -133,8 +133,8 @@ class _Converter:
             self.fail(_join(path, "set"), "expected a mapping of key.path: value")
         data, source = self.include(value["include"], self.source)
         for key_path, override in overrides.items():
-            if not isinstance(data, dict):
-                self.fail(path, f"{source} is not a mapping, nothing to set")
+            if not isinstance(data, dict | list):  # a list's items by number: drives.1.…
+                self.fail(path, f"{source} is neither a mapping nor a list, nothing to set")
             try:
                 set_path(data, str(key_path).split("."), override, self.source)
             except ConfigError as bad:

@@ -4,6 +4,7 @@ every reachable drive stopped, nothing enabled afterwards), not from the bench's
 
 import collections
 import itertools
+import math
 import re
 from pathlib import Path
 
@@ -33,7 +34,12 @@ STOPPED = (PowerState.QUICK_STOP_ACTIVE, PowerState.SWITCH_ON_DISABLED,
 # lockstep run (0.4 s of wall time) may not last; a pause is compared with the 5 s golden run.
 RUNS = {"controller_stall": ("realtime", 2), "recorder_killed": ("lockstep", 10),
         "recorder_interrupted": ("lockstep", 10), "emulator_paused": ("lockstep", 5),
-        "emulator_killed": ("lockstep", 10)}
+        "emulator_killed": ("lockstep", 10), "motor_overheat": ("lockstep", 2)}
+# Settings a campaign file needs beyond its faults (said in the file).
+THERMAL_TAU = 0.2  # s: joint 6's motor for motor_overheat
+SETTINGS = {"motor_overheat": [
+    "safety.tau_max=[200,200,300]", "safety.tracking_error_max=[2,2,0.1]",
+    "joints.1.following_error=1.5", f"emulator.drives.1.thermal_time_constant_s={THERMAL_TAU}"]}
 
 
 class Run:
@@ -43,8 +49,9 @@ class Run:
     def __init__(self, name: str, tmp_path: Path) -> None:
         out = self.out = tmp_path / f"{name}.mcap"
         clock, duration = RUNS.get(name, ("lockstep", 1))
+        settings = [arg for setting in SETTINGS.get(name, []) for arg in ("--set", setting)]
         self.result = rcm_hil("run", "--bus", "virtual", "--clock", clock, "--duration",
-                              str(duration), "--faults", name, "--out", str(out))
+                              str(duration), "--faults", name, *settings, "--out", str(out))
         assert "Traceback" not in self.result.stderr, self.result.stderr
         self.verdict = self.result.stdout.splitlines()[-1]
         self.log = log = read_run(out)
@@ -194,6 +201,30 @@ def check_emulator_killed(run: Run) -> None:
     assert enables[:1] == [] or max(enables) < run.first_quick_stop()  # stop asked for
 
 
+def check_motor_overheat(run: Run) -> None:
+    assert run.result.returncode == 1 and "0x4210" in run.verdict, run.verdict
+    [(t, code)] = [(t, c) for t, c in run.words(0x086) if c]
+    assert code == 0x4210
+    # The I²t model run over the torque actual drive 6 reported (TPDO2, ‰ of rated), each
+    # value held until the next: the load passes 1 where the drive faulted.
+    reported = sorted((f["t"], int.from_bytes(bytes.fromhex(f["data"])[2:4], "little",
+                                              signed=True))
+                      for f in run.frames if f["id"] == 0x286)
+    load, torque, crossed, index = 0.0, 0, None, 0
+    for cycle in range(round(t / PERIOD) + 10):
+        while index < len(reported) and reported[index][0] <= cycle * PERIOD + PERIOD / 2:
+            torque = reported[index][1]
+            index += 1
+        heat = (torque / 1000) ** 2
+        load = heat + (load - heat) * math.exp(-PERIOD / THERMAL_TAU)
+        if load > 1.0:
+            crossed = cycle * PERIOD
+            break
+    assert crossed is not None and abs(crossed - t) <= 2 * PERIOD, (crossed, t)
+    stop = run.assert_stopped(nodes=(5, 7))
+    assert stop - t <= 3 * PERIOD
+
+
 def check_bus_off(run: Run) -> None:
     assert run.result.returncode == 1 and "bus-off" in run.verdict, run.verdict
     run.assert_stopped()
@@ -309,6 +340,7 @@ CHECKS = {
     "recorder_interrupted": check_recorder_interrupted,
     "emulator_paused": check_emulator_paused,
     "emulator_killed": check_emulator_killed,
+    "motor_overheat": check_motor_overheat,
     "error_frames": check_error_frames,
 }
 

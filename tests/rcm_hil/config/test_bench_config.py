@@ -151,3 +151,11 @@ def test_a_following_error_window_that_switches_the_drives_check_off_is_refused(
     with pytest.raises(ConfigError) as raised:
         load_bench_config(path)
     assert "joints[2]" in str(raised.value) and "switch the drive's check off" in str(raised.value)
+
+
+def test_an_override_reaches_an_item_of_an_included_list_by_its_number():
+    config = load_bench_config(overrides=("emulator.drives.1.thermal_time_constant_s=0.5",))
+    assert [d.thermal_time_constant_s for d in config.emulator.drives] == [20.0, 0.5, 20.0]
+    with pytest.raises(ConfigError) as raised:
+        load_bench_config(overrides=("emulator.drives.1.thermal=0.5",))
+    assert "emulator.drives[1].thermal" in str(raised.value)

@@ -16,7 +16,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def main(args: argparse.Namespace) -> int:
     config = load_config(args)
-    check_envelope(build_trajectory(config.trajectory), config.duration, config.envelope)
+    check_envelope(build_trajectory(config.trajectory), config.duration, config.envelope,
+                   (config.safety.q_min, config.safety.q_max))
     load = check_bus_budget(config)
     note = " (above the CiA 70 % planning guideline)" if load > CIA_GUIDELINE else ""
     print(f"{args.config}: valid; worst-case bus load {load:.1%} of each cycle{note}")

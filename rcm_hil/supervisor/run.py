@@ -348,7 +348,8 @@ def run_bench(
     start_ns = time.time_ns()
     now = datetime.fromtimestamp(start_ns / 1e9, UTC)
     trajectory = build_trajectory(config.trajectory)  # a CSV file is read once, here
-    check_envelope(trajectory, config.duration, config.envelope)
+    check_envelope(trajectory, config.duration, config.envelope,
+                   (config.safety.q_min, config.safety.q_max))
     load = check_bus_budget(config)
     bus = config.bus
     if (problem := interface_problem(bus.interface)) is not None:

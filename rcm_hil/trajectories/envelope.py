@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass, field
 
 from rcm_hil.model.kinematics import REVOLUTE
+from rcm_hil.model.linalg import Vec3
 from rcm_hil.trajectories.base import Trajectory
 
 JOINT_NAMES = (5, 6, 7)
@@ -42,11 +43,14 @@ class TrajectoryEnvelopeError(ValueError):
         )
 
 
-def check_envelope(trajectory: Trajectory, duration: float, limits: EnvelopeLimits) -> None:
+def check_envelope(trajectory: Trajectory, duration: float, limits: EnvelopeLimits,
+                   position_range: tuple[Vec3, Vec3] | None = None) -> None:
     """Raise `TrajectoryEnvelopeError` at the first violation over [0, duration] (s).
 
-    Frequencies come from the trajectory where it knows them; speeds are sampled every
-    `limits.check_step`, end point included.
+    Frequencies come from the trajectory where it knows them; speeds, and positions against
+    `position_range` ((lowest, highest) per joint, rad, rad, m: the safety limits, beyond which
+    the bench stops a joint) where given, are sampled every `limits.check_step`, end point
+    included.
     """
     for index, f in enumerate(trajectory.max_frequency_hz()):
         if f is not None and f > limits.max_frequency_hz:
@@ -55,7 +59,10 @@ def check_envelope(trajectory: Trajectory, duration: float, limits: EnvelopeLimi
     steps = math.ceil(duration / limits.check_step)
     for k in range(steps + 1):
         t = min(k * limits.check_step, duration)
-        dq = trajectory.sample(t).dq
+        setpoint = trajectory.sample(t)
+        dq = setpoint.dq
+        if position_range is not None:
+            _check_position(setpoint.q, position_range, t)
         for index in range(3):
             if REVOLUTE[index]:
                 limit, unit, what = limits.max_rotary_speed, "rad/s", "rotary speed"
@@ -64,3 +71,14 @@ def check_envelope(trajectory: Trajectory, duration: float, limits: EnvelopeLimi
             if abs(dq[index]) > limit:
                 raise TrajectoryEnvelopeError(JOINT_NAMES[index], what, t, abs(dq[index]),
                                               limit, unit)
+
+
+def _check_position(q: Vec3, position_range: tuple[Vec3, Vec3], t: float) -> None:
+    lowest, highest = position_range
+    for index in range(3):
+        unit = "rad" if REVOLUTE[index] else "m"
+        for bound, beyond in ((highest[index], q[index] > highest[index]),
+                              (lowest[index], q[index] < lowest[index])):
+            if beyond:
+                raise TrajectoryEnvelopeError(JOINT_NAMES[index], "position", t, q[index],
+                                              bound, unit)

@@ -50,6 +50,18 @@ def test_a_trajectory_beyond_the_envelope_names_the_joint(command, tmp_path):
     assert list(tmp_path.iterdir()) == []  # a run refuses before it creates anything
 
 
+@pytest.mark.parametrize("command", ["validate", "run"])
+def test_a_trajectory_beyond_the_position_limits_names_the_joint(command, tmp_path):
+    # 1.4 rad at 0.05 Hz on joint 6 (peak speed 0.44 rad/s): past safety.q_max's 1.2 rad
+    args = ["--set", "trajectory.params.amplitude=[0.3, 1.4, 0.015]",
+            "--set", "trajectory.params.frequency_hz=[0.25, 0.05, 0.25]"]
+    if command == "run":
+        args += ["--out", str(tmp_path / "never.mcap")]
+    stderr = assert_bad_input(rcm_hil(command, *args), command)
+    assert "joint 6: position" in stderr and "exceeds the limit 1.2 rad" in stderr
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_info_of_a_file_that_is_not_mcap_names_it(tmp_path):
     garbage = tmp_path / "garbage.mcap"
     garbage.write_bytes(b"this is not an MCAP file\n" * 10)

@@ -127,3 +127,22 @@ def test_frequency_above_3_hz_is_rejected():
                                            frequency_hz=(4.0, 0.25, 0.25)))
     with pytest.raises(TrajectoryEnvelopeError, match="joint 5: frequency 4 Hz"):
         check_envelope(traj, 1.0, EnvelopeLimits())
+
+
+def test_a_reference_beyond_the_position_limits_is_refused_at_its_first_instant():
+    # 0.5 rad of amplitude on joint 5 against a range of ±0.4 rad: above first, at
+    # sin(2π·0.25·t) = 0.8, t = asin(0.8) / (π/2) = 0.5903 s
+    traj = build_trajectory(SinusoidParams(amplitude=(0.5, 0.0, 0.0),
+                                           frequency_hz=(0.25, 0.25, 0.25)))
+    limits = ((-0.4, -1.0, -0.05), (0.4, 1.0, 0.25))
+    with pytest.raises(TrajectoryEnvelopeError) as info:
+        check_envelope(traj, 4.0, EnvelopeLimits(max_rotary_speed=1.0), limits)
+    err = info.value
+    assert (err.joint, err.quantity, err.unit, err.limit) == (5, "position", "rad", 0.4)
+    assert err.time == pytest.approx(math.asin(0.8) / (math.pi / 2), abs=1e-3)
+    below = ((-0.4, -1.0, 0.2), (0.6, 1.0, 0.25))  # joint 7 starts at 0.1 m, under 0.2 m
+    with pytest.raises(TrajectoryEnvelopeError) as info:
+        check_envelope(traj, 4.0, EnvelopeLimits(max_rotary_speed=1.0), below)
+    assert (info.value.joint, info.value.limit, info.value.time) == (7, 0.2, 0.0)
+    check_envelope(traj, 4.0, EnvelopeLimits(max_rotary_speed=1.0),
+                   ((-0.6, -1.0, 0.0), (0.6, 1.0, 0.25)))  # inside: no error

@@ -16,6 +16,10 @@ Text form, the grammar of the bus faults (:mod:`drivers.transport.faults`):
                                   velocity actual 0
     encoder_spike:node=5,at=0.5,counts=100000   one sample of position actual off by
                                   ``counts`` (an encoder glitch), the next ones true again
+    dead:node=6                   from power-on the node sends nothing (a drive that never
+                                  boots: unpowered, unplugged)
+    sdo_silent:node=6             from power-on the node answers no SDO request (its SDO
+                                  server hangs): the boot's SDO set-up times out
 """
 
 from dataclasses import dataclass, replace
@@ -24,9 +28,10 @@ from typing import Literal, get_args
 from plant_emulator.params import PlantParams
 
 DriveFaultKind = Literal["silent", "reboot", "emcy", "sync_lost", "locked", "encoder_frozen",
-                         "encoder_spike"]
+                         "encoder_spike", "dead", "sdo_silent"]
 DRIVE_FAULT_KINDS: tuple[str, ...] = get_args(DriveFaultKind)
 _LASTING = ("silent", "sync_lost", "encoder_frozen")
+FROM_POWER_ON = ("dead", "sdo_silent")
 OVER_CURRENT = 0x2310
 
 
@@ -49,6 +54,9 @@ class DriveFault:
             raise ValueError(f"{self.kind}: node {self.node} outside 1..127")
         if not self.at >= 0.0:
             raise ValueError(f"{self.kind}: at={self.at} s must be ≥ 0")
+        if self.kind in FROM_POWER_ON and self.at:
+            raise ValueError(f"{self.kind}: at={self.at}: it holds from power-on, before bench "
+                             f"time 0")
         if self.duration is not None and (self.kind not in _LASTING or not self.duration > 0):
             raise ValueError(f"{self.kind}: duration={self.duration} needs a kind that lasts "
                              f"({', '.join(_LASTING)}) and a value above 0 s")

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from drivers.codec.frame import Frame
+from drivers.codec.sdo import SDO_RESPONSE_BASE
 from drivers.codec.sync import SYNC_COB_ID
 from drivers.transport.can_port import BusError, CanPort, CycleMarker, open_port
 from plant_emulator.faults import DriveFault, obstacle
@@ -81,7 +82,11 @@ class Emulator:
                              f"nodes {sorted(self._by_node)}")
         self._faults = tuple(faults)
         self._fired: set[int] = set()  # indices of the faults that have started
-        self._silent: frozenset[int] = frozenset()  # nodes whose frames never leave
+        # From power-on (plant_emulator.faults.FROM_POWER_ON): nodes that never send, nodes
+        # that answer no SDO.
+        self._dead = frozenset(f.node for f in faults if f.kind == "dead")
+        self._sdo_mute = frozenset(f.node for f in faults if f.kind == "sdo_silent")
+        self._silent: frozenset[int] = self._dead  # nodes whose frames never leave
         self._deaf: frozenset[int] = frozenset()  # nodes that see no SYNC
         self._frozen: dict[int, AxisSensors] = {}  # node → what its frozen encoder reads
         self._spikes: dict[int, int] = {}  # node → counts added to this cycle's sample
@@ -101,6 +106,7 @@ class Emulator:
         self._master_marks = False  # the master closes its cycle bursts with a marker
         self._sync_waiting = False  # a SYNC came; answered at its burst's marker
         self._answered = False  # this cycle's SYNC was answered before the master marked any
+        self._held: list[Frame] = []  # the drives' answers to this cycle's burst, so far
 
     @property
     def stats(self) -> EmulatorStats:
@@ -154,7 +160,14 @@ class Emulator:
                     self.on_sync(now)
                     self._answered = True
             else:
-                self._send([f for drive in self.drives for f in drive.on_frame(item, now)])
+                out = [f for drive in self.drives for f in drive.on_frame(item, now)]
+                if self._master_marks and self.clock == "lockstep":
+                    # A frame of the master's cycle burst: what it makes the drives send (an
+                    # EMCY, a statusword) is answered with the cycle, at its bench time, not
+                    # stamped with the cycle before.
+                    self._held += out
+                else:
+                    self._send(out)
         elif isinstance(item, CycleMarker):
             if self.clock == "lockstep":
                 self.on_cycle_marker()
@@ -174,7 +187,8 @@ class Emulator:
         """Heartbeats, event timers and timeouts at `now` (s). In realtime the plant also
         goes on moving without SYNC (a dead controller): it coasts under the drives' torques
         (zero once they stop) instead of freezing where the last SYNC left it."""
-        self._send([f for drive in self.drives for f in drive.poll(now)])
+        held, self._held = self._held, []
+        self._send(held + [f for drive in self.drives for f in drive.poll(now)])
         if self.clock == "realtime" and self._last_sync is not None \
                 and now - self._last_sync > COAST_AFTER_PERIODS * self.period:
             self.advance(min(now - self._last_sync, MAX_CATCH_UP_PERIODS * self.period))
@@ -192,7 +206,9 @@ class Emulator:
         In lockstep the burst carries the cycle marker (the answer to this SYNC is complete)
         and time then passes for the drives by one period. ``seen`` False: a lockstep cycle
         whose SYNC was lost, which no drive answers (the marker goes out alone)."""
-        out = self._inject(now) if self._faults else []
+        out, self._held = self._held, []
+        if self._faults:
+            out += self._inject(now)
         sensors = self._sensors
         if self._frozen or self._spikes:
             sensors = self._faulty(sensors)
@@ -241,8 +257,8 @@ class Emulator:
         self._spikes = spikes
         frozen = {f.node for f in self._faults if f.kind == "encoder_frozen" and f.active(t)}
         self._frozen = {node: self._frozen.get(node) or self._stuck(node) for node in frozen}
-        self._silent = frozenset(f.node for f in self._faults
-                                 if f.kind == "silent" and f.active(t))
+        self._silent = self._dead | frozenset(f.node for f in self._faults
+                                              if f.kind == "silent" and f.active(t))
         self._deaf = frozenset(f.node for f in self._faults
                                if f.kind == "sync_lost" and f.active(t))
         return out
@@ -297,6 +313,10 @@ class Emulator:
         cycle whatever order it reads them in."""
         if self._silent:  # a silent node's frames never reach the wire
             frames = [f for f in frames if f.can_id & 0x7F not in self._silent]
+        if self._sdo_mute:  # nor the SDO answers of a node whose SDO server hangs
+            frames = [f for f in frames
+                      if f.can_id & 0x780 != SDO_RESPONSE_BASE or f.can_id & 0x7F not in
+                      self._sdo_mute]
         if marker is None:
             if not frames:
                 return

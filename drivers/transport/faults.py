@@ -16,6 +16,8 @@ Kinds, modelled on what a real bus shows a receiver:
   frame opens the sender's burst of the cycle it is due in.
 - ``duplicate``: the frame arrives twice.
 - ``corrupt``: one data bit is flipped (an error the CRC missed; frames with data only).
+- ``truncate``: the frame arrives with only ``length`` data bytes (default one fewer): a
+  wrong DLC, as from a misconfigured node (frames with data only).
 - ``error_frame``: every node sees a bus error frame (SocketCAN style, ``CAN_ERR_PROT |
   CAN_ERR_BUSERROR``, stuff error), then the frame, as the transmitter's automatic
   retransmission delivers it.
@@ -40,7 +42,8 @@ from typing import Literal, get_args
 
 import can
 
-FaultKind = Literal["drop", "delay", "duplicate", "corrupt", "error_frame", "bus_off"]
+FaultKind = Literal["drop", "delay", "duplicate", "corrupt", "truncate", "error_frame",
+                    "bus_off"]
 FAULT_KINDS: tuple[str, ...] = get_args(FaultKind)
 
 # Error classes and details of Linux <linux/can/error.h>, which python-can's SocketCAN
@@ -77,6 +80,8 @@ class FaultRule:
     bit: int | None = field(default=None, metadata={
         "min": 0, "max": 63, "doc": "kind corrupt: data bit to flip (bit 0 = LSB of byte 0); "
                                     "None: a random bit of the frame's data"})
+    length: int | None = field(default=None, metadata={
+        "min": 0, "max": 7, "doc": "kind truncate: data bytes left; None: one fewer"})
 
     def __post_init__(self) -> None:
         if self.kind not in FAULT_KINDS:
@@ -90,6 +95,9 @@ class FaultRule:
                                  f"delay and meaningless otherwise, got {self.delay}")
         if self.bit is not None and (self.kind != "corrupt" or not 0 <= self.bit <= 63):
             raise FaultPlanError(f"{self.kind}: bit {self.bit} needs kind corrupt and 0..63")
+        if self.length is not None and (self.kind != "truncate" or not 0 <= self.length <= 7):
+            raise FaultPlanError(f"{self.kind}: length {self.length} needs kind truncate and "
+                                 f"0..7")
 
 
 @dataclass(frozen=True, slots=True)
@@ -150,6 +158,7 @@ _PARSERS = {
     "count": _parse_int,
     "delay": _parse_float,
     "bit": _parse_int,
+    "length": _parse_int,
 }
 
 
@@ -161,14 +170,15 @@ class FaultCounts:
     delay: int = 0
     duplicate: int = 0
     corrupt: int = 0
+    truncate: int = 0
     error_frame: int = 0
     bus_off: int = 0
 
     @property
     def total(self) -> int:
         """All injected faults."""
-        return (self.drop + self.delay + self.duplicate + self.corrupt + self.error_frame
-                + self.bus_off)
+        return (self.drop + self.delay + self.duplicate + self.corrupt + self.truncate
+                + self.error_frame + self.bus_off)
 
 
 @dataclass(frozen=True, slots=True)
@@ -254,8 +264,10 @@ class FaultInjector:
         ids = self._ids[index]
         if ids and msg.arbitration_id not in ids:
             return False
-        if rule.kind == "corrupt" and (msg.is_remote_frame or not msg.data):
+        if rule.kind in ("corrupt", "truncate") and (msg.is_remote_frame or not msg.data):
             return False
+        if rule.kind == "truncate" and rule.length is not None and len(msg.data) <= rule.length:
+            return False  # already that short
         self._tried[index] += 1
         position = self._tried[index] - rule.after - 1
         if position < 0 or position % rule.every:
@@ -289,6 +301,11 @@ class FaultInjector:
                 raise FaultPlanError(f"corrupt: bit {bit} beyond the {bits} data bits of "
                                      f"frame 0x{msg.arbitration_id:X}")
             return Verdict(now=(_flip_bit(msg, bit),))
+        if kind == "truncate":
+            length = len(msg.data) - 1 if rule.length is None else rule.length
+            return Verdict(now=(can.Message(arbitration_id=msg.arbitration_id,
+                                            is_extended_id=msg.is_extended_id, dlc=length,
+                                            data=msg.data[:length]),))
         if kind == "error_frame":
             return Verdict(now=(_stuff_error_frame(), msg))
         return Verdict(now=(), bus_off=True)

@@ -10,7 +10,11 @@ time too, so only the wall clock can end its pause)::
                                                  while the master's heartbeat thread goes on
     pause:process=emulator,at=0.5,duration=0.8     SIGSTOP, then SIGCONT
     kill:process=recorder,at=0.5                   SIGKILL
-    interrupt:process=recorder,at=0.5              SIGINT (as Ctrl-C in its own terminal)
+    interrupt:process=recorder,at=0.5              SIGINT (as Ctrl-C in its own terminal;
+                                                 to the controller: the operator's stop)
+
+The run cannot kill its own controller and watch what follows: that row of faults.md is shown
+by a test that kills ``rcm-hil run`` from outside.
 """
 
 import contextlib
@@ -25,7 +29,8 @@ from typing import Literal, get_args
 ProcessFaultKind = Literal["stall", "pause", "kill", "interrupt"]
 PROCESS_FAULT_KINDS: tuple[str, ...] = get_args(ProcessFaultKind)
 _TARGETS = {"stall": ("controller",), "pause": ("emulator", "recorder"),
-            "kill": ("emulator", "recorder"), "interrupt": ("emulator", "recorder")}
+            "kill": ("emulator", "recorder"),
+            "interrupt": ("controller", "emulator", "recorder")}
 _LASTING = ("stall", "pause")
 
 

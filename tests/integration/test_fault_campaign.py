@@ -225,6 +225,50 @@ def check_motor_overheat(run: Run) -> None:
     assert stop - t <= 3 * PERIOD
 
 
+def nothing_enabled(run: Run) -> None:
+    for node in NODES:
+        assert [cw for _, cw in run.words(0x200 + node) if cw & 0x0F == 0x0F] == [], node
+
+
+def check_drive_never_boots(run: Run) -> None:
+    assert run.result.returncode == 1, run.verdict
+    assert run.verdict == "FAILED: boot of node 6 failed: no boot-up within 2 s"
+    sent_by_node_6 = {0x086, 0x186, 0x286, 0x586, 0x706}  # EMCY, TPDO1/2, SDO, boot-up
+    assert [f for f in run.frames if f["id"] in sent_by_node_6] == []
+    nothing_enabled(run)
+
+
+def check_sdo_timeout(run: Run) -> None:
+    assert run.result.returncode == 1 and "boot of node 6 failed at 0x1000:00" in run.verdict
+    assert "SDO protocol timed out" in run.verdict
+    requests = [f for f in run.frames if f["id"] == 0x606]
+    assert requests and not [f for f in run.frames if f["id"] == 0x586]  # asked, never answered
+    assert any(f["id"] == 0x706 and f["data"] == "00" for f in run.frames)  # it did boot
+    nothing_enabled(run)
+
+
+def check_wrong_dlc(run: Run) -> None:
+    assert run.result.returncode == 1 and "0x8210" in run.verdict, run.verdict
+    short = [(f["t"], f["dlc"]) for f in run.frames if f["id"] == 0x186 and f["dlc"] != 8]
+    assert [dlc for _, dlc in short] == [7] * 5
+    counted = [e["t"] for e in run.events if e["name"] == "BadFrame" and "0x186" in e["message"]]
+    assert counted == [t for t, _ in short]  # each counted and recorded, in its cycle
+    [(t_rpdo, dlc)] = [(f["t"], f["dlc"]) for f in run.frames if f["id"] == 0x206
+                       and f["dlc"] != 4]
+    [(t_emcy, code)] = [(t, c) for t, c in run.words(0x086) if c]
+    assert dlc == 2 and code == 0x8210 and t_emcy == t_rpdo  # answered in the same cycle
+    assert run.first_quick_stop() > short[-1][0]  # no stop for the short TPDOs
+    stop = run.assert_stopped()
+    assert stop - t_emcy <= 3 * PERIOD
+
+
+def check_operator_stop(run: Run) -> None:
+    assert run.result.returncode == 1 and run.verdict == ("PROTECTIVE STOP at 0.500 s: "
+                                                          "operator stop: SIGINT")
+    stop = run.assert_stopped()
+    assert 0.5 <= stop <= 0.5 + 2 * PERIOD
+
+
 def check_bus_off(run: Run) -> None:
     assert run.result.returncode == 1 and "bus-off" in run.verdict, run.verdict
     run.assert_stopped()
@@ -341,6 +385,10 @@ CHECKS = {
     "emulator_paused": check_emulator_paused,
     "emulator_killed": check_emulator_killed,
     "motor_overheat": check_motor_overheat,
+    "drive_never_boots": check_drive_never_boots,
+    "sdo_timeout": check_sdo_timeout,
+    "wrong_dlc": check_wrong_dlc,
+    "operator_stop": check_operator_stop,
     "error_frames": check_error_frames,
 }
 

@@ -137,3 +137,18 @@ def test_text_form_errors_name_the_item(text: str, reason: str) -> None:
     with pytest.raises(FaultPlanError, match=reason) as info:
         FaultPlan.parse(text)
     assert text.split(":")[0] in str(info.value)
+
+
+def test_truncate_leaves_fewer_data_bytes_and_skips_frames_already_that_short():
+    injector = FaultInjector(FaultPlan.parse("truncate:ids=0x186;truncate:ids=0x206,length=2"))
+    [short] = injector.apply(frame(0x186, bytes(range(8)))).now
+    assert (short.dlc, bytes(short.data)) == (7, bytes(range(7)))
+    [two] = injector.apply(frame(0x206, b"\x0f\x00\x64\x00")).now
+    assert (two.dlc, bytes(two.data)) == (2, b"\x0f\x00")
+    [kept] = injector.apply(frame(0x206, b"\x0f\x00")).now  # no shorter than length already
+    assert bytes(kept.data) == b"\x0f\x00"
+    [sync] = injector.apply(frame(0x186, b"")).now  # no data to take away
+    assert sync.dlc == 0
+    assert injector.counts.truncate == 2
+    with pytest.raises(FaultPlanError, match="length 3 needs kind truncate"):
+        FaultPlan.parse("drop:length=3")

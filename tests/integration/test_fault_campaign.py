@@ -4,6 +4,7 @@ every reachable drive stopped, nothing enabled afterwards), not from the bench's
 
 import collections
 import itertools
+import json
 import math
 import re
 from pathlib import Path
@@ -34,7 +35,8 @@ STOPPED = (PowerState.QUICK_STOP_ACTIVE, PowerState.SWITCH_ON_DISABLED,
 # lockstep run (0.4 s of wall time) may not last; a pause is compared with the 5 s golden run.
 RUNS = {"controller_stall": ("realtime", 2), "recorder_killed": ("lockstep", 10),
         "recorder_interrupted": ("lockstep", 10), "emulator_paused": ("lockstep", 5),
-        "emulator_killed": ("lockstep", 10), "motor_overheat": ("lockstep", 2)}
+        "emulator_killed": ("lockstep", 10), "motor_overheat": ("lockstep", 2),
+        "recorder_paused": ("lockstep", 5)}
 # Settings a campaign file needs beyond its faults (said in the file).
 THERMAL_TAU = 0.2  # s: joint 6's motor for motor_overheat
 SETTINGS = {"motor_overheat": [
@@ -190,6 +192,23 @@ def check_recorder_interrupted(run: Run) -> None:
 def check_emulator_paused(run: Run) -> None:
     assert run.result.returncode == 0 and run.verdict == "completed 5,000 cycles, no faults"
     assert state_values(run.out) == golden_values()  # lockstep: the same values as unpaused
+
+
+def check_recorder_paused(run: Run) -> None:
+    assert run.result.returncode == 1 and "RECORDING INCOMPLETE" in run.verdict, run.verdict
+    assert state_values(run.out) == golden_values()  # nobody waited on the recorder
+    # What the controller's bus sent, less what it dropped for the stalled recorder (counted),
+    # is what the file holds of its frames: a loss counted on both sides, frame for frame.
+    counted = re.search(r"this node sent (\d+) frames.*undelivered to stalled members (\d+)",
+                        run.result.stdout)
+    sent, undelivered = int(counted[1]), int(counted[2])
+    frames_by_sender = collections.Counter(f["sender"] for f in run.frames)
+    assert undelivered > 0 and sent - undelivered in frames_by_sender.values(), (
+        sent, undelivered, frames_by_sender)
+    streams = json.loads(run.log.metadata["recorder.loss"]["streams"])
+    for name, count in streams.items():
+        if name.startswith("/can/frames/"):  # one stream per sender on the bus
+            assert count["received"] == frames_by_sender[int(name.rpartition("/")[2])], name
 
 
 def check_emulator_killed(run: Run) -> None:
@@ -389,6 +408,7 @@ CHECKS = {
     "sdo_timeout": check_sdo_timeout,
     "wrong_dlc": check_wrong_dlc,
     "operator_stop": check_operator_stop,
+    "recorder_paused": check_recorder_paused,
     "error_frames": check_error_frames,
 }
 
@@ -396,6 +416,6 @@ CHECKS = {
 @pytest.mark.parametrize("name", sorted(CHECKS))
 def test_campaign_file_gives_its_rows_reaction(name, tmp_path):
     run = Run(name, tmp_path)
-    if name not in ("recorder_killed", "recorder_interrupted"):  # their recorder ends early
+    if name not in ("recorder_killed", "recorder_interrupted", "recorder_paused"):  # lossy
         assert run.log.complete
     CHECKS[name](run)

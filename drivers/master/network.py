@@ -339,6 +339,11 @@ class DriveNetwork:
             self._collecting = False
         return latency
 
+    @property
+    def cycles(self) -> int:
+        """Cycles run so far: the number of the newest SYNC."""
+        return self._index
+
     def give_up(self) -> None:
         """The drives' side is gone (the emulator process lost): from now on a cycle waits
         for nothing, so that the stop that follows takes its own time, not the hang checks'.

@@ -107,12 +107,39 @@ class _BusFaults:
                     t, fault_injected(f"{fault.describe()}, drives → controller", t))
 
 
-def _call_all(hooks: list[Callable[[], None]]) -> Callable[[], None]:
-    if len(hooks) == 1:
-        return hooks[0]
+class _ZenohLink:
+    """The emulator's Zenoh side in a run, cut for good on SIGUSR1 (the process fault
+    ``disconnect``: a peer that vanishes while its process lives): its telemetry and its
+    liveliness token go, its drives go on answering on CAN. A hook, so that the cut happens
+    in the emulator's own thread, between two cycles."""
 
+    def __init__(self, emulator: Emulator, session, telemetry: TelemetryPublisher,
+                 token, hooks: list[Callable[[], None]]) -> None:
+        self.emulator, self.session, self.telemetry, self.token = (emulator, session,
+                                                                   telemetry, token)
+        self.hooks = hooks
+        self.cut = threading.Event()
+        signal.signal(signal.SIGUSR1, lambda *_: self.cut.set())
+
+    def __call__(self) -> None:
+        if not self.cut.is_set() or self.session is None:
+            return
+        self.hooks[:] = [h for h in self.hooks if not isinstance(h, _TruthPublisher | _ZenohLink)]
+        for hook in self.hooks:
+            if isinstance(hook, _BusFaults):
+                hook.telemetry = None
+        self.emulator.on_fault = None
+        self.telemetry.close()
+        self.token.undeclare()
+        self.session.close()
+        self.session = self.telemetry = self.token = None
+        print(f"emulator: Zenoh link cut at bench time {self.emulator.sampled_at:.3f} s "
+              f"(SIGUSR1): no more telemetry, the drives go on", flush=True)
+
+
+def _call_all(hooks: list[Callable[[], None]]) -> Callable[[], None]:
     def call() -> None:
-        for hook in hooks:
+        for hook in tuple(hooks):  # a hook may take others out (the Zenoh link's cut)
             hook()
 
     return call
@@ -131,7 +158,7 @@ def main(args: argparse.Namespace) -> int:
         if not args.endpoint:
             raise ConfigError("--run-id", "", "needs --endpoint, the run's Zenoh endpoint")
     kwargs: dict[str, object] = {"bitrate": config.bus.bitrate}
-    session = telemetry = token = None
+    session = telemetry = token = link = None
     if args.run_id:
         session = open_session(connect=[args.endpoint], mode="client")
     if interface == VIRTUAL_INTERFACE and args.endpoint and session is None:
@@ -159,6 +186,8 @@ def main(args: argparse.Namespace) -> int:
             hooks.append(_TruthPublisher(emulator, telemetry))
             emulator.on_fault = _FaultEvents(telemetry)
             token = declare_alive(session, args.run_id, "emulator")
+            link = _ZenohLink(emulator, session, telemetry, token, hooks)
+            hooks.insert(0, link)
         if config.faults.active:  # the drives' side of the run's faults
             hooks.append(_BusFaults(emulator, config.faults.plan("drives"), telemetry))
         emulator.on_sampled = _call_all(hooks) if hooks else None
@@ -170,6 +199,8 @@ def main(args: argparse.Namespace) -> int:
         # (a killed supervisor), where the telemetry below may fail.
         faults = injected(port) if config.faults.active else None
         port.close()
+        if link is not None and link.session is None:  # cut: nothing left to close
+            session = telemetry = token = None
         try:
             if telemetry is not None:
                 telemetry.publish_run_end(emulator.stats.syncs * emulator.period, "emulator",

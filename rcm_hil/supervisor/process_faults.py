@@ -12,6 +12,8 @@ time too, so only the wall clock can end its pause)::
     kill:process=recorder,at=0.5                   SIGKILL
     interrupt:process=recorder,at=0.5              SIGINT (as Ctrl-C in its own terminal;
                                                  to the controller: the operator's stop)
+    disconnect:process=emulator,at=0.5             SIGUSR1: the emulator cuts its Zenoh link
+                                                 (a peer that vanishes, its process alive)
 
 The run cannot kill its own controller and watch what follows: that row of faults.md is shown
 by a test that kills ``rcm-hil run`` from outside.
@@ -26,12 +28,13 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Literal, get_args
 
-ProcessFaultKind = Literal["stall", "pause", "kill", "interrupt"]
+ProcessFaultKind = Literal["stall", "pause", "kill", "interrupt", "disconnect"]
 PROCESS_FAULT_KINDS: tuple[str, ...] = get_args(ProcessFaultKind)
 _TARGETS = {"stall": ("controller",), "pause": ("emulator", "recorder"),
             "kill": ("emulator", "recorder"),
-            "interrupt": ("controller", "emulator", "recorder")}
+            "interrupt": ("controller", "emulator", "recorder"), "disconnect": ("emulator",)}
 _LASTING = ("stall", "pause")
+_SIGNALS = {"kill": signal.SIGKILL, "interrupt": signal.SIGINT, "disconnect": signal.SIGUSR1}
 
 
 @dataclass(frozen=True, slots=True)
@@ -116,7 +119,7 @@ class ProcessFaults:
                 resume.start()
             else:
                 with contextlib.suppress(ProcessLookupError):  # gone already: nothing to do
-                    os.kill(pid, signal.SIGKILL if fault.kind == "kill" else signal.SIGINT)
+                    os.kill(pid, _SIGNALS[fault.kind])
 
     def _resume(self, pid: int) -> None:
         self._paused.pop(pid, None)

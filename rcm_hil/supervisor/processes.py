@@ -51,20 +51,25 @@ class AccountedPopen(subprocess.Popen):
 
     def wait(self, timeout: float | None = None) -> int:
         """Wait for the child's exit, at most `timeout` s (`subprocess.TimeoutExpired`)."""
-        if self.returncode is None and timeout is not None:
-            # A pidfd turns readable when the child exits: a bounded wait without polling.
-            pidfd = os.pidfd_open(self.pid)
-            try:
-                poller = select.poll()  # not select(): a busy process may hold fds beyond 1024
-                poller.register(pidfd, select.POLLIN)
-                exited = poller.poll(max(timeout, 0.0) * 1e3)  # ms; a negative one is infinite
-            finally:
-                os.close(pidfd)
-            if not exited:
-                raise subprocess.TimeoutExpired(self.args, timeout)
+        if self.returncode is None and timeout is not None and not self.exits_within(timeout):
+            raise subprocess.TimeoutExpired(self.args, timeout)
         if self.returncode is None:
             self._reap(0)
         return self.returncode
+
+    def exits_within(self, timeout: float) -> bool:
+        """Whether the child has exited or does within `timeout` s; it is not reaped, so any
+        thread may ask."""
+        if self.returncode is not None:
+            return True
+        # A pidfd turns readable when the child exits: a bounded wait without polling.
+        pidfd = os.pidfd_open(self.pid)
+        try:
+            poller = select.poll()  # not select(): a busy process may hold fds beyond 1024
+            poller.register(pidfd, select.POLLIN)
+            return bool(poller.poll(max(timeout, 0.0) * 1e3))  # ms; negative: infinite
+        finally:
+            os.close(pidfd)
 
     def _reap(self, options: int) -> None:
         pid, status, usage = os.wait4(self.pid, options)

@@ -17,6 +17,7 @@ import shutil
 import signal
 import socket
 import subprocess
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -55,6 +56,8 @@ from rcm_hil.trajectories.registry import build_trajectory
 
 READY_TIMEOUT_S = 20.0
 STOP_WAIT_S = 0.5  # per drive command when stopping
+PROCESS_EXIT_WAIT_S = 0.5  # a child whose token went and that lives on after this has only
+# lost its Zenoh link
 RECORDER_FINISH_S = 10.0
 # The recorder yields the CPU to the controller and the emulator whenever they want it: what it
 # has to write waits in the kernel (its bus connections) and in Zenoh, never a cycle.
@@ -81,6 +84,8 @@ class RunReport:
     # faults injected per direction and kind (None: that side's count is not known, its
     # process gone without its end-of-run record); empty when none were configured
     faults_injected: dict[str, dict[str, int] | None] = dataclasses.field(default_factory=dict)
+    # role → bench time (s) its Zenoh link was lost while its process lived: no telemetry after
+    links_lost: dict[str, float] = dataclasses.field(default_factory=dict)
 
     @property
     def recording_missing(self) -> dict[str, int]:
@@ -100,7 +105,7 @@ class RunReport:
     @property
     def exit_code(self) -> int:
         return 0 if self.failure is None and not self.recording_missing \
-            and not self.recording_cut else 1
+            and not self.recording_cut and not self.links_lost else 1
 
 
 def new_run_id(now: datetime) -> str:
@@ -154,6 +159,7 @@ class _Run:
         self.port: CanPort | None = None
         self.network: DriveNetwork | None = None
         self.pids: dict[str, int] = {}
+        self.links_lost: dict[str, float] = {}  # role → bench time its Zenoh link went (s)
 
     # --- start ----------------------------------------------------------------------------
 
@@ -230,10 +236,23 @@ class _Run:
                     raise _RunFailed(f"not ready within {READY_TIMEOUT_S:g} s: {missing}") from None
 
     def _lost(self, role: str) -> None:
-        # Runs on a Zenoh thread: latch the cause (the loop acts on it after this cycle) and,
-        # for the emulator, stop waiting for its answers.
+        # Runs on a Zenoh thread. The recorder's token gone ends the run (its recording is the
+        # run's). The emulator's: whether its process died (then stop, and wait no more for its
+        # answers) or only its Zenoh link (motion is decided by CAN: the run goes on, the gap
+        # recorded) takes a moment to tell, as a dying process drops its sockets before it
+        # exits: judged on a thread of its own.
+        if role == "emulator":
+            at = (self.network.cycles - 1) * self.config.clock.period if self.network else 0.0
+            threading.Thread(target=self._judge_emulator_loss, args=(at,), daemon=True).start()
+            return
         self.stop.set(StopCause("process lost", f"the {role} process disappeared"))
-        if role == "emulator" and self.network is not None:
+
+    def _judge_emulator_loss(self, at: float) -> None:
+        if not self.children["emulator"].process.exits_within(PROCESS_EXIT_WAIT_S):
+            self.links_lost["emulator"] = at  # alive: its Zenoh link went, not its drives
+            return
+        self.stop.set(StopCause("process lost", "the emulator process disappeared"))
+        if self.network is not None:
             self.network.give_up()
 
     def check_recording(self) -> None:
@@ -418,6 +437,11 @@ def run_bench(
         else:
             system.shut_down(STOP_WAIT_S)
         loop.record_network_log(outcome.bench_time, network.log)  # the stop's state changes
+        for role, at in run.links_lost.items():
+            run.event("warning", "link lost",
+                      f"the {role}'s Zenoh link was lost at bench time {at:.3f} s, its process "
+                      f"alive: motion went on, decided by CAN; its telemetry from then on is "
+                      f"not recorded", at)
     except _RunFailed as exc:
         failure = str(exc)
         run.event("error", "run failed", failure)
@@ -452,5 +476,5 @@ def run_bench(
                       {kind: int(n) for kind, n in drives.items()}}
     return RunReport(
         run.run_id, run.channel, mcap_path, outcome, failure, wall, bus_stats, load, run.pids,
-        metadata.get(LOSS_METADATA, {}), cpu, injections,
+        metadata.get(LOSS_METADATA, {}), cpu, injections, dict(run.links_lost),
     )

@@ -26,6 +26,10 @@ def verdict(report: RunReport) -> str:
     missing = report.recording_missing
     if report.failure is None and outcome is not None and missing:
         return f"completed {outcome.cycles:,} cycles, no faults; {_incomplete(missing)}"
+    if report.failure is None and outcome is not None and report.links_lost:
+        gaps = ", ".join(f"the {role}'s telemetry stops at {at:.3f} s (its Zenoh link lost)"
+                         for role, at in report.links_lost.items())
+        return f"completed {outcome.cycles:,} cycles, no faults; RECORDING INCOMPLETE: {gaps}"
     if report.failure is None and outcome is not None and report.recording_cut:
         return (f"completed {outcome.cycles:,} cycles, no faults; RECORDING CUT: the file has "
                 f"no summary (rcm-hil info recovers it)")

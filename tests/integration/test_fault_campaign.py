@@ -36,7 +36,7 @@ STOPPED = (PowerState.QUICK_STOP_ACTIVE, PowerState.SWITCH_ON_DISABLED,
 RUNS = {"controller_stall": ("realtime", 2), "recorder_killed": ("lockstep", 10),
         "recorder_interrupted": ("lockstep", 10), "emulator_paused": ("lockstep", 5),
         "emulator_killed": ("lockstep", 10), "motor_overheat": ("lockstep", 2),
-        "recorder_paused": ("lockstep", 5)}
+        "recorder_paused": ("lockstep", 5), "emulator_disconnected": ("lockstep", 10)}
 # Settings a campaign file needs beyond its faults (said in the file).
 THERMAL_TAU = 0.2  # s: joint 6's motor for motor_overheat
 SETTINGS = {"motor_overheat": [
@@ -209,6 +209,20 @@ def check_recorder_paused(run: Run) -> None:
     for name, count in streams.items():
         if name.startswith("/can/frames/"):  # one stream per sender on the bus
             assert count["received"] == frames_by_sender[int(name.rpartition("/")[2])], name
+
+
+def check_emulator_disconnected(run: Run) -> None:
+    assert run.result.returncode == 1 and run.verdict.startswith(
+        "completed 10,000 cycles, no faults; RECORDING INCOMPLETE: the emulator's telemetry "
+        "stops at 0.5"), run.verdict
+    truth = run.log.channels["/plant/truth"]
+    assert 0.5 <= truth[-1]["t"] < 0.5 + 2 * PERIOD  # the gap: nothing after the cut …
+    assert [s["t"] for s in truth] == [k * PERIOD for k in range(len(truth))]  # … none before
+    tpdo = [f["t"] for f in run.frames if f["id"] == 0x185]
+    assert max(tpdo) > 9.9  # the drives answered to the end, on CAN
+    assert len(run.log.channels["/controller/state"]) == 10_000
+    [lost] = [e for e in run.events if e["name"] == "link lost"]
+    assert "emulator's Zenoh link was lost" in lost["message"]
 
 
 def check_emulator_killed(run: Run) -> None:
@@ -409,6 +423,7 @@ CHECKS = {
     "wrong_dlc": check_wrong_dlc,
     "operator_stop": check_operator_stop,
     "recorder_paused": check_recorder_paused,
+    "emulator_disconnected": check_emulator_disconnected,
     "error_frames": check_error_frames,
 }
 

@@ -189,3 +189,15 @@ def test_a_spawned_child_dies_when_its_parent_dies(tmp_path):
     finally:
         if not _gone(pid):
             os.kill(pid, signal.SIGKILL)
+
+
+def test_exits_within_tells_an_exit_without_reaping_the_child():
+    child = AccountedPopen(["sleep", "30"])
+    try:
+        assert not child.exits_within(0.05)
+        child.send_signal(signal.SIGKILL)
+        assert child.exits_within(10.0) and child.returncode is None  # not reaped by asking
+        assert child.wait(10.0) == -signal.SIGKILL and child.cpu_seconds is not None
+    finally:
+        child.kill()
+        child.wait()

@@ -163,3 +163,10 @@ def test_a_recording_cut_short_fails_the_run_even_when_the_loop_completed():
     expected = ("completed 2,000 cycles, no faults; RECORDING CUT: the file has no summary "
                 "(rcm-hil info recovers it)")
     assert format_summary(cut, CONFIG).splitlines()[-1] == expected and cut.exit_code == 1
+
+
+def test_a_lost_zenoh_link_is_no_stop_but_an_incomplete_recording():
+    lost = dataclasses.replace(report(), links_lost={"emulator": 0.5})
+    expected = ("completed 2,000 cycles, no faults; RECORDING INCOMPLETE: the emulator's "
+                "telemetry stops at 0.500 s (its Zenoh link lost)")
+    assert format_summary(lost, CONFIG).splitlines()[-1] == expected and lost.exit_code == 1

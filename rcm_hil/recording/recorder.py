@@ -71,6 +71,9 @@ RECORDER_METADATA = "recorder"
 END_METADATA = "run.end"
 _CONTROLLER = "controller"
 ORPHAN_GRACE_S = 1.0  # s to tell a dying supervisor from an ordinary stop
+# s the bus is still tapped once the controller is lost: the drives' reaction (their RPDO and
+# heartbeat timeouts, 100 and 300 ms by default, faults.md's first row) belongs in the file.
+CONTROLLER_LOSS_TAIL_S = 1.0
 _EVENTS = "/events"
 
 _NS_PER_S = 1_000_000_000
@@ -508,6 +511,8 @@ def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
             token.undeclare()
             watcher.undeclare()
             if tap is not None:
+                if lost or orphaned:
+                    time.sleep(CONTROLLER_LOSS_TAIL_S)
                 tap.close()
             stats = recorder.close("controller lost" if lost or orphaned else "recorder stopped")
     finally:

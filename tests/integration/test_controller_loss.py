@@ -16,10 +16,24 @@ from drivers.cia402.states import PowerState, decode_statusword
 from drivers.codec.emcy import decode_emcy
 from drivers.codec.frame import Frame
 from drivers.transport.can_port import open_port
-from tests.integration.bench_runs import start_rcm_hil
+from rcm_hil.recording.reader import read_run
+from tests.integration.bench_runs import start_rcm_hil, wait_for
 
 pytestmark = pytest.mark.timeout(120)
 NODES = (5, 6, 7)
+
+
+def _recorded_emcy(path) -> dict[int, list[int]] | None:
+    """EMCY codes per node in the recording, once the recorder has ended it (None before)."""
+    log = read_run(path) if path.exists() else None
+    if log is None or "recorder.loss" not in log.metadata:
+        return None
+    codes: dict[int, list[int]] = {n: [] for n in NODES}
+    for frame in log.channels.get("/can/frames", []):
+        if 0x085 <= frame["id"] <= 0x087 and frame["dlc"] == 8:
+            codes[frame["id"] - 0x080].append(int(frame["data"][:4][2:] + frame["data"][:2],
+                                                  16))
+    return codes
 
 
 def test_killed_controller_makes_every_drive_react_to_heartbeat_loss(tmp_path):
@@ -95,6 +109,11 @@ def test_killed_controller_makes_every_drive_react_to_heartbeat_loss(tmp_path):
                     torques[item.can_id - 0x280] = int.from_bytes(item.data[2:4], "little",
                                                                   signed=True)
         assert torques == dict.fromkeys(NODES, 0)
+        # The run's recorder, orphaned, goes on tapping the bus for a moment before it ends
+        # its file: the drives' reaction is in the run's MCAP too.
+        recorded = wait_for(lambda: _recorded_emcy(tmp_path / "c.mcap"), 15.0,
+                            "the recorder to end its file")
+        assert recorded == {n: [0x8250, 0x8130] for n in NODES}
         for node in NODES:
             last = samples[node][-5:]
             assert len(last) == 5, (node, samples[node])

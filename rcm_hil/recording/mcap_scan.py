@@ -6,10 +6,16 @@ bad byte. This walk frames the top-level records itself, checks every length aga
 left in the file before reading, and hands the contents to mcap's record parsers. A chunk whose
 framing is intact but whose contents are damaged (CRC, compression) is skipped and the walk goes
 on; damaged framing ends the walk, keeping everything before it.
+
+A chunk is decompressed a step at a time, so that memory follows the bytes really there, never
+the size a corrupted header claims, and its records are framed here as well: a message on a
+topic the caller did not ask for costs two ``struct`` unpacks, not a record object (a bench run
+has about nine CAN frames per controller state).
 """
 
 import struct
-from collections.abc import Iterator
+import zlib
+from collections.abc import Collection, Iterator
 from dataclasses import dataclass
 from io import BytesIO
 from typing import BinaryIO
@@ -30,7 +36,6 @@ from mcap.records import (
     Schema,
     Statistics,
 )
-from mcap.stream_reader import breakup_chunk
 
 MAGIC = b"\x89MCAP0\r\n"
 _RECORD_HEAD = struct.Struct("<BQ")
@@ -38,6 +43,9 @@ _RECORD_HEAD = struct.Struct("<BQ")
 #: claimed size is a corrupted field, and decompressing it could exhaust memory.
 MAX_CHUNK_BYTES = 1 << 30
 _COMPRESSIONS = ("", "zstd")
+#: Bytes drawn from a zstd frame at a time, B.
+_DECOMPRESS_STEP = 1 << 20
+_MESSAGE_FIXED = struct.Struct("<HIQQ")  # channel id, sequence, log time, publish time
 
 _PARSERS = {
     Opcode.HEADER: Header.read,
@@ -81,8 +89,37 @@ def _parse(opcode: int, content: bytes) -> McapRecord:
     return _PARSERS[opcode](data)
 
 
-def _chunk_records(chunk: Chunk) -> list[McapRecord]:
-    """The records inside ``chunk``, after checking what it claims before decompressing."""
+class _TopicFilter:
+    """Which messages a walk keeps: all, or those of ``topics`` and those whose channel is not
+    known yet (the summary at the end may name it)."""
+
+    __slots__ = ("skipped", "topics")
+
+    def __init__(self, topics: Collection[str] | None) -> None:
+        self.topics = None if topics is None else frozenset(topics)
+        self.skipped: set[int] = set()  # ids of channels not asked for
+
+    def learn(self, channel: Channel) -> None:
+        if self.topics is not None and channel.topic not in self.topics:
+            self.skipped.add(channel.id)
+
+
+def _unzstd(data: bytes, expected: int) -> bytes:
+    """The first zstd frame in ``data``, decompressed up to just past ``expected`` bytes."""
+    pieces: list[bytes] = []
+    total = 0
+    with zstandard.ZstdDecompressor().stream_reader(data) as reader:
+        while total <= expected:
+            piece = reader.read(_DECOMPRESS_STEP)
+            if not piece:
+                break
+            pieces.append(piece)
+            total += len(piece)
+    return b"".join(pieces)
+
+
+def _decompressed(chunk: Chunk) -> bytes:
+    """The records of ``chunk`` as bytes, checked against its claimed size and CRC."""
     if chunk.compression not in _COMPRESSIONS:
         raise ValueError(f"unsupported chunk compression {chunk.compression!r}")
     if chunk.uncompressed_size > MAX_CHUNK_BYTES:
@@ -93,18 +130,58 @@ def _chunk_records(chunk: Chunk) -> list[McapRecord]:
         if content_size not in (-1, chunk.uncompressed_size):
             raise ValueError(f"zstd frame holds {content_size} bytes, chunk says "
                              f"{chunk.uncompressed_size}")
-    elif len(chunk.data) != chunk.uncompressed_size:
-        raise ValueError(f"uncompressed chunk of {len(chunk.data)} bytes says "
-                         f"{chunk.uncompressed_size}")
-    return breakup_chunk(chunk, validate_crc=True)
+        data = _unzstd(chunk.data, chunk.uncompressed_size)
+    else:
+        data = chunk.data
+    if len(data) != chunk.uncompressed_size:
+        raise ValueError(f"chunk of {len(data)} uncompressed bytes says {chunk.uncompressed_size}")
+    if chunk.uncompressed_crc and zlib.crc32(data) != chunk.uncompressed_crc:
+        raise ValueError("uncompressed chunk fails its CRC")
+    return data
 
 
-def scan(stream: BinaryIO, size: int) -> Iterator[ScanItem]:
+def _chunk_records(chunk: Chunk, wanted: _TopicFilter) -> list[McapRecord]:
+    """The schemas, channels and wanted messages inside ``chunk``.
+
+    :raises ValueError: (or another of :data:`PARSE_ERRORS`) damaged contents: the chunk as a
+        whole is then unusable, nothing of it is returned.
+    """
+    data = _decompressed(chunk)
+    records: list[McapRecord] = []
+    head, fixed, skipped = _RECORD_HEAD, _MESSAGE_FIXED, wanted.skipped
+    offset, end = 0, len(data)
+    while offset < end:
+        if end - offset < head.size:
+            raise ValueError("chunk ends inside a record's opcode and length")
+        opcode, length = head.unpack_from(data, offset)
+        start = offset + head.size
+        offset = start + length
+        if offset > end:
+            raise ValueError(f"record of {length} B runs past the end of its chunk")
+        if opcode == Opcode.MESSAGE:
+            if length < fixed.size:
+                raise ValueError(f"message record of {length} B, shorter than its header")
+            channel_id, sequence, log_time, publish_time = fixed.unpack_from(data, start)
+            if channel_id not in skipped:
+                records.append(Message(channel_id=channel_id, log_time=log_time,
+                                       data=data[start + fixed.size:offset],
+                                       publish_time=publish_time, sequence=sequence))
+        elif opcode in (Opcode.SCHEMA, Opcode.CHANNEL):
+            record = _parse(opcode, data[start:offset])
+            if isinstance(record, Channel):
+                wanted.learn(record)
+            records.append(record)
+    return records
+
+
+def scan(stream: BinaryIO, size: int,
+         topics: Collection[str] | None = None) -> Iterator[ScanItem]:
     """Yield the records of the MCAP file in ``stream`` (``size`` bytes) and its damage, in order.
 
     Chunks are opened: their schemas, channels and messages are yielded in their place. The
     walk ends after the footer and its closing magic, or at the first damage it cannot step
-    over (the yielded :class:`Damage` then covers the rest of the file).
+    over (the yielded :class:`Damage` then covers the rest of the file). With ``topics``, the
+    messages of channels known to be on other topics are left out.
 
     :raises NotMcapError: no MCAP magic or no header record at the start.
     """
@@ -112,6 +189,7 @@ def scan(stream: BinaryIO, size: int) -> Iterator[ScanItem]:
         raise NotMcapError("does not start with the MCAP magic")
     offset = len(MAGIC)
     first = True
+    wanted = _TopicFilter(topics)
     while True:
         left = size - offset
         head = stream.read(_RECORD_HEAD.size)
@@ -141,8 +219,16 @@ def scan(stream: BinaryIO, size: int) -> Iterator[ScanItem]:
             content = stream.read(length)
             try:
                 record = _parse(opcode, content)
-                records = _chunk_records(record) if opcode == Opcode.CHUNK else [record]
-            except PARSE_ERRORS as exc:
+                if opcode == Opcode.CHUNK:
+                    records = _chunk_records(record, wanted)
+                elif isinstance(record, Message) and record.channel_id in wanted.skipped:
+                    records = []
+                else:
+                    records = [record]
+                    if isinstance(record, Channel):
+                        wanted.learn(record)
+            # a chunk too large for the memory left is damage to the reader, not a crash
+            except (*PARSE_ERRORS, MemoryError) as exc:
                 if first:
                     raise NotMcapError(f"unreadable header record: {exc}") from None
                 yield Damage(offset, _RECORD_HEAD.size + length,

@@ -18,12 +18,15 @@ import orjson
 from mcap.decoder import DecoderFactory
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
-from mcap.records import Channel, Footer, Message, Metadata, Schema, Statistics
+from mcap.records import Channel, Schema, Statistics
 
 from rcm_hil.recording.errors import RecordingError
-from rcm_hil.recording.mcap_scan import Damage, NotMcapError, scan
+from rcm_hil.recording.file_records import LossReport, gather
+from rcm_hil.recording.mcap_scan import Damage
 from rcm_hil.recording.schemas import MESSAGE_ENCODING
-from rcm_hil.recording.topics import LOSS_METADATA, LOST_METADATA
+
+__all__ = ["JsonDecoderFactory", "LossReport", "RecordingError", "RunLog", "read_metadata",
+           "read_run"]
 
 
 class JsonDecoderFactory(DecoderFactory):
@@ -32,26 +35,6 @@ class JsonDecoderFactory(DecoderFactory):
     def decoder_for(self, message_encoding: str,
                     schema: Schema | None) -> Callable[[bytes], Any] | None:
         return orjson.loads if message_encoding == MESSAGE_ENCODING else None
-
-
-@dataclass(frozen=True, slots=True)
-class LossReport:
-    """What of a recording could not be read: (offset B, length B, reason) per damaged span."""
-
-    path: str
-    file_size: int
-    damage: tuple[Damage, ...]
-
-    @property
-    def bytes_dropped(self) -> int:
-        return sum(span.length for span in self.damage)
-
-    def describe(self) -> str:
-        """One line per damaged span, for an operator."""
-        return "\n".join(
-            f"{self.path}: {span.length} B"
-            f"{'' if span.offset is None else f' at offset {span.offset}'} dropped: {span.reason}"
-            for span in self.damage)
 
 
 @dataclass(frozen=True, slots=True)
@@ -82,54 +65,18 @@ def read_run(path: str | os.PathLike[str],
     :raises RecordingError: the file cannot be opened or is not an MCAP file (bad magic, cut or
         damaged before or inside its header record).
     """
-    name = os.fspath(path)
-    try:
-        with open(name, "rb") as stream:
-            size = os.fstat(stream.fileno()).st_size
-            items = list(scan(stream, size))
-    except NotMcapError as exc:
-        raise RecordingError(name, f"not a readable MCAP file: {exc}") from None
-    except OSError as exc:
-        raise RecordingError(name, f"cannot read: {exc.strerror or exc}") from None
-    return _assemble(name, size, items, decoder_factories)
-
-
-def _assemble(path: str, size: int, items: list, factories: Sequence[DecoderFactory]) -> RunLog:
-    schemas: dict[int, Schema] = {}
-    channels: dict[int, Channel] = {}
-    messages: list[Message] = []
-    metadata: dict[str, dict[str, str]] = defaultdict(dict)
-    damage: list[Damage] = []
-    statistics = None
-    footer_seen = False
-    for item in items:
-        if isinstance(item, Message):
-            messages.append(item)
-        elif isinstance(item, Damage):
-            damage.append(item)
-        elif isinstance(item, Schema):
-            schemas[item.id] = item
-        elif isinstance(item, Channel):
-            channels[item.id] = item
-        elif isinstance(item, Metadata):
-            metadata[item.name].update(item.metadata)
-        elif isinstance(item, Statistics):
-            statistics = item
-        elif isinstance(item, Footer):
-            footer_seen = True
+    records = gather(path)
     # Messages are decoded last: a channel may be known only from the summary at the end.
     decoded: dict[str, list[Any]] = defaultdict(list)
     undecoded: dict[str, int] = defaultdict(int)
     decoders: dict[int, Callable[[bytes], Any] | None] = {}
-    for message in messages:
-        channel = channels.get(message.channel_id)
+    for message in records.messages:
+        channel = records.place(message)
         if channel is None:
-            damage.append(Damage(None, len(message.data), f"message of unknown channel id "
-                                 f"{message.channel_id} (its channel record was lost)"))
             continue
         if message.channel_id not in decoders:
-            decoders[message.channel_id] = _decoder(channel, schemas.get(channel.schema_id),
-                                                    factories)
+            decoders[message.channel_id] = _decoder(
+                channel, records.schemas.get(channel.schema_id), decoder_factories)
         decode = decoders[message.channel_id]
         if decode is None:
             undecoded[channel.topic] += 1
@@ -137,16 +84,10 @@ def _assemble(path: str, size: int, items: list, factories: Sequence[DecoderFact
         try:
             decoded[channel.topic].append(decode(message.data))
         except ValueError as exc:  # orjson.JSONDecodeError and most decoders' errors
-            damage.append(Damage(None, len(message.data), f"undecodable message on "
-                                 f"{channel.topic}: {exc}"))
-    loss = LossReport(path, size, tuple(damage)) if damage else None
-    # A run whose controller vanished sent what nobody counted, and one whose recorder lost
-    # messages lacks them: neither is complete.
-    lost = metadata.get(LOSS_METADATA, {}).get("lost", "0") != "0"
-    return RunLog(path, dict(decoded), dict(metadata), statistics,
-                  complete=footer_seen and loss is None and not lost
-                  and LOST_METADATA not in metadata,
-                  loss=loss, undecoded=dict(undecoded))
+            records.damage.append(Damage(None, len(message.data), f"undecodable message on "
+                                         f"{channel.topic}: {exc}"))
+    return RunLog(records.path, dict(decoded), records.metadata, records.statistics,
+                  complete=records.complete(), loss=records.loss(), undecoded=dict(undecoded))
 
 
 def _decoder(channel: Channel, schema: Schema | None,

@@ -51,9 +51,12 @@ from rcm_hil.recording.schemas import (
 from rcm_hil.recording.time_base import TimeBase
 from rcm_hil.recording.topics import (
     CAN_TOPIC,
+    END_METADATA,
     FAULTS_METADATA,
     LOSS_METADATA,
     LOST_METADATA,
+    RECORDER_METADATA,
+    RUN_METADATA,
     Route,
     route,
 )
@@ -64,11 +67,6 @@ from rcm_hil.telemetry.messages import Event
 from rcm_hil.telemetry.publisher import SAMPLE_END, SENT_AT
 
 RECORDER_ROLE = "recorder"
-#: Metadata record names: the run's own (published by the supervisor), the recorder's start
-#: record and its final loss report.
-RUN_METADATA = "run"
-RECORDER_METADATA = "recorder"
-END_METADATA = "run.end"
 _CONTROLLER = "controller"
 ORPHAN_GRACE_S = 1.0  # s to tell a dying supervisor from an ordinary stop
 _EVENTS = "/events"

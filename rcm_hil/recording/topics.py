@@ -6,6 +6,11 @@ from typing import Literal
 from rcm_hil.recording.schemas import CAN_FRAME, CONTROLLER_STATE, DRIVE_STATUS, LOG, PLANT_TRUTH
 
 CAN_TOPIC = "/can/frames"
+#: Metadata record names: the run's own (published by the supervisor), the recorder's start
+#: record, and ``run.end.<role>``: a process's end-of-run count of what it sent per topic.
+RUN_METADATA = "run"
+RECORDER_METADATA = "recorder"
+END_METADATA = "run.end"
 #: The metadata record of a run whose controller vanished without its end-of-run message.
 LOST_METADATA = "run.end.missing"
 #: The recorder's final report: messages written and lost per stream (JSON in "streams").

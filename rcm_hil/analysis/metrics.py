@@ -43,13 +43,14 @@ def high_pass_rms(tau: np.ndarray, dt: float, cutoff_hz: float = 20.0) -> np.nda
 @dataclass(frozen=True, slots=True)
 class TrackingMetrics:
     """Per-joint metrics (arrays of 3): position errors (rad, m), velocity error (rad/s, m/s),
-    chattering (N·m/s, N/s), high-pass torque RMS and peak torque (N·m, N)."""
+    chattering (N·m/s, N/s), high-pass torque RMS, RMS and peak torque (N·m, N)."""
 
     rms_error: np.ndarray
     max_error: np.ndarray
     rms_velocity_error: np.ndarray
     chattering: np.ndarray
     high_pass_torque_rms: np.ndarray
+    rms_torque: np.ndarray
     peak_torque: np.ndarray
 
 
@@ -66,5 +67,6 @@ def tracking_metrics(
         rms_velocity_error=rms(de),
         chattering=chattering_index(u, dt),
         high_pass_torque_rms=high_pass_rms(u, dt),
+        rms_torque=rms(u),
         peak_torque=max_abs(u),
     )

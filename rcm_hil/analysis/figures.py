@@ -1,0 +1,114 @@
+"""The figures of one run's report, as PNG bytes: tracking per joint (position and velocity,
+as the paper's Figs. 2–7 and 9–14), tracking and tip error, torque, FSMCC's adaptive
+parameters θ and F̂ against the true friction, and the cycle timing."""
+
+import numpy as np
+
+from rcm_hil.analysis.metric_table import JOINT_NAMES, POSITION, TORQUE, VELOCITY
+from rcm_hil.analysis.plot_style import (
+    REFERENCE,
+    TRUTH,
+    controller_colour,
+    mark_skip,
+    png,
+    stacked,
+)
+from rcm_hil.analysis.run_analysis import RunAnalysis
+from rcm_hil.controllers.fsmcc import COMPENSATED_JOINTS
+
+_MS = 1e3
+
+
+def run_figures(analysis: RunAnalysis) -> dict[str, bytes]:
+    """File name → PNG of every figure the run has data for, in report order."""
+    figures = {f"tracking_{i + 5}.png": _tracking(analysis, i) for i in range(3)}
+    figures["error.png"] = _error(analysis)
+    figures["torque.png"] = _torque(analysis)
+    if analysis.series.control.theta is not None or analysis.series.friction is not None:
+        figures["adaptive.png"] = _adaptive(analysis)
+    figures["timing.png"] = _timing(analysis)
+    return figures
+
+
+def _label(analysis: RunAnalysis) -> str:
+    return analysis.info.controller or "measured"
+
+
+def _tracking(analysis: RunAnalysis, joint: int) -> bytes:
+    series, colour = analysis.series.control, controller_colour(analysis.info.controller)
+    figure, (position, velocity) = stacked(
+        2, f"{JOINT_NAMES[joint]}: position and velocity tracking — {analysis.info.title}")
+    position.plot(series.t, series.q_ref[:, joint], color=REFERENCE, label="reference")
+    position.plot(series.t, series.q[:, joint], color=colour, label=_label(analysis))
+    position.set_ylabel(f"q{joint + 5} ({POSITION[joint]})")
+    velocity.plot(series.t, series.dq_ref[:, joint], color=REFERENCE, label="reference")
+    velocity.plot(series.t, series.dq[:, joint], color=colour, label=_label(analysis))
+    velocity.set_ylabel(f"q̇{joint + 5} ({VELOCITY[joint]})")
+    position.legend(loc="upper right")
+    mark_skip([position, velocity], analysis.series.skip)
+    return png(figure)
+
+
+def _error(analysis: RunAnalysis) -> bytes:
+    series, colour = analysis.series.control, controller_colour(analysis.info.controller)
+    figure, axes = stacked(4, f"tracking error q − q_ref and tip error — {analysis.info.title}")
+    for joint, ax in enumerate(axes[:3]):
+        ax.plot(series.t, series.q[:, joint] - series.q_ref[:, joint], color=colour)
+        ax.set_ylabel(f"e{joint + 5} ({POSITION[joint]})")
+    axes[3].plot(series.t, analysis.series.tip_error_mm, color=colour)
+    axes[3].set_ylabel("tip error (mm)")
+    mark_skip(axes, analysis.series.skip)
+    return png(figure)
+
+
+def _torque(analysis: RunAnalysis) -> bytes:
+    series, colour = analysis.series.control, controller_colour(analysis.info.controller)
+    figure, axes = stacked(3, f"commanded torque and force — {analysis.info.title}")
+    for joint, ax in enumerate(axes):
+        ax.plot(series.t, series.tau[:, joint], color=colour, linewidth=0.6)
+        ax.set_ylabel(f"τ{joint + 5} ({TORQUE[joint]})")
+    mark_skip(axes, analysis.series.skip)
+    return png(figure)
+
+
+def _adaptive(analysis: RunAnalysis) -> bytes:
+    series = analysis.series.control
+    colour = controller_colour(analysis.info.controller)
+    figure, axes = stacked(2 * len(COMPENSATED_JOINTS),
+                           f"adaptive fuzzy parameters θ and friction estimate F̂ — "
+                           f"{analysis.info.title}")
+    for row, joint in enumerate(COMPENSATED_JOINTS):
+        theta_ax, friction_ax = axes[2 * row], axes[2 * row + 1]
+        if series.theta is not None:
+            for rule in range(series.theta.shape[2]):
+                theta_ax.plot(series.t, series.theta[:, row, rule], label=f"θ{rule + 1}")
+            theta_ax.legend(loc="upper right", ncols=series.theta.shape[2], fontsize="small")
+        theta_ax.set_ylabel(f"θ, joint {joint + 5}")
+        if analysis.series.friction is not None:
+            friction_ax.plot(series.t, analysis.series.friction[:, joint], color=TRUTH,
+                             label="true friction F (plant)")
+        if series.f_hat is not None:
+            friction_ax.plot(series.t, series.f_hat[:, joint], color=colour, label="estimate F̂")
+        friction_ax.set_ylabel(f"F{joint + 5} ({TORQUE[joint]})")
+        friction_ax.legend(loc="upper right")
+    mark_skip(axes, analysis.series.skip)
+    return png(figure)
+
+
+def _timing(analysis: RunAnalysis) -> bytes:
+    series = analysis.series.control
+    figure, axes = stacked(3, f"cycle timing — {analysis.info.title}", row_height_in=2.0,
+                           over_time=False)
+    axes[0].axvline(analysis.series.period * _MS, color=REFERENCE, label="control period")
+    axes[0].legend(loc="upper right")
+    # the first cycle has no previous one: its period is 0 by definition
+    for ax, values, name in ((axes[0], series.period[1:], "cycle period (wall clock)"),
+                             (axes[1], series.latency, "latency SYNC → last TPDO"),
+                             (axes[2], series.compute, "compute time")):
+        finite = values[np.isfinite(values)] * _MS
+        if len(finite):
+            ax.hist(finite, bins=100, color=controller_colour(analysis.info.controller))
+        ax.set_yscale("log")
+        ax.set_ylabel("cycles")
+        ax.set_xlabel(f"{name} (ms)")
+    return png(figure)

@@ -1,0 +1,117 @@
+"""The arrays the analysis reads, taken from a loaded run and checked: the control cycles of
+``/controller/state`` and the plant's truth at the same bench times."""
+
+from dataclasses import dataclass, fields, replace
+
+import numpy as np
+
+from rcm_hil.recording.errors import RecordingError
+from rcm_hil.recording.loader import RunData
+from rcm_hil.recording.topics import RECORDER_METADATA
+
+CONTROLLER_TOPIC = "/controller/state"
+TRUTH_TOPIC = "/plant/truth"
+_VECTORS = ("q", "q_ref", "dq", "dq_ref", "tau")
+_TIMING = ("period", "latency", "compute", "late")
+
+
+@dataclass(frozen=True, slots=True)
+class ControlSeries:
+    """One row per control cycle, in bench-time order.
+
+    t: bench time (s); q, q_ref (rad, rad, m), dq, dq_ref (rad/s, rad/s, m/s), tau (N·m,
+    N·m, N): (N, 3); f_hat: FSMCC's friction estimate (N, 3) N·m, N·m, N, and theta its
+    adaptive consequents (N, joints, rules), ``None`` under other controllers; period,
+    latency (NaN: a TPDO missing at the deadline), compute: s; late: bool.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    q_ref: np.ndarray
+    dq: np.ndarray
+    dq_ref: np.ndarray
+    tau: np.ndarray
+    f_hat: np.ndarray | None
+    theta: np.ndarray | None
+    period: np.ndarray
+    latency: np.ndarray
+    compute: np.ndarray
+    late: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def select(self, rows: np.ndarray) -> "ControlSeries":
+        """The cycles ``rows`` (a boolean mask or indices) selects."""
+        return replace(self, **{f.name: None if getattr(self, f.name) is None
+                                else getattr(self, f.name)[rows] for f in fields(self)})
+
+
+def control_series(run: RunData) -> ControlSeries:
+    """The control cycles of ``run``.
+
+    :raises RecordingError: the file holds no control cycle, or one without a field the
+        analysis needs (not a bench controller's state).
+    """
+    if CONTROLLER_TOPIC not in run or len(run[CONTROLLER_TOPIC]) == 0:
+        raise RecordingError(run.path, f"no {CONTROLLER_TOPIC} messages: no control cycle "
+                             f"to analyse")
+    state = run[CONTROLLER_TOPIC]
+    for name in ("t", *_VECTORS):
+        values = state.fields.get(name)
+        shape = (len(state),) if name == "t" else (len(state), 3)
+        if values is None or values.dtype.kind != "f" or values.shape != shape:
+            raise RecordingError(run.path, f"{CONTROLLER_TOPIC} has no numeric field {name!r}"
+                                 f"{'' if name == 't' else ' of 3-vectors'}")
+    n = len(state)
+    timing = {name: state[name] if name in state else np.full(n, np.nan) for name in _TIMING}
+    order = np.argsort(state["t"], kind="stable")  # file order is bench order but for a repair
+    series = ControlSeries(
+        t=state["t"], **{name: state[name] for name in _VECTORS},
+        f_hat=_optional(state, "f_hat", 2), theta=_optional(state, "theta", 3),
+        period=timing["period"].astype(float), latency=timing["latency"].astype(float),
+        compute=timing["compute"].astype(float), late=timing["late"].astype(bool),
+    )
+    return series.select(order)
+
+
+def _optional(state, name: str, ndim: int) -> np.ndarray | None:
+    """A field only some controllers fill (FSMCC's): ``None`` when absent or ``null``."""
+    if name not in state:
+        return None
+    values = state[name]
+    if values.dtype.kind != "f" or values.ndim != ndim or np.isnan(values).all():
+        return None
+    return values
+
+
+def control_period(run: RunData, t: np.ndarray) -> float:
+    """The run's control period (s): its configuration's, else the recorder's, else the median
+    step of ``t`` (bench times, s)."""
+    clock = run.config.get("clock")
+    if isinstance(clock, dict) and isinstance(clock.get("period"), int | float):
+        return float(clock["period"])
+    recorded = run.metadata.get(RECORDER_METADATA, {}).get("period_s")
+    try:
+        return float(recorded)
+    except (TypeError, ValueError):
+        steps = np.diff(t)
+        return float(np.median(steps)) if len(steps) else 1.0
+
+
+def truth_at(run: RunData, t: np.ndarray, period: float, name: str) -> np.ndarray | None:
+    """The plant's true ``name`` (an (N, 3) field of ``/plant/truth``) at the bench times
+    ``t`` (s), matched by cycle (``period``, s); NaN where the truth has no sample;
+    ``None`` when the file holds none."""
+    if TRUTH_TOPIC not in run or name not in run[TRUTH_TOPIC]:
+        return None
+    truth = run[TRUTH_TOPIC]
+    values = truth[name]
+    if values.dtype.kind != "f" or values.ndim != 2 or "t" not in truth:
+        return None
+    out = np.full((len(t), values.shape[1]), np.nan)
+    _, at, there = np.intersect1d(np.rint(t / period).astype(np.int64),
+                                  np.rint(truth["t"] / period).astype(np.int64),
+                                  return_indices=True)
+    out[at] = values[there]
+    return out

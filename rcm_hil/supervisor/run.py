@@ -128,6 +128,26 @@ def _versions() -> dict[str, str]:
     return versions
 
 
+_PROJECT_ROOT = Path(__file__).resolve().parents[2]
+
+
+def _git_state() -> dict[str, object]:
+    """The project's git commit and whether tracked files differ from it (as `git describe
+    --dirty`): what a recording must carry to be reproduced or held back by a regression gate.
+    "unknown" when this is not a git checkout of the project (an installed package)."""
+    def git(*args: str) -> str:
+        return subprocess.run(["git", "-C", str(_PROJECT_ROOT), *args], capture_output=True,
+                              text=True, timeout=10, check=True).stdout.strip()
+
+    try:
+        if Path(git("rev-parse", "--show-toplevel")).resolve() == _PROJECT_ROOT:
+            return {"git_commit": git("rev-parse", "HEAD"),
+                    "git_dirty": bool(git("status", "--porcelain", "--untracked-files=no"))}
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return {"git_commit": "unknown", "git_dirty": "unknown"}
+
+
 class _Run:
     """The resources of one run, released in reverse order whatever happens."""
 
@@ -245,6 +265,7 @@ class _Run:
                 "clock": self.config.clock.mode,
                 "config": to_data(self.config),
                 "versions": _versions(),
+                **_git_state(),
                 "host": socket.gethostname(),
                 "user": getpass.getuser(),
                 "pids": self.pids,

@@ -3,6 +3,7 @@
 import argparse
 from pathlib import Path
 
+from rcm_hil.recording.errors import RecordingError
 from rcm_hil.recording.reader import read_run
 from rcm_hil.recording.topics import LOST_METADATA
 
@@ -15,6 +16,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def main(args: argparse.Namespace) -> int:
     log = read_run(args.file)
+    if log.loss is not None and not (log.channels or log.undecoded or log.metadata):
+        # an MCAP start and nothing readable after it: no prefix to show
+        raise RecordingError(log.path, f"nothing recoverable: {log.loss.damage[0].reason}")
     print(f"{log.path}: {'complete' if log.complete else 'recovered prefix'}")
     if log.loss is not None:
         print(f"  loss: {log.loss.describe()}")

@@ -5,7 +5,7 @@ import numpy as np
 
 from rcm_hil.analysis.metric_table import Metric
 from rcm_hil.analysis.metrics import rms
-from rcm_hil.model.kinematics import tip_position
+from rcm_hil.model.forward_kinematics import tip_position
 
 _MM_PER_M = 1e3
 

@@ -5,14 +5,6 @@ import argparse
 import sys
 from pathlib import Path
 
-import orjson
-
-from rcm_hil.analysis.html_report import run_page
-from rcm_hil.analysis.report_files import check_report_dir, write_report
-from rcm_hil.analysis.run_analysis import analyze_run
-from rcm_hil.analysis.text_report import analysis_text
-from rcm_hil.recording.loader import load_run
-
 REPORT_PAGE = "report.html"
 
 
@@ -46,6 +38,16 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
+    # Imported here, not above: every `rcm-hil` start (the bench's three processes too) would
+    # pay for numpy and the analysis, about 0.2 s.
+    import orjson
+
+    from rcm_hil.analysis.html_report import run_page
+    from rcm_hil.analysis.report_files import check_report_dir, write_report
+    from rcm_hil.analysis.run_analysis import analyze_run
+    from rcm_hil.analysis.text_report import analysis_text
+    from rcm_hil.recording.loader import load_run
+
     if args.report is not None:
         check_report_dir(args.report)
     analysis = analyze_run(load_run(args.log), args.skip)

@@ -6,14 +6,8 @@ import argparse
 import math
 from pathlib import Path
 
-from rcm_hil.analysis.comparison import compare, gated_keys, regressions
-from rcm_hil.analysis.html_report import compare_page
-from rcm_hil.analysis.report_files import check_report_dir, write_report
-from rcm_hil.analysis.run_analysis import analyze_run
-from rcm_hil.analysis.text_report import comparison_text
 from rcm_hil.cli.analyze import add_report_arguments
 from rcm_hil.config.errors import ConfigError
-from rcm_hil.recording.loader import load_run
 
 REPORT_PAGE = "compare.html"
 EXIT_WORSE = 1
@@ -58,6 +52,14 @@ def _names(paths: list[Path]) -> list[str]:
 
 
 def main(args: argparse.Namespace) -> int:
+    # imported here for the reason rcm_hil.cli.analyze.main gives
+    from rcm_hil.analysis.comparison import compare, gated_keys, regressions
+    from rcm_hil.analysis.html_report import compare_page
+    from rcm_hil.analysis.report_files import check_report_dir, write_report
+    from rcm_hil.analysis.run_analysis import analyze_run
+    from rcm_hil.analysis.text_report import comparison_text
+    from rcm_hil.recording.loader import load_run
+
     paths = [*([args.baseline] if args.baseline is not None else []), *args.logs]
     if len(paths) < 2:
         raise ConfigError("LOG", "", "compare needs two runs or more (LOG LOG…, or "
@@ -74,7 +76,7 @@ def main(args: argparse.Namespace) -> int:
     names = _names(paths)
     print(comparison_text(comparison, names))
     if args.report is not None:
-        from rcm_hil.analysis.overlay import overlay_figures  # matplotlib only for figures
+        from rcm_hil.analysis.overlay import overlay_figures  # matplotlib, for figures only
 
         figures = overlay_figures(comparison.runs, names)
         page = write_report(args.report, REPORT_PAGE, compare_page(comparison, names, figures),

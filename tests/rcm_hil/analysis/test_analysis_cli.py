@@ -74,7 +74,7 @@ def _decoded(png: bytes) -> np.ndarray:
 
 
 def test_analyze_report_writes_figures_and_a_page_that_embeds_them(capsys, runs, tmp_path):
-    code, out, err = run_cli(capsys, "analyze", runs["golden"], "--report", tmp_path / "r")
+    code, _, err = run_cli(capsys, "analyze", runs["golden"], "--report", tmp_path / "r")
     assert code == 0, err
     page = (tmp_path / "r" / "report.html").read_text()
     pngs = sorted((tmp_path / "r").glob("*.png"))
@@ -138,7 +138,7 @@ def test_the_gate_fails_an_incomplete_recording(capsys, runs, tmp_path):
     (["--max-ratio", "rms_error=-1"], "above 0"),
 ])
 def test_a_bad_limit_is_one_line_and_exit_2(capsys, runs, args, said):
-    code, out, err = run_cli(capsys, "compare", "--baseline", runs["golden"], *args,
+    code, _, err = run_cli(capsys, "compare", "--baseline", runs["golden"], *args,
                              runs["same"])
     assert code == 2 and said in err and len(err.splitlines()) == 1
 

@@ -6,7 +6,7 @@ import random
 import numpy as np
 from dh_reference_model import Frames
 
-from rcm_hil.model.kinematics import tip_position
+from rcm_hil.model.forward_kinematics import tip_position
 
 D5 = 0.9715
 

@@ -14,6 +14,15 @@ from rcm_hil.recording.loader import TopicArrays
 _EMCY_IDS = (EMCY_BASE + 1, EMCY_BASE + 0x7F)  # EMCY of nodes 1 … 127
 
 
+_FIELD_KINDS = {"t": "f", "id": "iu", "dlc": "iu", "extended": "b", "remote": "b", "error": "b"}
+
+
+def frames_usable(frames: TopicArrays) -> bool:
+    """Whether ``frames`` has every field the CAN figures read, of numbers and booleans."""
+    return all(name in frames and frames[name].dtype.kind in kinds and frames[name].ndim == 1
+               for name, kinds in _FIELD_KINDS.items())
+
+
 def wire_bits(frames: TopicArrays) -> np.ndarray:
     """Bits each frame took on the wire, worst-case stuffing, interframe space included."""
     # classical CAN has at most 8 data bytes: a larger dlc counts as 8, as on the wire

@@ -37,14 +37,21 @@ def run_events(run: RunData) -> tuple[RunEvent, ...]:
         for t, level, name, message in zip(_field(log, "t", np.nan), _field(log, "level", 0),
                                            _field(log, "name", ""), _field(log, "message", ""),
                                            strict=True):
-            events.append(RunEvent(float(t), _LEVEL_NAMES.get(int(level), "unknown"),
-                                   str(name), str(message)))
+            events.append(RunEvent(float(t), _level_name(level), str(name), str(message)))
     for topic, table in run.topics.items():
         match = _DRIVE_STATUS.fullmatch(topic)
         if match is not None:
             events.extend(_drive_changes(f"drive {match[1]}", table))
     events.sort(key=lambda event: event.t)
     return tuple(events)
+
+
+def _level_name(level: object) -> str:
+    """foxglove.Log's numeric level by name ("unknown" for a level that is not one)."""
+    try:
+        return _LEVEL_NAMES.get(int(level), "unknown")
+    except (TypeError, ValueError):  # NaN: a message without a level
+        return "unknown"
 
 
 def _field(table: TopicArrays, name: str, missing: object) -> np.ndarray | list:

@@ -39,7 +39,7 @@ def _page(title: str, body: Iterable[str]) -> str:
 
 
 def _run_facts(info: RunInfo) -> str:
-    dirty = {True: " (working tree dirty)", False: "", None: ""}[info.git_dirty]
+    dirty = " (working tree dirty)" if info.git_dirty else ""
     facts = [("file", info.path), ("run", info.run_id or "unknown"),
              ("controller", info.controller or "unknown"),
              ("trajectory", info.trajectory or "unknown"), ("clock", info.clock or "unknown"),

@@ -35,7 +35,9 @@ def _each(ax: Axes, runs: Sequence[RunAnalysis], names: Sequence[str], values,
           linewidth: float = 1.2) -> None:
     """Plot ``values(run)`` of every run against its bench time."""
     for run, name, style in zip(runs, names, _styles(runs), strict=True):
-        ax.plot(run.series.control.t, values(run), label=name, linewidth=linewidth, **style)
+        controller = run.info.controller
+        label = name if controller is None or controller in name else f"{name} ({controller})"
+        ax.plot(run.series.control.t, values(run), label=label, linewidth=linewidth, **style)
 
 
 def _tracking(runs: Sequence[RunAnalysis], names: Sequence[str], joint: int) -> bytes:

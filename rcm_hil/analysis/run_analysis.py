@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from rcm_hil.analysis.can_bus import can_metrics
+from rcm_hil.analysis.can_bus import can_metrics, frames_usable
 from rcm_hil.analysis.events import RunEvent, event_metrics, faults_injected, run_events
 from rcm_hil.analysis.friction import friction_metrics
 from rcm_hil.analysis.metric_table import (
@@ -33,8 +33,6 @@ from rcm_hil.model.params import ModelParams
 from rcm_hil.recording.errors import RecordingError
 from rcm_hil.recording.loader import RunData
 from rcm_hil.recording.topics import CAN_TOPIC, RUN_METADATA
-
-_FRAME_FIELDS = ("t", "id", "dlc", "extended", "remote", "error")
 
 
 @dataclass(frozen=True, slots=True)
@@ -121,6 +119,8 @@ def analyze_run(run: RunData, skip: float = 0.0) -> RunAnalysis:
     if len(kept) < 2:
         raise RecordingError(run.path, f"--skip {skip:g} s leaves {len(kept)} control cycles "
                              f"(they end at bench time {control.t[-1]:.3f} s)")
+    if not kept.t[-1] > kept.t[0]:
+        raise RecordingError(run.path, f"the bench time of {CONTROLLER_TOPIC} does not advance")
     tip = tip_error_mm(control.q, control.q_ref, _d5(config))
     friction = (truth_at(run, control.t, period, "friction")
                 if control.f_hat is not None else None)
@@ -132,7 +132,7 @@ def analyze_run(run: RunData, skip: float = 0.0) -> RunAnalysis:
     lost_states = missing[CONTROLLER_TOPIC].missing if CONTROLLER_TOPIC in missing else 0
     metrics += timing_metrics(control, period, lost_states)
     injected = faults_injected(run.metadata)
-    if CAN_TOPIC in run and all(name in run[CAN_TOPIC] for name in _FRAME_FIELDS):
+    if CAN_TOPIC in run and frames_usable(run[CAN_TOPIC]):
         bus = config.get("bus")
         bitrate = bus.get("bitrate") if isinstance(bus, dict) else None
         lost_frames = missing[CAN_TOPIC].missing if CAN_TOPIC in missing else 0

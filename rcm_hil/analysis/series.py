@@ -6,13 +6,12 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 
 from rcm_hil.recording.errors import RecordingError
-from rcm_hil.recording.loader import RunData
+from rcm_hil.recording.loader import RunData, TopicArrays
 from rcm_hil.recording.topics import RECORDER_METADATA
 
 CONTROLLER_TOPIC = "/controller/state"
 TRUTH_TOPIC = "/plant/truth"
 _VECTORS = ("q", "q_ref", "dq", "dq_ref", "tau")
-_TIMING = ("period", "latency", "compute", "late")
 
 
 @dataclass(frozen=True, slots=True)
@@ -63,19 +62,27 @@ def control_series(run: RunData) -> ControlSeries:
         if values is None or values.dtype.kind != "f" or values.shape != shape:
             raise RecordingError(run.path, f"{CONTROLLER_TOPIC} has no numeric field {name!r}"
                                  f"{'' if name == 't' else ' of 3-vectors'}")
-    n = len(state)
-    timing = {name: state[name] if name in state else np.full(n, np.nan) for name in _TIMING}
-    order = np.argsort(state["t"], kind="stable")  # file order is bench order but for a repair
+    late = state.fields.get("late")
     series = ControlSeries(
         t=state["t"], **{name: state[name] for name in _VECTORS},
         f_hat=_optional(state, "f_hat", 2), theta=_optional(state, "theta", 3),
-        period=timing["period"].astype(float), latency=timing["latency"].astype(float),
-        compute=timing["compute"].astype(float), late=timing["late"].astype(bool),
+        period=_scalars(state, "period"), latency=_scalars(state, "latency"),
+        compute=_scalars(state, "compute"),
+        late=late if late is not None and late.dtype == bool else np.zeros(len(state), bool),
     )
-    return series.select(order)
+    # the recorder writes in bench order; another writer's file might not be
+    return series.select(np.argsort(state["t"], kind="stable"))
 
 
-def _optional(state, name: str, ndim: int) -> np.ndarray | None:
+def _scalars(state: TopicArrays, name: str) -> np.ndarray:
+    """A numeric per-cycle field as float (NaN where null); all NaN when absent or not numbers."""
+    values = state.fields.get(name)
+    if values is None or values.dtype.kind not in "fiu" or values.ndim != 1:
+        return np.full(len(state), np.nan)
+    return values.astype(float)
+
+
+def _optional(state: TopicArrays, name: str, ndim: int) -> np.ndarray | None:
     """A field only some controllers fill (FSMCC's): ``None`` when absent or ``null``."""
     if name not in state:
         return None
@@ -89,14 +96,18 @@ def control_period(run: RunData, t: np.ndarray) -> float:
     """The run's control period (s): its configuration's, else the recorder's, else the median
     step of ``t`` (bench times, s)."""
     clock = run.config.get("clock")
-    if isinstance(clock, dict) and isinstance(clock.get("period"), int | float):
-        return float(clock["period"])
-    recorded = run.metadata.get(RECORDER_METADATA, {}).get("period_s")
-    try:
-        return float(recorded)
-    except (TypeError, ValueError):
-        steps = np.diff(t)
-        return float(np.median(steps)) if len(steps) else 1.0
+    candidates = [clock.get("period") if isinstance(clock, dict) else None,
+                  run.metadata.get(RECORDER_METADATA, {}).get("period_s")]
+    for candidate in candidates:
+        try:
+            period = float(candidate)
+        except (TypeError, ValueError):
+            continue
+        if 0 < period < float("inf"):
+            return period
+    steps = np.diff(t)
+    steps = steps[steps > 0]
+    return float(np.median(steps)) if len(steps) else 1.0
 
 
 def truth_at(run: RunData, t: np.ndarray, period: float, name: str) -> np.ndarray | None:

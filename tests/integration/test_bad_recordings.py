@@ -26,6 +26,10 @@ FOUR_GIB = 4 << 30
 LAUNCHER = r"""
 import contextlib, io, json, resource, sys, traceback
 from rcm_hil.cli.main import main
+# what the commands import when they run is part of the reader's baseline (numpy's OpenBLAS
+# takes its buffers at import)
+import rcm_hil.analysis.comparison, rcm_hil.analysis.html_report, rcm_hil.analysis.run_analysis
+import rcm_hil.analysis.text_report, rcm_hil.recording.loader
 
 def address_space():
     with open("/proc/self/status") as status:

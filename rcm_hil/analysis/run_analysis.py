@@ -115,7 +115,8 @@ def analyze_run(run: RunData, skip: float = 0.0) -> RunAnalysis:
     config = run.config
     control = control_series(run)
     period = control_period(run, control.t)
-    kept = control.select(control.t >= skip)
+    after = control.t >= skip
+    kept = control.select(after)
     if len(kept) < 2:
         raise RecordingError(run.path, f"--skip {skip:g} s leaves {len(kept)} control cycles "
                              f"(they end at bench time {control.t[-1]:.3f} s)")
@@ -125,9 +126,9 @@ def analyze_run(run: RunData, skip: float = 0.0) -> RunAnalysis:
     friction = (truth_at(run, control.t, period, "friction")
                 if control.f_hat is not None else None)
     metrics = _tracking(kept)
-    metrics += tip_metrics(tip[control.t >= skip])
+    metrics += tip_metrics(tip[after])
     if friction is not None:
-        metrics += friction_metrics(kept.f_hat, friction[control.t >= skip], COMPENSATED_JOINTS)
+        metrics += friction_metrics(kept.f_hat, friction[after], COMPENSATED_JOINTS)
     missing = run.missing
     lost_states = missing[CONTROLLER_TOPIC].missing if CONTROLLER_TOPIC in missing else 0
     metrics += timing_metrics(control, period, lost_states)
@@ -135,6 +136,7 @@ def analyze_run(run: RunData, skip: float = 0.0) -> RunAnalysis:
     if CAN_TOPIC in run and frames_usable(run[CAN_TOPIC]):
         bus = config.get("bus")
         bitrate = bus.get("bitrate") if isinstance(bus, dict) else None
+        bitrate = float(bitrate) if isinstance(bitrate, int | float) and bitrate > 0 else None
         lost_frames = missing[CAN_TOPIC].missing if CAN_TOPIC in missing else 0
         metrics += can_metrics(run[CAN_TOPIC], period, bitrate, lost_frames, injected)
     events = run_events(run)

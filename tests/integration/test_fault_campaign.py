@@ -216,7 +216,9 @@ def check_emulator_disconnected(run: Run) -> None:
         "completed 10,000 cycles, no faults; RECORDING INCOMPLETE: the emulator's telemetry "
         "stops at 0.5"), run.verdict
     truth = run.log.channels["/plant/truth"]
-    assert 0.5 <= truth[-1]["t"] < 0.5 + 2 * PERIOD  # the gap: nothing after the cut …
+    # The gap: nothing after the cut, which comes as the controller passes 0.5 s; the
+    # emulator, a cycle ahead or behind, may or may not have published that cycle's sample.
+    assert 0.5 - 2 * PERIOD < truth[-1]["t"] < 0.5 + 2 * PERIOD
     assert [s["t"] for s in truth] == [k * PERIOD for k in range(len(truth))]  # … none before
     tpdo = [f["t"] for f in run.frames if f["id"] == 0x185]
     assert max(tpdo) > 9.9  # the drives answered to the end, on CAN

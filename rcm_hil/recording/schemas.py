@@ -97,7 +97,8 @@ CAN_FRAME = _object("rcm_hil.CanFrame", "one classical CAN frame as its sender s
              "description": "data bytes, lowercase hex"},
 })
 CAN_FRAME["properties"]["seq"] = {**_SEQ, "description": "per-sender frame sequence number"}
-CAN_FRAME["properties"]["t"] = {"type": "number", "description": "sender time, s since epoch"}
+CAN_FRAME["properties"]["t"] = {"type": "number",
+                                 "description": "bench time of the frame's cycle, s"}
 
 #: Schema name → schema, for every channel the recorder writes with a schema.
 SCHEMAS: MappingProxyType[str, dict] = MappingProxyType({

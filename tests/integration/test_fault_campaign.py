@@ -3,6 +3,7 @@ faults.md's reaction asserted from the run's raw /can/frames (which stop, how fa
 every reachable drive stopped, nothing enabled afterwards), not from the bench's own summary."""
 
 import collections
+import concurrent.futures
 import itertools
 import json
 import math
@@ -16,7 +17,7 @@ from drivers.cia402.states import PowerState, decode_statusword
 from rcm_hil.recording.reader import read_run
 from tests.integration.bench_runs import golden_values, rcm_hil, state_values
 
-pytestmark = pytest.mark.timeout(180)
+pytestmark = pytest.mark.timeout(300)  # the first test waits for its run among all
 
 CAMPAIGN = Path(__file__).resolve().parents[2] / "configs" / "faults"
 NODES = (5, 6, 7)
@@ -231,7 +232,10 @@ def check_emulator_killed(run: Run) -> None:
     assert run.result.returncode == 1 and "the emulator process disappeared" in run.verdict
     drives = {0x80 + n for n in NODES} | {0x180 + n for n in NODES} | {0x280 + n for n in NODES}
     last = max(f["t"] for f in run.frames if f["id"] in drives)
-    assert 0.5 <= last < 0.5 + 2 * PERIOD  # nothing from the drives once it was killed
+    # Nothing from the drives once it was killed, as the controller passed 0.5 s. A bus
+    # member sends to each other member in turn: killed between two sends, its last answer
+    # reached the controller but not the recorder.
+    assert 0.5 - 2 * PERIOD < last < 0.5 + 2 * PERIOD
     enables = [t for n in NODES for t, cw in run.words(0x200 + n) if t > last and cw == 0x0F]
     assert enables[:1] == [] or max(enables) < run.first_quick_stop()  # stop asked for
 
@@ -430,9 +434,20 @@ CHECKS = {
 }
 
 
+@pytest.fixture(scope="module")
+def campaign(tmp_path_factory):
+    """Every lockstep campaign run, two at a time (each run is processes waiting on each
+    other's cycles: two keep a 2-core machine busier than one); the realtime one is run alone
+    by its test, as a realtime run's timing is its subject."""
+    folder = tmp_path_factory.mktemp("campaign")
+    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
+        yield {name: pool.submit(Run, name, folder) for name in sorted(CHECKS)
+               if RUNS.get(name, ("lockstep",))[0] == "lockstep"}
+
+
 @pytest.mark.parametrize("name", sorted(CHECKS))
-def test_campaign_file_gives_its_rows_reaction(name, tmp_path):
-    run = Run(name, tmp_path)
+def test_campaign_file_gives_its_rows_reaction(name, campaign, tmp_path):
+    run = campaign[name].result() if name in campaign else Run(name, tmp_path)
     if name not in ("recorder_killed", "recorder_interrupted", "recorder_paused"):  # lossy
         assert run.log.complete
     CHECKS[name](run)

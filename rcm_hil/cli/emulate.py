@@ -23,6 +23,7 @@ from rcm_hil.cli.common import add_config_arguments, check_run_id, load_config
 from rcm_hil.cli.run import VIRTUAL
 from rcm_hil.config.errors import ConfigError
 from rcm_hil.config.faults import describe_faults, injected
+from rcm_hil.recording.topics import frames_sent
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive
 from rcm_hil.telemetry.messages import PlantTruth, fault_injected
 from rcm_hil.telemetry.publisher import TelemetryPublisher
@@ -204,7 +205,7 @@ def main(args: argparse.Namespace) -> int:
         try:
             if telemetry is not None:
                 telemetry.publish_run_end(emulator.stats.syncs * emulator.period, "emulator",
-                                          faults)
+                                          faults, frames_sent(port.bus, channel))
                 telemetry.close()
             if token is not None:
                 token.undeclare()

@@ -58,6 +58,7 @@ from rcm_hil.recording.topics import (
     RECORDER_METADATA,
     RUN_METADATA,
     Route,
+    can_stream,
     route,
 )
 from rcm_hil.telemetry import keys
@@ -375,7 +376,7 @@ class Recorder:
         except BurstDecodeError:
             self._malformed += 1
             return
-        stream = f"{target.topic}/{channel}/{burst.sender}"
+        stream = can_stream(channel, burst.sender)
         self._gaps.join(stream, burst.first_seq)  # a member may have sent before we joined
         self._gaps.add(stream, burst.first_seq, burst.count)
         self._messages += burst.count

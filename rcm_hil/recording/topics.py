@@ -6,6 +6,22 @@ from typing import Literal
 from rcm_hil.recording.schemas import CAN_FRAME, CONTROLLER_STATE, DRIVE_STATUS, LOG, PLANT_TRUTH
 
 CAN_TOPIC = "/can/frames"
+
+
+def can_stream(channel: str, sender: int) -> str:
+    """The loss-counting stream of one sender's frames on a CAN channel (its sequence numbers
+    are the virtual bus's), as in the recorder's ``recorder.loss`` report."""
+    return f"{CAN_TOPIC}/{channel}/{sender}"
+
+
+def frames_sent(bus: object, channel: str) -> dict[str, int]:
+    """A virtual bus's frames sent, by its stream: a process's end-of-run count of them (a bus
+    without sequence numbers, a real one, has none)."""
+    sender, stats = getattr(bus, "sender_id", None), getattr(bus, "stats", None)
+    if sender is None or stats is None:
+        return {}
+    return {can_stream(channel, sender): stats.frames_sent}
+
 #: Metadata record names: the run's own (published by the supervisor), the recorder's start
 #: record, and ``run.end.<role>``: a process's end-of-run count of what it sent per topic.
 RUN_METADATA = "run"

@@ -44,7 +44,7 @@ from rcm_hil.loop.safety import StopCause
 from rcm_hil.model.nominal import NominalModel
 from rcm_hil.recording.output import check_output
 from rcm_hil.recording.reader import read_metadata
-from rcm_hil.recording.topics import FAULTS_METADATA, LOSS_METADATA
+from rcm_hil.recording.topics import FAULTS_METADATA, LOSS_METADATA, frames_sent
 from rcm_hil.supervisor.bus_budget import check_bus_budget
 from rcm_hil.supervisor.process_faults import ProcessFaults
 from rcm_hil.supervisor.processes import Child, spawn_rcm_hil
@@ -340,7 +340,8 @@ class _Run:
         if emulator is not None:
             emulator.stop(signal.SIGTERM)
         if self.telemetry is not None:
-            self.telemetry.publish_run_end(bench_time, "controller", faults)
+            frames = frames_sent(self.port.bus, self.channel) if self.port is not None else {}
+            self.telemetry.publish_run_end(bench_time, "controller", faults, frames)
         recorder = self.children.get("recorder")
         if recorder is not None:
             try:

@@ -212,14 +212,17 @@ class TelemetryPublisher:
         self._plant_truth.flush()
 
     def publish_run_end(self, t: float, role: str,
-                        faults: Mapping[str, int] | None = None) -> None:
+                        faults: Mapping[str, int] | None = None,
+                        frames: Mapping[str, int] | None = None) -> None:
         """The last message of process ``role``: per topic, how many samples it published, so
-        the recorder counts what was lost at the tail too and knows when it has everything,
-        and ``faults``, what its bus injected per kind, when it injected any. The pending
-        batches go out first, so that every sample counted was sent before it."""
+        the recorder counts what was lost at the tail too and knows when it has everything;
+        ``faults``, what its bus injected per kind, when it injected any; ``frames``, per CAN
+        stream (``recording.topics.can_stream``), the frames its bus sent, so that frames a
+        stalled recorder lost at the tail count too. The pending batches go out first, so that
+        every sample counted was sent before it."""
         self.flush()
         sent = {topic.topic: topic.sent for topic in self._topics
-                if topic.sent and topic is not self._run_metadata}
+                if topic.sent and topic is not self._run_metadata} | dict(frames or {})
         end = _Topic(self._session, keys.run_end(self.run_id, role), f"/run/end/{role}",
                      zenoh.CongestionControl.BLOCK)
         end.put(encode_run_end, t, (role, sent, faults))

@@ -207,9 +207,14 @@ def check_recorder_paused(run: Run) -> None:
     assert undelivered > 0 and sent - undelivered in frames_by_sender.values(), (
         sent, undelivered, frames_by_sender)
     streams = json.loads(run.log.metadata["recorder.loss"]["streams"])
+    lost = {}
     for name, count in streams.items():
         if name.startswith("/can/frames/"):  # one stream per sender on the bus
             assert count["received"] == frames_by_sender[int(name.rpartition("/")[2])], name
+            lost[count["received"]] = count["lost"]
+    # the recorder's count of the loss, gaps and tail (the end-of-run record says how many
+    # frames the controller's bus sent), is the bus's count, frame for frame
+    assert lost[sent - undelivered] == undelivered
 
 
 def check_emulator_disconnected(run: Run) -> None:
@@ -435,13 +440,15 @@ CHECKS = {
 
 
 @pytest.fixture(scope="module")
-def campaign(tmp_path_factory):
-    """Every lockstep campaign run, two at a time (each run is processes waiting on each
-    other's cycles: two keep a 2-core machine busier than one); the realtime one is run alone
-    by its test, as a realtime run's timing is its subject."""
+def campaign(request, tmp_path_factory):
+    """The selected lockstep campaign runs, two at a time (each run is processes waiting on
+    each other's cycles: two keep a 2-core machine busier than one); the realtime one is run
+    alone by its test, as a realtime run's timing is its subject."""
+    selected = {item.callspec.params["name"] for item in request.session.items
+                if item.originalname == "test_campaign_file_gives_its_rows_reaction"}
     folder = tmp_path_factory.mktemp("campaign")
     with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
-        yield {name: pool.submit(Run, name, folder) for name in sorted(CHECKS)
+        yield {name: pool.submit(Run, name, folder) for name in sorted(selected)
                if RUNS.get(name, ("lockstep",))[0] == "lockstep"}
 
 

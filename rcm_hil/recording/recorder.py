@@ -507,13 +507,15 @@ def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
                     time.monotonic() < deadline:
                 time.sleep(0.02)
             orphaned = os.getppid() != parent
-            token.undeclare()
-            watcher.undeclare()
             if tap is not None:
                 if lost or orphaned:
                     time.sleep(CONTROLLER_LOSS_TAIL_S)
                 tap.close()
             stats = recorder.close("controller lost" if lost or orphaned else "recorder stopped")
+            # Only then leave Zenoh: with the run's router gone (a killed supervisor hosts
+            # it), undeclaring may wait on the link, and the file must not wait with it.
+            token.undeclare()
+            watcher.undeclare()
     finally:
         session.close()
         for signum, handler in previous.items():

@@ -60,6 +60,21 @@ class EmulatorStats:
     """Lockstep: cycles whose SYNC never came (the master's marker did), 1."""
 
 
+class StopFlag:
+    """A stop request that a signal handler may raise. Not a `threading.Event`: its set()
+    takes a lock, and a second signal arriving inside the first handler's set() would
+    deadlock on it (handlers run in the main thread, between two bytecodes)."""
+
+    def __init__(self) -> None:
+        self._raised = False
+
+    def set(self) -> None:
+        self._raised = True
+
+    def is_set(self) -> bool:
+        return self._raised
+
+
 class Emulator:
     """Three emulated drives and the plant on one CAN port."""
 
@@ -119,7 +134,7 @@ class Emulator:
         control loop's convention (DESIGN §7)."""
         return max(self._syncs - 1, 0) * self.period
 
-    def run(self, stop: threading.Event) -> None:
+    def run(self, stop: StopFlag | threading.Event) -> None:
         """Serve the bus until `stop` is set."""
         port = self.port
         next_poll = time.monotonic()
@@ -350,7 +365,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.interface == "rcm_virtual" and args.endpoint:
         kwargs |= {"endpoint": args.endpoint, "mode": args.mode}
     port = open_port(args.interface, args.channel, **kwargs)
-    stop = threading.Event()
+    stop = StopFlag()
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda *_: stop.set())
     try:

@@ -8,7 +8,6 @@ publishes `/plant/truth` (in batches) and declares its liveliness token.
 
 import argparse
 import signal
-import threading
 from collections.abc import Callable
 
 from drivers.transport.can_port import channel_problem, interface_problem, open_port
@@ -18,7 +17,7 @@ from drivers.transport.zenoh_session import open_session
 from plant_emulator.faults import DriveFault
 from plant_emulator.params import motor_to_joint_ratio
 from plant_emulator.physics.plant import truth
-from plant_emulator.runner import Emulator
+from plant_emulator.runner import Emulator, StopFlag
 from rcm_hil.cli.common import add_config_arguments, check_run_id, load_config
 from rcm_hil.cli.run import VIRTUAL
 from rcm_hil.config.errors import ConfigError
@@ -119,7 +118,7 @@ class _ZenohLink:
         self.emulator, self.session, self.telemetry, self.token = (emulator, session,
                                                                    telemetry, token)
         self.hooks = hooks
-        self.cut = threading.Event()
+        self.cut = StopFlag()
         signal.signal(signal.SIGUSR1, lambda *_: self.cut.set())
 
     def __call__(self) -> None:
@@ -166,7 +165,7 @@ def main(args: argparse.Namespace) -> int:
         # Alone with an endpoint: the bus rides on Zenoh (a bus that spans machines); in a
         # run, or alone without one, on the local carrier.
         kwargs |= {"endpoint": args.endpoint, "mode": "auto"}
-    stop = threading.Event()
+    stop = StopFlag()
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda *_: stop.set())
     port = open_port(interface, channel, **kwargs)

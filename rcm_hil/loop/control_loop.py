@@ -9,7 +9,6 @@ cause; the loop never re-enables a drive.
 """
 
 import math
-import threading
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -68,20 +67,21 @@ class LoopOutcome:
 
 
 class StopSignal:
-    """A latch another thread (process watcher, signal handler) sets to end the loop."""
+    """A latch another thread (process watcher, signal handler) sets to end the loop; the
+    first cause wins. No lock: a signal handler runs between two bytecodes of the main thread,
+    maybe inside set() itself (a second Ctrl-C), where a held lock would deadlock it; a list's
+    append is atomic."""
 
     def __init__(self) -> None:
-        self._cause: StopCause | None = None
-        self._lock = threading.Lock()
+        self._causes: list[StopCause] = []
 
     def set(self, cause: StopCause) -> None:
-        with self._lock:
-            if self._cause is None:
-                self._cause = cause
+        self._causes.append(cause)
 
     @property
     def cause(self) -> StopCause | None:
-        return self._cause
+        causes = self._causes
+        return causes[0] if causes else None
 
 
 class ControlLoop:

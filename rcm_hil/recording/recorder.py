@@ -470,9 +470,14 @@ def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
     stop = stop or threading.Event()
     parent = os.getppid()
     previous = {}
+    # A handler runs in the main thread between two bytecodes, maybe inside stop.wait() with
+    # the event's lock held: Event.set() there deadlocks (seen: an orphaned recorder, its
+    # SIGTERMs arriving in a row, hung for good). The handler only notes the signal; the wait
+    # below looks at the note every 0.1 s.
+    signalled: list[int] = []
     if threading.current_thread() is threading.main_thread():
         for signum in (signal.SIGINT, signal.SIGTERM):
-            previous[signum] = signal.signal(signum, lambda *_: stop.set())
+            previous[signum] = signal.signal(signum, lambda number, _: signalled.append(number))
     session = open_session(connect=[endpoint], mode=mode) if mode == "client" else \
         open_session(listen=[endpoint], mode=mode)
     try:
@@ -495,7 +500,7 @@ def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
         token = declare_alive(session, run_id, RECORDER_ROLE)
         try:
             # A bounded wait keeps the main thread responsive to signals on every platform.
-            while not stop.wait(0.1):
+            while not signalled and not stop.wait(0.1):
                 pass
         finally:
             # The controller runs in the supervisor's process: its token gone, or this process

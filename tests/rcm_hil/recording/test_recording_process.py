@@ -75,6 +75,22 @@ def test_sigterm_ends_the_file_with_a_valid_summary_and_exact_counts(router, rec
         "received": 300, "lost": 0}
 
 
+def test_signals_in_a_row_end_the_file_and_the_recorder_for_good(router, recorder_process):
+    # A handler that took a lock (Event.set) could deadlock when a second signal came inside
+    # the first one's (an orphaned recorder hung for good, once). That window is too narrow to
+    # hit on purpose; this checks that a burst of signals still ends the recorder and its file.
+    process, path = recorder_process
+    publisher = TelemetryPublisher(router, RUN)
+    publisher.publish_run_metadata(0.0, {"run_id": RUN})
+    publish_paced(publisher, 0, 100)
+    assert wait_for(lambda: len(recorded_seqs(path)) == 100)
+    for signum in [signal.SIGTERM, signal.SIGINT] * 10:
+        process.send_signal(signum)
+    assert process.wait(timeout=10) == 0  # a hang check
+    with open(path, "rb") as stream:
+        assert make_reader(stream).get_summary().statistics.message_count == 101
+
+
 def test_sigkill_leaves_a_file_readable_up_to_its_last_chunk(router, recorder_process):
     process, path = recorder_process
     publisher = TelemetryPublisher(router, RUN)

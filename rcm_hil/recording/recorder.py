@@ -512,14 +512,18 @@ def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
                     time.monotonic() < deadline:
                 time.sleep(0.02)
             orphaned = os.getppid() != parent
+            controller_lost = bool(lost) or orphaned
+            if not controller_lost:  # tell the run at once that its recording ends
+                token.undeclare()
             if tap is not None:
-                if lost or orphaned:
+                if controller_lost:
                     time.sleep(CONTROLLER_LOSS_TAIL_S)
                 tap.close()
-            stats = recorder.close("controller lost" if lost or orphaned else "recorder stopped")
-            # Only then leave Zenoh: with the run's router gone (a killed supervisor hosts
-            # it), undeclaring may wait on the link, and the file must not wait with it.
-            token.undeclare()
+            stats = recorder.close("controller lost" if controller_lost else "recorder stopped")
+            if controller_lost:
+                # Only now: with the run's router gone (a killed supervisor hosts it),
+                # undeclaring may wait on the link, and the file must not wait with it.
+                token.undeclare()
             watcher.undeclare()
     finally:
         session.close()

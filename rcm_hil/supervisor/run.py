@@ -44,7 +44,7 @@ from rcm_hil.loop.safety import StopCause
 from rcm_hil.model.nominal import NominalModel
 from rcm_hil.recording.output import check_output
 from rcm_hil.recording.reader import read_metadata
-from rcm_hil.recording.topics import FAULTS_METADATA, LOSS_METADATA, frames_sent
+from rcm_hil.recording.topics import FAULTS_METADATA, LOSS_METADATA, LOST_METADATA, frames_sent
 from rcm_hil.supervisor.bus_budget import check_bus_budget
 from rcm_hil.supervisor.process_faults import ProcessFaults
 from rcm_hil.supervisor.processes import Child, spawn_rcm_hil
@@ -86,6 +86,8 @@ class RunReport:
     faults_injected: dict[str, dict[str, int] | None] = dataclasses.field(default_factory=dict)
     # role → bench time (s) its Zenoh link was lost while its process lived: no telemetry after
     links_lost: dict[str, float] = dataclasses.field(default_factory=dict)
+    # the recorder's run.end.missing record: it ended the file before the run's end
+    recording_end_missing: dict[str, str] = dataclasses.field(default_factory=dict)
 
     @property
     def recording_missing(self) -> dict[str, int]:
@@ -103,9 +105,23 @@ class RunReport:
         return not self.recording
 
     @property
+    def recording_ended_early(self) -> float | None:
+        """Bench time (s) the recorder last heard the controller, when it ended its file
+        before the controller's end-of-run record (it was stopped, or lost the run); None for
+        a recording that saw the run to its end."""
+        missing = self.recording_end_missing
+        if not missing:
+            return None
+        try:
+            return float(missing.get("last_bench_time", 0.0))
+        except (TypeError, ValueError):
+            return 0.0
+
+    @property
     def exit_code(self) -> int:
         return 0 if self.failure is None and not self.recording_missing \
-            and not self.recording_cut and not self.links_lost else 1
+            and not self.recording_cut and not self.links_lost \
+            and self.recording_ended_early is None else 1
 
 
 def new_run_id(now: datetime) -> str:
@@ -499,4 +515,5 @@ def run_bench(
     return RunReport(
         run.run_id, run.channel, mcap_path, outcome, failure, wall, bus_stats, load, run.pids,
         metadata.get(LOSS_METADATA, {}), cpu, injections, dict(run.links_lost),
+        metadata.get(LOST_METADATA, {}) if outcome is not None and failure is None else {},
     )

@@ -30,6 +30,10 @@ def verdict(report: RunReport) -> str:
         gaps = ", ".join(f"the {role}'s telemetry stops at {at:.3f} s (its Zenoh link lost)"
                          for role, at in report.links_lost.items())
         return f"completed {outcome.cycles:,} cycles, no faults; RECORDING INCOMPLETE: {gaps}"
+    if report.failure is None and outcome is not None \
+            and (ended := report.recording_ended_early) is not None:
+        return (f"completed {outcome.cycles:,} cycles, no faults; RECORDING INCOMPLETE: the "
+                f"recorder ended its file at bench time {ended:.3f} s, before the run's end")
     if report.failure is None and outcome is not None and report.recording_cut:
         return (f"completed {outcome.cycles:,} cycles, no faults; RECORDING CUT: the file has "
                 f"no summary (rcm-hil info recovers it)")

@@ -169,7 +169,9 @@ def check_controller_stall(run: Run) -> None:
 
 
 def check_recorder_killed(run: Run) -> None:
-    assert run.result.returncode == 1 and "the recorder process disappeared" in run.verdict
+    # Noticed in wall time: a protective stop naming the recorder, or, when the lockstep run
+    # was done first, a failed run that names it all the same
+    assert run.result.returncode == 1 and "recorder" in run.verdict, run.verdict
     assert not run.log.complete and run.log.loss  # a prefix, recovered, and said so
     # Up to its last complete chunk: a prefix of the run, without a gap (on a busy machine
     # the prefix may be short: the recorder runs at a lower priority).
@@ -178,7 +180,10 @@ def check_recorder_killed(run: Run) -> None:
 
 
 def check_recorder_interrupted(run: Run) -> None:
-    assert run.result.returncode == 1 and "the recorder process disappeared" in run.verdict
+    # the run stops naming the recorder, or, done first, says its recording ended early
+    assert run.result.returncode == 1 and (
+        "the recorder process disappeared" in run.verdict
+        or "the recorder ended its file at bench time" in run.verdict), run.verdict
     with run.out.open("rb") as f:
         summary = make_reader(f).get_summary()  # the file ends with a valid summary …
     assert summary is not None

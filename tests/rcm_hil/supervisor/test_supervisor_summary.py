@@ -170,3 +170,11 @@ def test_a_lost_zenoh_link_is_no_stop_but_an_incomplete_recording():
     expected = ("completed 2,000 cycles, no faults; RECORDING INCOMPLETE: the emulator's "
                 "telemetry stops at 0.500 s (its Zenoh link lost)")
     assert format_summary(lost, CONFIG).splitlines()[-1] == expected and lost.exit_code == 1
+
+
+def test_a_recording_ended_before_the_run_is_incomplete():
+    early = dataclasses.replace(report(), recording_end_missing={
+        "cause": "recorder stopped", "last_bench_time": "3.577", "message": "…"})
+    expected = ("completed 2,000 cycles, no faults; RECORDING INCOMPLETE: the recorder ended "
+                "its file at bench time 3.577 s, before the run's end")
+    assert format_summary(early, CONFIG).splitlines()[-1] == expected and early.exit_code == 1

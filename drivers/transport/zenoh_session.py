@@ -36,6 +36,7 @@ _ALLOWED = "unixsock-stream/<path>, or tcp/udp on 127.0.0.0/8, [::1] or localhos
 
 
 _DATA_QUEUE_SIZE = "transport/link/tx/queue/size/data"
+_WAIT_BEFORE_DROP = "transport/link/tx/queue/congestion_control/drop/wait_before_drop"  # µs
 _ZENOH_DEFAULT_DATA_QUEUE_BATCHES = 2
 DATA_QUEUE_BATCHES = 16  # zenoh's maximum
 
@@ -179,7 +180,8 @@ def _insert_endpoints(config: zenoh.Config, key: str, endpoints: Sequence[str],
 
 def build_config(*, connect: Sequence[str] = (), listen: Sequence[str] = (),
                  mode: ZenohMode = "peer", config_file: str | os.PathLike[str] | None = None,
-                 allow_remote: bool = False) -> zenoh.Config:
+                 allow_remote: bool = False,
+                 wait_before_drop: float | None = None) -> zenoh.Config:
     """The configuration :func:`open_session` opens; see there for the arguments.
 
     :raises ZenohConfigError: for a configuration that breaks the policy.
@@ -202,6 +204,8 @@ def build_config(*, connect: Sequence[str] = (), listen: Sequence[str] = (),
             _read(config, "scouting/delay") is None:
         # Zenoh otherwise waits 500 ms at open for scouting replies that cannot come.
         config.insert_json5("scouting/delay", "0")
+    if wait_before_drop is not None:
+        config.insert_json5(_WAIT_BEFORE_DROP, str(round(wait_before_drop * 1e6)))
     if _read(config, _DATA_QUEUE_SIZE) == _ZENOH_DEFAULT_DATA_QUEUE_BATCHES:
         # Every express message (a CAN burst) takes a batch of its own: with zenoh's default of
         # 2 a burst of frames sent in a row meets a full queue on a loaded machine, and a DROP
@@ -217,7 +221,8 @@ def build_config(*, connect: Sequence[str] = (), listen: Sequence[str] = (),
 
 def open_session(*, connect: Sequence[str] = (), listen: Sequence[str] = (),
                  mode: ZenohMode = "peer", config_file: str | os.PathLike[str] | None = None,
-                 allow_remote: bool = False) -> zenoh.Session:
+                 allow_remote: bool = False,
+                 wait_before_drop: float | None = None) -> zenoh.Session:
     """Open a Zenoh session under the bench's network policy.
 
     :param connect: endpoints to connect to (``unixsock-stream/<path>``, ``tcp/127.0.0.1:<p>``).
@@ -226,12 +231,15 @@ def open_session(*, connect: Sequence[str] = (), listen: Sequence[str] = (),
     :param mode: Zenoh mode; a shared bus is one ``router`` that listens and ``client`` s.
     :param config_file: a Zenoh JSON5/YAML configuration file; explicit endpoints override it.
     :param allow_remote: accept endpoints and files beyond loopback (remote benches only).
+    :param wait_before_drop: s a DROP publisher waits for room on a full link before it drops
+        (Zenoh's default 1 ms); a lockstep run waits longer, as there a slow subscriber may
+        slow the run but should not cost it data.
     :raises ZenohConfigError: for a configuration that breaks the policy.
     :raises ZenohOpenError: when Zenoh cannot open, e.g. a live process holds a listen socket
         or nothing listens on the client's connect endpoints.
     """
     config = build_config(connect=connect, listen=listen, mode=mode, config_file=config_file,
-                          allow_remote=allow_remote)
+                          allow_remote=allow_remote, wait_before_drop=wait_before_drop)
     for endpoint in _endpoint_lists(_read(config, "listen/endpoints")):
         _remove_stale_socket(endpoint)
     try:

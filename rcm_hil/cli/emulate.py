@@ -25,7 +25,7 @@ from rcm_hil.config.faults import describe_faults, injected
 from rcm_hil.recording.topics import frames_sent
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive
 from rcm_hil.telemetry.messages import PlantTruth, fault_injected
-from rcm_hil.telemetry.publisher import TelemetryPublisher
+from rcm_hil.telemetry.publisher import TelemetryPublisher, telemetry_wait
 
 RECORDER_WAIT_S = 10.0
 
@@ -160,7 +160,8 @@ def main(args: argparse.Namespace) -> int:
     kwargs: dict[str, object] = {"bitrate": config.bus.bitrate}
     session = telemetry = token = link = None
     if args.run_id:
-        session = open_session(connect=[args.endpoint], mode="client")
+        session = open_session(connect=[args.endpoint], mode="client",
+                               wait_before_drop=telemetry_wait(args.clock or config.clock.mode))
     if interface == VIRTUAL_INTERFACE and args.endpoint and session is None:
         # Alone with an endpoint: the bus rides on Zenoh (a bus that spans machines); in a
         # run, or alone without one, on the local carrier.

@@ -50,7 +50,7 @@ from rcm_hil.supervisor.process_faults import ProcessFaults
 from rcm_hil.supervisor.processes import Child, spawn_rcm_hil
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive, watch_alive
 from rcm_hil.telemetry.messages import Event, fault_injected
-from rcm_hil.telemetry.publisher import TelemetryPublisher
+from rcm_hil.telemetry.publisher import TelemetryPublisher, telemetry_wait
 from rcm_hil.trajectories.envelope import check_envelope
 from rcm_hil.trajectories.registry import build_trajectory
 
@@ -208,7 +208,8 @@ class _Run:
         self.run_dir.mkdir(mode=0o700, parents=True, exist_ok=True)
         resolved = self.run_dir / "resolved.yaml"
         resolved.write_text(yaml.safe_dump(to_data(self.config), sort_keys=False))
-        self.session = open_session(listen=[self.endpoint], mode="router")
+        self.session = open_session(listen=[self.endpoint], mode="router",
+                                    wait_before_drop=telemetry_wait(self.config.clock.mode))
         self.telemetry = TelemetryPublisher(
             self.session, self.run_id, [j.drive.node for j in self.config.joints]
         )

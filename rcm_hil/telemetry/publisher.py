@@ -49,6 +49,19 @@ _SPAN_TOLERANCE = 1e-9  # s
 
 Encode = Callable[[int, float, object], bytes]
 
+#: s a telemetry put waits for a full link in a lockstep run before it drops. A starved
+#: recorder (two runs and another busy process on two cores) fell behind by a few hundred
+#: ms and lost whole batches at Zenoh's 1 ms; in lockstep a slow recorder may slow the run,
+#: which changes nothing in it, and the wait stays bounded, so that a stopped one cannot hold
+#: it for long.
+LOCKSTEP_WAIT_BEFORE_DROP = 0.1
+
+
+def telemetry_wait(clock_mode: str) -> float | None:
+    """The Zenoh ``wait_before_drop`` (s) of a process's session for ``clock_mode``: None
+    (Zenoh's default) in realtime, where nothing may wait for a subscriber."""
+    return LOCKSTEP_WAIT_BEFORE_DROP if clock_mode == "lockstep" else None
+
 
 def _sent_now() -> bytes:
     return SENT_AT.pack(time.time_ns())

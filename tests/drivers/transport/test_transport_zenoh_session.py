@@ -1,5 +1,6 @@
 """The Zenoh session policy: loopback only, no scouting, unless a remote bench opts in."""
 
+import json
 import os
 import socket
 import stat
@@ -156,3 +157,9 @@ def test_a_live_listener_is_not_removed(endpoint: str) -> None:
         assert os.path.exists(unix_socket_path(endpoint))
     finally:
         session.close()
+
+
+def test_a_lockstep_session_waits_longer_before_it_drops():
+    wait = "transport/link/tx/queue/congestion_control/drop/wait_before_drop"
+    assert json.loads(build_config().get_json(wait)) == 1000  # Zenoh's 1 ms
+    assert json.loads(build_config(wait_before_drop=0.1).get_json(wait)) == 100_000  # µs

@@ -5,8 +5,10 @@ The burst layout is `drivers.transport.burst_codec`'s; only the JSON form is mad
 bench time is its cycle's (:mod:`rcm_hil.recording.time_base`). The members' bursts come to the
 recorder on separate connections, so an answer can be read before the frame it answers (a
 lockstep emulator preempted between its sends to the master and to the recorder lets the master
-run one more cycle meanwhile): a channel holds its frames back for :data:`HOLD_CYCLES` cycles and
-hands them on sorted by bench time, so that ``log_time`` is both a frame's bench time and
+run one more cycle meanwhile), and a recorder starved of CPU may read one connection's backlog
+cycles after another's: a channel holds its frames back for :data:`HOLD_CYCLES` cycles behind
+the sender that is furthest behind (one quiet for :data:`QUIET_CYCLES` no longer holds it up)
+and hands them on sorted by bench time, so that ``log_time`` is both a frame's bench time and
 monotonic.
 """
 
@@ -31,6 +33,9 @@ _NOT_DATA = FLAG_ERROR | FLAG_EXTENDED | FLAG_REMOTE
 HOLD_CYCLES = 2
 #: Without a period (not a bench run), bench time is send time: held this long instead, s.
 HOLD_S = 0.02
+#: A sender this far behind the newest frame is quiet (gone, or sending rarely): not waited for.
+QUIET_CYCLES = 100
+QUIET_S = 0.1
 
 
 @dataclass(frozen=True, slots=True)
@@ -56,12 +61,13 @@ class CanChannel:
     """The frames of one CAN channel as they come: its SYNCs counted for their bench time, and
     held until no frame of an earlier cycle can follow."""
 
-    __slots__ = ("_pending", "name", "syncs")
+    __slots__ = ("_latest", "_pending", "name", "syncs")
 
     def __init__(self, name: str) -> None:
         self.name = name
         self.syncs = 0  # SYNCs seen so far
         self._pending: list[CanFrame] = []
+        self._latest: dict[int, float] = {}  # sender → bench time of its newest burst
 
     def add(self, payload: bytes, clock: TimeBase) -> CanBurst:
         """Decode ``payload`` received on this channel; its frames wait for :meth:`release`.
@@ -85,6 +91,10 @@ class CanChannel:
                 "dlc": dlc, "data": "" if flags & FLAG_REMOTE else data8[:dlc].hex(),
             })))
         self.syncs = syncs
+        # a marker alone says how far its sender has come too
+        latest = clock.frame_time(marker or syncs, sender_time)
+        if latest > self._latest.get(sender, float("-inf")):
+            self._latest[sender] = latest
         return CanBurst(sender, first_seq, header.count)
 
     def release(self, clock: TimeBase, final: bool = False) -> list[CanFrame]:
@@ -98,8 +108,12 @@ class CanChannel:
             ready = pending[:]
             pending.clear()
             return ready
-        hold = HOLD_S if clock.period is None else HOLD_CYCLES * clock.period
-        cut = bisect.bisect_right(pending, pending[-1].t - hold, key=_time)
+        period = clock.period
+        hold = HOLD_S if period is None else HOLD_CYCLES * period
+        newest = pending[-1].t
+        quiet = newest - (QUIET_S if period is None else QUIET_CYCLES * period)
+        behind = min((t for t in self._latest.values() if t >= quiet), default=newest)
+        cut = bisect.bisect_right(pending, min(newest, behind) - hold, key=_time)
         ready = pending[:cut]
         del pending[:cut]
         return ready

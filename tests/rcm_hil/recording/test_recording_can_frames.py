@@ -98,6 +98,26 @@ def test_frames_are_handed_on_in_bench_order_once_no_earlier_one_can_follow():
         (8.0, 0.003), (8.5, 0.003), (9.0, 0.004), (10.0, 0.005)]
 
 
+def test_a_sender_read_cycles_behind_holds_the_others_back_until_it_is_quiet():
+    # A starved recorder read the master's (sender 1) bursts of cycles 1 … 10 before the
+    # emulator's (sender 2) answers to them, which then came out behind their own cycles.
+    channel = CanChannel("bench")
+    channel.add(encode_burst(2, 0, 5.0, [frame(0x185, data=bytes(8))], marker=1), CLOCK)
+    for k in range(10):
+        channel.add(encode_burst(1, k, 5.0 + k, [frame(0x080)]), CLOCK)
+    assert [f.t for f in channel.release(CLOCK)] == []  # sender 2 is at cycle 1 only
+    for k in range(2, 11):  # its answers to cycles 2 … 10, read late
+        channel.add(encode_burst(2, k, 5.5 + k, [frame(0x185, data=bytes(8))], marker=k),
+                    CLOCK)
+    released = channel.release(CLOCK) + channel.release(CLOCK, final=True)
+    times = [f.t for f in released]
+    assert times == sorted(times) and len(times) == 20
+    # A sender quiet for QUIET_CYCLES holds nobody up: 150 cycles of the master alone.
+    for k in range(10, 160):
+        channel.add(encode_burst(1, k, 20.0 + k, [frame(0x080)]), CLOCK)
+    assert max(f.t for f in channel.release(CLOCK)) == pytest.approx(0.157)
+
+
 def test_without_a_period_a_frames_bench_time_is_its_send_time_since_the_start():
     frames = split(CanChannel("can0"), encode_burst(1, 0, 3.25, [frame(0x080)]),
                    clock=TimeBase(1_000_000_000))

@@ -25,6 +25,7 @@ Text form, the grammar of the bus faults (:mod:`drivers.transport.faults`):
 from dataclasses import dataclass, replace
 from typing import Literal, get_args
 
+from drivers.transport.faults import split_rule
 from plant_emulator.params import PlantParams
 
 DriveFaultKind = Literal["silent", "reboot", "emcy", "sync_lost", "locked", "encoder_frozen",
@@ -73,18 +74,12 @@ class DriveFault:
     @classmethod
     def parse(cls, text: str) -> "DriveFault":
         """:raises ValueError: naming the rule and what is wrong with it."""
-        kind, _, params = text.partition(":")
-        values: dict[str, object] = {}
         try:
-            for pair in filter(None, (p.strip() for p in params.split(","))):
-                key, sep, value = pair.partition("=")
-                if not sep or key not in _PARSERS:
-                    raise ValueError(f"{pair!r} is not one of "
-                                     f"{', '.join(k + '=' for k in _PARSERS)}")
-                values[key] = _PARSERS[key](value)
+            kind, texts = split_rule(text, _PARSERS)
+            values = {key: _PARSERS[key](value) for key, value in texts.items()}
             if "node" not in values:
                 raise ValueError("node= is required")
-            return cls(kind.strip(), **values)  # type: ignore[arg-type]
+            return cls(kind, **values)  # type: ignore[arg-type]
         except ValueError as exc:
             raise ValueError(f"fault {text!r}: {exc}") from None
 

@@ -36,7 +36,7 @@ separated by ``/`` and may be hex; an item ``seed=N`` sets the seed. Example::
 """
 
 import random
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Literal, get_args
 
@@ -121,19 +121,32 @@ class FaultPlan:
             if item.startswith("seed="):
                 seed = _parse_int(item, item.removeprefix("seed="))
                 continue
-            kind, _, params = item.partition(":")
-            values: dict[str, object] = {}
-            for pair in filter(None, (p.strip() for p in params.split(","))):
-                key, sep, value = pair.partition("=")
-                if not sep or key not in _PARSERS:
-                    raise FaultPlanError(f"fault {item!r}: {pair!r} is not one of "
-                                         f"{', '.join(k + '=' for k in _PARSERS)}")
-                values[key] = _PARSERS[key](item, value)
+            try:
+                kind, texts = split_rule(item, _PARSERS)
+            except FaultPlanError as exc:
+                raise FaultPlanError(f"fault {item!r}: {exc}") from None
+            values = {key: _PARSERS[key](item, value) for key, value in texts.items()}
             try:
                 rules.append(FaultRule(kind=kind.strip(), **values))  # type: ignore[arg-type]
             except FaultPlanError as exc:
                 raise FaultPlanError(f"fault {item!r}: {exc}") from None
         return cls(rules=tuple(rules), seed=seed)
+
+
+def split_rule(text: str, keys: Iterable[str]) -> tuple[str, dict[str, str]]:
+    """The kind of a rule ``kind:key=value,…`` (the grammar of every fault of the bench: bus,
+    drive and process) and its values by key, as text.
+
+    :raises FaultPlanError: an item that is not ``key=value`` with one of ``keys``, naming it.
+    """
+    kind, _, params = text.partition(":")
+    values: dict[str, str] = {}
+    for pair in filter(None, (p.strip() for p in params.split(","))):
+        key, sep, value = pair.partition("=")
+        if not sep or key not in keys:
+            raise FaultPlanError(f"{pair!r} is not one of {', '.join(k + '=' for k in keys)}")
+        values[key] = value
+    return kind.strip(), values
 
 
 def _parse_int(item: str, value: str) -> int:

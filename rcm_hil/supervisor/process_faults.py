@@ -28,6 +28,8 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Literal, get_args
 
+from drivers.transport.faults import split_rule
+
 ProcessFaultKind = Literal["stall", "pause", "kill", "interrupt", "disconnect"]
 PROCESS_FAULT_KINDS: tuple[str, ...] = get_args(ProcessFaultKind)
 _TARGETS = {"stall": ("controller",), "pause": ("emulator", "recorder"),
@@ -69,18 +71,12 @@ class ProcessFault:
     @classmethod
     def parse(cls, text: str) -> "ProcessFault":
         """:raises ValueError: naming the rule and what is wrong with it."""
-        kind, _, params = text.partition(":")
-        values: dict[str, object] = {}
         try:
-            for pair in filter(None, (p.strip() for p in params.split(","))):
-                key, sep, value = pair.partition("=")
-                if not sep or key not in _PARSERS:
-                    raise ValueError(f"{pair!r} is not one of "
-                                     f"{', '.join(k + '=' for k in _PARSERS)}")
-                values[key] = _PARSERS[key](value)
+            kind, texts = split_rule(text, _PARSERS)
+            values = {key: _PARSERS[key](value) for key, value in texts.items()}
             if "process" not in values:
                 raise ValueError("process= is required")
-            return cls(kind.strip(), **values)  # type: ignore[arg-type]
+            return cls(kind, **values)  # type: ignore[arg-type]
         except ValueError as exc:
             raise ValueError(f"fault {text!r}: {exc}") from None
 

@@ -40,6 +40,15 @@ joints:
 
 safety: {}                          # rcm_hil.loop.safety.SafetyLimits defaults
 
+# Before tracking starts, a quintic moves the joints from where they are to the trajectory's
+# first point, ending at its initial velocity (a ramp-in), within these limits per joint 5, 6, 7
+# (until the drive profiles carry them); skipped within `tolerance` of it.
+approach:
+  max_speed: [0.8, 0.8, 0.03]        # rad/s, rad/s, m/s: at least the trajectory's initial speed
+  max_acceleration: [5.0, 5.0, 0.5]  # rad/s², rad/s², m/s²
+  tolerance: [0.001, 0.001, 0.0001]  # rad, rad, m
+  gain_ramp: 0.05                    # s: the controller's output blended in from 0 to 1
+
 emulator:
   plant: {include: plant/rcm_paper.yaml}
   drives: {include: drives/emulated.yaml}

@@ -344,6 +344,11 @@ class DriveNetwork:
         """Cycles run so far: the number of the newest SYNC."""
         return self._index
 
+    def latest(self) -> tuple[tuple[int, int], ...]:
+        """(position increments, velocity) of each drive's newest TPDO1, in configuration
+        order: where the joints are before the next cycle (after the enable cycles, say)."""
+        return tuple((n.position, n.velocity) for n in self._nodes)
+
     def give_up(self) -> None:
         """The drives' side is gone (the emulator process lost): from now on a cycle waits
         for nothing, so that the stop that follows takes its own time, not the hang checks'.

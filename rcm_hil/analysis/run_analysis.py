@@ -105,9 +105,9 @@ class RunAnalysis:
 
 
 def analyze_run(run: RunData, skip: float = 0.0) -> RunAnalysis:
-    """Every metric of ``run``; the tracking, tip and friction metrics leave out the cycles
-    before bench time ``skip`` (s: the start-up transient), timing, CAN and events count the
-    whole run.
+    """Every metric of ``run``; the tracking, tip and friction metrics leave out the approach
+    move's cycles and those before bench time ``skip`` (s: the start-up transient), timing, CAN
+    and events count the whole run.
 
     :raises RecordingError: nothing to analyse (no control cycle), or ``skip`` leaves fewer
         than two cycles.
@@ -115,7 +115,7 @@ def analyze_run(run: RunData, skip: float = 0.0) -> RunAnalysis:
     config = run.config
     control = control_series(run)
     period = control_period(run, control.t)
-    after = control.t >= skip
+    after = (control.t >= skip) & ~control.approach
     kept = control.select(after)
     if len(kept) < 2:
         raise RecordingError(run.path, f"--skip {skip:g} s leaves {len(kept)} control cycles "

@@ -21,7 +21,8 @@ class ControlSeries:
     t: bench time (s); q, q_ref (rad, rad, m), dq, dq_ref (rad/s, rad/s, m/s), tau (N·m,
     N·m, N): (N, 3); f_hat: FSMCC's friction estimate (N, 3) N·m, N·m, N, and theta its
     adaptive consequents (N, joints, rules), ``None`` under other controllers; period,
-    latency (NaN: a TPDO missing at the deadline), compute: s; late: bool.
+    latency (NaN: a TPDO missing at the deadline), compute: s; late: bool; approach: bool,
+    the cycles of the approach move before tracking (all False in a recording without it).
     """
 
     t: np.ndarray
@@ -36,6 +37,7 @@ class ControlSeries:
     latency: np.ndarray
     compute: np.ndarray
     late: np.ndarray
+    approach: np.ndarray
 
     def __len__(self) -> int:
         return len(self.t)
@@ -62,13 +64,15 @@ def control_series(run: RunData) -> ControlSeries:
         if values is None or values.dtype.kind != "f" or values.shape != shape:
             raise RecordingError(run.path, f"{CONTROLLER_TOPIC} has no numeric field {name!r}"
                                  f"{'' if name == 't' else ' of 3-vectors'}")
-    late = state.fields.get("late")
+    late, approach = state.fields.get("late"), state.fields.get("approach")
     series = ControlSeries(
         t=state["t"], **{name: state[name] for name in _VECTORS},
         f_hat=_optional(state, "f_hat", 2), theta=_optional(state, "theta", 3),
         period=_scalars(state, "period"), latency=_scalars(state, "latency"),
         compute=_scalars(state, "compute"),
         late=late if late is not None and late.dtype == bool else np.zeros(len(state), bool),
+        approach=approach if approach is not None and approach.dtype == bool
+        else np.zeros(len(state), bool),
     )
     # the recorder writes in bench order; another writer's file might not be
     return series.select(np.argsort(state["t"], kind="stable"))

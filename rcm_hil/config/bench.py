@@ -17,6 +17,7 @@ from rcm_hil.controllers.registry import ControllerParams
 from rcm_hil.hardware.transmission import TransmissionParams, position_to_counts
 from rcm_hil.loop.safety import SafetyLimits
 from rcm_hil.model.params import ModelParams
+from rcm_hil.trajectories.approach import ApproachLimits
 from rcm_hil.trajectories.envelope import EnvelopeLimits
 from rcm_hil.trajectories.registry import TrajectoryParams
 
@@ -151,6 +152,10 @@ class BenchConfig:
     faults: FaultsConfig = field(
         default=FaultsConfig(), metadata={"doc": "faults injected into the virtual bus"}
     )
+    approach: ApproachLimits = field(
+        default=ApproachLimits(),
+        metadata={"doc": "the move to the trajectory's first point before tracking starts"},
+    )
 
     def __post_init__(self) -> None:
         nodes = [j.drive.node for j in self.joints]
@@ -168,6 +173,11 @@ class BenchConfig:
             if process_fault.process == "emulator" and not self.bus.emulate:
                 raise ValueError(f"faults: {process_fault.describe()}: this run starts no "
                                  f"emulator (bus.emulate is false)")
+        for j, (speed, limit) in enumerate(zip(self.approach.max_speed, self.safety.dq_max,
+                                               strict=True)):
+            if speed > limit:
+                raise ValueError(f"approach.max_speed[{j}] = {speed:g} is beyond "
+                                 f"safety.dq_max[{j}] = {limit:g}: the approach would stop")
         if self.faults.active and self.bus.interface != VIRTUAL_INTERFACE:
             raise ValueError(f"faults: only the bench's virtual bus ({VIRTUAL_INTERFACE}) can "
                              f"inject them, not {self.bus.interface}")

@@ -55,18 +55,28 @@ class Cia402System:
         demands = None if q_demand is None else tuple(
             position_to_counts(q, p) for q, p in zip(q_demand, tx, strict=True))
         result = self.network.cycle(permille, demands)
-        s0, s1, s2 = result.samples
+        return HardwareSample(
+            self._measurement(tuple((s.position, s.velocity) for s in result.samples)), result)
+
+    def measurement(self) -> Measurement:
+        """The joints as the newest TPDO1s left them, without a cycle (q rad, rad, m; q̇
+        rad/s, rad/s, m/s): where they are after the enable cycles."""
+        return self._measurement(self.network.latest())
+
+    def _measurement(self, wire: tuple[tuple[int, int], ...]) -> Measurement:
+        tx = self.transmissions
+        (p0, v0), (p1, v1), (p2, v2) = wire
         q = (
-            counts_to_position(s0.position, tx[0]),
-            counts_to_position(s1.position, tx[1]),
-            counts_to_position(s2.position, tx[2]),
+            counts_to_position(p0, tx[0]),
+            counts_to_position(p1, tx[1]),
+            counts_to_position(p2, tx[2]),
         )
         dq = (
-            wire_velocity_to_joint(s0.velocity, tx[0]),
-            wire_velocity_to_joint(s1.velocity, tx[1]),
-            wire_velocity_to_joint(s2.velocity, tx[2]),
+            wire_velocity_to_joint(v0, tx[0]),
+            wire_velocity_to_joint(v1, tx[1]),
+            wire_velocity_to_joint(v2, tx[2]),
         )
-        return HardwareSample(Measurement(q, dq), result)
+        return Measurement(q, dq)
 
     def protective_stop(self, wait: float) -> bool:
         """Quick stop every drive, then disable; whether all confirmed within `wait` s each."""

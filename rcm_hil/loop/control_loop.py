@@ -37,6 +37,13 @@ from rcm_hil.loop.safety import (
 from rcm_hil.loop.stats import CycleStats, CycleSummary
 from rcm_hil.telemetry.messages import ControllerState, DriveStatus, Emcy, Event, fault_injected
 from rcm_hil.telemetry.publisher import TelemetryPublisher
+from rcm_hil.trajectories.approach import (
+    Approach,
+    ApproachError,
+    ApproachLimits,
+    needs_approach,
+    plan_approach,
+)
 from rcm_hil.trajectories.base import Trajectory
 
 
@@ -64,6 +71,12 @@ class LoopOutcome:
     # Bench time of the cycle that latched the stop, s, on the recording's clock ((SYNC
     # number − 1) · period, which counts the enable cycles before tracking began too).
     stopped_at: float | None = None
+    # The approach before tracking (none: the joints were at the first point): cycles run and
+    # their bench time (s), in neither `cycles`, `bench_time` nor `errors`; the largest
+    # measured |q̇| per joint during it (rad/s, rad/s, m/s).
+    approach_cycles: int = 0
+    approach_time: float = 0.0
+    approach_peak_speed: tuple[float, float, float] | None = None
 
 
 class StopSignal:
@@ -99,9 +112,11 @@ class ControlLoop:
         telemetry: TelemetryPublisher,
         progress: Callable[[float], None] | None = None,
         on_cycle: Callable[[float], None] | None = None,
+        approach: ApproachLimits | None = None,
     ) -> None:
         """`on_cycle`: called at each cycle with its bench time (s) once its samples are in,
-        before the controller runs (the run's process faults)."""
+        before the controller runs (the run's process faults). `approach`: the limits of the
+        move to the trajectory's first point before tracking (None: no approach)."""
         self.system = system
         self.controller = controller
         self.trajectory = trajectory
@@ -112,6 +127,7 @@ class ControlLoop:
         self.telemetry = telemetry
         self.progress = progress
         self.on_cycle = on_cycle
+        self.approach = approach
         self.events = 0
         self.warnings = 0
 
@@ -165,6 +181,19 @@ class ControlLoop:
             DriveStatus(node, state.value if state else "unknown", drive.statusword or 0, text),
         )
 
+    def plan(self) -> Approach | StopCause | None:
+        """The approach from where the joints are now (None: within its tolerance of the first
+        point, or no approach configured; a StopCause when none fits the limits)."""
+        if self.approach is None:
+            return None
+        here, first = self.system.measurement(), self.trajectory.sample(0.0)
+        if not needs_approach(here.q, first, self.approach):
+            return None
+        try:
+            return plan_approach(here.q, first, self.approach, self.period)
+        except ApproachError as exc:
+            return StopCause("approach", str(exc))
+
     def run(self, stop: StopSignal) -> LoopOutcome:
         """Cycle until the duration is done or a stop is latched; the drives are left as they
         were at the last cycle (the caller stops or shuts them down)."""
@@ -181,13 +210,24 @@ class ControlLoop:
         stopped_at: float | None = None
         previous_start: float | None = None
         late = False
-        k = 0
+        # The approach's cycles are k < 0: they follow its path (also the drives' position
+        # demand), blend the controller's output in, and count in no tracking figure.
+        plan = self.plan()
+        if isinstance(plan, StopCause):
+            cause, plan = plan, None
+            stopped_at = max(system.network.cycles - 1, 0) * period
+            self._event(stopped_at, "error", "protective stop", str(cause))
+        approach_cycles = plan.cycles if plan is not None else 0
+        approach_speed = [0.0, 0.0, 0.0]
+        k = -approach_cycles
         loop_start = time.monotonic()
         self.pacer.start()
-        while k < self.cycles:
+        while k < self.cycles and cause is None:
             start = time.monotonic()
             t_ref = k * period
-            ref = trajectory.sample(t_ref)  # where the joints should be at this SYNC
+            approaching = k < 0
+            # where the joints should be at this SYNC
+            ref = plan.sample(t_ref + plan.duration) if approaching else trajectory.sample(t_ref)
             sample = system.exchange(tau, ref.q)
             result = sample.result
             t = (result.index - 1) * period
@@ -203,6 +243,13 @@ class ControlLoop:
             meas = sample.measurement
             compute_start = time.monotonic()
             command, state, internals = controller.update(t_ref, state, ref, meas, period)
+            if approaching:
+                # The state sees the whole error from the start (it starts at 0: the path
+                # begins where the joints are), only the output is weighed in.
+                weight = plan.gain(t_ref + plan.duration)
+                command = (weight * command[0], weight * command[1], weight * command[2])
+                for j in range(3):
+                    approach_speed[j] = max(approach_speed[j], abs(meas.dq[j]))
             checked = clamp_command(command, limits)
             compute = time.monotonic() - compute_start
             if isinstance(checked, StopCause):
@@ -212,9 +259,10 @@ class ControlLoop:
                 command, was_clamped = checked
                 clamped_cycles += was_clamped
             e = internals.e
-            for j in range(3):
-                sum_e2[j] += e[j] * e[j]
-                max_e[j] = max(max_e[j], abs(e[j]))
+            if not approaching:
+                for j in range(3):
+                    sum_e2[j] += e[j] * e[j]
+                    max_e[j] = max(max_e[j], abs(e[j]))
             cause = cause or check_motion(meas.q, meas.dq, e, limits)
             cycle_period = None if previous_start is None else start - previous_start
             latency = result.latency
@@ -234,6 +282,7 @@ class ControlLoop:
                     latency,
                     compute,
                     late,
+                    approaching,
                 ),
             )
             stats.add(cycle_period, latency, compute, late, len(result.missing), len(result.late))
@@ -245,15 +294,17 @@ class ControlLoop:
                 stopped_at = t
                 break
             tau = command
-            if self.progress is not None and k % 100 == 0:
+            if self.progress is not None and k > 0 and k % 100 == 0:
                 self.progress(k * period)
             late = self.pacer.wait_next()
-        n = max(k, 1)
+        tracked = max(k, 0)
+        n = max(tracked, 1)
         errors = tuple(JointErrors(math.sqrt(sum_e2[j] / n), max_e[j]) for j in range(3))
+        approached = min(k, 0) + approach_cycles
         return LoopOutcome(
             cause,
-            k,
-            k * period,
+            tracked,
+            tracked * period,
             time.monotonic() - loop_start,
             errors,
             stats.summary(),
@@ -261,4 +312,7 @@ class ControlLoop:
             self.warnings,
             self.events,
             stopped_at,
+            approached,
+            approached * period,
+            tuple(approach_speed) if plan is not None else None,  # type: ignore[arg-type]
         )

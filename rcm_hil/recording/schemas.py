@@ -48,6 +48,8 @@ CONTROLLER_STATE = _object("rcm_hil.ControllerState", "one control cycle", {
                 "description": "SYNC to last TPDO1, s; null when one was missing at the deadline"},
     "compute": {"type": "number", "description": "control law computation time, s"},
     "late": {"type": "boolean", "description": "the cycle missed its deadline"},
+    "approach": {"type": "boolean", "description": "a cycle of the approach move before "
+                 "tracking: its reference is the approach's path, not the trajectory"},
 })
 
 PLANT_TRUTH = _object("rcm_hil.PlantTruth", "the emulator's true joint state", {

@@ -51,6 +51,8 @@ from rcm_hil.supervisor.processes import Child, spawn_rcm_hil
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive, watch_alive
 from rcm_hil.telemetry.messages import Event, fault_injected
 from rcm_hil.telemetry.publisher import TelemetryPublisher, telemetry_wait
+from rcm_hil.trajectories.approach import ApproachError, ApproachLimits, check_reachable
+from rcm_hil.trajectories.base import Trajectory
 from rcm_hil.trajectories.envelope import check_envelope
 from rcm_hil.trajectories.registry import build_trajectory
 
@@ -127,6 +129,15 @@ class RunReport:
 def new_run_id(now: datetime) -> str:
     """A unique, key-expression-safe run id: UTC stamp and 6 random hex digits."""
     return f"{now:%Y%m%dT%H%M%SZ}-{secrets.token_hex(3)}"
+
+
+def check_approach(trajectory: Trajectory, limits: ApproachLimits) -> None:
+    """The approach can end at the trajectory's initial motion within its limits; else
+    ConfigError naming `approach` (bad input, before anything starts)."""
+    try:
+        check_reachable(trajectory.sample(0.0), limits)
+    except ApproachError as exc:
+        raise ConfigError("configuration", "approach", str(exc)) from None
 
 
 def run_channel(config: BenchConfig, run_id: str) -> str:
@@ -408,6 +419,7 @@ def run_bench(
     trajectory = build_trajectory(config.trajectory)  # a CSV file is read once, here
     check_envelope(trajectory, config.duration, config.envelope,
                    (config.safety.q_min, config.safety.q_max))
+    check_approach(trajectory, config.approach)
     load = check_bus_budget(config)
     bus = config.bus
     if (problem := interface_problem(bus.interface)) is not None:
@@ -465,6 +477,7 @@ def run_bench(
             run.telemetry,
             progress,
             process_faults if config.faults.process_faults() else None,
+            config.approach,
         )
         network = system.network
         loop.record_network_log(0.0, network.log)  # the state changes of boot and enable
@@ -475,7 +488,8 @@ def run_bench(
             system.protective_stop(STOP_WAIT_S)
         else:
             system.shut_down(STOP_WAIT_S)
-        loop.record_network_log(outcome.bench_time, network.log)  # the stop's state changes
+        # the stop's state changes, after the approach and the tracking
+        loop.record_network_log(outcome.bench_time + outcome.approach_time, network.log)
         for role, at in run.links_lost.items():
             run.event("warning", "link lost",
                       f"the {role}'s Zenoh link was lost at bench time {at:.3f} s, its process "
@@ -496,7 +510,8 @@ def run_bench(
         faults = injected(run.port) if config.faults.active and run.port is not None else None
         if system is not None:
             system.close()
-        run.stop_children(outcome.bench_time if outcome is not None else 0.0, faults)
+        run.stop_children(outcome.bench_time + outcome.approach_time
+                          if outcome is not None else 0.0, faults)
         for signum, handler in previous.items():
             signal.signal(signum, handler)
         bus_stats = getattr(run.port.bus, "stats", None) if run.port is not None else None

@@ -70,11 +70,19 @@ def format_summary(report: RunReport, config: BenchConfig) -> str:
     outcome = report.outcome
     if outcome is not None:
         loop_wall = outcome.wall_time
-        speed = outcome.bench_time / loop_wall if loop_wall > 0 else 0.0
+        looped = outcome.bench_time + outcome.approach_time  # the loop's wall time ran both
+        speed = looped / loop_wall if loop_wall > 0 else 0.0
         lines.append(
             f"  {outcome.cycles} cycles = {outcome.bench_time:.3f} s bench time in "
             f"{loop_wall:.2f} s wall ({speed:.2f}x real time); whole run {report.wall_time:.2f} s"
         )
+        if outcome.approach_peak_speed is not None:
+            peak = ", ".join(f"{v:.3g} {u}/s" for v, u in
+                             zip(outcome.approach_peak_speed, _UNITS, strict=True))
+            lines.append(
+                f"  approach to the first point: {outcome.approach_cycles} cycles = "
+                f"{outcome.approach_time:.3f} s before tracking (not in the duration or the "
+                f"errors), peak measured speed {peak}")
         lines.append("")
         lines.append(f"  {'joint':<8}{'RMS error':>14}{'max error':>14}")
         for joint, errors, unit in zip(config.joints, outcome.errors, _UNITS, strict=True):

@@ -29,7 +29,7 @@ def encode_controller_state(seq: int, t: float, state: ControllerState) -> bytes
         "q_ref": state.q_ref, "dq_ref": state.dq_ref, "q": state.q, "dq": state.dq,
         "e": state.e, "s": state.s, "tau": state.tau, "f_hat": state.f_hat,
         "theta": state.theta, "period": state.period, "latency": state.latency,
-        "compute": state.compute, "late": state.late,
+        "compute": state.compute, "late": state.late, "approach": state.approach,
     })
 
 

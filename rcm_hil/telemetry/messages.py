@@ -40,6 +40,7 @@ class ControllerState:
     latency: float | None
     compute: float
     late: bool
+    approach: bool = False
 
 
 @dataclass(frozen=True, slots=True)

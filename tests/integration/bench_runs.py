@@ -25,9 +25,13 @@ def golden_values() -> list[dict]:
 
 
 def state_values(path: Path) -> list[dict]:
-    """The /controller/state messages of a recording without their timing fields."""
+    """The /controller/state messages of a recording without their timing fields, and without
+    the approach flag (newer than GOLDEN) once checked False: a run from the plant's initial
+    state starts at the trajectory's first point, with no approach."""
     states = read_run(path).channels["/controller/state"]
-    return [{k: v for k, v in m.items() if k not in TIMING_FIELDS} for m in states]
+    assert not any(m.get("approach") for m in states), "an approach ran"
+    return [{k: v for k, v in m.items() if k not in TIMING_FIELDS and k != "approach"}
+            for m in states]
 
 
 def rcm_hil(*args: str, timeout: float = 120.0) -> subprocess.CompletedProcess:

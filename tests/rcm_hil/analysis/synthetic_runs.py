@@ -72,8 +72,9 @@ def states(t: np.ndarray, q: np.ndarray, q_ref: np.ndarray, tau: np.ndarray,
            dq: np.ndarray | None = None, dq_ref: np.ndarray | None = None,
            f_hat: np.ndarray | None = None, latency: Sequence[float | None] | None = None,
            late: Sequence[bool] | None = None, period: Sequence[float] | None = None,
-           ) -> list[dict]:
-    """``/controller/state`` messages of the given (N, 3) arrays (zeros where not given)."""
+           approach: Sequence[bool] | None = None) -> list[dict]:
+    """``/controller/state`` messages of the given (N, 3) arrays (zeros where not given);
+    ``approach``: the cycles flagged as the approach move (none when not given)."""
     n = len(t)
     zeros = np.zeros((n, 3))
     dq = zeros if dq is None else dq
@@ -87,4 +88,5 @@ def states(t: np.ndarray, q: np.ndarray, q_ref: np.ndarray, tau: np.ndarray,
         "period": PERIOD if period is None else period[k],
         "latency": 2e-4 if latency is None else latency[k],
         "compute": 1e-5, "late": False if late is None else late[k],
+        "approach": False if approach is None else approach[k],
     } for k in range(n)]

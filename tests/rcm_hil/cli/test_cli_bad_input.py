@@ -35,7 +35,10 @@ CORPUS: dict[tuple[str, str], list[tuple[list[str], str]]] = {
     ("run", "--set"): [(["--set", "nosuch.key=1"], "nosuch"),
                        (["--set", "duration"], "duration"),
                        (["--set", "trajectory={type: csv, params: {path: {tmp}/none.csv}}"],
-                        "none.csv")],
+                        "none.csv"),
+                       # the approach cannot end at the sinusoid's 0.47 rad/s
+                       (["--set", "approach.max_speed=[0.3,0.8,0.03]"], "approach: joint 5"),
+                       (["--set", "approach.max_speed=[2,0.8,0.03]"], "approach.max_speed[0]")],
     ("run", "--bus"): [(["--bus", "nosuch"], "nosuch"),
                        (["--bus", "socketcan", "--channel", "vcan0"], "socketcan")],
     ("run", "--channel"): [(["--channel", "bad/chan"], "bad/chan")],

@@ -301,3 +301,73 @@ def test_a_motion_limit_stops_the_loop():
     outcome, _, _ = run_loop(Script(q_override={7: (0.0, 1.3, 0.1)}))
     assert outcome.stop is not None and outcome.stop.kind == "position limit"
     assert "joint 6" in outcome.stop.detail and outcome.cycles == 8
+
+
+class FollowingHardware(FakeHardware):
+    """Starts at `start` and measures, each cycle, the position it was told to be at (the
+    drives' position demand): a plant that follows whatever reference the loop tracks."""
+
+    def __init__(self, start) -> None:
+        super().__init__(Script())
+        self.start = start
+        self.demands: list[tuple[float, float, float]] = []
+
+    def measurement(self):
+        return Measurement(self.start, (0.0, 0.0, 0.0))
+
+    def exchange(self, tau, q_demand=None):
+        self.demands.append(q_demand)
+        sample = super().exchange(tau, q_demand)
+        return HardwareSample(Measurement(q_demand, (0.0, 0.0, 0.0)), sample.result)
+
+
+def run_with_approach(start, duration=0.05):
+    from rcm_hil.trajectories.approach import ApproachLimits, plan_approach
+
+    limits = ApproachLimits()
+    hardware = FollowingHardware(start)
+    telemetry = RecordingTelemetry()
+    loop = ControlLoop(hardware, pid(), TRAJECTORY, DEFAULT_LIMITS, LockstepPacer(), PERIOD,
+                       duration, telemetry, approach=limits)
+    outcome = loop.run(StopSignal())
+    plan = plan_approach(start, TRAJECTORY.sample(0.0), limits, PERIOD)
+    return outcome, hardware, telemetry, plan
+
+
+def test_an_approach_runs_before_tracking_flagged_and_outside_the_duration():
+    outcome, hardware, telemetry, plan = run_with_approach((0.1, -0.08, 0.102))
+    assert outcome.stop is None
+    assert outcome.approach_cycles == plan.cycles > 0
+    assert outcome.approach_time == pytest.approx(plan.cycles * PERIOD)
+    assert outcome.cycles == 50 and outcome.bench_time == pytest.approx(0.05)
+    flags = [state.approach for _, state in telemetry.states]
+    assert flags == [True] * plan.cycles + [False] * 50
+    # the drives' position demand follows the approach's path, then the trajectory
+    assert hardware.demands[0] == pytest.approx((0.1, -0.08, 0.102))
+    for i in (0, plan.cycles // 2, plan.cycles - 1):
+        assert hardware.demands[i] == pytest.approx(plan.sample(i * PERIOD).q)
+    assert hardware.demands[plan.cycles] == pytest.approx(TRAJECTORY.sample(0.0).q)
+    # the approach's references are not tracking errors: this plant follows them exactly
+    assert all(e.max == pytest.approx(0.0, abs=1e-12) for e in outcome.errors)
+
+
+def test_the_controller_output_is_blended_in_from_zero():
+    _, hardware, telemetry, plan = run_with_approach((0.1, -0.08, 0.102))
+    ramp = round(plan.ramp / PERIOD)
+    torques = [state.tau for _, state in telemetry.states]
+    assert torques[0] == (0.0, 0.0, 0.0)  # weight 0 at the approach's start
+    full = pid()
+    state = full.initial_state()
+    for i in range(ramp + 2):  # the same law unweighted: the weight is the only difference
+        ref = plan.sample(i * PERIOD)
+        tau, state, _ = full.update((i - plan.cycles) * PERIOD, state, ref,
+                                    Measurement(ref.q, (0.0, 0.0, 0.0)), PERIOD)
+        weight = plan.gain(i * PERIOD)
+        assert torques[i] == pytest.approx(tuple(weight * x for x in tau), abs=1e-12)
+
+
+def test_joints_at_the_first_point_go_straight_to_tracking():
+    outcome, hardware, telemetry, _ = run_with_approach((0.0, 0.0005, 0.1), duration=0.02)
+    assert outcome.approach_cycles == 0 and outcome.approach_peak_speed is None
+    assert len(telemetry.states) == 20
+    assert not any(state.approach for _, state in telemetry.states)

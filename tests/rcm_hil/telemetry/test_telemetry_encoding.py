@@ -32,7 +32,7 @@ def test_controller_state_bytes():
         b'{"seq":7,"t":0.007,"q_ref":[0.5,-0.25,0.125],"dq_ref":[1.0,0.0,-1.0],'
         b'"q":[0.5,-0.25,0.1],"dq":[1.0,0.0,-1.5],"e":[0.0,0.0,-0.025],"s":[0.0,0.0,-0.75],'
         b'"tau":[1.5,-2.0,3.0],"f_hat":null,"theta":null,"period":0.001,"latency":0.0002,'
-        b'"compute":0.00005,"late":false}')
+        b'"compute":0.00005,"late":false,"approach":false}')
 
 
 def test_drive_status_bytes_with_an_emcy():
@@ -57,7 +57,8 @@ def test_unknown_event_level_is_refused():
 @pytest.mark.parametrize(("payload", "schema"), [
     (encode_controller_state(0, 0.0, STATE), schemas.CONTROLLER_STATE),
     (encode_controller_state(0, 0.0, replace(
-        STATE, f_hat=(0.1, 0.2, 0.3), theta=((1.0, 2.0), (3.0, 4.0)), late=True)),
+        STATE, f_hat=(0.1, 0.2, 0.3), theta=((1.0, 2.0), (3.0, 4.0)), late=True,
+        approach=True)),
      schemas.CONTROLLER_STATE),
     (encode_plant_truth(0, 0.0, PlantTruth((0.0,) * 3, (0.0,) * 3, (0.1,) * 3, (1.0,) * 3)),
      schemas.PLANT_TRUTH),

@@ -76,7 +76,7 @@ class QuinticSegment:
 
     @classmethod
     def between(cls, start: tuple[float, float, float], end: tuple[float, float, float],
-                duration: float) -> "QuinticSegment":
+                duration: float) -> QuinticSegment:
         """From `start` = (q, q̇, q̈) at τ = 0 to `end` at τ = `duration` (s): rad, rad/s,
         rad/s² (m, m/s, m/s² for a prismatic joint)."""
         (q0, v0, a0), (q1, v1, a1), t = start, end, duration

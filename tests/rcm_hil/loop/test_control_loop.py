@@ -352,7 +352,7 @@ def test_an_approach_runs_before_tracking_flagged_and_outside_the_duration():
 
 
 def test_the_controller_output_is_blended_in_from_zero():
-    _, hardware, telemetry, plan = run_with_approach((0.1, -0.08, 0.102))
+    _, _, telemetry, plan = run_with_approach((0.1, -0.08, 0.102))
     ramp = round(plan.ramp / PERIOD)
     torques = [state.tau for _, state in telemetry.states]
     assert torques[0] == (0.0, 0.0, 0.0)  # weight 0 at the approach's start
@@ -367,7 +367,7 @@ def test_the_controller_output_is_blended_in_from_zero():
 
 
 def test_joints_at_the_first_point_go_straight_to_tracking():
-    outcome, hardware, telemetry, _ = run_with_approach((0.0, 0.0005, 0.1), duration=0.02)
+    outcome, _, telemetry, _ = run_with_approach((0.0, 0.0005, 0.1), duration=0.02)
     assert outcome.approach_cycles == 0 and outcome.approach_peak_speed is None
     assert len(telemetry.states) == 20
     assert not any(state.approach for _, state in telemetry.states)

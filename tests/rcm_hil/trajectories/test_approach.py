@@ -4,7 +4,6 @@ a whole number of periods long; the controller's output weighed in smoothly."""
 
 import pytest
 
-from rcm_hil.controllers.base import Setpoint
 from rcm_hil.trajectories.approach import (
     ApproachError,
     ApproachLimits,

@@ -14,7 +14,7 @@ from drivers.cia402.states import PowerState
 from drivers.codec.emcy import EMCY_BASE, decode_emcy
 from drivers.codec.frame import Frame, FrameError
 from drivers.codec.nmt import HEARTBEAT_BASE, decode_heartbeat
-from drivers.codec.sync import encode_sync
+from drivers.codec.sync import SYNC_COB_ID, encode_sync
 from drivers.master.drive import Cia402Drive, DriveConfig, Identity, Target
 from drivers.master.errors import BootError
 from drivers.master.events import (
@@ -116,6 +116,12 @@ class DriveNetwork:
     heartbeats are watched against cycle count × period, and the master's own heartbeat goes
     with the cycle's burst every heartbeat period instead of from a thread: in lockstep no time
     passes between cycles. The boot keeps its wall-clock timeouts.
+
+    `periodic_sync`: the bus sends the SYNC by itself every period (`CanPort.send_periodic`:
+    the kernel's broadcast manager on SocketCAN), from the first cycle on, and the port hands
+    the master the SYNC frames it sends (`periodic_echo_options`); a cycle sends its RPDOs and
+    then waits for the next SYNC it sees, instead of sending one: the bus's clock paces the
+    loop. `sync_times` holds the monotonic time each SYNC was seen.
     """
 
     def __init__(
@@ -127,6 +133,7 @@ class DriveNetwork:
         deadline: float | None = None,
         master: MasterConfig = MasterConfig(),
         bench_time: bool = False,
+        periodic_sync: bool = False,
     ) -> None:
         nodes = [c.node for c in configs]
         if len(set(nodes)) != len(nodes) or master.node in nodes:
@@ -141,6 +148,10 @@ class DriveNetwork:
         self.nmt = NmtMaster(port)
         self.heartbeat = HeartbeatProducer(port, master.node, master.heartbeat_period_ms / 1e3)
         self.bench_time = bench_time
+        self.periodic_sync = periodic_sync
+        self.sync_times: list[float] = []  # periodic SYNC: monotonic s each was seen
+        self._sync_started = False
+        self._synced = 0  # periodic SYNC: how many had been seen at the current cycle's
         self._beat_every = max(1, round(master.heartbeat_period_ms / 1e3 / period))
         # Events of the cycles the network runs itself (boot, enable, waiting stops).
         self.log: list[NetworkEvent] = []
@@ -161,6 +172,8 @@ class DriveNetwork:
             self._handlers[node.drive.tpdo2_cob_id] = self._tpdo2_handler(node)
             self._handlers[HEARTBEAT_BASE + n] = self._heartbeat_handler(node)
             self._handlers[EMCY_BASE + n] = self._on_emcy
+        if periodic_sync:
+            self._handlers[SYNC_COB_ID] = self._on_sync
 
     # --- boot ------------------------------------------------------------------------------
 
@@ -229,7 +242,10 @@ class DriveNetwork:
             self._pace(start, cycles)
 
     def _pace(self, start: float, cycles: int) -> None:
-        # The network's own cycles (enable, settle) run at the cycle rate, as the bench's would.
+        # The network's own cycles (enable, settle) run at the cycle rate, as the bench's would
+        # (on the periodic SYNC each waits for its SYNC already).
+        if self.periodic_sync:
+            return
         delay = start + cycles * self.period - time.monotonic()
         if delay > 0:
             time.sleep(delay)
@@ -264,7 +280,8 @@ class DriveNetwork:
         if self.bench_time and self._index % self._beat_every == 0:
             frames.insert(0, self.heartbeat.frame)
             self.heartbeat.sent += 1
-        frames.append(_SYNC)
+        if not self.periodic_sync:
+            frames.append(_SYNC)
         for node in nodes:
             node.fresh = False
         self._outstanding = len(nodes)
@@ -275,6 +292,8 @@ class DriveNetwork:
         self.port.send_many(frames, self._index if self.bench_time else 0)
         for fault in self.port.take_injected():
             self._events.append(FaultInjected(fault, self._index, sync_time))
+        if self.periodic_sync:  # the drives apply the RPDOs at the next SYNC and answer it
+            sync_time = self._await_sync()
         # A burst the bus refused (bus-off) was not sent: nothing will answer it.
         latency = self._collect(sync_time) if self.port.send_failures == refused else None
         now = self._now()
@@ -338,6 +357,32 @@ class DriveNetwork:
         finally:
             self._collecting = False
         return latency
+
+    def _await_sync(self) -> float:
+        """Periodic SYNC: the monotonic time of the next SYNC seen (the sending started on the
+        first call); if none comes within a few periods (the bus lost its sender), now: the
+        cycle then finds its TPDOs missing, which the loop's safety counts."""
+        if not self._sync_started:
+            self._sync_started = True
+            self.port.send_periodic(_SYNC, self.period)
+        seen = len(self.sync_times)
+        deadline = time.monotonic() + 5 * self.period + self.deadline
+        recv, dispatch = self.port.recv, self._dispatch
+        while len(self.sync_times) == seen:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0 or self._gone:
+                return time.monotonic()
+            item = recv(min(remaining, _WAIT_SLICE))
+            if item is not None:
+                dispatch(item)
+        self._synced = len(self.sync_times)
+        return self.sync_times[-1]
+
+    def sync_overdue(self) -> bool:
+        """Periodic SYNC: whether a SYNC has come since the current cycle's (its RPDOs for the
+        next were not before it: the cycle is late)."""
+        self._drain()
+        return len(self.sync_times) > self._synced
 
     @property
     def cycles(self) -> int:
@@ -417,6 +462,9 @@ class DriveNetwork:
                 self._events.append(event)
 
         return on_heartbeat
+
+    def _on_sync(self, frame: Frame, now: float) -> None:
+        self.sync_times.append(time.monotonic())
 
     def _on_emcy(self, frame: Frame, now: float) -> None:
         node, emcy = decode_emcy(frame)

@@ -91,6 +91,7 @@ class CanPort:
         self._recv_raw = getattr(bus, "recv_raw", None)
         self._take_injected = getattr(bus, "take_injected", None)
         self._pending: collections.deque[Frame | BusError | CycleMarker] = collections.deque()
+        self._periodic: can.broadcastmanager.CyclicSendTaskABC | None = None
 
     def send(self, frame: Frame) -> None:
         """Send one frame."""
@@ -119,6 +120,21 @@ class CanPort:
                                               str(refused)))
             return
         self._failing = False
+
+    def send_periodic(self, frame: Frame, period: float) -> None:
+        """Have the bus send ``frame`` every ``period`` s by itself until ``stop_periodic`` or
+        ``close``: python-can's ``send_periodic``, the kernel's broadcast manager on SocketCAN
+        (timed by the kernel, not by this process), a python-can thread on other buses."""
+        self.stop_periodic()
+        self._periodic = self.bus.send_periodic(
+            can.Message(arbitration_id=frame.can_id, data=frame.data, is_extended_id=False),
+            period, store_task=False)
+
+    def stop_periodic(self) -> None:
+        """Stop the periodic sending (idempotent)."""
+        task, self._periodic = self._periodic, None
+        if task is not None:
+            task.stop()
 
     def take_injected(self) -> list[InjectedFault]:
         """The faults the bus injected into this port's frames since the previous call (the
@@ -187,8 +203,24 @@ class CanPort:
             self.ignored += 1
 
     def close(self) -> None:
-        """Shut the bus down (idempotent)."""
+        """Stop the periodic sending and shut the bus down (idempotent)."""
+        self.stop_periodic()
         self.bus.shutdown()
+
+
+def periodic_sync_supported(interface: str) -> bool:
+    """Whether a SYNC sent by the bus itself (``send_periodic``) suits ``interface``: every
+    python-can interface but the bench's virtual bus, whose cycle burst carries the SYNC beside
+    the RPDOs and the lockstep cycle marker (DESIGN §7)."""
+    return interface != VIRTUAL_INTERFACE
+
+
+def periodic_echo_options(interface: str) -> dict[str, object]:
+    """The bus options under which the master sees the SYNC its bus sends periodically: on
+    SocketCAN the broadcast manager's frames reach the master's raw socket by the kernel's
+    loopback (its own raw frames, not wanted, do not); elsewhere the bus must hand the
+    master its own frames (``receive_own_messages``: python-can's ``virtual``, kvaser, …)."""
+    return {} if interface == "socketcan" else {"receive_own_messages": True}
 
 
 def interface_problem(interface: str) -> str | None:

@@ -6,6 +6,7 @@ from typing import Any, Literal
 
 from drivers.cia402.objects import FOLLOWING_ERROR_OFF
 from drivers.master.drive import DriveConfig
+from drivers.transport.can_port import periodic_sync_supported
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from plant_emulator.firmware.params import DriveParams
 from plant_emulator.params import PlantParams
@@ -23,6 +24,7 @@ from rcm_hil.trajectories.registry import TrajectoryParams
 
 DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "configs" / "bench.yaml"
 ClockMode = Literal["realtime", "lockstep"]
+SyncSource = Literal["auto", "burst", "periodic"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -65,6 +67,16 @@ class ClockConfig:
             "doc": "realtime: TPDOs must be in within this fraction of the period",
             "min": 0.05,
             "max": 1.0,
+        },
+    )
+    sync: SyncSource = field(
+        default="auto",
+        metadata={
+            "doc": "who times the SYNC: burst: the loop sends it in each cycle's burst, timed "
+            "in Python (the bench's virtual bus, lockstep); periodic: the bus sends it by "
+            "itself (python-can send_periodic: the kernel's broadcast manager on socketcan) "
+            "and the loop synchronises on the SYNC it sees; auto: periodic in realtime on "
+            "every interface but rcm_virtual, else burst"
         },
     )
     lockstep_timeout: float = field(
@@ -178,9 +190,22 @@ class BenchConfig:
             if speed > limit:
                 raise ValueError(f"approach.max_speed[{j}] = {speed:g} is beyond "
                                  f"safety.dq_max[{j}] = {limit:g}: the approach would stop")
+        if self.clock.sync == "periodic" and (self.clock.mode == "lockstep"
+                                              or self.bus.interface == VIRTUAL_INTERFACE):
+            raise ValueError(f"clock.sync: periodic needs the realtime clock on an interface "
+                             f"other than {VIRTUAL_INTERFACE} (whose burst carries the SYNC "
+                             f"beside the lockstep cycle marker)")
         if self.faults.active and self.bus.interface != VIRTUAL_INTERFACE:
             raise ValueError(f"faults: only the bench's virtual bus ({VIRTUAL_INTERFACE}) can "
                              f"inject them, not {self.bus.interface}")
+
+
+def periodic_sync(config: BenchConfig) -> bool:
+    """Whether the run's SYNC is sent by the bus itself (`ClockConfig.sync`)."""
+    clock = config.clock
+    if clock.sync == "auto":
+        return clock.mode == "realtime" and periodic_sync_supported(config.bus.interface)
+    return clock.sync == "periodic"
 
 
 def _include(name: str, including: str) -> tuple[Any, str]:

@@ -46,3 +46,23 @@ class LockstepPacer:
 
     def wait_next(self) -> bool:
         return False
+
+
+class SyncOverdue(Protocol):
+    """A network on the periodic SYNC (`DriveNetwork` with `periodic_sync`)."""
+
+    def sync_overdue(self) -> bool: ...
+
+
+class BusSyncPacer:
+    """The bus sends the SYNC by itself and each cycle waits for the next it sees (inside the
+    exchange): no sleep here; a cycle is late when a SYNC came before its RPDOs were sent."""
+
+    def __init__(self, network: SyncOverdue) -> None:
+        self._network = network
+
+    def start(self) -> None:
+        pass
+
+    def wait_next(self) -> bool:
+        return self._network.sync_overdue()

@@ -90,3 +90,21 @@ class CycleStats:
             missing_samples=self.missing_samples,
             late_samples=self.late_samples,
         )
+
+
+@dataclass(frozen=True, slots=True)
+class SyncSummary:
+    """The SYNC frames the master saw on the bus when the bus sent them by itself (periodic
+    SYNC): how many, and their period measured between two seen (s)."""
+
+    frames: int
+    period: Distribution
+    min: float  # s
+    mean: float  # s
+
+    @classmethod
+    def of(cls, times: list[float]) -> "SyncSummary":
+        """From the monotonic times (s) the SYNC frames were seen, in order."""
+        periods = [b - a for a, b in zip(times, times[1:], strict=False)]
+        return cls(len(times), Distribution.of(periods), min(periods, default=0.0),
+                   sum(periods) / len(periods) if periods else 0.0)

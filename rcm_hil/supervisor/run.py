@@ -28,19 +28,26 @@ import yaml
 
 from drivers.master.errors import BootError, SdoError
 from drivers.master.network import DriveNetwork
-from drivers.transport.can_port import CanPort, channel_problem, interface_problem, open_port
+from drivers.transport.can_port import (
+    CanPort,
+    channel_problem,
+    interface_problem,
+    open_port,
+    periodic_echo_options,
+)
 from drivers.transport.local_carrier import ChannelError, MasterLock
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from drivers.transport.zenoh_session import open_session, socket_dir
-from rcm_hil.config.bench import BenchConfig
+from rcm_hil.config.bench import BenchConfig, periodic_sync
 from rcm_hil.config.convert import to_data
 from rcm_hil.config.errors import ConfigError
 from rcm_hil.config.faults import injected
 from rcm_hil.controllers.registry import build_controller
 from rcm_hil.hardware.cia402_system import Cia402System
 from rcm_hil.loop.control_loop import ControlLoop, LoopOutcome, StopSignal
-from rcm_hil.loop.pacer import LockstepPacer, RealtimePacer
+from rcm_hil.loop.pacer import BusSyncPacer, LockstepPacer, RealtimePacer
 from rcm_hil.loop.safety import StopCause
+from rcm_hil.loop.stats import SyncSummary
 from rcm_hil.model.nominal import NominalModel
 from rcm_hil.recording.output import check_output
 from rcm_hil.recording.reader import read_metadata
@@ -90,6 +97,8 @@ class RunReport:
     links_lost: dict[str, float] = dataclasses.field(default_factory=dict)
     # the recorder's run.end.missing record: it ended the file before the run's end
     recording_end_missing: dict[str, str] = dataclasses.field(default_factory=dict)
+    # the SYNC frames seen when the bus sent them by itself; None: the loop's burst SYNC
+    sync: SyncSummary | None = None
 
     @property
     def recording_missing(self) -> dict[str, int]:
@@ -330,7 +339,9 @@ class _Run:
 
     def open_system(self) -> Cia402System:
         bus, clock = self.config.bus, self.config.clock
-        self.port = open_port(bus.interface, self.channel, bitrate=bus.bitrate)
+        periodic = periodic_sync(self.config)
+        echo = periodic_echo_options(bus.interface) if periodic else {}
+        self.port = open_port(bus.interface, self.channel, bitrate=bus.bitrate, **echo)
         deadline = (
             clock.lockstep_timeout
             if clock.mode == "lockstep"
@@ -347,7 +358,7 @@ class _Run:
         ]
         network = self.network = DriveNetwork(
             self.port, drives, clock.period, deadline=deadline,
-            bench_time=clock.mode == "lockstep",
+            bench_time=clock.mode == "lockstep", periodic_sync=periodic,
         )
         return Cia402System(
             network,
@@ -464,14 +475,18 @@ def run_bench(
             config.faults.process_faults(), run.pids,
             lambda fault, t: run.telemetry.publish_event(t, fault_injected(fault.describe(), t)))
         model = NominalModel(config.model)
+        if system.network.periodic_sync:  # the bus's SYNC paces the loop
+            pacer = BusSyncPacer(system.network)
+        elif config.clock.mode == "lockstep":
+            pacer = LockstepPacer()
+        else:
+            pacer = RealtimePacer(config.clock.period)
         loop = ControlLoop(
             system,
             build_controller(config.controller, model),
             trajectory,
             config.safety,
-            LockstepPacer()
-            if config.clock.mode == "lockstep"
-            else RealtimePacer(config.clock.period),
+            pacer,
             config.clock.period,
             config.duration,
             run.telemetry,
@@ -515,6 +530,9 @@ def run_bench(
         for signum, handler in previous.items():
             signal.signal(signum, handler)
         bus_stats = getattr(run.port.bus, "stats", None) if run.port is not None else None
+        network = run.network
+        sync = SyncSummary.of(network.sync_times) \
+            if network is not None and network.periodic_sync else None
         run.close()
     if crashed:
         failure = "; ".join([failure or "run ended early", *crashed])
@@ -532,4 +550,5 @@ def run_bench(
         run.run_id, run.channel, mcap_path, outcome, failure, wall, bus_stats, load, run.pids,
         metadata.get(LOSS_METADATA, {}), cpu, injections, dict(run.links_lost),
         metadata.get(LOST_METADATA, {}) if outcome is not None and failure is None else {},
+        sync,
     )

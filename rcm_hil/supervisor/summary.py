@@ -59,6 +59,21 @@ def _reaction(outcome: LoopOutcome, config: BenchConfig) -> str:
             f"{fault.kind} on node {fault.node} ({outcome.stop.kind})")
 
 
+def _sync_line(report: RunReport, config: BenchConfig) -> str:
+    """Which SYNC ran: the bus's own (with the period of the SYNC frames seen) or the loop's."""
+    sync = report.sync
+    if sync is None:
+        paced = "lockstep, at the emulator's pace" if config.clock.mode == "lockstep" \
+            else "paced on the monotonic clock"
+        return f"  SYNC: burst, sent by the control loop with its RPDOs, timed in Python ({paced})"
+    period = sync.period
+    kernel = " (the kernel's broadcast manager)" if config.bus.interface == "socketcan" else ""
+    return (f"  SYNC: periodic, sent by the bus itself{kernel}; the loop synchronised on the "
+            f"{sync.frames} SYNC frames it saw: period (ms) p50 {_ms(period.p50)}, p99 "
+            f"{_ms(period.p99)}, max {_ms(period.max)}, min {_ms(sync.min)}, mean "
+            f"{_ms(sync.mean)}")
+
+
 def format_summary(report: RunReport, config: BenchConfig) -> str:
     """A plain-text summary between two lines that say how the run ended: tracking error per
     joint, timing, CAN, faults, the MCAP path."""
@@ -111,6 +126,7 @@ def format_summary(report: RunReport, config: BenchConfig) -> str:
                 f"(a lockstep run gives the controller's own)"
             )
     lines.append("")
+    lines.append(_sync_line(report, config))
     stats = report.bus_stats
     lines.append(f"  CAN: bus load {report.bus_load:.1%} of the period computed from the "
                  f"configuration (worst-case stuffing)")

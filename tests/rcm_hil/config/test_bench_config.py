@@ -159,3 +159,28 @@ def test_an_override_reaches_an_item_of_an_included_list_by_its_number():
     with pytest.raises(ConfigError) as raised:
         load_bench_config(overrides=("emulator.drives.1.thermal=0.5",))
     assert "emulator.drives[1].thermal" in str(raised.value)
+
+
+def test_the_sync_source_is_periodic_in_realtime_off_the_bench_virtual_bus():
+    from rcm_hil.config.bench import periodic_sync
+
+    assert not periodic_sync(load_bench_config())  # rcm_virtual: the burst
+    assert periodic_sync(load_bench_config(overrides=("bus.interface=virtual",
+                                                      "bus.emulate=false")))
+    assert not periodic_sync(load_bench_config(overrides=(
+        "bus.interface=virtual", "bus.emulate=false", "clock.mode=lockstep")))
+    assert not periodic_sync(load_bench_config(overrides=(
+        "bus.interface=virtual", "bus.emulate=false", "clock.sync=burst")))
+
+
+@pytest.mark.parametrize("overrides", [("clock.sync=periodic",),
+                                       ("bus.interface=virtual", "bus.emulate=false",
+                                        "clock.mode=lockstep", "clock.sync=periodic")])
+def test_a_periodic_sync_where_it_cannot_run_is_refused(overrides):
+    with pytest.raises(ConfigError, match="clock.sync: periodic needs the realtime clock"):
+        load_bench_config(overrides=overrides)
+
+
+def test_the_approach_must_keep_within_the_safety_speed_limit():
+    with pytest.raises(ConfigError, match=r"approach.max_speed\[2\] = 0.1 is beyond"):
+        load_bench_config(overrides=("approach.max_speed=[0.8,0.8,0.1]",))

@@ -87,3 +87,15 @@ def test_percentile_is_nearest_rank():
     assert percentile([1.0, 2.0], 0.5) == 1.0
     assert percentile([float(v) for v in range(1, 101)], 0.99) == 99.0
     assert percentile([1.0, 2.0, 3.0], 1.0) == 3.0
+
+
+def test_the_sync_summary_measures_the_periods_between_the_syncs_seen():
+    from rcm_hil.loop.stats import SyncSummary
+
+    summary = SyncSummary.of([0.0, 0.001, 0.002, 0.0035, 0.0045])
+    assert summary.frames == 5
+    assert summary.period.p50 == pytest.approx(0.001)
+    assert summary.period.max == pytest.approx(0.0015)
+    assert summary.min == pytest.approx(0.001)
+    assert summary.mean == pytest.approx(0.0045 / 4)
+    assert SyncSummary.of([]).frames == 0 and SyncSummary.of([1.0]).mean == 0.0

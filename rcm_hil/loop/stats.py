@@ -1,5 +1,6 @@
 """Cycle statistics measured every cycle (DESIGN §7): period, latency, compute time, misses."""
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -105,6 +106,6 @@ class SyncSummary:
     @classmethod
     def of(cls, times: list[float]) -> "SyncSummary":
         """From the monotonic times (s) the SYNC frames were seen, in order."""
-        periods = [b - a for a, b in zip(times, times[1:], strict=False)]
+        periods = [b - a for a, b in itertools.pairwise(times)]
         return cls(len(times), Distribution.of(periods), min(periods, default=0.0),
                    sum(periods) / len(periods) if periods else 0.0)

@@ -14,7 +14,8 @@ from plant_emulator.runner import Emulator
 from rcm_hil.config.bench import load_bench_config
 from rcm_hil.supervisor.run import run_bench
 from rcm_hil.supervisor.summary import format_summary
-from tests.integration.test_socketcan_vcan import CHANNEL as VCAN, _vcan_missing
+from tests.integration.test_socketcan_vcan import CHANNEL as VCAN
+from tests.integration.test_socketcan_vcan import _vcan_missing
 
 pytestmark = pytest.mark.timeout(120)
 # 200 Hz: a controller and an emulator sharing one interpreter (and two cores with the other

@@ -177,7 +177,7 @@ def test_the_sync_source_is_periodic_in_realtime_off_the_bench_virtual_bus():
                                        ("bus.interface=virtual", "bus.emulate=false",
                                         "clock.mode=lockstep", "clock.sync=periodic")])
 def test_a_periodic_sync_where_it_cannot_run_is_refused(overrides):
-    with pytest.raises(ConfigError, match="clock.sync: periodic needs the realtime clock"):
+    with pytest.raises(ConfigError, match=r"clock\.sync: periodic needs the realtime clock"):
         load_bench_config(overrides=overrides)
 
 

@@ -23,7 +23,10 @@ def describe_run(info: RunInfo) -> list[str]:
 def analysis_text(analysis: RunAnalysis) -> str:
     """The report of one run as text: which run, then the metrics by section."""
     lines = describe_run(analysis.info)
-    lines.append(f"  tracking, tip and friction from bench time {analysis.info.skip:g} s")
+    approach = int(analysis.series.control.approach.sum())
+    left_out = f", without the approach's {approach} cycles" if approach else ""
+    lines.append(f"  tracking, tip and friction from bench time {analysis.info.skip:g} s"
+                 f"{left_out}")
     section = None
     for metric in analysis.metrics:
         if metric.section == section:

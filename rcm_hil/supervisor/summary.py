@@ -118,9 +118,10 @@ def format_summary(report: RunReport, config: BenchConfig) -> str:
             f"  late cycles {timing.late}, missing TPDO samples {timing.missing_samples}, "
             f"clamped commands {outcome.clamped}, warnings {outcome.warnings}"
         )
-        if config.clock.mode == "realtime" and timing.late > REALTIME_LATE_LIMIT * outcome.cycles:
+        # timing counts every cycle the loop ran, the approach's too
+        if config.clock.mode == "realtime" and timing.late > REALTIME_LATE_LIMIT * timing.cycles:
             lines.append(
-                f"  NOT REALTIME: {timing.late / max(outcome.cycles, 1):.1%} of the cycles were "
+                f"  NOT REALTIME: {timing.late / max(timing.cycles, 1):.1%} of the cycles were "
                 f"late (more than {REALTIME_LATE_LIMIT:.0%}): this machine did not keep the "
                 f"{config.clock.period * 1e3:g} ms period, so these are not realtime figures "
                 f"(a lockstep run gives the controller's own)"

@@ -178,3 +178,28 @@ def test_a_recording_ended_before_the_run_is_incomplete():
     expected = ("completed 2,000 cycles, no faults; RECORDING INCOMPLETE: the recorder ended "
                 "its file at bench time 3.577 s, before the run's end")
     assert format_summary(early, CONFIG).splitlines()[-1] == expected and early.exit_code == 1
+
+
+def test_the_approach_is_its_own_line_outside_the_duration():
+    outcome = dataclasses.replace(OUTCOME, approach_cycles=412, approach_time=0.412,
+                                  approach_peak_speed=(0.61, 0.6, 0.0257))
+    text = format_summary(report(outcome), CONFIG)
+    assert "2000 cycles = 2.000 s bench time" in text
+    assert ("  approach to the first point: 412 cycles = 0.412 s before tracking (not in the "
+            "duration or the errors), peak measured speed 0.61 rad/s, 0.6 rad/s, 0.0257 m/s"
+            ) in text.splitlines()
+    assert "approach" not in format_summary(report(), CONFIG)
+
+
+def test_the_summary_says_which_sync_ran():
+    from rcm_hil.loop.stats import SyncSummary
+
+    burst = format_summary(report(), CONFIG)
+    assert ("  SYNC: burst, sent by the control loop with its RPDOs, timed in Python (paced on "
+            "the monotonic clock)") in burst.splitlines()
+    periodic = dataclasses.replace(report(), sync=SyncSummary.of([0.0, 0.001, 0.002, 0.0035]))
+    config = load_bench_config(overrides=("bus.interface=socketcan", "bus.channel=can0",
+                                          "bus.emulate=false"))
+    assert ("  SYNC: periodic, sent by the bus itself (the kernel's broadcast manager); the loop "
+            "synchronised on the 4 SYNC frames it saw: period (ms) p50 1.000, p99 1.500, max "
+            "1.500, min 1.000, mean 1.167") in format_summary(periodic, config).splitlines()

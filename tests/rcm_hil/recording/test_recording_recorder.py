@@ -49,7 +49,7 @@ def test_what_is_published_is_what_is_read_back(router, client, run_dir):
     assert states[3] == orjson.loads(orjson.dumps({
         "seq": 3, "t": 0.003, "q_ref": V, "dq_ref": V, "q": V, "dq": V, "e": V, "s": V,
         "tau": V, "f_hat": None, "theta": None, "period": 0.001, "latency": 0.0002,
-        "compute": 0.00005, "late": False}))
+        "compute": 0.00005, "late": False, "approach": False}))
     assert log.channels["/drives/5/status"][0]["emcy"]["code"] == 0x2310
     assert log.channels["/events"][0]["message"] == "protective stop"
     assert [m["seq"] for m in log.channels["/can/frames"]] == [0, 1, 2]

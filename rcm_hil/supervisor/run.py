@@ -28,19 +28,26 @@ import yaml
 
 from drivers.master.errors import BootError, SdoError
 from drivers.master.network import DriveNetwork
-from drivers.transport.can_port import CanPort, channel_problem, interface_problem, open_port
+from drivers.transport.can_port import (
+    CanPort,
+    channel_problem,
+    interface_problem,
+    open_port,
+    periodic_echo_options,
+)
 from drivers.transport.local_carrier import ChannelError, MasterLock
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from drivers.transport.zenoh_session import open_session, socket_dir
-from rcm_hil.config.bench import BenchConfig
+from rcm_hil.config.bench import BenchConfig, periodic_sync
 from rcm_hil.config.convert import to_data
 from rcm_hil.config.errors import ConfigError
 from rcm_hil.config.faults import injected
 from rcm_hil.controllers.registry import build_controller
 from rcm_hil.hardware.cia402_system import Cia402System
 from rcm_hil.loop.control_loop import ControlLoop, LoopOutcome, StopSignal
-from rcm_hil.loop.pacer import LockstepPacer, RealtimePacer
+from rcm_hil.loop.pacer import BusSyncPacer, LockstepPacer, RealtimePacer
 from rcm_hil.loop.safety import StopCause
+from rcm_hil.loop.stats import SyncSummary
 from rcm_hil.model.nominal import NominalModel
 from rcm_hil.recording.output import check_output
 from rcm_hil.recording.reader import read_metadata
@@ -51,6 +58,8 @@ from rcm_hil.supervisor.processes import Child, spawn_rcm_hil
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive, watch_alive
 from rcm_hil.telemetry.messages import Event, fault_injected
 from rcm_hil.telemetry.publisher import TelemetryPublisher, telemetry_wait
+from rcm_hil.trajectories.approach import ApproachError, ApproachLimits, check_reachable
+from rcm_hil.trajectories.base import Trajectory
 from rcm_hil.trajectories.envelope import check_envelope
 from rcm_hil.trajectories.registry import build_trajectory
 
@@ -88,6 +97,8 @@ class RunReport:
     links_lost: dict[str, float] = dataclasses.field(default_factory=dict)
     # the recorder's run.end.missing record: it ended the file before the run's end
     recording_end_missing: dict[str, str] = dataclasses.field(default_factory=dict)
+    # the SYNC frames seen when the bus sent them by itself; None: the loop's burst SYNC
+    sync: SyncSummary | None = None
 
     @property
     def recording_missing(self) -> dict[str, int]:
@@ -127,6 +138,15 @@ class RunReport:
 def new_run_id(now: datetime) -> str:
     """A unique, key-expression-safe run id: UTC stamp and 6 random hex digits."""
     return f"{now:%Y%m%dT%H%M%SZ}-{secrets.token_hex(3)}"
+
+
+def check_approach(trajectory: Trajectory, limits: ApproachLimits) -> None:
+    """The approach can end at the trajectory's initial motion within its limits; else
+    ConfigError naming `approach` (bad input, before anything starts)."""
+    try:
+        check_reachable(trajectory.sample(0.0), limits)
+    except ApproachError as exc:
+        raise ConfigError("configuration", "approach", str(exc)) from None
 
 
 def run_channel(config: BenchConfig, run_id: str) -> str:
@@ -319,7 +339,9 @@ class _Run:
 
     def open_system(self) -> Cia402System:
         bus, clock = self.config.bus, self.config.clock
-        self.port = open_port(bus.interface, self.channel, bitrate=bus.bitrate)
+        periodic = periodic_sync(self.config)
+        echo = periodic_echo_options(bus.interface) if periodic else {}
+        self.port = open_port(bus.interface, self.channel, bitrate=bus.bitrate, **echo)
         deadline = (
             clock.lockstep_timeout
             if clock.mode == "lockstep"
@@ -336,7 +358,7 @@ class _Run:
         ]
         network = self.network = DriveNetwork(
             self.port, drives, clock.period, deadline=deadline,
-            bench_time=clock.mode == "lockstep",
+            bench_time=clock.mode == "lockstep", periodic_sync=periodic,
         )
         return Cia402System(
             network,
@@ -408,6 +430,7 @@ def run_bench(
     trajectory = build_trajectory(config.trajectory)  # a CSV file is read once, here
     check_envelope(trajectory, config.duration, config.envelope,
                    (config.safety.q_min, config.safety.q_max))
+    check_approach(trajectory, config.approach)
     load = check_bus_budget(config)
     bus = config.bus
     if (problem := interface_problem(bus.interface)) is not None:
@@ -452,19 +475,24 @@ def run_bench(
             config.faults.process_faults(), run.pids,
             lambda fault, t: run.telemetry.publish_event(t, fault_injected(fault.describe(), t)))
         model = NominalModel(config.model)
+        if system.network.periodic_sync:  # the bus's SYNC paces the loop
+            pacer = BusSyncPacer(system.network)
+        elif config.clock.mode == "lockstep":
+            pacer = LockstepPacer()
+        else:
+            pacer = RealtimePacer(config.clock.period)
         loop = ControlLoop(
             system,
             build_controller(config.controller, model),
             trajectory,
             config.safety,
-            LockstepPacer()
-            if config.clock.mode == "lockstep"
-            else RealtimePacer(config.clock.period),
+            pacer,
             config.clock.period,
             config.duration,
             run.telemetry,
             progress,
             process_faults if config.faults.process_faults() else None,
+            config.approach,
         )
         network = system.network
         loop.record_network_log(0.0, network.log)  # the state changes of boot and enable
@@ -475,7 +503,8 @@ def run_bench(
             system.protective_stop(STOP_WAIT_S)
         else:
             system.shut_down(STOP_WAIT_S)
-        loop.record_network_log(outcome.bench_time, network.log)  # the stop's state changes
+        # the stop's state changes, after the approach and the tracking
+        loop.record_network_log(outcome.bench_time + outcome.approach_time, network.log)
         for role, at in run.links_lost.items():
             run.event("warning", "link lost",
                       f"the {role}'s Zenoh link was lost at bench time {at:.3f} s, its process "
@@ -496,10 +525,14 @@ def run_bench(
         faults = injected(run.port) if config.faults.active and run.port is not None else None
         if system is not None:
             system.close()
-        run.stop_children(outcome.bench_time if outcome is not None else 0.0, faults)
+        run.stop_children(outcome.bench_time + outcome.approach_time
+                          if outcome is not None else 0.0, faults)
         for signum, handler in previous.items():
             signal.signal(signum, handler)
         bus_stats = getattr(run.port.bus, "stats", None) if run.port is not None else None
+        network = run.network
+        sync = SyncSummary.of(network.sync_times) \
+            if network is not None and network.periodic_sync else None
         run.close()
     if crashed:
         failure = "; ".join([failure or "run ended early", *crashed])
@@ -517,4 +550,5 @@ def run_bench(
         run.run_id, run.channel, mcap_path, outcome, failure, wall, bus_stats, load, run.pids,
         metadata.get(LOSS_METADATA, {}), cpu, injections, dict(run.links_lost),
         metadata.get(LOST_METADATA, {}) if outcome is not None and failure is None else {},
+        sync,
     )

@@ -59,6 +59,21 @@ def _reaction(outcome: LoopOutcome, config: BenchConfig) -> str:
             f"{fault.kind} on node {fault.node} ({outcome.stop.kind})")
 
 
+def _sync_line(report: RunReport, config: BenchConfig) -> str:
+    """Which SYNC ran: the bus's own (with the period of the SYNC frames seen) or the loop's."""
+    sync = report.sync
+    if sync is None:
+        paced = "lockstep, at the emulator's pace" if config.clock.mode == "lockstep" \
+            else "paced on the monotonic clock"
+        return f"  SYNC: burst, sent by the control loop with its RPDOs, timed in Python ({paced})"
+    period = sync.period
+    kernel = " (the kernel's broadcast manager)" if config.bus.interface == "socketcan" else ""
+    return (f"  SYNC: periodic, sent by the bus itself{kernel}; the loop synchronised on the "
+            f"{sync.frames} SYNC frames it saw: period (ms) p50 {_ms(period.p50)}, p99 "
+            f"{_ms(period.p99)}, max {_ms(period.max)}, min {_ms(sync.min)}, mean "
+            f"{_ms(sync.mean)}")
+
+
 def format_summary(report: RunReport, config: BenchConfig) -> str:
     """A plain-text summary between two lines that say how the run ended: tracking error per
     joint, timing, CAN, faults, the MCAP path."""
@@ -70,11 +85,19 @@ def format_summary(report: RunReport, config: BenchConfig) -> str:
     outcome = report.outcome
     if outcome is not None:
         loop_wall = outcome.wall_time
-        speed = outcome.bench_time / loop_wall if loop_wall > 0 else 0.0
+        looped = outcome.bench_time + outcome.approach_time  # the loop's wall time ran both
+        speed = looped / loop_wall if loop_wall > 0 else 0.0
         lines.append(
             f"  {outcome.cycles} cycles = {outcome.bench_time:.3f} s bench time in "
             f"{loop_wall:.2f} s wall ({speed:.2f}x real time); whole run {report.wall_time:.2f} s"
         )
+        if outcome.approach_peak_speed is not None:
+            peak = ", ".join(f"{v:.3g} {u}/s" for v, u in
+                             zip(outcome.approach_peak_speed, _UNITS, strict=True))
+            lines.append(
+                f"  approach to the first point: {outcome.approach_cycles} cycles = "
+                f"{outcome.approach_time:.3f} s before tracking (not in the duration or the "
+                f"errors), peak measured speed {peak}")
         lines.append("")
         lines.append(f"  {'joint':<8}{'RMS error':>14}{'max error':>14}")
         for joint, errors, unit in zip(config.joints, outcome.errors, _UNITS, strict=True):
@@ -95,14 +118,16 @@ def format_summary(report: RunReport, config: BenchConfig) -> str:
             f"  late cycles {timing.late}, missing TPDO samples {timing.missing_samples}, "
             f"clamped commands {outcome.clamped}, warnings {outcome.warnings}"
         )
-        if config.clock.mode == "realtime" and timing.late > REALTIME_LATE_LIMIT * outcome.cycles:
+        # timing counts every cycle the loop ran, the approach's too
+        if config.clock.mode == "realtime" and timing.late > REALTIME_LATE_LIMIT * timing.cycles:
             lines.append(
-                f"  NOT REALTIME: {timing.late / max(outcome.cycles, 1):.1%} of the cycles were "
+                f"  NOT REALTIME: {timing.late / max(timing.cycles, 1):.1%} of the cycles were "
                 f"late (more than {REALTIME_LATE_LIMIT:.0%}): this machine did not keep the "
                 f"{config.clock.period * 1e3:g} ms period, so these are not realtime figures "
                 f"(a lockstep run gives the controller's own)"
             )
     lines.append("")
+    lines.append(_sync_line(report, config))
     stats = report.bus_stats
     lines.append(f"  CAN: bus load {report.bus_load:.1%} of the period computed from the "
                  f"configuration (worst-case stuffing)")

@@ -17,27 +17,36 @@ from rcm_hil.model.nominal import NominalModel
 
 @dataclass(frozen=True, slots=True)
 class PidParams:
-    """PID gains. Table II has none. Joints 5, 6: K_p = A·λ, K_d = A, the linear part of the
-    sliding-mode laws (A = 20, λ = 10). Joint 7 carries N²J_m ≈ 95 kg of reflected motor
-    inertia, which those gains leave at a damping ratio of 0.07; its gains give the same
-    ≈ 10 rad/s bandwidth on 96 kg (K_p = Mω², K_d = 2ζMω with ζ ≈ 0.6). K_i = 2·K_p."""
+    """PID gains placed on the nominal model (the paper's Table II has none for a PID).
+
+    Each joint i is taken as the decoupled double integrator M̂ᵢᵢ q̈ = τ of the nominal model
+    at the plant's start pose q = (0, 0, 0.1 m): M̂ᵢᵢ includes the reflected motor inertia
+    N²J_m (docs/rcm_model.md), 1.0652 kg·m², 0.83436 kg·m², 95.595 kg. With the PID the error
+    obeys M̂ᵢᵢ s³ + K_d s² + K_p s + K_i = 0; all three poles at −p (critically damped, no
+    integral pole left slow to creep) give K_p = 3M̂ᵢᵢp², K_i = M̂ᵢᵢp³, K_d = 3M̂ᵢᵢp.
+    p gives the error dynamics the bandwidth of the sliding surface of Table II: s = ė + λe
+    filters s into e through 1/(s + λ), −3 dB at λ = 10 rad/s; a triple pole 1/(1 + s/p)³ is
+    −3 dB at λ for p = λ/√(2^(1/3) − 1) = 19.615 rad/s (a triple pole at λ itself would halve
+    the bandwidth). The derivative low-pass sits a decade above: T_f = 1/(10p) = 5.0982 ms.
+    Gravity is left to the integrator (no model term), as a plain PID.
+    tests/rcm_hil/controllers/test_pid_tuning.py recomputes these numbers from the model."""
 
     TYPE: ClassVar[str] = "pid"
 
     kp: tuple[float, ...] = field(
-        default=(200.0, 200.0, 9600.0),
+        default=(1229.4, 963.02, 110340.0),
         metadata={"doc": "proportional gain: N·m/rad (5, 6), N/m (7)", "min": 0.0},
     )
     ki: tuple[float, ...] = field(
-        default=(400.0, 400.0, 19200.0),
+        default=(8038.0, 6296.4, 721390.0),
         metadata={"doc": "integral gain: N·m/(rad·s) (5, 6), N/(m·s) (7)", "min": 0.0},
     )
     kd: tuple[float, ...] = field(
-        default=(20.0, 20.0, 1200.0),
+        default=(62.678, 49.097, 5625.2),
         metadata={"doc": "derivative gain: N·m·s/rad (5, 6), N·s/m (7)", "min": 0.0},
     )
     derivative_filter: float = field(
-        default=0.005,
+        default=0.0050982,
         metadata={"doc": "time constant T_f of the derivative low-pass, s (0: unfiltered)",
                   "min": 0.0},
     )

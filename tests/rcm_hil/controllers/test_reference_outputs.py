@@ -6,6 +6,7 @@ closed form; the rewrite must compute the same control law, so every value has t
 an exact zero (joint 7's PID integral ends at −8e-20 rad·s): no relative bound exists there.
 """
 
+import dataclasses
 import math
 
 import pytest
@@ -44,13 +45,18 @@ def _inputs(k: int) -> tuple[float, Setpoint, Measurement]:
 
 
 NOMINAL = NominalModel(ModelParams())
+# The gains the literals were printed with (the first version's defaults): this test pins the
+# control law, not the defaults (test_pid_tuning.py checks those).
+FROZEN_PID = PidParams(kp=(200.0, 200.0, 9600.0), ki=(400.0, 400.0, 19200.0),
+                       kd=(20.0, 20.0, 1200.0), derivative_filter=0.005)
 MISMATCHED = NominalModel(ModelParams(mass_scale=0.8, viscous=(0.5, 0.4, 3.0)))
 
 
 def _controller(case: str):
     return {
-        "pid": lambda: PidController(PidParams(), NOMINAL),
-        "pid_gravity": lambda: PidController(PidParams(gravity_compensation=True), MISMATCHED),
+        "pid": lambda: PidController(FROZEN_PID, NOMINAL),
+        "pid_gravity": lambda: PidController(
+            dataclasses.replace(FROZEN_PID, gravity_compensation=True), MISMATCHED),
         "smc": lambda: SlidingModeController(SmcParams(), NOMINAL),
         "smc_sgn_desired": lambda: SlidingModeController(
             SmcParams(switching="sgn", gravity_at="desired"), MISMATCHED),

@@ -184,7 +184,7 @@ def test_a_tracking_plant_gives_zero_error():
 
 
 def test_commands_beyond_the_torque_limit_are_clamped_and_counted():
-    # q 0.05 rad above the reference on joint 5: the PID asks for ≈ −10 N·m, 2 N·m is allowed.
+    # q 0.05 rad above the reference on joint 5: the PID asks for ≈ −61 N·m, 2 N·m is allowed.
     limits = SafetyLimits(tau_max=(2.0, 60.0, 300.0))
     outcome, hardware, telemetry = run_loop(Script(q_offset=(0.05, 0.0, 0.0)), 0.01, limits)
     assert outcome.stop is None

@@ -29,7 +29,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         help="start the emulator also on a non-virtual bus (e.g. vcan0)")
     parser.add_argument("--clock", choices=("realtime", "lockstep"))
     parser.add_argument("--duration", type=float, metavar="S", help="run length, s")
-    parser.add_argument("--controller", metavar="NAME", help="pid, smc or fsmcc")
+    parser.add_argument("--controller", metavar="NAME",
+                        help="pid, smc, fsmcc or a controller another package declares "
+                             "(entry-point group rcm_hil.controllers)")
     parser.add_argument("--trajectory", metavar="NAME", help="sinusoid, multisine, quintic, …")
     parser.add_argument("--out", type=Path, metavar="PATH", help="MCAP file (default: logs/…)")
     parser.add_argument("--faults", metavar="NAME",

@@ -3,7 +3,9 @@
 Rules (docs/conventions.md): an unknown key, a missing key, a wrong type, a value outside the
 field's `metadata` "min"/"max" or a non-finite number is a `ConfigError` naming the source file,
 the key path and the reason. A field typed as a union of dataclasses is a component written
-`{type: <TYPE>, params: {...}}`, where TYPE is the dataclass's `TYPE` class variable. A mapping
+`{type: <TYPE>, params: {...}}`, where TYPE is the dataclass's `TYPE` class variable; an
+`Annotated[..., Members(load)]` field is such a union of the dataclasses `load()` gives when the
+configuration is read (the controllers the entry points declare). A mapping
 `{include: <file>}` reads that file (relative to the including one) in its place, and errors
 inside it name that file; `{include: <file>, set: {key.path: value}}` also changes values of it.
 """
@@ -13,7 +15,7 @@ import math
 import types
 import typing
 from collections.abc import Mapping
-from typing import Any, Literal, Union, get_args, get_origin, get_type_hints
+from typing import Annotated, Any, Literal, Union, get_args, get_origin, get_type_hints
 
 from rcm_hil.config.errors import ConfigError
 
@@ -28,6 +30,14 @@ def _join(path: str, key: str | int) -> str:
 
 def _describe(value: Any) -> str:
     return f"{type(value).__name__} {value!r}" if not isinstance(value, dict) else "a mapping"
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class Members:
+    """`Annotated` metadata of a union field whose member dataclasses are known only when a
+    configuration is read: `load()` gives them (it may raise a `ConfigError`)."""
+
+    load: typing.Callable[[], tuple[type, ...]]
 
 
 Include = typing.Callable[[str, str], tuple[Any, str]]
@@ -46,6 +56,12 @@ class _Converter:
         if (inclusion := self.included(value, path)) is not None:
             return inclusion[0].convert(tp, inclusion[1], path, meta)
         origin = get_origin(tp)
+        if origin is Annotated:
+            base, *extras = get_args(tp)
+            members = [x for x in extras if isinstance(x, Members)]
+            if members:
+                return self.component(members[0].load(), value, path)
+            return self.convert(base, value, path, meta)
         if dataclasses.is_dataclass(tp):
             return self.dataclass(tp, value, path)
         if origin in (Union, types.UnionType):
@@ -110,7 +126,11 @@ class _Converter:
             return self.convert(members[0], value, path, meta)
         if not all(dataclasses.is_dataclass(m) for m in members):
             raise TypeError(f"unsupported union {tp!r} at {path}")
-        by_type = {m.TYPE: m for m in members}
+        return self.component(members, value, path)
+
+    def component(self, members: typing.Sequence[type], value: Any, path: str) -> Any:
+        """The one of the `members` dataclasses that {type: TYPE, params: {...}} names."""
+        by_type = {m.TYPE: m for m in members}  # type: ignore[attr-defined]
         if not isinstance(value, dict):
             self.fail(path, f"expected {{type: ..., params: {{...}}}}, got {_describe(value)}")
         extra = set(value) - {"type", "params"}
@@ -151,7 +171,7 @@ class _Converter:
         if unknown:
             known = ", ".join(fields)
             self.fail(_join(path, str(unknown[0])), f"unknown key (known keys: {known})")
-        hints = get_type_hints(cls)
+        hints = get_type_hints(cls, include_extras=True)
         kwargs = {}
         for name, field in fields.items():
             if name in value:

@@ -107,6 +107,7 @@ class FsmccState:
 class FuzzySlidingModeController:
     """Eqs. 10–12 with the signs derived in this module's docstring."""
 
+    Params = FsmccParams  # what the registry reads from the entry point
     __slots__ = (
         "_a", "_bound", "_centres", "_delta", "_gamma", "_gravity_at_setpoint", "_lam", "_w",
         "_width", "model", "params",

@@ -76,6 +76,7 @@ class PidState:
 class PidController:
     """The PID baseline."""
 
+    Params = PidParams  # what the registry reads from the entry point
     __slots__ = ("_kd", "_ki", "_kp", "_tau_max", "model", "params")
 
     def __init__(self, params: PidParams, model: NominalModel) -> None:

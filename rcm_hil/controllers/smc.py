@@ -56,6 +56,7 @@ class SmcParams:
 class SlidingModeController:
     """Eq. 6; stateless, so its state is None."""
 
+    Params = SmcParams  # what the registry reads from the entry point
     __slots__ = ("_a", "_delta", "_gravity_at_setpoint", "_k", "_lam", "model", "params")
 
     def __init__(self, params: SmcParams, model: NominalModel) -> None:

@@ -54,7 +54,7 @@ CHANNEL = "bench"
 PERIOD = 0.001  # s
 TARGET = 0.25  # cores
 V = (0.123456789, -0.987654321, 0.0421)
-STATE = ControllerState(V, V, V, V, V, V, V, V, ((0.1,) * 7,) * 2, 0.001, 0.00021, 0.000047,
+STATE = ControllerState(V, V, V, V, V, V, V, V, V, ((0.1,) * 7,) * 2, 0.001, 0.00021, 0.000047,
                         False)
 TRUTH = PlantTruth(V, V, V, V)
 SYNC_RPDOS = [can.Message(arbitration_id=0x080, is_extended_id=False, dlc=0)] + [

@@ -63,9 +63,15 @@ def _error(analysis: RunAnalysis) -> bytes:
 
 def _torque(analysis: RunAnalysis) -> bytes:
     series, colour = analysis.series.control, controller_colour(analysis.info.controller)
-    figure, axes = stacked(3, f"commanded torque and force — {analysis.info.title}")
+    actual = series.tau_actual
+    what = "commanded and actual (drive)" if actual is not None else "commanded"
+    figure, axes = stacked(3, f"{what} torque and force — {analysis.info.title}")
     for joint, ax in enumerate(axes):
-        ax.plot(series.t, series.tau[:, joint], color=colour, linewidth=0.6)
+        ax.plot(series.t, series.tau[:, joint], color=colour, linewidth=0.6, label="command")
+        if actual is not None:
+            ax.plot(series.t, actual[:, joint], color=TRUTH, linewidth=0.6, linestyle="--",
+                    label="torque actual 0x6077")
+            ax.legend(loc="upper right", fontsize="small")
         ax.set_ylabel(f"τ{joint + 5} ({TORQUE[joint]})")
     mark_skip(axes, analysis.series.skip)
     return png(figure)

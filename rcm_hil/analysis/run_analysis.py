@@ -18,7 +18,7 @@ from rcm_hil.analysis.metric_table import (
     Metric,
     per_joint,
 )
-from rcm_hil.analysis.metrics import tracking_metrics
+from rcm_hil.analysis.metrics import max_abs, rms, tracking_metrics
 from rcm_hil.analysis.series import (
     CONTROLLER_TOPIC,
     ControlSeries,
@@ -160,6 +160,20 @@ def _tracking(series: ControlSeries) -> list[Metric]:
                    m.high_pass_torque_rms),
         *per_joint("effort", "rms_torque", "RMS torque", TORQUE, m.rms_torque),
         *per_joint("effort", "peak_torque", "peak torque", TORQUE, m.peak_torque),
+        *_actual_torque(series),
+    ]
+
+
+def _actual_torque(series: ControlSeries) -> list[Metric]:
+    """What the drives report they produced (0x6077), beside what was commanded."""
+    if series.tau_actual is None:
+        return []
+    actual = series.tau_actual
+    return [
+        *per_joint("effort", "rms_torque_actual", "RMS torque actual (drive)", TORQUE,
+                   rms(actual)),
+        *per_joint("effort", "peak_torque_actual", "peak torque actual (drive)", TORQUE,
+                   max_abs(actual)),
     ]
 
 

@@ -19,9 +19,11 @@ class ControlSeries:
     """One row per control cycle, in bench-time order.
 
     t: bench time (s); q, q_ref (rad, rad, m), dq, dq_ref (rad/s, rad/s, m/s), tau (N·m,
-    N·m, N): (N, 3); f_hat: FSMCC's friction estimate (N, 3) N·m, N·m, N, and theta its
-    adaptive consequents (N, joints, rules), ``None`` under other controllers; period,
-    latency (NaN: a TPDO missing at the deadline), compute: s; late: bool.
+    N·m, N): (N, 3); tau_actual: the torque the drives report at each cycle's SYNC (N, 3),
+    ``None`` in a recording from before the bench recorded it; f_hat: FSMCC's friction
+    estimate (N, 3) N·m, N·m, N, and theta its adaptive consequents (N, joints, rules),
+    ``None`` under other controllers; period, latency (NaN: a TPDO missing at the deadline),
+    compute: s; late: bool.
     """
 
     t: np.ndarray
@@ -30,6 +32,7 @@ class ControlSeries:
     dq: np.ndarray
     dq_ref: np.ndarray
     tau: np.ndarray
+    tau_actual: np.ndarray | None
     f_hat: np.ndarray | None
     theta: np.ndarray | None
     period: np.ndarray
@@ -65,7 +68,8 @@ def control_series(run: RunData) -> ControlSeries:
     late = state.fields.get("late")
     series = ControlSeries(
         t=state["t"], **{name: state[name] for name in _VECTORS},
-        f_hat=_optional(state, "f_hat", 2), theta=_optional(state, "theta", 3),
+        tau_actual=_optional(state, "tau_actual", 2), f_hat=_optional(state, "f_hat", 2),
+        theta=_optional(state, "theta", 3),
         period=_scalars(state, "period"), latency=_scalars(state, "latency"),
         compute=_scalars(state, "compute"),
         late=late if late is not None and late.dtype == bool else np.zeros(len(state), bool),
@@ -83,7 +87,8 @@ def _scalars(state: TopicArrays, name: str) -> np.ndarray:
 
 
 def _optional(state: TopicArrays, name: str, ndim: int) -> np.ndarray | None:
-    """A field only some controllers fill (FSMCC's): ``None`` when absent or ``null``."""
+    """A field only some controllers (FSMCC's) or recordings fill: ``None`` when absent or
+    ``null``."""
     if name not in state:
         return None
     values = state[name]

@@ -6,6 +6,7 @@ between the controller's joint quantities and the wire's units in one place.
 
 from dataclasses import dataclass
 
+from drivers.cia402.states import Statusword
 from drivers.master.drive import Identity
 from drivers.master.network import CycleResult, DriveNetwork
 from rcm_hil.controllers.base import Measurement, Vec3
@@ -13,6 +14,7 @@ from rcm_hil.hardware.transmission import (
     TransmissionParams,
     counts_to_position,
     joint_torque_to_permille,
+    permille_to_joint_torque,
     position_to_counts,
     wire_velocity_to_joint,
 )
@@ -20,10 +22,15 @@ from rcm_hil.hardware.transmission import (
 
 @dataclass(frozen=True, slots=True)
 class HardwareSample:
-    """What one exchange brought back: the joint measurement and the network's raw result."""
+    """What one exchange brought back: the joint measurement, the torque the drives report
+    (torque actual 0x6077 through the transmissions: N·m, N·m, N), per joint whether its drive
+    limits its torque (statusword bit 11, internal limit active), and the network's raw
+    result."""
 
     measurement: Measurement
     result: CycleResult
+    tau_actual: Vec3
+    torque_limited: tuple[bool, bool, bool]
 
 
 class Cia402System:
@@ -66,7 +73,15 @@ class Cia402System:
             wire_velocity_to_joint(s1.velocity, tx[1]),
             wire_velocity_to_joint(s2.velocity, tx[2]),
         )
-        return HardwareSample(Measurement(q, dq), result)
+        tau_actual = (
+            permille_to_joint_torque(s0.torque, tx[0]),
+            permille_to_joint_torque(s1.torque, tx[1]),
+            permille_to_joint_torque(s2.torque, tx[2]),
+        )
+        limited = tuple(bool((s.statusword or 0) & Statusword.INTERNAL_LIMIT)
+                        for s in result.samples)
+        return HardwareSample(Measurement(q, dq), result, tau_actual,
+                              limited)  # type: ignore[arg-type]
 
     def protective_stop(self, wait: float) -> bool:
         """Quick stop every drive, then disable; whether all confirmed within `wait` s each."""

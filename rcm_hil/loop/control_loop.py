@@ -24,6 +24,7 @@ from drivers.master.events import (
     NetworkEvent,
     PowerStateChanged,
 )
+from drivers.master.network import CycleResult
 from rcm_hil.controllers.base import Controller
 from rcm_hil.hardware.cia402_system import Cia402System
 from rcm_hil.loop.pacer import Pacer
@@ -64,6 +65,8 @@ class LoopOutcome:
     # Bench time of the cycle that latched the stop, s, on the recording's clock ((SYNC
     # number − 1) · period, which counts the enable cycles before tracking began too).
     stopped_at: float | None = None
+    # Per joint, the cycles whose sample had the drive limiting its torque (statusword bit 11).
+    torque_limited: tuple[int, int, int] = (0, 0, 0)
 
 
 class StopSignal:
@@ -165,6 +168,17 @@ class ControlLoop:
             DriveStatus(node, state.value if state else "unknown", drive.statusword or 0, text),
         )
 
+    def _torque_limit_changed(self, t: float, result: CycleResult,
+                              before: Sequence[bool], now: Sequence[bool]) -> None:
+        """An event per drive that starts or stops limiting its torque (statusword bit 11)."""
+        for sample, was, limited in zip(result.samples, before, now, strict=True):
+            if limited and not was:
+                self._event(t, "warning", "torque limited", f"node {sample.node}: the drive "
+                            "limits its torque (statusword bit 11, internal limit active)")
+            elif was and not limited:
+                self._event(t, "info", "torque limit cleared",
+                            f"node {sample.node}: internal limit no longer active")
+
     def run(self, stop: StopSignal) -> LoopOutcome:
         """Cycle until the duration is done or a stop is latched; the drives are left as they
         were at the last cycle (the caller stops or shuts them down)."""
@@ -177,6 +191,7 @@ class ControlLoop:
         sum_e2 = [0.0, 0.0, 0.0]
         max_e = [0.0, 0.0, 0.0]
         clamped_cycles = 0
+        limited, limited_cycles = (False, False, False), [0, 0, 0]
         cause: StopCause | None = None
         stopped_at: float | None = None
         previous_start: float | None = None
@@ -195,6 +210,11 @@ class ControlLoop:
                 self.on_cycle(t)
             if result.events:
                 cause = self.record_events(t, result.events)
+            if sample.torque_limited != limited:
+                self._torque_limit_changed(t, result, limited, sample.torque_limited)
+                limited = sample.torque_limited
+            if any(limited):
+                limited_cycles = [n + d for n, d in zip(limited_cycles, limited, strict=True)]
             for s in result.samples:
                 if s.misses >= limits.max_consecutive_missing:
                     cause = cause or StopCause(
@@ -228,6 +248,7 @@ class ControlLoop:
                     e,
                     internals.s,
                     command,
+                    sample.tau_actual,
                     internals.f_hat,
                     internals.theta,
                     cycle_period or 0.0,
@@ -261,4 +282,5 @@ class ControlLoop:
             self.warnings,
             self.events,
             stopped_at,
+            tuple(limited_cycles),  # type: ignore[arg-type]
         )

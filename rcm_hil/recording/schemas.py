@@ -40,6 +40,8 @@ CONTROLLER_STATE = _object("rcm_hil.ControllerState", "one control cycle", {
     "e": _vec3("tracking error q - q_ref, rad, rad, m"),
     "s": _vec3("sliding variable"),
     "tau": _vec3("commanded torque/force, N·m, N·m, N"),
+    "tau_actual": _vec3("torque/force the drives report (0x6077 torque actual at this SYNC), "
+                        "N·m, N·m, N"),
     "f_hat": _nullable(_vec3("friction estimate (FSMCC), N·m, N·m, N")),
     "theta": {"type": ["array", "null"], "items": {"type": "array", "items": {"type": "number"}},
               "description": "adaptive fuzzy consequents per compensated joint (FSMCC)"},

@@ -95,6 +95,9 @@ def format_summary(report: RunReport, config: BenchConfig) -> str:
             f"  late cycles {timing.late}, missing TPDO samples {timing.missing_samples}, "
             f"clamped commands {outcome.clamped}, warnings {outcome.warnings}"
         )
+        limited = ", ".join(f"{joint.name} {n}" for joint, n in zip(
+            config.joints, outcome.torque_limited, strict=True))
+        lines.append(f"  drive torque limit (statusword bit 11), cycles: {limited}")
         if config.clock.mode == "realtime" and timing.late > REALTIME_LATE_LIMIT * outcome.cycles:
             lines.append(
                 f"  NOT REALTIME: {timing.late / max(outcome.cycles, 1):.1%} of the cycles were "

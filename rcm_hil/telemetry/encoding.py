@@ -27,7 +27,8 @@ def encode_controller_state(seq: int, t: float, state: ControllerState) -> bytes
     return orjson.dumps({
         "seq": seq, "t": t,
         "q_ref": state.q_ref, "dq_ref": state.dq_ref, "q": state.q, "dq": state.dq,
-        "e": state.e, "s": state.s, "tau": state.tau, "f_hat": state.f_hat,
+        "e": state.e, "s": state.s, "tau": state.tau,
+        "tau_actual": state.tau_actual, "f_hat": state.f_hat,
         "theta": state.theta, "period": state.period, "latency": state.latency,
         "compute": state.compute, "late": state.late,
     })

@@ -20,8 +20,10 @@ class ControllerState:
     """One control cycle as the controller saw it.
 
     q_ref, dq_ref: setpoint; q, dq: measurement; e = q − q_ref; s: sliding variable;
-    tau: commanded joint torque/force; f_hat: friction estimate (FSMCC only, else ``None``);
-    theta: adaptive fuzzy consequents per compensated joint (FSMCC only, else ``None``);
+    tau: commanded joint torque/force; tau_actual: the torque the drives report for this SYNC
+    (torque actual 0x6077 through the transmissions); f_hat: friction estimate (FSMCC only,
+    else ``None``); theta: adaptive fuzzy consequents per compensated joint (FSMCC only, else
+    ``None``);
     period: time since the previous cycle (s); latency: SYNC → last TPDO (s), ``None`` when a
     TPDO was missing at the deadline; compute: control law time (s); late: the cycle missed its
     deadline.
@@ -34,6 +36,7 @@ class ControllerState:
     e: Vec3
     s: Vec3
     tau: Vec3
+    tau_actual: Vec3
     f_hat: Vec3 | None
     theta: tuple[tuple[float, ...], ...] | None
     period: float

@@ -15,6 +15,9 @@ import orjson
 from rcm_hil.recording.reader import read_run
 
 TIMING_FIELDS = ("period", "latency", "compute", "late")
+# /controller/state fields recorded since the golden capture below: left out of comparisons
+# with it (the fields it has must still be equal).
+LATER_FIELDS = ("tau_actual",)
 # /controller/state of `rcm-hil run --bus virtual --clock lockstep --duration 5 --controller
 # fsmcc` without its timing fields, captured from main at ccf8bb1.
 GOLDEN = Path(__file__).with_name("data") / "lockstep_fsmcc_5s_controller_state.json.gz"
@@ -27,7 +30,8 @@ def golden_values() -> list[dict]:
 def state_values(path: Path) -> list[dict]:
     """The /controller/state messages of a recording without their timing fields."""
     states = read_run(path).channels["/controller/state"]
-    return [{k: v for k, v in m.items() if k not in TIMING_FIELDS} for m in states]
+    return [{k: v for k, v in m.items() if k not in TIMING_FIELDS + LATER_FIELDS}
+            for m in states]
 
 
 def rcm_hil(*args: str, timeout: float = 120.0) -> subprocess.CompletedProcess:

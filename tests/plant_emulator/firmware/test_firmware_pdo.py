@@ -88,6 +88,25 @@ def test_rpdo_applied_on_sync_and_tpdos_answer() -> None:
                       Frame(0x285, bytes.fromhex("3712FA00"))]  # torque actual 250 ‰
 
 
+def test_a_command_clamped_to_max_torque_sets_bit_11_in_the_tpdo2_it_answers() -> None:
+    drive = booted_drive()
+    remap_bench_pdos(drive)
+    enable(drive)
+    assert write_u16(drive, 0x6072, 0, 1500) is None
+    nmt(drive, NmtCommand.START)
+    drive.on_frame(rpdo1(drive, 0x0F, 1800), 0.0)  # 0x0708 ‰, beyond 0x6072 = 0x05DC
+    assert drive.on_sync(0.001, AT_REST) == [
+        Frame(0x185, bytes(8)),
+        Frame(0x285, bytes.fromhex("371A0000"))]  # 0x1A37: bit 11, internal limit active
+    assert drive.torque_command == 1500 * 200e-6
+    drive.on_frame(rpdo1(drive, 0x0F, -1400), 0.001)  # within the limit: the bit clears
+    sensed = AxisSensors(encoder_counts=0, motor_velocity=0.0, motor_torque=1500 * 200e-6)
+    assert drive.on_sync(0.002, sensed) == [
+        Frame(0x185, bytes(8)),
+        Frame(0x285, bytes.fromhex("3712DC05"))]  # torque actual 1500 ‰ of the last period
+    assert drive.torque_command == -1400 * 200e-6
+
+
 def test_no_pdo_outside_operational() -> None:
     drive = booted_drive()
     remap_bench_pdos(drive)

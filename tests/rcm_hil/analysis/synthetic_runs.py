@@ -72,13 +72,15 @@ def states(t: np.ndarray, q: np.ndarray, q_ref: np.ndarray, tau: np.ndarray,
            dq: np.ndarray | None = None, dq_ref: np.ndarray | None = None,
            f_hat: np.ndarray | None = None, latency: Sequence[float | None] | None = None,
            late: Sequence[bool] | None = None, period: Sequence[float] | None = None,
-           ) -> list[dict]:
-    """``/controller/state`` messages of the given (N, 3) arrays (zeros where not given)."""
+           tau_actual: np.ndarray | None = None) -> list[dict]:
+    """``/controller/state`` messages of the given (N, 3) arrays (zeros where not given;
+    without ``tau_actual`` the messages have no such field, as recordings before it)."""
     n = len(t)
     zeros = np.zeros((n, 3))
     dq = zeros if dq is None else dq
     dq_ref = zeros if dq_ref is None else dq_ref
     return [{
+        **({} if tau_actual is None else {"tau_actual": tau_actual[k].tolist()}),
         "seq": k, "t": float(t[k]), "q_ref": q_ref[k].tolist(), "dq_ref": dq_ref[k].tolist(),
         "q": q[k].tolist(), "dq": dq[k].tolist(), "e": (q[k] - q_ref[k]).tolist(),
         "s": zeros[k].tolist(), "tau": tau[k].tolist(),

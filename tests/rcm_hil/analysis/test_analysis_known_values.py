@@ -26,6 +26,7 @@ SLOW = range(500, 520)  # 20 cycles of 3 ms
 FRICTION_OFFSET = 0.5  # N·m, F̂ − F on joint 5
 TRUTH_GAPS = range(0, N, 10)  # cycles the truth has no sample for
 LOST_FRAMES = 5
+ACTUAL_SHARE = np.array([0.9, 1.0, 0.5])  # the torque the drives report, of the command
 BITRATE = 1_000_000
 
 
@@ -48,7 +49,8 @@ def _run_topics():
     period[0] = 0.0
     controller = states(T, q, q_ref, tau, dq=dq, dq_ref=dq_ref, f_hat=f_hat,
                         latency=[None if k in NO_TPDO else 2e-4 for k in range(N)],
-                        late=[k in LATE for k in range(N)], period=period)
+                        late=[k in LATE for k in range(N)], period=period,
+                        tau_actual=tau * ACTUAL_SHARE)
     truth = [{"seq": k, "t": float(T[k]), "q": q[k].tolist(), "dq": dq[k].tolist(),
               "friction": friction[k].tolist(), "motor_torque": tau[k].tolist()}
              for k in range(N) if k not in TRUTH_GAPS]
@@ -120,6 +122,26 @@ def test_a_sine_torque_has_total_variation_4af_and_rms_a_over_root_two(analysis)
     assert value(analysis, "peak_torque.j5") == pytest.approx(B, rel=1e-9)
     assert value(analysis, "chattering.j7") == 0.0 == value(analysis, "hp_torque_rms.j7")
     assert value(analysis, "rms_torque.j7") == pytest.approx(7.0)
+
+
+def test_the_torque_the_drives_report_has_its_own_rms_and_peak(analysis):
+    assert value(analysis, "rms_torque_actual.j5") == pytest.approx(0.9 * B / math.sqrt(2),
+                                                                    rel=1e-9)
+    assert value(analysis, "peak_torque_actual.j6") == pytest.approx(K, rel=1e-12)
+    assert value(analysis, "peak_torque_actual.j7") == pytest.approx(3.5, rel=1e-12)
+    assert value(analysis, "rms_torque_actual.j7") == pytest.approx(3.5, rel=1e-12)
+    np.testing.assert_allclose(analysis.series.control.tau_actual[:, 0],
+                               0.9 * analysis.series.control.tau[:, 0])
+
+
+def test_a_recording_without_torque_actual_has_no_such_metric(tmp_path):
+    q = np.zeros((10, 3))
+    path = write_mcap(tmp_path / "old.mcap", {"/controller/state": states(
+        T[:10], q, q, np.ones((10, 3)))}, run_metadata())
+    old = analyze_run(load_run(path))
+    assert old.series.control.tau_actual is None
+    assert old.value("peak_torque_actual.j5") is None
+    assert old.value("peak_torque.j5") == 1.0
 
 
 def test_the_tip_error_is_the_chord_of_the_tip_circle_in_mm(analysis):

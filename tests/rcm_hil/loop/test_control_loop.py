@@ -58,6 +58,8 @@ class Script:
     q_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)  # measured q − q_ref
     q_override: dict[int, tuple[float, float, float]] = field(default_factory=dict)
     on_exchange: dict[int, object] = field(default_factory=dict)  # k → callable()
+    torque_actual: tuple[float, float, float] = (0.0, 0.0, 0.0)  # what the drives report
+    torque_limited: dict[int, tuple[bool, bool, bool]] = field(default_factory=dict)
 
 
 class FakeHardware:
@@ -95,7 +97,8 @@ class FakeHardware:
             late=(),
             events=script.events.get(k, ()),
         )
-        return HardwareSample(Measurement(q, ref.dq), result)
+        return HardwareSample(Measurement(q, ref.dq), result, script.torque_actual,
+                              script.torque_limited.get(k, (False, False, False)))
 
 
 class RecordingTelemetry:
@@ -191,6 +194,25 @@ def test_commands_beyond_the_torque_limit_are_clamped_and_counted():
     assert outcome.clamped == 10
     assert all(state.tau[0] == -2.0 for _, state in telemetry.states)
     assert all(tau[0] == -2.0 for tau in hardware.sent[1:])
+
+
+def test_the_torque_the_drives_report_is_published_beside_the_command():
+    _, _, telemetry = run_loop(Script(torque_actual=(1.5, -2.5, 30.0)), duration=0.003)
+    assert [state.tau_actual for _, state in telemetry.states] == [(1.5, -2.5, 30.0)] * 3
+
+
+def test_a_drive_limiting_its_torque_is_counted_and_recorded_on_each_transition():
+    on = (False, True, False)
+    outcome, _, telemetry = run_loop(Script(torque_limited={2: on, 3: on, 4: on, 7: on}),
+                                     duration=0.01)
+    assert outcome.stop is None
+    assert outcome.torque_limited == (0, 4, 0)
+    said = [(round(t / PERIOD) - BOOT_CYCLES, e.level, e.name, e.message)
+            for t, e in telemetry.events]
+    limited = ("warning", "torque limited",
+               "node 6: the drive limits its torque (statusword bit 11, internal limit active)")
+    cleared = ("info", "torque limit cleared", "node 6: internal limit no longer active")
+    assert said == [(2, *limited), (5, *cleared), (7, *limited), (8, *cleared)]
 
 
 def test_a_non_finite_command_stops_and_is_never_sent_or_published():

@@ -18,7 +18,7 @@ from rcm_hil.telemetry.publisher import TelemetryPublisher
 
 RUN = "proc"
 V = (0.1, 0.2, 0.3)
-STATE = ControllerState(V, V, V, V, V, V, V, None, None, 0.001, 0.0002, 0.00005, False)
+STATE = ControllerState(V, V, V, V, V, V, V, V, None, None, 0.001, 0.0002, 0.00005, False)
 RECORDER = ("import sys\nfrom rcm_hil.recording.recorder import run_recorder\n"
             "run_recorder(sys.argv[1], sys.argv[2], sys.argv[3])")
 

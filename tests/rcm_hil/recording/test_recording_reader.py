@@ -39,7 +39,7 @@ def recording():
     publisher.publish_run_metadata(0.0, {"run_id": "r1"})
     for i in range(MESSAGES):
         publisher.publish_controller_state(i * 0.001, ControllerState(
-            V, V, (i * 1e-3, 0.0, 0.0), V, V, V, V, None, None, 0.001, 0.0, 0.0, False))
+            V, V, (i * 1e-3, 0.0, 0.0), V, V, V, V, V, None, None, 0.001, 0.0, 0.0, False))
     publisher.publish_run_end(MESSAGES * 0.001, "controller")  # the run's normal end
     assert wait_for(lambda: recorder.stats().messages == MESSAGES and ended == ["controller"])
     recorder.close()

@@ -18,7 +18,7 @@ from rcm_hil.telemetry.messages import ControllerState, DriveStatus, Emcy, Event
 from rcm_hil.telemetry.publisher import TelemetryPublisher
 
 V = (0.1, 0.2, 0.3)
-STATE = ControllerState(V, V, V, V, V, V, V, None, None, 0.001, 0.0002, 0.00005, False)
+STATE = ControllerState(V, V, V, V, V, V, V, V, None, None, 0.001, 0.0002, 0.00005, False)
 
 
 def test_what_is_published_is_what_is_read_back(router, client, run_dir):
@@ -48,7 +48,8 @@ def test_what_is_published_is_what_is_read_back(router, client, run_dir):
     assert [m["seq"] for m in states] == list(range(50))
     assert states[3] == orjson.loads(orjson.dumps({
         "seq": 3, "t": 0.003, "q_ref": V, "dq_ref": V, "q": V, "dq": V, "e": V, "s": V,
-        "tau": V, "f_hat": None, "theta": None, "period": 0.001, "latency": 0.0002,
+        "tau": V, "tau_actual": V, "f_hat": None, "theta": None, "period": 0.001,
+        "latency": 0.0002,
         "compute": 0.00005, "late": False}))
     assert log.channels["/drives/5/status"][0]["emcy"]["code"] == 0x2310
     assert log.channels["/events"][0]["message"] == "protective stop"

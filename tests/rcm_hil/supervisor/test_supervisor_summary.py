@@ -33,6 +33,7 @@ OUTCOME = LoopOutcome(
     clamped=7,
     warnings=2,
     events=9,
+    torque_limited=(0, 12, 0),
 )
 
 
@@ -64,6 +65,8 @@ def test_summary_of_a_completed_run():
     assert "  period error              0.000    0.250    1.000" in text.splitlines()  # ms
     assert "  latency SYNC→TPDO         0.200    0.300    0.500" in text.splitlines()
     assert ("late cycles 3, missing TPDO samples 4, clamped commands 7, warnings 2") in text
+    assert ("  drive torque limit (statusword bit 11), cycles: joint 5 0, joint 6 12, joint 7 0"
+            in text.splitlines())
     assert "bus load 74.5% of the period computed from the configuration" in text
     assert "recorder: 12345 messages, lost 0" in text
     assert "faults: none" in text

@@ -23,15 +23,16 @@ from rcm_hil.telemetry.messages import (
 
 STATE = ControllerState(
     q_ref=(0.5, -0.25, 0.125), dq_ref=(1.0, 0.0, -1.0), q=(0.5, -0.25, 0.1), dq=(1.0, 0.0, -1.5),
-    e=(0.0, 0.0, -0.025), s=(0.0, 0.0, -0.75), tau=(1.5, -2.0, 3.0), f_hat=None, theta=None,
-    period=0.001, latency=0.0002, compute=5e-05, late=False)
+    e=(0.0, 0.0, -0.025), s=(0.0, 0.0, -0.75), tau=(1.5, -2.0, 3.0), tau_actual=(1.25, -2.0, 2.5),
+    f_hat=None, theta=None, period=0.001, latency=0.0002, compute=5e-05, late=False)
 
 
 def test_controller_state_bytes():
     assert encode_controller_state(7, 0.007, STATE) == (
         b'{"seq":7,"t":0.007,"q_ref":[0.5,-0.25,0.125],"dq_ref":[1.0,0.0,-1.0],'
         b'"q":[0.5,-0.25,0.1],"dq":[1.0,0.0,-1.5],"e":[0.0,0.0,-0.025],"s":[0.0,0.0,-0.75],'
-        b'"tau":[1.5,-2.0,3.0],"f_hat":null,"theta":null,"period":0.001,"latency":0.0002,'
+        b'"tau":[1.5,-2.0,3.0],"tau_actual":[1.25,-2.0,2.5],"f_hat":null,"theta":null,'
+        b'"period":0.001,"latency":0.0002,'
         b'"compute":0.00005,"late":false}')
 
 

@@ -17,8 +17,8 @@ from rcm_hil.telemetry.publisher import SENT_AT, TelemetryPublisher
 
 ZERO = (0.0, 0.0, 0.0)
 TRUTH = PlantTruth(ZERO, ZERO, ZERO, ZERO)
-STATE = ControllerState(ZERO, ZERO, ZERO, ZERO, ZERO, ZERO, ZERO, None, None, 0.001, None,
-                        0.0, False)
+STATE = ControllerState(ZERO, ZERO, ZERO, ZERO, ZERO, ZERO, ZERO, ZERO, None, None, 0.001,
+                        None, 0.0, False)
 SETTLE = 5.0  # s: upper bound for a sample to cross a local socket (never reached when passing)
 
 

@@ -1,0 +1,40 @@
+"""Issue 12: the torque the drives report (0x6077, TPDO2) reaches /controller/state in joint
+units, in a real lockstep run against the emulator."""
+
+import pytest
+
+from rcm_hil.hardware.transmission import (
+    default_transmissions,
+    joint_torque_to_permille,
+    permille_to_joint_torque,
+)
+from rcm_hil.recording.reader import read_run
+from tests.integration.bench_runs import rcm_hil
+
+pytestmark = pytest.mark.timeout(120)
+MAX_PERMILLE = 2000  # configs/bench.yaml, every joint
+
+
+def quantised(tau):
+    """The joint torque the drive is sent for τ: rounded to ‰ of rated, back through N."""
+    return [permille_to_joint_torque(joint_torque_to_permille(t, p, MAX_PERMILLE), p)
+            for t, p in zip(tau, default_transmissions(), strict=True)]
+
+
+def test_torque_actual_is_the_command_the_drive_applied_over_the_last_period(tmp_path):
+    out = tmp_path / "run.mcap"
+    result = rcm_hil("run", "--clock", "lockstep", "--duration", "0.3", "--controller",
+                     "fsmcc", "--out", str(out))
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert ("drive torque limit (statusword bit 11), cycles: joint 5 0, joint 6 0, joint 7 0"
+            in result.stdout)
+    states = read_run(out).channels["/controller/state"]
+    assert len(states) == 300
+    # Cycle k computes τ_k from the sample of SYNC k; it goes out with SYNC k+1, where the
+    # drive applies it until SYNC k+2, whose TPDO2 reports it: τ_actual(k+2) = Q(τ_k), Q the
+    # ‰ rounding (the current loop's lag, e^−10 of a step over a period, is far below 1 ‰).
+    # Cycles 0 and 1 report the zero torque of the enable cycles before tracking.
+    assert states[0]["tau_actual"] == states[1]["tau_actual"] == [0.0, 0.0, 0.0]
+    for k in range(len(states) - 2):
+        assert states[k + 2]["tau_actual"] == quantised(states[k]["tau"]), k
+    assert any(t != 0.0 for m in states for t in m["tau_actual"])

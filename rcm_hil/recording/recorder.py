@@ -274,6 +274,8 @@ class Recorder:
 
     def _write_payload(self, key: str, payload: bytes, sent: int) -> None:
         target, name = self._route(key)
+        if target.kind == "ignore":
+            return
         if target.kind == "can":
             self._write_burst(target, name, payload)
         elif payload.endswith(SAMPLE_END):  # a batch (rcm_hil.telemetry.publisher)

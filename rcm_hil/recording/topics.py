@@ -34,7 +34,7 @@ LOSS_METADATA = "recorder.loss"
 #: ``faults.<role>``: the faults a process's bus injected, per kind (its end-of-run message).
 FAULTS_METADATA = "faults"
 
-RouteKind = Literal["json", "can", "metadata", "end"]
+RouteKind = Literal["json", "can", "metadata", "end", "ignore"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -44,8 +44,9 @@ class Route:
     kind ``json``: the payload is written unchanged on ``topic``; ``can``: a burst of the
     virtual bus, split into one ``topic`` message per frame; ``metadata``: a JSON object written
     as an MCAP metadata record; ``end``: a process's last message (how many it sent per
-    topic). ``schema`` is a name of :data:`schemas.SCHEMAS`, or ``None`` for a key the bench
-    does not know (recorded schemaless, so nothing published is lost).
+    topic); ``ignore``: a command to the run (its ``stop``), not telemetry. ``schema`` is a
+    name of :data:`schemas.SCHEMAS`, or ``None`` for a key the bench does not know (recorded
+    schemaless, so nothing published is lost).
     """
 
     kind: RouteKind
@@ -58,6 +59,7 @@ _FIXED: dict[str, Route] = {
     "plant/truth": Route("json", "/plant/truth", PLANT_TRUTH["title"]),
     "events": Route("json", "/events", LOG["title"]),
     "run/metadata": Route("metadata", "/run/metadata", None),
+    "stop": Route("ignore", "", None),  # the run records the stop it causes in /events
 }
 
 

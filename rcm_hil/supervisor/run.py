@@ -46,6 +46,7 @@ from rcm_hil.recording.output import check_output
 from rcm_hil.recording.reader import read_metadata
 from rcm_hil.recording.topics import FAULTS_METADATA, LOSS_METADATA, LOST_METADATA, frames_sent
 from rcm_hil.supervisor.bus_budget import check_bus_budget
+from rcm_hil.supervisor.operator_stop import SUPERVISOR_ROLE, listen_for_stop
 from rcm_hil.supervisor.process_faults import ProcessFaults
 from rcm_hil.supervisor.processes import Child, spawn_rcm_hil
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive, watch_alive
@@ -213,7 +214,9 @@ class _Run:
         self.telemetry = TelemetryPublisher(
             self.session, self.run_id, [j.drive.node for j in self.config.joints]
         )
-        self._token = declare_alive(self.session, self.run_id, "supervisor")
+        self._token = declare_alive(self.session, self.run_id, SUPERVISOR_ROLE)
+        # `rcm-hil stop` (a put on the run's stop key): the same latch as Ctrl-C
+        self._stop_listener = listen_for_stop(self.session, self.run_id, self.stop.set)
         logs = self.mcap_path.with_suffix("")
         common = ["--endpoint", self.endpoint, "--run-id", self.run_id]
         self.children["recorder"] = spawn_rcm_hil(

@@ -74,6 +74,24 @@ def all_alive(run_id: str) -> str:
     return f"{run_prefix(run_id)}/alive/*"
 
 
+def stop(run_id: str) -> str:
+    """``rcm/<run-id>/stop``: a put here ends the run as a protective stop (``rcm-hil stop``);
+    the payload, UTF-8 text, says who asks. A command, not telemetry: not recorded."""
+    return f"{run_prefix(run_id)}/stop"
+
+
+def every_run_alive(role: str) -> str:
+    """``rcm/*/alive/<role>``: the liveliness tokens of ``role`` in every run."""
+    return f"{ROOT}/*/alive/{check_chunk(role, 'role')}"
+
+
+def run_id_of(key: str) -> str | None:
+    """The run id of a key ``rcm/<run-id>/...``, ``None`` for a key outside the bench's."""
+    root, _, rest = key.partition("/")
+    run_id = rest.partition("/")[0]
+    return run_id if root == ROOT and run_id else None
+
+
 def relative(run_id: str, key: str) -> str | None:
     """The part of ``key`` after ``rcm/<run-id>/``, or ``None`` for a key of another run."""
     prefix = run_prefix(run_id) + "/"

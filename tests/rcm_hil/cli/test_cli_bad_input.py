@@ -27,6 +27,8 @@ BASE = {
     "analyze": [],
     "compare": [],
     "validate": [],
+    # never the runtime directory's runs: a case that went through would stop them
+    "stop": ["--endpoint", NOBODY],
 }
 # (command, option) → cases of (arguments, the text the error line must contain). A flag's bad
 # value is an explicit argument it does not take; a positional argument's option is its name.
@@ -109,6 +111,10 @@ CORPUS: dict[tuple[str, str], list[tuple[list[str], str]]] = {
     ("compare", "--report"): [(["{tmp}/a.mcap", "{tmp}/b.mcap", "--report",
                                 "{tmp}/columns.csv"], "columns.csv")],
     ("compare", "--skip"): [(["{tmp}/a.mcap", "{tmp}/b.mcap", "--skip", "-1"], "-1")],
+    ("stop", "--run-id"): [(["--run-id", "a/b"], "a/b")],
+    ("stop", "--endpoint"): [(["--endpoint", "tcp/192.0.2.1:7447"], "192.0.2.1"),
+                             (["--endpoint", NOBODY], "no live run found")],
+    ("stop", "--wait"): [(["--wait", "0"], "0"), (["--wait", "abc"], "abc")],
     ("validate", "--config"): [(["--config", "{tmp}/columns.csv"], "columns.csv")],
     ("validate", "--set"): [(["--set", "clock.period=-0.001"], "-0.001"),
                             (["--set", "trajectory={type: csv, params: {path: {tmp}}}"],

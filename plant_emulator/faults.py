@@ -20,6 +20,9 @@ Text form, the grammar of the bus faults (:mod:`drivers.transport.faults`):
                                   boots: unpowered, unplugged)
     sdo_silent:node=6             from power-on the node answers no SDO request (its SDO
                                   server hangs): the boot's SDO set-up times out
+    torque_limit:node=6,at=0.5,permille=300   the drive lowers its own max torque 0x6072 to
+                                  ``permille`` ‰ (a derating, as for heat): what it is sent
+                                  beyond it is clamped, statusword bit 11 set while it is
 """
 
 from dataclasses import dataclass, replace
@@ -29,7 +32,7 @@ from drivers.transport.faults import split_rule
 from plant_emulator.params import PlantParams
 
 DriveFaultKind = Literal["silent", "reboot", "emcy", "sync_lost", "locked", "encoder_frozen",
-                         "encoder_spike", "dead", "sdo_silent"]
+                         "encoder_spike", "dead", "sdo_silent", "torque_limit"]
 DRIVE_FAULT_KINDS: tuple[str, ...] = get_args(DriveFaultKind)
 _LASTING = ("silent", "sync_lost", "encoder_frozen")
 FROM_POWER_ON = ("dead", "sdo_silent")
@@ -39,7 +42,8 @@ OVER_CURRENT = 0x2310
 @dataclass(frozen=True, slots=True)
 class DriveFault:
     """One drive fault: its kind, node, start (bench time, s), how long it lasts (s, None: to
-    the end), for ``emcy`` the EMCY error code, for ``encoder_spike`` the counts it adds."""
+    the end), for ``emcy`` the EMCY error code, for ``encoder_spike`` the counts it adds, for
+    ``torque_limit`` the max torque it sets (‰ of 0x6076)."""
 
     kind: DriveFaultKind
     node: int
@@ -47,6 +51,7 @@ class DriveFault:
     duration: float | None = None
     code: int = OVER_CURRENT
     counts: int = 0
+    permille: int | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in DRIVE_FAULT_KINDS:
@@ -66,6 +71,10 @@ class DriveFault:
         if (self.kind == "encoder_spike") != (self.counts != 0):
             raise ValueError(f"{self.kind}: counts={self.counts} needs kind encoder_spike, "
                              f"which needs counts other than 0")
+        if (self.kind == "torque_limit") != (self.permille is not None) or not (
+                self.permille is None or 0 <= self.permille <= 0xFFFF):
+            raise ValueError(f"{self.kind}: permille={self.permille} needs kind torque_limit, "
+                             f"which needs a permille of 0..65535 (0x6072 is u16)")
 
     def active(self, t: float) -> bool:
         """Whether a lasting fault holds at bench time ``t`` (s)."""
@@ -85,7 +94,8 @@ class DriveFault:
 
 
 _PARSERS = {"node": lambda v: int(v, 0), "at": float, "duration": float,
-            "code": lambda v: int(v, 0), "counts": lambda v: int(v, 0)}
+            "code": lambda v: int(v, 0), "counts": lambda v: int(v, 0),
+            "permille": lambda v: int(v, 0)}
 
 
 def obstacle(params: PlantParams, joint: int, q: float, dq: float) -> PlantParams:

@@ -26,6 +26,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
+from drivers.cia402.objects import MAX_TORQUE
 from drivers.codec.frame import Frame
 from drivers.codec.sdo import SDO_RESPONSE_BASE
 from drivers.codec.sync import SYNC_COB_ID
@@ -263,6 +264,8 @@ class Emulator:
                 drive.device.fault(fault.code)
             elif fault.kind == "encoder_spike":
                 spikes[fault.node] = fault.counts
+            elif fault.kind == "torque_limit":  # the drive's own value, past the master's
+                drive.od.set(MAX_TORQUE, 0, fault.permille)
             elif fault.kind == "locked":
                 joint = self.drives.index(drive)
                 self.plant_params = obstacle(self.plant_params, joint, self.state.q[joint],

@@ -16,6 +16,8 @@ from plant_emulator.params import default_plant_params
     ("encoder_frozen:node=5,at=1,duration=0.5", DriveFault("encoder_frozen", 5, 1.0, 0.5)),
     ("encoder_spike:node=5,at=0.3,counts=-0x100", DriveFault("encoder_spike", 5, 0.3,
                                                               counts=-256)),
+    ("torque_limit:node=6,at=0.2,permille=300", DriveFault("torque_limit", 6, 0.2,
+                                                            permille=300)),
 ])
 def test_the_text_form_gives_the_fault(text, fault):
     assert DriveFault.parse(text) == fault
@@ -28,6 +30,9 @@ def test_the_text_form_gives_the_fault(text, fault):
     ("encoder_spike:node=5,counts=x", "'x'"),
     ("jam:node=5", "jam"),
     ("silent:node=6,when=3", "when=3"),
+    ("torque_limit:node=6", "permille=None"),  # a limit of what?
+    ("emcy:node=6,permille=100", "permille=100"),  # a limit belongs to torque_limit
+    ("torque_limit:node=6,permille=70000", "permille=70000"),  # 0x6072 is u16
 ])
 def test_a_fault_that_cannot_be_injected_is_named(text, named):
     with pytest.raises(ValueError) as raised:

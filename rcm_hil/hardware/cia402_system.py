@@ -6,6 +6,7 @@ between the controller's joint quantities and the wire's units in one place.
 
 from dataclasses import dataclass
 
+from drivers.cia402.states import Statusword
 from drivers.master.drive import Identity
 from drivers.master.network import CycleResult, DriveNetwork
 from rcm_hil.controllers.base import Measurement, Vec3
@@ -13,6 +14,7 @@ from rcm_hil.hardware.transmission import (
     TransmissionParams,
     counts_to_position,
     joint_torque_to_permille,
+    permille_to_joint_torque,
     position_to_counts,
     wire_velocity_to_joint,
 )
@@ -20,10 +22,15 @@ from rcm_hil.hardware.transmission import (
 
 @dataclass(frozen=True, slots=True)
 class HardwareSample:
-    """What one exchange brought back: the joint measurement and the network's raw result."""
+    """What one exchange brought back: the joint measurement, the torque the drives report
+    (torque actual 0x6077 through the transmissions: N·m, N·m, N), per joint whether its drive
+    limits its torque (statusword bit 11, internal limit active), and the network's raw
+    result."""
 
     measurement: Measurement
     result: CycleResult
+    tau_actual: Vec3
+    torque_limited: tuple[bool, bool, bool]
 
 
 class Cia402System:
@@ -55,8 +62,18 @@ class Cia402System:
         demands = None if q_demand is None else tuple(
             position_to_counts(q, p) for q, p in zip(q_demand, tx, strict=True))
         result = self.network.cycle(permille, demands)
+        s0, s1, s2 = result.samples
+        tau_actual = (
+            permille_to_joint_torque(s0.torque, tx[0]),
+            permille_to_joint_torque(s1.torque, tx[1]),
+            permille_to_joint_torque(s2.torque, tx[2]),
+        )
+        limited = tuple(bool((s.statusword or 0) & Statusword.INTERNAL_LIMIT)
+                        for s in result.samples)
         return HardwareSample(
-            self._measurement(tuple((s.position, s.velocity) for s in result.samples)), result)
+            self._measurement(((s0.position, s0.velocity), (s1.position, s1.velocity),
+                               (s2.position, s2.velocity))),
+            result, tau_actual, limited)  # type: ignore[arg-type]
 
     def measurement(self) -> Measurement:
         """The joints as the newest TPDO1s left them, without a cycle (q rad, rad, m; q̇

@@ -15,6 +15,9 @@ import orjson
 from rcm_hil.recording.reader import read_run
 
 TIMING_FIELDS = ("period", "latency", "compute", "late")
+# /controller/state fields recorded since the golden capture below: left out of comparisons
+# with it (the fields it has must still be equal).
+LATER_FIELDS = ("tau_actual", "approach")
 # /controller/state of `rcm-hil run --bus virtual --clock lockstep --duration 5 --controller
 # fsmcc` without its timing fields, captured from main at ccf8bb1.
 GOLDEN = Path(__file__).with_name("data") / "lockstep_fsmcc_5s_controller_state.json.gz"
@@ -30,7 +33,7 @@ def state_values(path: Path) -> list[dict]:
     state starts at the trajectory's first point, with no approach."""
     states = read_run(path).channels["/controller/state"]
     assert not any(m.get("approach") for m in states), "an approach ran"
-    return [{k: v for k, v in m.items() if k not in TIMING_FIELDS and k != "approach"}
+    return [{k: v for k, v in m.items() if k not in TIMING_FIELDS + LATER_FIELDS}
             for m in states]
 
 

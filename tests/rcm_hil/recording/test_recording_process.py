@@ -116,7 +116,7 @@ def test_a_paused_recorder_costs_the_recorder_data_not_the_publisher(router, rec
     assert wait_for(lambda: len(recorded_seqs(path)) == 20)
     os.kill(process.pid, signal.SIGSTOP)
     # Far more than Zenoh's queues and the socket buffer hold: DROP must discard, not wait.
-    burst = 20_000
+    burst = 60_000
     seqs = [publisher.publish_controller_state(i * 0.001, STATE) for i in range(20, 20 + burst)]
     assert seqs == list(range(20, 20 + burst))
     os.kill(process.pid, signal.SIGCONT)
@@ -141,4 +141,4 @@ def test_a_paused_recorder_costs_the_recorder_data_not_the_publisher(router, rec
     recorded = len(log.channels["/controller/state"])
     assert counts["received"] == recorded
     assert counts["received"] + counts["lost"] == sent
-    assert counts["lost"] > 0
+    assert counts["lost"] > 0, (counts, sent, recorded)

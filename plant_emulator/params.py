@@ -56,6 +56,11 @@ class MotorParams:
     peak_torque: float = field(
         metadata=_doc("peak motor torque the current loop can produce, N·m", min=1e-9)
     )
+    brake_holding_torque: float = field(
+        default=0.0,
+        metadata=_doc("static torque the motor's spring-applied holding brake holds once its "
+                      "drive has closed it, motor N·m; 0 = no brake", min=0.0),
+    )
 
 
 @dataclass(frozen=True, slots=True)
@@ -220,6 +225,7 @@ def _drive(ratio: float, rotor_inertia: float, rated_torque: float, torque_const
             viscous=0.0,
             current_time_constant=1.0e-4,
             peak_torque=2.5 * rated_torque,
+            brake_holding_torque=2.0 * rated_torque,
         ),
         reducer=ReducerParams(ratio=ratio, efficiency=1.0, lead=lead, stiffness=0.0,
                               backlash=0.0),

@@ -206,7 +206,7 @@ class Emulator:
         self._send(held + [f for drive in self.drives for f in drive.poll(now)])
         if self.clock == "realtime" and self._last_sync is not None \
                 and now - self._last_sync > COAST_AFTER_PERIODS * self.period:
-            self.advance(min(now - self._last_sync, MAX_CATCH_UP_PERIODS * self.period))
+            self.advance(min(now - self._last_sync, MAX_CATCH_UP_PERIODS * self.period), now)
             self._last_sync = now
 
     @property
@@ -245,7 +245,7 @@ class Emulator:
             last, self._last_sync = self._last_sync, now
             dt = self.period if last is None else min(now - last,
                                                       MAX_CATCH_UP_PERIODS * self.period)
-        self.advance(dt)
+        self.advance(dt, now)
 
     def _inject(self, now: float) -> list[Frame]:
         """Start the drive faults due at this cycle's bench time; the frames they send."""
@@ -297,19 +297,21 @@ class Emulator:
             out.append(sample)
         return tuple(out)
 
-    def advance(self, dt: float) -> None:
-        """Integrate the plant over dt (s) under the drives' held torques, in steps ≤ period."""
+    def advance(self, dt: float, now: float) -> None:
+        """Integrate the plant over dt (s) under the drives' held torques and the brakes they
+        hold closed at `now` (s, the drives' time), in steps ≤ period."""
         if dt <= 0.0:
             return
         d5, d6, d7 = self.drives
         torque = (d5.torque_command, d6.torque_command, d7.torque_command)
+        brakes = (d5.brake_closed(now), d6.brake_closed(now), d7.brake_closed(now))
         # Up to 1.5 periods in one step: a SYNC a little late must not double the physics'
         # cost (and make the next one later still).
         steps = max(1, math.ceil(dt / self.period - 0.5))
         h = dt / steps
         state = self.state
         for _ in range(steps):
-            state = step(state, torque, h, self.plant_params)
+            state = step(state, torque, h, self.plant_params, brakes=brakes)
         self.state = state
         self._sensors = self._axis_sensors()
 

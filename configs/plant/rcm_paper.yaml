@@ -40,6 +40,8 @@ joints:
                                   # already lumps all viscous losses at the joint
       current_time_constant: 1.0e-4  # s, ASSUMED: ~1.6 kHz current-loop bandwidth
       peak_torque: 0.5            # N·m, ASSUMED: 2.5 × the 0.2 N·m rated torque (0x6076)
+      brake_holding_torque: 0.4   # N·m, ASSUMED: a spring-applied holding brake of 2 × rated
+                                  # torque on the motor shaft (140 N·m at the joint)
     reducer:
       ratio: 350.0                # η, Table I
       efficiency: 1.0             # ASSUMED 1: eq. (1) has no efficiency; losses are in F_v
@@ -62,6 +64,7 @@ joints:
       viscous: 0.0                # N·m·s/rad, ASSUMED 0 (see joint 5)
       current_time_constant: 1.0e-4  # s, ASSUMED as joint 5
       peak_torque: 0.5            # N·m, ASSUMED 2.5 × rated 0.2 N·m
+      brake_holding_torque: 0.4   # N·m, ASSUMED as joint 5 (148 N·m at the joint)
     reducer:
       ratio: 370.0                # η, Table I
       efficiency: 1.0             # ASSUMED (see joint 5)
@@ -84,6 +87,7 @@ joints:
       viscous: 0.0                # N·m·s/rad, ASSUMED 0 (see joint 5)
       current_time_constant: 1.0e-4  # s, ASSUMED as joint 5
       peak_torque: 0.125          # N·m, ASSUMED 2.5 × rated 0.05 N·m
+      brake_holding_torque: 0.1   # N·m, ASSUMED 2 × rated (829 N on the instrument)
     reducer:
       ratio: 132.0                # η, Table I
       efficiency: 1.0             # ASSUMED (see joint 5)

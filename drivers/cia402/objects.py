@@ -18,6 +18,9 @@ FAULT_REACTION_OPTION = 0x605E
 MODES_OF_OPERATION = 0x6060
 MODES_OF_OPERATION_DISPLAY = 0x6061
 POSITION_ACTUAL = 0x6064
+HOME_OFFSET = 0x607C
+HOMING_METHOD = 0x6098
+DIGITAL_OUTPUTS = 0x60FE  # sub 1 physical outputs: bit 0 "set brake" (CiA 402)
 TARGET_POSITION = 0x607A
 FOLLOWING_ERROR_WINDOW = 0x6065
 FOLLOWING_ERROR_TIMEOUT = 0x6066
@@ -31,7 +34,12 @@ TORQUE_OFFSET = 0x60B2
 INTERPOLATION_TIME_PERIOD = 0x60C2
 SUPPORTED_DRIVE_MODES = 0x6502
 
+MODE_HOMING = 6
 MODE_CST = 10  # cyclic synchronous torque
+HOMING_ON_POSITION = 37  # 0x6098: the current position becomes the home offset (CiA 402)
+HOMING_ON_POSITION_OLD = 35  # the same, its number before CiA 402-2 v4 (EPOS4 still takes it)
+SET_BRAKE = 0x00000001  # 0x60FE:01 bit 0
+CONTROLWORD_HOMING_START = 0x0010  # bit 4 in homing mode: homing operation start
 
 # Abort connection option 0x6007 values (cia402.md; the EPOS4 column is the default).
 ABORT_NO_ACTION, ABORT_FAULT, ABORT_DISABLE_VOLTAGE, ABORT_QUICK_STOP = 0, 1, 2, 3

@@ -38,6 +38,11 @@ class Statusword(IntEnum):
     TARGET_REACHED = 1 << 10
     INTERNAL_LIMIT = 1 << 11
     FOLLOWS_COMMAND = 1 << 12  # CSP/CSV/CST: the drive follows the command value
+    HOMING_ATTAINED = 1 << 12  # HM: homing completed (the same bit, mode specific)
+    HOMING_ERROR = 1 << 13  # HM: homing failed
+    # Manufacturer-specific bit 14: the holding brake holds (the bench's emulated drive; a
+    # maxon EPOS4 shows its brake output only in 0x60FE:01 bit 0).
+    BRAKE_CLOSED = 1 << 14
 
 
 # (mask, value) per state, checked in order: the 0x6F states first.

@@ -5,6 +5,11 @@ EMCY producer and the power state machine of one node together, sans-IO: every e
 takes the monotonic time `now` in seconds and returns the frames to send. Wire units are the
 drive's: position in encoder counts (i32, wrapping), velocity in `velocity_unit_rpm` of motor
 rpm, torque in ‰ of 0x6076.
+
+Position actual is the plant's encoder count plus a reference shift: for an absolute encoder
+(`homing.method: absolute`) the home offset 0x607C at all times; for an incremental one 0 until
+homing on the current position makes that position read 0x607C (kept until an NMT reset node).
+Homing never moves the plant: only what the encoder reports of it.
 """
 
 import math
@@ -29,8 +34,9 @@ EMCY_HEARTBEAT = 0x8130
 _SDO_STATES = frozenset({NmtState.PRE_OPERATIONAL, NmtState.OPERATIONAL})
 _I16_MIN, _I16_MAX = -0x8000, 0x7FFF
 _I32_MIN, _I32_MAX = -0x80000000, 0x7FFFFFFF
-_POSITION, _VELOCITY, _TORQUE = (
-    (obj.POSITION_ACTUAL, 0), (obj.VELOCITY_ACTUAL, 0), (obj.TORQUE_ACTUAL, 0)
+_POSITION, _VELOCITY, _TORQUE, _HOME_OFFSET = (
+    (obj.POSITION_ACTUAL, 0), (obj.VELOCITY_ACTUAL, 0), (obj.TORQUE_ACTUAL, 0),
+    (obj.HOME_OFFSET, 0),
 )
 
 
@@ -72,6 +78,8 @@ class EmulatedDrive:
         self.following = FollowingErrorCheck(self.od)
         self.thermal = ThermalModel(params.thermal_time_constant_s, params.thermal_limit)
         self._last_sync: float | None = None
+        self._absolute = params.homing.method == "absolute"
+        self._homed_shift: int | None = None  # counts added to the encoder's by homing
         self._sdo_cob_id = self.sdo.request_cob_id
         # rad/s → drive velocity units, N·m → ‰ and back, computed once.
         self._velocity_scale = velocity_units_per_rad_s(params.velocity_unit_rpm)
@@ -82,6 +90,10 @@ class EmulatedDrive:
     def torque_command(self) -> float:
         """The motor torque set-point the drive applies until the next SYNC, N·m."""
         return self.device.torque_permille * self._nm_per_permille
+
+    def brake_closed(self, now: float) -> bool:
+        """Whether the holding brake holds the motor at `now` (s): the plant's clamp."""
+        return self.device.brake.closed(now)
 
     def on_frame(self, frame: Frame, now: float) -> list[Frame]:
         """Take one received frame (anything but SYNC) at `now` (s); the frames to send."""
@@ -112,11 +124,20 @@ class EmulatedDrive:
         """A SYNC at `now` (s): apply the RPDOs, hold the new torque, sample `sensors` into the
         actual values; the TPDOs (and EMCY) to send."""
         operational = self.nmt.state is NmtState.OPERATIONAL
+        device = self.device
         if operational:
+            device.update(now)  # what the RPDOs change happens at this SYNC's time
             self.pdos.apply_pending()
-        self.device.sample_torque(now)  # held until the next SYNC: `torque_command`
+        device.sample_torque(now)  # held until the next SYNC: `torque_command`
         values = self.od.values
-        position = values[_POSITION] = wrap_i32(sensors.encoder_counts)
+        raw = sensors.encoder_counts
+        if device.homing_due:  # homing on the current position: this sample reads 0x607C
+            self._homed_shift = int(values[_HOME_OFFSET]) - raw
+            device.homing_done()
+        shift = self._homed_shift
+        if shift is None:
+            shift = int(values[_HOME_OFFSET]) if self._absolute else 0
+        position = values[_POSITION] = wrap_i32(raw + shift)
         values[_VELOCITY] = velocity_actual(sensors.motor_velocity, self._velocity_scale)
         actual = round(sensors.motor_torque * self._permille_per_nm)
         values[_TORQUE] = min(max(actual, _I16_MIN), _I16_MAX)
@@ -124,7 +145,6 @@ class EmulatedDrive:
         hot = self.thermal.step(actual / 1000.0, 0.0 if last is None else now - last)
         if not operational:
             return self._outputs(now)
-        device = self.device
         enabled = device.enabled_since is not None
         if self.following.exceeded(now, position, enabled):
             device.fault(EMCY_FOLLOWING_ERROR)
@@ -181,6 +201,7 @@ class EmulatedDrive:
         if reset is Reset.NODE:
             self.od.restore_defaults(0x0000, 0xFFFF)
             self.device.reset()
+            self._homed_shift = None  # an incremental encoder forgets its reference
         else:
             self.od.restore_defaults(0x1000, 0x1FFF)
             self.device.lose_connection(CONNECTION_LOST)

@@ -3,8 +3,10 @@
 The PDO defaults are the EPOS4's, not the bench's: no default PDO carries torque, so the master
 has to remap (and read back) as it must with a real drive. RPDO1 and TPDO1 are valid at boot,
 the others are not. 0x60FF target velocity exists only because the EPOS4 default RPDO4 maps it:
-it is stored and never acted upon (only CST is emulated); 0x607A target position is the demand
-of the following-error check (:mod:`plant_emulator.firmware.following_error`).
+it is stored and never acted upon (only CST and homing on the current position are emulated);
+0x607A target position is the demand of the following-error check
+(:mod:`plant_emulator.firmware.following_error`). 0x60FE:01 bit 0 is the holding brake's "set
+brake" output, the drive's own (read-only to the bus).
 """
 
 from drivers.cia402 import objects as obj
@@ -17,7 +19,7 @@ from plant_emulator.firmware.object_dictionary import (
 )
 from plant_emulator.firmware.params import DriveParams
 
-SUPPORTED_MODES = frozenset({obj.MODE_CST})
+SUPPORTED_MODES = frozenset({obj.MODE_HOMING, obj.MODE_CST})
 MAPPING_SUBS = 8  # entries per mapping object: 8 × 8 bits fill a classical CAN frame
 
 _U8, _I8, _U16, _I16, _U32, _I32 = (
@@ -94,6 +96,13 @@ def _pdo_objects(params: DriveParams) -> list[ObjectEntry]:
     return entries
 
 
+def _default_method(params: DriveParams) -> int:
+    """0x6098 at power-on: the configured method; 37 for an absolute encoder, whose homing on
+    the current position is the one a master may still ask of it."""
+    method = params.homing.method
+    return obj.HOMING_ON_POSITION if method == "absolute" else method
+
+
 def build_drive_dictionary(params: DriveParams) -> ObjectDictionary:
     """Every object of reference/cia402.md, with the defaults of `params`."""
     identity = params.identity
@@ -127,6 +136,13 @@ def build_drive_dictionary(params: DriveParams) -> ObjectDictionary:
              mappable=True),
         _var(obj.POSITION_ACTUAL, "position actual value, increments", _I32, _RO, 0,
              mappable=True),
+        _var(obj.HOME_OFFSET, "home offset, increments", _I32, _RW,
+             params.homing.offset_counts, mappable=True),
+        _var(obj.HOMING_METHOD, "homing method", _I8, _RW, _default_method(params),
+             mappable=True),
+        _var(obj.DIGITAL_OUTPUTS, "digital outputs highest subindex", _U8, _CONST, 1),
+        _var(obj.DIGITAL_OUTPUTS, "physical outputs (bit 0: set brake)", _U32, _RO,
+             obj.SET_BRAKE, mappable=True, subindex=1),
         _var(obj.FOLLOWING_ERROR_WINDOW, "following error window, increments", _U32, _RW, 2000),
         _var(obj.FOLLOWING_ERROR_TIMEOUT, "following error time out, ms", _U16, _RW, 10),
         _var(obj.VELOCITY_ACTUAL, "velocity actual value, drive velocity unit", _I32, _RO, 0,

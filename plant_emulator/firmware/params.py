@@ -7,6 +7,7 @@ the rated torques of docs/rcm_model.md.
 """
 
 from dataclasses import dataclass, field
+from typing import Literal
 
 
 def _doc(text: str, **limits: float) -> dict[str, object]:
@@ -33,6 +34,44 @@ class Identity:
     )
     serial: int = field(
         default=0, metadata=_doc("0x1018:4 serial number, 1", min=0, max=0xFFFFFFFF)
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class BrakeParams:
+    """The motor's spring-applied holding brake as the drive handles it (EPOS4-like): released
+    on entering operation enabled, engaged on leaving it, with the brake's own delays. Field
+    names those of a drive profile's `brake` section."""
+
+    release_delay_ms: int = field(
+        default=0,
+        metadata=_doc("time the brake takes to open after enable; the drive applies torque "
+                      "only after it, ms", min=0, max=10_000),
+    )
+    engage_delay_ms: int = field(
+        default=20,
+        metadata=_doc("time the brake takes to close on leaving operation enabled; the drive "
+                      "keeps its torque until then and removes power after it, ms",
+                      min=0, max=10_000),
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class HomingParams:
+    """How the drive's position is referenced. Field names those of a drive profile's
+    `homing` section."""
+
+    method: int | Literal["absolute"] = field(
+        default="absolute",
+        metadata=_doc("`absolute`: an absolute encoder, position actual = raw + home offset "
+                      "0x607C at all times; a number: an incremental encoder referenced by "
+                      "CiA 402 homing mode, the default of 0x6098 (37: on the current "
+                      "position)", min=-128, max=127),
+    )
+    offset_counts: int = field(
+        default=0,
+        metadata=_doc("default of 0x607C home offset, increments",
+                      min=-0x80000000, max=0x7FFFFFFF),
     )
 
 
@@ -97,6 +136,14 @@ class DriveParams:
         metadata=_doc("I²t load at which the drive faults with EMCY 0x4210 (over-temperature), "
                       "in units of the load the rated torque held forever gives, 1",
                       min=1e-3),
+    )
+    brake: BrakeParams | None = field(
+        default=BrakeParams(),
+        metadata=_doc("the motor's holding brake; null: none (the plant's brake torque then "
+                      "never acts)"),
+    )
+    homing: HomingParams = field(
+        default=HomingParams(), metadata=_doc("encoder kind and homing defaults")
     )
 
 

@@ -13,6 +13,11 @@ and dry friction is resolved exactly (dry_friction.py); the current-loop lag and
 bristles are advanced with their exact exponentials. Fixed steps and a fixed operation order make
 a run bit-for-bit repeatable. The mechanical end stops are inelastic: a joint reaching q_min or
 q_max stops there.
+
+A closed holding brake is a clamp on its motor: it adds N·(brake holding torque) to the joint's
+dry friction level, resolved exactly like friction, so a braked joint whose load stays below
+that holds exactly still (and a moving one is stopped within a few sub-steps). Its force shows
+in the joint's friction.
 """
 
 from dataclasses import dataclass
@@ -101,12 +106,16 @@ def initial_state(params: PlantParams, q0: Vec3 | None = None) -> PlantState:
     )
 
 
+NO_BRAKES = (False, False, False)
+
+
 def step(state: PlantState, motor_torque_cmd: Vec3, dt: float, params: PlantParams,
-         tau_ext: Vec3 = ZERO) -> PlantState:
+         tau_ext: Vec3 = ZERO, brakes: tuple[bool, bool, bool] = NO_BRAKES) -> PlantState:
     """Advance the plant by one control period dt (s) under a constant torque set-point.
 
     motor_torque_cmd: the drive's current-loop set-point, motor N·m (saturated here at the motor's
     peak torque). tau_ext: external joint-side load, N·m, N·m, N, with the sign of eq. (1).
+    brakes: which joints' holding brakes are closed over the period.
     """
     if not dt > 0.0:
         raise ValueError(f"dt must be positive, got {dt}")
@@ -128,7 +137,10 @@ def step(state: PlantState, motor_torque_cmd: Vec3, dt: float, params: PlantPara
     n5, n6, n7 = j5.ratio, j6.ratio, j7.ratio
     rotor5, rotor6, rotor7 = j5.rotor_inertia, j6.rotor_inertia, j7.rotor_inertia
     diag5, diag6, diag7 = j5.diagonal, j6.diagonal, j7.diagonal
-    dry5, dry6, dry7 = j5.dry_level, j6.dry_level, j7.dry_level
+    clamp5 = j5.brake_level if brakes[0] else 0.0
+    clamp6 = j6.brake_level if brakes[1] else 0.0
+    clamp7 = j7.brake_level if brakes[2] else 0.0
+    dry5, dry6, dry7 = j5.dry_level + clamp5, j6.dry_level + clamp6, j7.dry_level + clamp7
     lugre5, lugre6, lugre7 = j5.lugre, j6.lugre, j7.lugre
 
     q5, q6, q7 = state.q
@@ -174,11 +186,11 @@ def step(state: PlantState, motor_torque_cmd: Vec3, dt: float, params: PlantPara
         explicit6 = 0.0 if lugre6 is None else friction.lugre_bristle_explicit(lugre6, v6, z6)
         explicit7 = 0.0 if lugre7 is None else friction.lugre_bristle_explicit(lugre7, v7, z7)
         if j5.stribeck is not None:
-            dry5 = friction.dry_level(j5.stribeck, abs(v5))
+            dry5 = friction.dry_level(j5.stribeck, abs(v5)) + clamp5
         if j6.stribeck is not None:
-            dry6 = friction.dry_level(j6.stribeck, abs(v6))
+            dry6 = friction.dry_level(j6.stribeck, abs(v6)) + clamp6
         if j7.stribeck is not None:
-            dry7 = friction.dry_level(j7.stribeck, abs(v7))
+            dry7 = friction.dry_level(j7.stribeck, abs(v7)) + clamp7
 
         # A·v⁺ = b − h·f_dry with A = H + diag(N²J_m + h·damping), b the momentum (H + N²J_m)·v
         # plus h times the explicit forces.

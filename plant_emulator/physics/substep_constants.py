@@ -44,6 +44,8 @@ class JointSubstep:
     """The Stribeck model whose dry level depends on speed, if the joint has one."""
     lugre: LuGreFriction | None
     """The LuGre model, if the joint has one (its bristles are then integrated)."""
+    brake_level: float
+    """What a closed holding brake adds to the dry level: N·brake holding torque, N·m (N)."""
     q_min: float
     """Lower end stop, rad (m)."""
     q_max: float
@@ -77,6 +79,7 @@ def _joint(joint: JointParams, h: float) -> JointSubstep:
         dry_level=friction.dry_level(model, 0.0),
         stribeck=model if isinstance(model, StribeckFriction) else None,
         lugre=model if isinstance(model, LuGreFriction) else None,
+        brake_level=ratio * joint.motor.brake_holding_torque,
         q_min=joint.q_min,
         q_max=joint.q_max,
     )

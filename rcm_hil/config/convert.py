@@ -3,7 +3,8 @@
 Rules (docs/conventions.md): an unknown key, a missing key, a wrong type, a value outside the
 field's `metadata` "min"/"max" or a non-finite number is a `ConfigError` naming the source file,
 the key path and the reason. A field typed as a union of dataclasses is a component written
-`{type: <TYPE>, params: {...}}`, where TYPE is the dataclass's `TYPE` class variable. A mapping
+`{type: <TYPE>, params: {...}}`, where TYPE is the dataclass's `TYPE` class variable; a union of
+plain values (`int | Literal["absolute"]`) takes the first member the value fits. A mapping
 `{include: <file>}` reads that file (relative to the including one) in its place, and errors
 inside it name that file; `{include: <file>, set: {key.path: value}}` also changes values of it.
 """
@@ -108,6 +109,8 @@ class _Converter:
             self.fail(path, "a value is required")
         if len(members) == 1:
             return self.convert(members[0], value, path, meta)
+        if not any(dataclasses.is_dataclass(m) for m in members):
+            return self.plain_union(members, value, path, meta)
         if not all(dataclasses.is_dataclass(m) for m in members):
             raise TypeError(f"unsupported union {tp!r} at {path}")
         by_type = {m.TYPE: m for m in members}
@@ -120,6 +123,16 @@ class _Converter:
         if kind not in by_type:
             self.fail(_join(path, "type"), f"{kind!r} is not one of {', '.join(sorted(by_type))}")
         return self.dataclass(by_type[kind], value.get("params") or {}, _join(path, "params"))
+
+    def plain_union(self, members: list[Any], value: Any, path: str,
+                    meta: Mapping[str, Any]) -> Any:
+        reasons = []
+        for member in members:
+            try:
+                return self.convert(member, value, path, meta)
+            except ConfigError as error:
+                reasons.append(error.reason)
+        self.fail(path, " or ".join(reasons))
 
     def included(self, value: Any, path: str) -> "tuple[_Converter, Any] | None":
         """(converter of the included file, its data with the node's `set` values applied)

@@ -13,7 +13,9 @@ SYNC = encode_sync()
 
 
 def booted_drive(**overrides: object) -> EmulatedDrive:
-    """Node 5 (200 mN·m rated) after its boot-up, in pre-operational."""
+    """Node 5 (200 mN·m rated) after its boot-up, in pre-operational; without a holding brake
+    unless `brake` is given (test_firmware_brake.py has the drive with one)."""
+    overrides.setdefault("brake", None)
     params = DriveParams(node=NODE, rated_torque_mnm=200, **overrides)
     drive = EmulatedDrive(params)
     drive.poll(0.0)

@@ -1,5 +1,7 @@
 """The emulator runner without a bus: one TPDO burst per SYNC, then the plant advances."""
 
+import dataclasses
+
 import pytest
 from firmware_helpers import enable, nmt, remap_bench_pdos, rpdo1
 
@@ -62,18 +64,21 @@ def test_realtime_advances_by_the_elapsed_time_in_substeps() -> None:
     assert emulator.state.t == pytest.approx(0.0045)
 
 
-def test_realtime_plant_coasts_when_syncs_stop() -> None:
+@pytest.mark.parametrize("brakes", [False, True])
+def test_realtime_plant_coasts_when_syncs_stop(brakes: bool) -> None:
     # A dead controller sends no SYNC: the joints move on under the drives' torques (zero
-    # here) instead of freezing; joint 7's gravity load exceeds its breakaway, so it slides.
-    emulator = Emulator(RecordingPort(), default_drive_params(), default_plant_params(),
-                        "realtime", 0.001)
+    # here) instead of freezing; joint 7's gravity load exceeds its breakaway, so it slides,
+    # unless its drive's brake (closed in every state but operation enabled) holds it.
+    drives = [d if brakes else dataclasses.replace(d, brake=None)
+              for d in default_drive_params()]
+    emulator = Emulator(RecordingPort(), drives, default_plant_params(), "realtime", 0.001)
     emulator.on_sync(1.0)
     q7 = emulator.state.q[2]
     emulator.on_poll(1.002)  # within the coasting delay: nothing yet
     assert emulator.state.t == pytest.approx(0.001)
     emulator.on_poll(1.05)
     assert emulator.state.t == pytest.approx(0.001 + 0.05)  # first period, then 50 ms
-    assert emulator.state.q[2] != q7
+    assert (emulator.state.q[2] == q7) is brakes
 
 
 def test_lockstep_plant_never_moves_without_sync() -> None:

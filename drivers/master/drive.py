@@ -31,8 +31,10 @@ from drivers.codec.pdo import (
     tpdo_cob_id,
     wrap_i32,
 )
+from drivers.master.brake import BrakeParams, brake_closed
 from drivers.master.errors import BootError, SdoError, object_name
 from drivers.master.events import LeftOperation, NetworkEvent, PowerStateChanged
+from drivers.master.homing import HomingParams, write_reference
 from drivers.master.remap import PdoSetup, RemapMismatch, verify_pdo, write_pdo
 from drivers.master.sdo_client import SdoClient
 
@@ -107,6 +109,15 @@ class DriveConfig:
     enable_timeout_s: float = field(
         default=1.0, metadata=_doc("wait for operation enabled once requested, s", 0.0)
     )
+    homing: HomingParams = field(
+        default=HomingParams(),
+        metadata=_doc("how the joint is referenced before tracking (absolute encoder offset "
+                      "or CiA 402 homing method)"),
+    )
+    brake: BrakeParams | None = field(
+        default=BrakeParams(),
+        metadata=_doc("the motor's holding brake, as the drive handles it; null: none"),
+    )
 
     def __post_init__(self) -> None:
         if not 1 <= self.node <= 127:
@@ -162,6 +173,8 @@ class Cia402Drive:
         self.controlword = int(Controlword.DISABLE_VOLTAGE)  # the last one sent
         self._operating = False  # reached operation enabled since the last enable request
         self._fault_reset_due = False
+        self.homing_start = False
+        """Set controlword bit 4 (homing operation start) while operation is enabled."""
 
     # --- boot ------------------------------------------------------------------------------
 
@@ -196,8 +209,8 @@ class Cia402Drive:
         """The SDO part of the boot (DESIGN §3), in order: device type (checked), identity
         (recorded), rated torque 0x6076 (checked when configured), PDO mapping (written and
         read back), CST mode, max torque, producer heartbeat, consumer heartbeat of
-        `master_node`, abort connection option. Raises BootError naming the node and the
-        object."""
+        `master_node`, abort connection option, the reference (homing.py). Raises BootError
+        naming the node and the object."""
         cfg = self.config
         with self._naming_failures():
             device_type = sdo.read_u32(od.DEVICE_TYPE, 0)
@@ -227,6 +240,7 @@ class Cia402Drive:
             sdo.write_u16(od.PRODUCER_HEARTBEAT, 0, cfg.producer_heartbeat_ms)
             sdo.write_u32(od.CONSUMER_HEARTBEAT, 1, master_node << 16 | cfg.consumer_heartbeat_ms)
             sdo.write_i16(od.ABORT_CONNECTION_OPTION, 0, cfg.abort_connection_option)
+            write_reference(sdo, cfg.homing)
         return self.identity
 
     def read_statusword(self, sdo: SdoClient, now: float) -> list[NetworkEvent]:
@@ -272,6 +286,19 @@ class Cia402Drive:
         """Whether the last statusword reports operation enabled."""
         return self.state is PowerState.OPERATION_ENABLED
 
+    @property
+    def ready(self) -> bool:
+        """Operation enabled with the brake (if any) reported open: torque acts."""
+        return self.enabled and not (self.config.brake and brake_closed(self.statusword))
+
+    @property
+    def braked(self) -> bool:
+        """Out of operation enabled and, with a brake, the brake reported closed; without one,
+        out of operation enabled and quick stop active (as the bench's stops always were)."""
+        if self.config.brake is None:
+            return self.state not in (PowerState.OPERATION_ENABLED, PowerState.QUICK_STOP_ACTIVE)
+        return not self.enabled and brake_closed(self.statusword)
+
     def on_statusword(self, statusword: int, now: float) -> list[NetworkEvent]:
         """Account a statusword (TPDO2 or SDO); the events it causes."""
         self.statusword = statusword
@@ -301,6 +328,9 @@ class Cia402Drive:
         if self.target is Target.ENABLED:
             step = command_towards_enabled(self.state) if self.state else None
             command = step if step is not None else Controlword.DISABLE_VOLTAGE
+            if self.homing_start and command is Controlword.ENABLE_OPERATION and self.enabled:
+                self.controlword = int(command) | od.CONTROLWORD_HOMING_START
+                return self.controlword
         elif self.target is Target.QUICK_STOP:
             command = Controlword.QUICK_STOP
         else:

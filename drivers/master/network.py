@@ -6,6 +6,7 @@ lookup until every TPDO1 is in or the deadline passes. Values stay in wire units
 the drive's velocity unit); converting to SI is the bench's transmission module's job.
 """
 
+import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -26,6 +27,7 @@ from drivers.master.events import (
     NetworkEvent,
 )
 from drivers.master.heartbeat import HeartbeatConsumer, HeartbeatProducer
+from drivers.master.homing import home_all
 from drivers.master.nmt_master import NmtMaster
 from drivers.master.sdo_client import SdoClient
 from drivers.transport.can_port import BusError, CanPort, CycleMarker
@@ -168,9 +170,10 @@ class DriveNetwork:
         """Boot every drive (DESIGN §3) and enable them; the identities in configuration order.
 
         NMT reset communication → boot-ups (each within its boot timeout) → SDO set-up of each
-        drive → NMT start → 0x06 → 0x07 → 0x0F confirmed by the statusword. A failure raises
-        BootError naming node, object and reason; no drive is enabled then (a drive enabled
-        before another failed to enable is disabled again)."""
+        drive → NMT start → homing of the drives referenced in homing mode (homing.py) →
+        0x06 → 0x07 → 0x0F confirmed by the statusword. A failure raises BootError naming
+        node, object and reason; no drive is enabled then (a drive enabled before another
+        failed to enable is disabled again)."""
         if not self.bench_time:
             self.heartbeat.start()
         now = time.monotonic()
@@ -180,15 +183,18 @@ class DriveNetwork:
         self._await_boot_ups()
         identities = []
         for drive in self.drives:
-            sdo = SdoClient(self.port, drive.node, self._dispatch, drive.config.sdo_timeout_s)
-            identities.append(drive.configure(sdo, self.master.node))
+            identities.append(drive.configure(self.sdo(drive), self.master.node))
         for drive in self.drives:
             self.nmt.start(drive.node)
         for drive in self.drives:
-            sdo = SdoClient(self.port, drive.node, self._dispatch, drive.config.sdo_timeout_s)
-            self._events.extend(drive.read_statusword(sdo, self._now()))
+            self._events.extend(drive.read_statusword(self.sdo(drive), self._now()))
+        home_all(self, max(d.config.enable_timeout_s for d in self.drives))
         self.enable()
         return tuple(identities)
+
+    def sdo(self, drive: Cia402Drive) -> SdoClient:
+        """An SDO client of `drive` on this network's port (between cycles only)."""
+        return SdoClient(self.port, drive.node, self._dispatch, drive.config.sdo_timeout_s)
 
     def _await_boot_ups(self) -> None:
         while not all(n.consumer.booted for n in self._nodes):
@@ -204,19 +210,20 @@ class DriveNetwork:
 
     def enable(self) -> None:
         """Request operation enabled on every drive and cycle (zero torque, paced at the period)
-        until the statusword of each confirms it; BootError (all disabled) if one does not."""
+        until the statusword of each confirms it, its brake (if any) open; BootError (all
+        disabled) if one does not."""
         for drive in self.drives:
             drive.request_enable()
         zero = (0,) * len(self.drives)
         start = time.monotonic()
         cycles = 0
-        while not all(d.enabled for d in self.drives):
+        while not all(d.ready for d in self.drives):
             self.log.extend(self.cycle(zero).events)
             cycles += 1
             elapsed = time.monotonic() - start
             for drive in self.drives:
                 failed = drive.target is not Target.ENABLED
-                if failed or (not drive.enabled and elapsed > drive.config.enable_timeout_s):
+                if failed or (not drive.ready and elapsed > drive.config.enable_timeout_s):
                     self.disable_all(wait=max(d.config.enable_timeout_s for d in self.drives))
                     state = drive.state.value if drive.state else "unknown"
                     why = "fault" if failed else f"no confirmation within {elapsed:.2f} s"
@@ -421,10 +428,15 @@ class DriveNetwork:
 
     def quick_stop_all(self, wait: float = 0.0) -> bool:
         """Request quick stop of every drive; with `wait` > 0 (s), cycle at zero torque until
-        none is in operation enabled or quick stop active. Whether all confirmed."""
+        each has left operation enabled and a drive with a brake has reported it closed, at
+        least its engage delay after the request (a drive without one: until it has left quick
+        stop active too). Whether all confirmed."""
         for drive in self.drives:
             drive.request_quick_stop()
-        return self._settle(wait)
+        engage = max((d.config.brake.engage_delay_ms for d in self.drives if d.config.brake),
+                     default=0)
+        return self._settle(wait, lambda d: d.braked,
+                            math.ceil(engage / 1000.0 / self.period - 1e-9))
 
     def disable_all(self, wait: float = 0.0) -> bool:
         """Request disable voltage on every drive; with `wait` > 0 (s), cycle at zero torque
@@ -433,19 +445,39 @@ class DriveNetwork:
             drive.request_disable()
         return self._settle(wait)
 
-    def _settle(self, wait: float) -> bool:
+    def _settle(self, wait: float, done: Callable[[Cia402Drive], bool] | None = None,
+                min_cycles: int = 0) -> bool:
+        """Cycle at zero torque until every drive is `done` (default: out of operation enabled
+        and quick stop active) after at least `min_cycles`, or `wait` s have passed."""
         self.port.recover()  # a stop must reach the drives, also after a bus-off
         powered = (PowerState.OPERATION_ENABLED, PowerState.QUICK_STOP_ACTIVE)
         start = time.monotonic()
         zero = (0,) * len(self.drives)
         cycles = 0
-        while any(d.state in powered for d in self.drives):
+        while cycles < min_cycles or not all(
+                d.state not in powered if done is None else done(d) for d in self.drives):
             if time.monotonic() - start >= wait:
                 return False
             self.log.extend(self.cycle(zero).events)
             cycles += 1
             self._pace(start, cycles)
         return True
+
+    def idle(self, cycles: int, wait: float = math.inf) -> list[CycleResult]:
+        """Run up to `cycles` cycles at zero torque, paced at the period, for at most `wait` s
+        and no further once a cycle hears from no drive; their results (events also in
+        `log`)."""
+        zero = (0,) * len(self.drives)
+        start = time.monotonic()
+        results = []
+        for n in range(1, cycles + 1):
+            result = self.cycle(zero)
+            self.log.extend(result.events)
+            results.append(result)
+            if len(result.missing) == len(self.drives) or time.monotonic() - start >= wait:
+                break
+            self._pace(start, n)
+        return results
 
     def stop(self) -> None:
         """NMT stop to every drive (PDOs cease; heartbeats go on)."""

@@ -6,6 +6,10 @@ between the controller's joint quantities and the wire's units in one place.
 
 from dataclasses import dataclass
 
+BRAKE_CHECK_S = 0.2
+"""After a protective stop the bench keeps SYNC going this long (s) with the drives disabled: the
+drives' positions, and the recording, show whether the brakes hold the joints."""
+
 from drivers.master.drive import Identity
 from drivers.master.network import CycleResult, DriveNetwork
 from rcm_hil.controllers.base import Measurement, Vec3
@@ -38,6 +42,9 @@ class Cia402System:
         self.network = network
         self.transmissions = transmissions
         self.max_permille = max_permille
+        self.stop_drift: Vec3 | None = None
+        """After a protective stop: how far each joint moved during the brake check, from
+        where the stop left it (rad, rad, m); None before one or when no sample came."""
 
     def boot(self) -> tuple[Identity, ...]:
         """Boot, configure and enable every drive (BootError names the node and object)."""
@@ -68,10 +75,33 @@ class Cia402System:
         )
         return HardwareSample(Measurement(q, dq), result)
 
-    def protective_stop(self, wait: float) -> bool:
-        """Quick stop every drive, then disable; whether all confirmed within `wait` s each."""
+    def protective_stop(self, wait: float, check: float = BRAKE_CHECK_S) -> bool:
+        """Quick stop every drive, wait for the brakes to close (network.quick_stop_all), then
+        disable; whether all confirmed within `wait` s each. Then `check` s of cycles with
+        the drives disabled measure `stop_drift`."""
         stopped = self.network.quick_stop_all(wait)
-        return self.network.disable_all(wait) and stopped
+        disabled = self.network.disable_all(wait)
+        results = self.network.idle(round(check / self.network.period), check + wait)
+        fresh = [r for r in results if not r.missing]
+        if fresh:
+            tx = self.transmissions
+            first = [counts_to_position(s.position, p)
+                     for s, p in zip(fresh[0].samples, tx, strict=True)]
+            drift = [0.0, 0.0, 0.0]
+            for result in fresh[1:]:
+                for j, (sample, p) in enumerate(zip(result.samples, tx, strict=True)):
+                    drift[j] = max(drift[j], abs(counts_to_position(sample.position, p)
+                                                 - first[j]))
+            self.stop_drift = (drift[0], drift[1], drift[2])
+        return disabled and stopped
+
+    def describe_stop_drift(self) -> str | None:
+        """`stop_drift` in words, for /events; None without one."""
+        if self.stop_drift is None:
+            return None
+        d5, d6, d7 = self.stop_drift
+        return (f"after the protective stop, with the drives disabled, the joints moved "
+                f"{d5:.2e} rad, {d6:.2e} rad, {d7:.2e} m (joints 5, 6, 7)")
 
     def shut_down(self, wait: float) -> bool:
         """The end of a normal run: zero torque, disable voltage; whether all confirmed."""

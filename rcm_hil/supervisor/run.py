@@ -473,6 +473,9 @@ def run_bench(
         if outcome.stop is not None:
             failure = f"protective stop: {outcome.stop}"
             system.protective_stop(STOP_WAIT_S)
+            if (drift := system.describe_stop_drift()) is not None:
+                run.event("info", "brake check", drift,
+                          (system.network.cycles - 1) * config.clock.period)
         else:
             system.shut_down(STOP_WAIT_S)
         loop.record_network_log(outcome.bench_time, network.log)  # the stop's state changes

@@ -95,7 +95,8 @@ def test_every_message_is_at_the_runs_start_plus_its_bench_time(lockstep_run):
 
 def test_lockstep_values_are_those_of_the_bench_before_the_local_carrier(lockstep_run):
     # Captured from main at ccf8bb1 (Zenoh carrier, one put per message) with the same
-    # command: moving frames and telemetry elsewhere must not change one controller value.
+    # command, then with the holding brakes (bench_runs.GOLDEN): moving frames and telemetry
+    # elsewhere must not change one controller value.
     # Equal to a fixed record, every lockstep run is equal to every other (determinism).
     out, result = lockstep_run
     assert result.returncode == 0, result.stdout + result.stderr

@@ -33,6 +33,7 @@ _STORE = {  # (index, sub) -> initial value bytes; PDO parameters start as EPOS4
     (0x6041, 0): struct.pack("<H", 0x0240),
     (0x6060, 0): struct.pack("<b", 0),
     (0x6072, 0): struct.pack("<H", 1000),
+    (0x607C, 0): struct.pack("<i", 0),
 }
 for _comm, _map in ((0x1400, 0x1600), (0x1800, 0x1A00), (0x1801, 0x1A01)):
     _STORE[(_comm, 1)] = struct.pack("<I", 0x80000000)

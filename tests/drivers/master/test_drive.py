@@ -135,12 +135,13 @@ def test_configure_writes_the_boot_objects_in_design_order():
     assert (0x1801, 2, b"\xff") in writes  # TPDO2 event driven
     assert (0x1801, 5, struct.pack("<H", 50)) in writes  # event timer 50 ms
     assert (0x1A00, 1, struct.pack("<I", 0x60640020)) in writes  # position actual, 32 bits
-    assert writes[-5:] == [
+    assert writes[-6:] == [
         (0x6060, 0, b"\x0a"),  # CST
         (0x6072, 0, struct.pack("<H", 800)),
         (0x1017, 0, struct.pack("<H", 50)),
         (0x1016, 1, struct.pack("<I", 1 << 16 | 250)),  # master node 1, 250 ms
         (0x6007, 0, struct.pack("<h", 3)),
+        (0x607C, 0, struct.pack("<i", 0)),  # home offset of an absolute encoder: none
     ]
     assert fake.store[(0x1A01, 0)] == b"\x02"
     assert drive.identity is not None and drive.identity.serial == 0x12345678

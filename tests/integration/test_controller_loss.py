@@ -90,9 +90,9 @@ def test_killed_controller_makes_every_drive_react_to_heartbeat_loss(tmp_path):
         assert emcy == {n: [0x8250, 0x8130] for n in NODES}
         assert all(states.get(n) in faulted for n in NODES), states
         # The drives stop following the last torque: after a second of coasting they answer a
-        # tool's SYNCs with no torque (TPDO2), and joint 5 at rest. Joints 6 and 7 carry
-        # gravity and have no brake (faults.md's brake row, the emulator has none yet): they
-        # sink, one way, towards their end stops.
+        # tool's SYNCs with no torque (TPDO2), every joint at rest: joints 6 and 7 carry
+        # gravity, and their brakes, closed since the drives left operation enabled, hold them
+        # (faults.md's brake row).
         time.sleep(1.0)
         samples: dict[int, list[tuple[int, int]]] = {n: [] for n in NODES}
         torques: dict[int, int] = {}
@@ -120,10 +120,7 @@ def test_killed_controller_makes_every_drive_react_to_heartbeat_loss(tmp_path):
         for node in NODES:
             last = samples[node][-5:]
             assert len(last) == 5, (node, samples[node])
-            if node == 5:
-                assert {p for p, _ in last} == {last[0][0]} and {v for _, v in last} == {0}, last
-            else:
-                assert len({v > 0 for _, v in last if v}) == 1, (node, last)  # one way: down
+            assert {p for p, _ in last} == {last[0][0]} and {v for _, v in last} == {0}, last
     finally:
         if controller is not None:
             controller.kill()

@@ -6,10 +6,6 @@ between the controller's joint quantities and the wire's units in one place.
 
 from dataclasses import dataclass
 
-BRAKE_CHECK_S = 0.2
-"""After a protective stop the bench keeps SYNC going this long (s) with the drives disabled: the
-drives' positions, and the recording, show whether the brakes hold the joints."""
-
 from drivers.master.drive import Identity
 from drivers.master.network import CycleResult, DriveNetwork
 from rcm_hil.controllers.base import Measurement, Vec3
@@ -20,6 +16,10 @@ from rcm_hil.hardware.transmission import (
     position_to_counts,
     wire_velocity_to_joint,
 )
+
+BRAKE_CHECK_S = 0.2
+"""After a protective stop the bench keeps SYNC going this long (s) with the drives disabled: the
+drives' positions, and the recording, show whether the brakes hold the joints."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -122,3 +122,17 @@ def test_homing_method_37_references_joint_6_with_its_offset_and_moves_nothing(t
     assert abs(truth[attained][1]) < 1e-4  # rad: the joint was not moved to be homed
     assert all(abs(p - truth[t][0] * 4096 * 350.0 / (2.0 * math.pi)) <= 1
                for t, p in positions[5])
+
+
+def test_a_homing_method_the_drive_cannot_run_fails_the_boot_naming_it(tmp_path):
+    result, log = _run(tmp_path, "unhomed", "--set", "joints.1.drive.homing={method: 1}",
+                       duration=0.3)
+    assert result.returncode == 1
+    assert result.stdout.splitlines()[-1] == (
+        "FAILED: boot of node 6 failed at 0x6098:00: homing error (method 1), statusword "
+        "0x2637")
+    # Drive 6 was asked to home (bit 4) and then, like every drive, disabled: no tracking.
+    assert (0x1F in [w for _, w in _words(log, 0x206)])
+    assert log.channels.get("/controller/state", []) == []
+    for node in (5, 6, 7):
+        assert _words(log, 0x280 + node)[-1][1] & 0x4F == 0x40  # switch on disabled

@@ -182,3 +182,49 @@ def test_sdo_abort_fails_boot_naming_object_and_meaning():
         configured(fake)
     assert caught.value.node == 7 and caught.value.obj == "0x6060:00"
     assert "invalid value for parameter" in str(caught.value)
+
+
+BRAKE = 0x4000  # statusword bit 14: the brake holds
+
+
+def test_a_drive_with_a_brake_is_ready_once_the_brake_is_reported_open():
+    drive = Cia402Drive(DriveConfig(node=5))  # the default: a brake
+    drive.request_enable()
+    drive.on_statusword(OE | BRAKE, 0.0)  # enabled, still held (its release delay)
+    assert drive.enabled and not drive.ready
+    drive.on_statusword(OE, 0.03)
+    assert drive.ready
+    unbraked = Cia402Drive(DriveConfig(node=6, brake=None))
+    unbraked.on_statusword(OE | BRAKE, 0.0)  # a bit it does not read without a brake
+    assert unbraked.ready
+
+
+def test_a_stopped_drive_is_braked_only_once_it_reports_its_brake_closed():
+    drive = Cia402Drive(DriveConfig(node=5))
+    drive.request_enable()
+    drive.on_statusword(OE, 0.0)
+    drive.request_quick_stop()
+    drive.on_statusword(QSA, 0.001)  # left operation enabled, the brake still closing
+    assert not drive.braked
+    drive.on_statusword(QSA | BRAKE, 0.021)
+    assert drive.braked
+    drive.on_statusword(OE | BRAKE, 0.022)  # held, yet still enabled: not stopped
+    assert not drive.braked
+    # Without a brake, as before: stopped once out of operation enabled and quick stop active.
+    unbraked = Cia402Drive(DriveConfig(node=6, brake=None))
+    unbraked.on_statusword(QSA, 0.0)
+    assert not unbraked.braked
+    unbraked.on_statusword(SOD, 0.1)
+    assert unbraked.braked
+
+
+def test_homing_start_sets_bit_4_only_while_operation_is_enabled():
+    drive = Cia402Drive(DriveConfig(node=5))
+    drive.request_enable()
+    drive.homing_start = True
+    drive.on_statusword(SO, 0.0)
+    assert drive.next_controlword() == 0x0F  # not yet enabled: no homing start
+    drive.on_statusword(OE | 0x0400, 0.001)  # homing mode, not started (target reached)
+    assert drive.next_controlword() == 0x1F
+    drive.homing_start = False
+    assert drive.next_controlword() == 0x0F

@@ -225,3 +225,38 @@ def test_compliant_reducer_is_refused_until_modelled() -> None:
         params.joints[0].reducer, stiffness=1e4))
     with pytest.raises(ValueError, match="compliant"):
         plant.initial_state(dataclasses.replace(params, joints=(joint, *params.joints[1:])))
+
+
+def test_a_closed_brake_holds_joint_6_against_gravity_and_stops_it_moving():
+    # At q6 = 0.3 rad gravity (7.7 N·m) exceeds joint 6's static friction (6 N·m): free, it
+    # sinks; braked (148 N·m at the joint), it holds exactly, and a moving joint is stopped.
+    params = dataclasses.replace(default_plant_params(), q0=(0.0, 0.3, 0.1))
+    assert abs(rigid_body.gravity_vector(params.q0, params)[1]) > 6.0
+    braked = (False, True, False)
+    state = plant.initial_state(params)
+    free, held = state, state
+    for _ in range(200):
+        free = plant.step(free, ZERO, DT, params)
+        held = plant.step(held, ZERO, DT, params, brakes=braked)
+    assert abs(free.q[1] - 0.3) > 1e-2
+    assert held.q[1] == 0.3 and held.dq[1] == 0.0
+    moving = dataclasses.replace(state, dq=(0.0, 0.5, 0.0))  # rad/s, the trajectory's peak
+    history = [moving]
+    for _ in range(10):
+        history.append(plant.step(history[-1], ZERO, DT, params, brakes=braked))
+    assert history[5].dq[1] == 0.0  # at rest within 5 ms
+    assert max(abs(s.q[1] - 0.3) for s in history) < 1e-3  # rad
+    assert history[-1].q[1] == history[5].q[1]
+
+
+def test_a_brake_of_no_holding_torque_changes_nothing_to_the_bit():
+    base = default_plant_params()
+    joints = tuple(dataclasses.replace(j, motor=dataclasses.replace(
+        j.motor, brake_holding_torque=0.0)) for j in base.joints)
+    params = dataclasses.replace(base, joints=joints)
+    state = plant.initial_state(params)
+    command = (0.1, -0.05, 0.02)
+    for _ in range(5):
+        free = plant.step(state, command, DT, params)
+        state = plant.step(state, command, DT, params, brakes=(True, True, True))
+        assert state == free

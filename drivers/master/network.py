@@ -227,6 +227,8 @@ class DriveNetwork:
                     self.disable_all(wait=max(d.config.enable_timeout_s for d in self.drives))
                     state = drive.state.value if drive.state else "unknown"
                     why = "fault" if failed else f"no confirmation within {elapsed:.2f} s"
+                    if drive.enabled and not failed:
+                        why += " (its brake still reported closed, statusword bit 14)"
                     raise BootError(
                         drive.node,
                         f"enable failed ({why}): state {state}, statusword "

@@ -16,6 +16,7 @@ STOP_AT = 0.5  # s: node 5 faults; joint 6 is then at 0.21 rad, where gravity (7
 INJECT = f"emcy:node=5,at={STOP_AT},code=0x2310"
 ENGAGE_DELAY = 0.020  # s: the emulated drive's default
 BRAKE_CHECK = 0.2  # s: the bench's cycles after the stop (rcm_hil.hardware.cia402_system)
+REST_WITHIN = 0.005  # s: a closed brake (148 N·m at joint 6) stops 0.33 rad/s in 2 ms
 NO_BRAKES = [arg for j in range(3) for arg in (
     "--set", f"emulator.drives.{j}.brake=null", "--set", f"joints.{j}.drive.brake=null")]
 COUNTS_PER_RAD_6 = 4096 * 370.0 / (2.0 * math.pi)  # joint 6: encoder × reducer
@@ -37,15 +38,21 @@ def _words(log, can_id: int) -> list[tuple[float, int]]:
 
 def _stop(tmp_path, name: str, *args: str):
     """A run stopped by node 5's EMCY: its log, the stop's bench time, and how far joint 6
-    moved (rad) from where it stopped, over the rest of /plant/truth. It stops (the sinusoid
-    has it at 0.33 rad/s) once its brake has closed, the engage delay after the quick stop,
-    which the drive spends holding its last torque: the truth from the end of that delay on."""
+    moved (rad) from where it stopped, over the rest of /plant/truth. The sinusoid has it at
+    0.33 rad/s then; its drive keeps its last torque through the brake's engage delay after
+    the quick stop, then the closed brake stops it: where it came to rest is where it stopped
+    (without a brake: the same time after the stop)."""
     result, log = _run(tmp_path, name, "--inject", INJECT, *args)
     assert result.returncode == 1 and "PROTECTIVE STOP" in result.stdout, result.stdout
     [stop] = [e["t"] for e in log.channels["/events"] if e["name"] == "protective stop"]
+    truth = log.channels["/plant/truth"]
     closed = next((t for t, w in _words(log, 0x286) if t >= stop and w & 0x4000), None)
-    stopped = closed if closed is not None else stop + ENGAGE_DELAY + 0.001
-    after = [m for m in log.channels["/plant/truth"] if m["t"] >= stopped]
+    if closed is None:
+        stopped = stop + ENGAGE_DELAY + REST_WITHIN
+    else:
+        stopped = next(m["t"] for m in truth if m["t"] >= closed and m["dq"][1] == 0.0)
+        assert stopped - closed <= REST_WITHIN  # the brake stops it at once
+    after = [m for m in truth if m["t"] >= stopped]
     assert after[0]["t"] == pytest.approx(stopped) and after[-1]["t"] >= stop + BRAKE_CHECK
     q6 = after[0]["q"][1]
     return log, stop, max(abs(m["q"][1] - q6) for m in after)

@@ -294,8 +294,9 @@ class Cia402Drive:
     @property
     def braked(self) -> bool:
         """Out of operation enabled and, with a brake, the brake reported closed; without one,
-        out of operation enabled and quick stop active (as the bench's stops always were)."""
-        if self.config.brake is None:
+        out of operation enabled and quick stop active (as the bench's stops always were). A
+        drive that never reported its state (a failed boot) has nothing to wait for."""
+        if self.config.brake is None or self.state is None:
             return self.state not in (PowerState.OPERATION_ENABLED, PowerState.QUICK_STOP_ACTIVE)
         return not self.enabled and brake_closed(self.statusword)
 

@@ -201,6 +201,7 @@ def test_a_drive_with_a_brake_is_ready_once_the_brake_is_reported_open():
 
 def test_a_stopped_drive_is_braked_only_once_it_reports_its_brake_closed():
     drive = Cia402Drive(DriveConfig(node=5))
+    assert drive.braked  # never heard of (a failed boot): nothing to wait for
     drive.request_enable()
     drive.on_statusword(OE, 0.0)
     drive.request_quick_stop()

@@ -5,7 +5,8 @@ field's `metadata` "min"/"max" or a non-finite number is a `ConfigError` naming 
 the key path and the reason. A field typed as a union of dataclasses is a component written
 `{type: <TYPE>, params: {...}}`, where TYPE is the dataclass's `TYPE` class variable; an
 `Annotated[..., Members(load)]` field is such a union of the dataclasses `load()` gives when the
-configuration is read (the controllers the entry points declare). A mapping
+configuration is read (the controllers the entry points declare); a union of plain values
+(`int | Literal["absolute"]`) takes the first member the value fits. A mapping
 `{include: <file>}` reads that file (relative to the including one) in its place, and errors
 inside it name that file; `{include: <file>, set: {key.path: value}}` also changes values of it.
 """
@@ -124,6 +125,8 @@ class _Converter:
             self.fail(path, "a value is required")
         if len(members) == 1:
             return self.convert(members[0], value, path, meta)
+        if not any(dataclasses.is_dataclass(m) for m in members):
+            return self.plain_union(members, value, path, meta)
         if not all(dataclasses.is_dataclass(m) for m in members):
             raise TypeError(f"unsupported union {tp!r} at {path}")
         return self.component(members, value, path)
@@ -140,6 +143,16 @@ class _Converter:
         if kind not in by_type:
             self.fail(_join(path, "type"), f"{kind!r} is not one of {', '.join(sorted(by_type))}")
         return self.dataclass(by_type[kind], value.get("params") or {}, _join(path, "params"))
+
+    def plain_union(self, members: list[Any], value: Any, path: str,
+                    meta: Mapping[str, Any]) -> Any:
+        reasons = []
+        for member in members:
+            try:
+                return self.convert(member, value, path, meta)
+            except ConfigError as error:
+                reasons.append(error.reason)
+        self.fail(path, " or ".join(reasons))
 
     def included(self, value: Any, path: str) -> "tuple[_Converter, Any] | None":
         """(converter of the included file, its data with the node's `set` values applied)

@@ -135,12 +135,13 @@ def test_configure_writes_the_boot_objects_in_design_order():
     assert (0x1801, 2, b"\xff") in writes  # TPDO2 event driven
     assert (0x1801, 5, struct.pack("<H", 50)) in writes  # event timer 50 ms
     assert (0x1A00, 1, struct.pack("<I", 0x60640020)) in writes  # position actual, 32 bits
-    assert writes[-5:] == [
+    assert writes[-6:] == [
         (0x6060, 0, b"\x0a"),  # CST
         (0x6072, 0, struct.pack("<H", 800)),
         (0x1017, 0, struct.pack("<H", 50)),
         (0x1016, 1, struct.pack("<I", 1 << 16 | 250)),  # master node 1, 250 ms
         (0x6007, 0, struct.pack("<h", 3)),
+        (0x607C, 0, struct.pack("<i", 0)),  # home offset of an absolute encoder: none
     ]
     assert fake.store[(0x1A01, 0)] == b"\x02"
     assert drive.identity is not None and drive.identity.serial == 0x12345678
@@ -181,3 +182,50 @@ def test_sdo_abort_fails_boot_naming_object_and_meaning():
         configured(fake)
     assert caught.value.node == 7 and caught.value.obj == "0x6060:00"
     assert "invalid value for parameter" in str(caught.value)
+
+
+BRAKE = 0x4000  # statusword bit 14: the brake holds
+
+
+def test_a_drive_with_a_brake_is_ready_once_the_brake_is_reported_open():
+    drive = Cia402Drive(DriveConfig(node=5))  # the default: a brake
+    drive.request_enable()
+    drive.on_statusword(OE | BRAKE, 0.0)  # enabled, still held (its release delay)
+    assert drive.enabled and not drive.ready
+    drive.on_statusword(OE, 0.03)
+    assert drive.ready
+    unbraked = Cia402Drive(DriveConfig(node=6, brake=None))
+    unbraked.on_statusword(OE | BRAKE, 0.0)  # a bit it does not read without a brake
+    assert unbraked.ready
+
+
+def test_a_stopped_drive_is_braked_only_once_it_reports_its_brake_closed():
+    drive = Cia402Drive(DriveConfig(node=5))
+    assert drive.braked  # never heard of (a failed boot): nothing to wait for
+    drive.request_enable()
+    drive.on_statusword(OE, 0.0)
+    drive.request_quick_stop()
+    drive.on_statusword(QSA, 0.001)  # left operation enabled, the brake still closing
+    assert not drive.braked
+    drive.on_statusword(QSA | BRAKE, 0.021)
+    assert drive.braked
+    drive.on_statusword(OE | BRAKE, 0.022)  # held, yet still enabled: not stopped
+    assert not drive.braked
+    # Without a brake, as before: stopped once out of operation enabled and quick stop active.
+    unbraked = Cia402Drive(DriveConfig(node=6, brake=None))
+    unbraked.on_statusword(QSA, 0.0)
+    assert not unbraked.braked
+    unbraked.on_statusword(SOD, 0.1)
+    assert unbraked.braked
+
+
+def test_homing_start_sets_bit_4_only_while_operation_is_enabled():
+    drive = Cia402Drive(DriveConfig(node=5))
+    drive.request_enable()
+    drive.homing_start = True
+    drive.on_statusword(SO, 0.0)
+    assert drive.next_controlword() == 0x0F  # not yet enabled: no homing start
+    drive.on_statusword(OE | 0x0400, 0.001)  # homing mode, not started (target reached)
+    assert drive.next_controlword() == 0x1F
+    drive.homing_start = False
+    assert drive.next_controlword() == 0x0F

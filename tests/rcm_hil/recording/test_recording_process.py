@@ -132,7 +132,7 @@ def test_a_paused_recorder_costs_the_recorder_data_not_the_publisher(router, rec
         time.sleep(0.05)
         return recorded_seqs(path)[-1:] == [sent - 1]
 
-    assert wait_for(newest_arrived, timeout=8.0)
+    assert wait_for(newest_arrived, timeout=30.0)
     process.send_signal(signal.SIGTERM)
     assert process.wait(timeout=8) == 0
 

@@ -21,20 +21,24 @@ trajectory: {include: trajectories/sinusoid.yaml}
 model:                             # the controller's nominal model (rcm_hil.model.ModelParams)
   mass_scale: 1.0                  # 0.8 = the model thinks the links are 20 % lighter
 
+# drive.profile: the drive model (configs/drives/profiles/: emulated, cia402, maxon_epos4).
 # tpdo2_inhibit_100us: 0 reports a statusword change in the burst of the SYNC that caused it, so
 # the enable sequence takes the same number of cycles every time (lockstep runs are
 # deterministic); the change-driven TPDO2 costs the bus nothing in steady state anyway.
 joints:
   - name: joint 5
-    drive: {node: 5, max_torque_permille: 2000, tpdo2_inhibit_100us: 0}
+    drive: {node: 5, max_torque_permille: 2000, tpdo2_inhibit_100us: 0,
+            profile: {include: drives/profiles/emulated.yaml}}
     transmission: {counts_per_rev: 4096, ratio: 350.0, lead: 0.0, rated_torque: 0.2}
     following_error: 0.15             # rad: the drive's window (0x6065), inside safety's 0.2
   - name: joint 6
-    drive: {node: 6, max_torque_permille: 2000, tpdo2_inhibit_100us: 0}
+    drive: {node: 6, max_torque_permille: 2000, tpdo2_inhibit_100us: 0,
+            profile: {include: drives/profiles/emulated.yaml}}
     transmission: {counts_per_rev: 4096, ratio: 370.0, lead: 0.0, rated_torque: 0.2}
     following_error: 0.15             # rad
   - name: joint 7
-    drive: {node: 7, max_torque_permille: 2000, tpdo2_inhibit_100us: 0}
+    drive: {node: 7, max_torque_permille: 2000, tpdo2_inhibit_100us: 0,
+            profile: {include: drives/profiles/emulated.yaml}}
     transmission: {counts_per_rev: 4096, ratio: 132.0, lead: 0.1, rated_torque: 0.05}
     following_error: 0.015            # m
 

@@ -112,6 +112,10 @@ class Emulator:
         self.period = period
         self.state = initial_state(plant)
         self._sensors = self._axis_sensors()
+        for drive, sensors in zip(self.drives, self._sensors, strict=True):
+            # A drive's actual values are its encoder's from power-on, before any SYNC: a
+            # master reads the position by SDO before it enables anything.
+            drive.sense(sensors)
         self._last_sync: float | None = None
         # Called at each SYNC once the TPDOs are out (off the reply's critical path), with the
         # plant still at the sampled instant: telemetry of the truth.

@@ -33,6 +33,7 @@ from drivers.codec.pdo import (
 )
 from drivers.master.errors import BootError, SdoError, object_name
 from drivers.master.events import LeftOperation, NetworkEvent, PowerStateChanged
+from drivers.master.profile import DriveProfile
 from drivers.master.remap import PdoSetup, RemapMismatch, verify_pdo, write_pdo
 from drivers.master.sdo_client import SdoClient
 
@@ -55,24 +56,10 @@ class DriveConfig:
     """What the master writes to and expects from one drive at boot."""
 
     node: int = field(metadata=_doc("CANopen node id", 1, 127))
-    device_type: int = field(
-        default=od.DEVICE_TYPE_SERVO,
-        metadata=_doc("expected 0x1000 device type (0x00020192: CiA 402 servo)", 0, 0xFFFFFFFF),
-    )
-    producer_heartbeat_ms: int = field(
-        default=100, metadata=_doc("drive's heartbeat period written to 0x1017, ms", 1, 65535)
-    )
-    heartbeat_timeout_ms: int = field(
-        default=300,
-        metadata=_doc("master declares the drive lost after this silence, ms", 1, 65535),
-    )
-    consumer_heartbeat_ms: int = field(
-        default=300,
-        metadata=_doc("drive's timeout for the master's heartbeat, 0x1016:01, ms", 1, 65535),
-    )
-    abort_connection_option: int = field(
-        default=od.ABORT_QUICK_STOP,
-        metadata=_doc("0x6007 reaction to communication loss (EPOS4: 3 quick stop)", -32768, 32767),
+    profile: DriveProfile = field(
+        default=DriveProfile(),
+        metadata=_doc("the drive model's profile: mapping, heartbeats, 0x6007, quirks "
+                      "(configs/drives/profiles/)"),
     )
     rated_torque_mnm: int = field(
         default=0,
@@ -88,6 +75,12 @@ class DriveConfig:
                       "demand goes to the drive in RPDO2 and it faults (EMCY 0x8611) past the "
                       "window; None: neither (the bench sets it from joints[].following_error)",
                       1, 0xFFFFFFFE),
+    )
+    position_window: tuple[int, int] | None = field(
+        default=None,
+        metadata=_doc("where the position actual 0x6064 must be before the drive is enabled, "
+                      "(lowest, highest) increments; None: not checked (the bench sets it from "
+                      "safety.q_min/q_max on hardware)"),
     )
     following_error_timeout_ms: int = field(
         default=50,
@@ -111,15 +104,12 @@ class DriveConfig:
     def __post_init__(self) -> None:
         if not 1 <= self.node <= 127:
             raise ValueError(f"node id {self.node} outside 1..127")
+        if self.position_window is not None and self.position_window[0] > self.position_window[1]:
+            raise ValueError(f"node {self.node}: position window {self.position_window} is empty")
         if self.following_error_window in od.FOLLOWING_ERROR_OFF:
             raise ValueError(
                 f"node {self.node}: following error window {self.following_error_window} "
                 f"would switch the drive's check off; give 1..0xFFFFFFFE counts"
-            )
-        if self.heartbeat_timeout_ms <= self.producer_heartbeat_ms:
-            raise ValueError(
-                f"node {self.node}: heartbeat timeout {self.heartbeat_timeout_ms} ms must exceed "
-                f"the producer period {self.producer_heartbeat_ms} ms"
             )
 
 
@@ -151,10 +141,11 @@ class Cia402Drive:
         self.tpdo1_cob_id = tpdo_cob_id(1, self.node)
         self.tpdo2_cob_id = tpdo_cob_id(2, self.node)
         self.rpdo2_cob_id = rpdo_cob_id(2, self.node)
-        self.rpdo1 = PdoCodec(od.RPDO1_MAPPING)
-        self.rpdo2 = PdoCodec(od.RPDO2_MAPPING)
-        self.tpdo1 = PdoCodec(od.TPDO1_MAPPING)
-        self.tpdo2 = PdoCodec(od.TPDO2_MAPPING)
+        self.mapping = mapping = config.profile.pdo
+        self.rpdo1 = PdoCodec(mapping.entries("rpdo1"))
+        self.rpdo2 = PdoCodec(mapping.entries("rpdo2"))
+        self.tpdo1 = PdoCodec(mapping.entries("tpdo1"))
+        self.tpdo2 = PdoCodec(mapping.entries("tpdo2"))
         self.identity: Identity | None = None
         self.target = Target.DISABLED
         self.statusword: int | None = None
@@ -170,21 +161,21 @@ class Cia402Drive:
         following-error window."""
         cfg = self.config
         demand = () if cfg.following_error_window is None else (
-            PdoSetup(RPDO_COMM + 1, RPDO_MAP + 1, self.rpdo2_cob_id, od.RPDO2_MAPPING,
+            PdoSetup(RPDO_COMM + 1, RPDO_MAP + 1, self.rpdo2_cob_id, self.rpdo2.entries,
                      TRANSMISSION_EVERY_SYNC),
         )
         return (
             PdoSetup(
-                RPDO_COMM, RPDO_MAP, self.rpdo1_cob_id, od.RPDO1_MAPPING, TRANSMISSION_EVERY_SYNC
+                RPDO_COMM, RPDO_MAP, self.rpdo1_cob_id, self.rpdo1.entries, TRANSMISSION_EVERY_SYNC
             ),
             PdoSetup(
-                TPDO_COMM, TPDO_MAP, self.tpdo1_cob_id, od.TPDO1_MAPPING, TRANSMISSION_EVERY_SYNC
+                TPDO_COMM, TPDO_MAP, self.tpdo1_cob_id, self.tpdo1.entries, TRANSMISSION_EVERY_SYNC
             ),
             PdoSetup(
                 TPDO_COMM + 1,
                 TPDO_MAP + 1,
                 self.tpdo2_cob_id,
-                od.TPDO2_MAPPING,
+                self.tpdo2.entries,
                 TRANSMISSION_EVENT_PROFILE,
                 inhibit_100us=cfg.tpdo2_inhibit_100us,
                 event_timer_ms=cfg.tpdo2_event_timer_ms,
@@ -194,17 +185,21 @@ class Cia402Drive:
 
     def configure(self, sdo: SdoClient, master_node: int) -> Identity:
         """The SDO part of the boot (DESIGN §3), in order: device type (checked), identity
-        (recorded), rated torque 0x6076 (checked when configured), PDO mapping (written and
-        read back), CST mode, max torque, producer heartbeat, consumer heartbeat of
-        `master_node`, abort connection option. Raises BootError naming the node and the
-        object."""
+        (recorded), rated torque 0x6076 (checked when configured), position actual 0x6064
+        (within the position window when one is given), PDO mapping (written and read back),
+        CST mode (read back from 0x6061), max torque (read back), following-error window,
+        producer heartbeat, consumer heartbeat of `master_node`, abort connection option: the
+        profile's mapping, heartbeats and 0x6007. Raises BootError naming the node and the
+        object, what was expected and what was found."""
         cfg = self.config
+        profile = cfg.profile
         with self._naming_failures():
             device_type = sdo.read_u32(od.DEVICE_TYPE, 0)
-            if device_type != cfg.device_type:
+            if device_type != profile.device_type:
                 raise BootError(
                     self.node,
-                    f"device type 0x{device_type:08X}, expected 0x{cfg.device_type:08X}",
+                    f"device type 0x{device_type:08X}, expected 0x{profile.device_type:08X} "
+                    f"({profile.name})",
                     object_name(od.DEVICE_TYPE, 0),
                 )
             self.identity = Identity(*(sdo.read_u32(od.IDENTITY, sub) for sub in (1, 2, 3, 4)))
@@ -216,18 +211,46 @@ class Cia402Drive:
                     f"rated torque {rated} mN·m, configured {cfg.rated_torque_mnm} mN·m",
                     object_name(od.MOTOR_RATED_TORQUE, 0),
                 )
+            if cfg.position_window is not None:
+                self._check_position(sdo.read_i32(od.POSITION_ACTUAL, 0))
             for setup in self.pdo_setups():
                 write_pdo(sdo, setup)
                 verify_pdo(sdo, setup)
             sdo.write_i8(od.MODES_OF_OPERATION, 0, od.MODE_CST)
+            # Read back: a drive that keeps another mode takes the torques for something else.
+            mode = sdo.read_i8(od.MODES_OF_OPERATION_DISPLAY, 0)
+            if mode != od.MODE_CST:
+                raise BootError(
+                    self.node, f"mode {mode}, expected {od.MODE_CST} (cyclic synchronous torque)",
+                    object_name(od.MODES_OF_OPERATION_DISPLAY, 0),
+                )
             sdo.write_u16(od.MAX_TORQUE, 0, cfg.max_torque_permille)
+            limit = sdo.read_u16(od.MAX_TORQUE, 0)
+            if limit != cfg.max_torque_permille:
+                raise BootError(
+                    self.node,
+                    f"max torque {limit} ‰ read back, expected {cfg.max_torque_permille} ‰",
+                    object_name(od.MAX_TORQUE, 0),
+                )
             if cfg.following_error_window is not None:
                 sdo.write_u32(od.FOLLOWING_ERROR_WINDOW, 0, cfg.following_error_window)
                 sdo.write_u16(od.FOLLOWING_ERROR_TIMEOUT, 0, cfg.following_error_timeout_ms)
-            sdo.write_u16(od.PRODUCER_HEARTBEAT, 0, cfg.producer_heartbeat_ms)
-            sdo.write_u32(od.CONSUMER_HEARTBEAT, 1, master_node << 16 | cfg.consumer_heartbeat_ms)
-            sdo.write_i16(od.ABORT_CONNECTION_OPTION, 0, cfg.abort_connection_option)
+            beat = profile.heartbeat
+            sdo.write_u16(od.PRODUCER_HEARTBEAT, 0, beat.producer_ms)
+            sdo.write_u32(od.CONSUMER_HEARTBEAT, 1, master_node << 16 | beat.consumer_ms)
+            sdo.write_i16(od.ABORT_CONNECTION_OPTION, 0, profile.abort_connection_option)
         return self.identity
+
+    def _check_position(self, counts: int) -> None:
+        low, high = self.config.position_window
+        if not low <= counts <= high:
+            # Enabled there, the first cycle's control would fight the limit it is beyond.
+            raise BootError(
+                self.node,
+                f"position {counts} increments, expected within [{low}, {high}] (the joint's "
+                f"limits): move the joint inside them before enabling",
+                object_name(od.POSITION_ACTUAL, 0),
+            )
 
     def read_statusword(self, sdo: SdoClient, now: float) -> list[NetworkEvent]:
         """Seed the power state from 0x6041 over SDO (the event-driven TPDO2 may be quiet)."""

@@ -89,7 +89,7 @@ class _Node:
         cfg = drive.config
         self.drive = drive
         self.consumer = HeartbeatConsumer(
-            drive.node, cfg.boot_timeout_s, cfg.heartbeat_timeout_ms / 1e3
+            drive.node, cfg.boot_timeout_s, cfg.profile.heartbeat.timeout_ms / 1e3
         )
         self.position = 0
         self.velocity = 0

@@ -115,11 +115,8 @@ class EmulatedDrive:
         if operational:
             self.pdos.apply_pending()
         self.device.sample_torque(now)  # held until the next SYNC: `torque_command`
-        values = self.od.values
-        position = values[_POSITION] = wrap_i32(sensors.encoder_counts)
-        values[_VELOCITY] = velocity_actual(sensors.motor_velocity, self._velocity_scale)
-        actual = round(sensors.motor_torque * self._permille_per_nm)
-        values[_TORQUE] = min(max(actual, _I16_MIN), _I16_MAX)
+        actual = self.sense(sensors)
+        position = self.od.values[_POSITION]
         last, self._last_sync = self._last_sync, now
         hot = self.thermal.step(actual / 1000.0, 0.0 if last is None else now - last)
         if not operational:
@@ -133,6 +130,16 @@ class EmulatedDrive:
         frames = self.emcy.take() if self.emcy.pending else []
         frames += self.pdos.sync_frames(now)
         return frames
+
+    def sense(self, sensors: AxisSensors) -> int:
+        """Sample the axis into the actual values 0x6064, 0x606C, 0x6077; the torque actual
+        before its clamp to i16, ‰ of 0x6076."""
+        values = self.od.values
+        values[_POSITION] = wrap_i32(sensors.encoder_counts)
+        values[_VELOCITY] = velocity_actual(sensors.motor_velocity, self._velocity_scale)
+        actual = round(sensors.motor_torque * self._permille_per_nm)
+        values[_TORQUE] = min(max(actual, _I16_MIN), _I16_MAX)
+        return actual
 
     def poll(self, now: float) -> list[Frame]:
         """Time passes to `now` (s): boot, heartbeat, event timers, timeouts; frames to send."""

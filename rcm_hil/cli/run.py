@@ -27,6 +27,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--channel", help="CAN channel, e.g. can0 or vcan0")
     parser.add_argument("--emulate", action="store_true",
                         help="start the emulator also on a non-virtual bus (e.g. vcan0)")
+    parser.add_argument("--allow-hardware", action="store_true",
+                        help="run on an interface other than the bench's virtual bus (real "
+                             "drives; vcan too), at the profiles' commissioning torque limit")
     parser.add_argument("--clock", choices=("realtime", "lockstep"))
     parser.add_argument("--duration", type=float, metavar="S", help="run length, s")
     parser.add_argument("--controller", metavar="NAME", help="pid, smc or fsmcc")
@@ -98,6 +101,7 @@ def main(args: argparse.Namespace) -> int:
     with ProgressBar(config.duration) as progress:
         # Flushed at once: the log of a run that is killed still names it.
         report = run_bench(config, args.out, progress,
-                           lambda start: print(start_line(start), flush=True))
+                           lambda start: print(start_line(start), flush=True),
+                           allow_hardware=args.allow_hardware)
     print(format_summary(report, config))
     return report.exit_code

@@ -6,6 +6,7 @@ from typing import Any, Literal
 
 from drivers.cia402.objects import FOLLOWING_ERROR_OFF
 from drivers.master.drive import DriveConfig
+from drivers.master.profile import DriveProfile
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from plant_emulator.firmware.params import DriveParams
 from plant_emulator.params import PlantParams
@@ -89,8 +90,12 @@ class JointConfig:
                "drive.following_error_timeout_ms the drive faults (EMCY 0x8611); an outer "
                "bound beyond safety.tracking_error_max; None: the drive does not check",
         "min": 0.0})
+    commissioned: bool = field(default=False, metadata={
+        "doc": "on hardware: drive.max_torque_permille applies; false: at most the profile's "
+               "commissioning_torque_permille (a first run on real drives at low torque)"})
 
     def __post_init__(self) -> None:
+        check_profile_fits(self.drive.profile, self.transmission)
         counts = self.following_error_counts
         if counts is not None and not 0 < counts < FOLLOWING_ERROR_OFF[1]:
             raise ValueError(
@@ -103,6 +108,22 @@ class JointConfig:
         if self.following_error is None:
             return None
         return abs(position_to_counts(self.following_error, self.transmission))
+
+
+def check_profile_fits(profile: DriveProfile, transmission: TransmissionParams) -> None:
+    """The drive profile's units and rated torque are the transmission's (ValueError)."""
+    units = profile.units
+    if units.counts_per_rev != transmission.counts_per_rev:
+        raise ValueError(f"profile {profile.name!r} counts {units.counts_per_rev} increments per "
+                         f"revolution, transmission.counts_per_rev {transmission.counts_per_rev}")
+    if units.velocity_unit_rpm != transmission.velocity_unit_rpm:
+        raise ValueError(f"profile {profile.name!r} has a velocity unit of "
+                         f"{units.velocity_unit_rpm:g} rpm, transmission.velocity_unit_rpm "
+                         f"{transmission.velocity_unit_rpm:g}")
+    rated = round(transmission.rated_torque * 1000.0)
+    if profile.rated_torque_mnm and profile.rated_torque_mnm != rated:
+        raise ValueError(f"profile {profile.name!r} has a rated torque of "
+                         f"{profile.rated_torque_mnm} mN·m, transmission.rated_torque {rated} mN·m")
 
 
 @dataclass(frozen=True, slots=True)

@@ -108,6 +108,15 @@ class _Converter:
             self.fail(path, "a value is required")
         if len(members) == 1:
             return self.convert(members[0], value, path, meta)
+        if not any(dataclasses.is_dataclass(m) for m in members):
+            # A scalar or a word (`int | Literal["absolute"]`): the first member that takes it.
+            reasons = []
+            for member in members:
+                try:
+                    return self.convert(member, value, path, meta)
+                except ConfigError as refused:
+                    reasons.append(refused.reason)
+            self.fail(path, "; or ".join(reasons))
         if not all(dataclasses.is_dataclass(m) for m in members):
             raise TypeError(f"unsupported union {tp!r} at {path}")
         by_type = {m.TYPE: m for m in members}

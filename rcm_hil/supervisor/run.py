@@ -29,6 +29,7 @@ import yaml
 from drivers.master.errors import BootError, SdoError
 from drivers.master.network import DriveNetwork
 from drivers.transport.can_port import CanPort, channel_problem, interface_problem, open_port
+from drivers.transport.hardware import is_hardware
 from drivers.transport.local_carrier import ChannelError, MasterLock
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from drivers.transport.zenoh_session import open_session, socket_dir
@@ -38,6 +39,7 @@ from rcm_hil.config.errors import ConfigError
 from rcm_hil.config.faults import injected
 from rcm_hil.controllers.registry import build_controller
 from rcm_hil.hardware.cia402_system import Cia402System
+from rcm_hil.hardware.commissioning import drive_configs, refuse_hardware
 from rcm_hil.loop.control_loop import ControlLoop, LoopOutcome, StopSignal
 from rcm_hil.loop.pacer import LockstepPacer, RealtimePacer
 from rcm_hil.loop.safety import StopCause
@@ -325,15 +327,7 @@ class _Run:
             if clock.mode == "lockstep"
             else clock.realtime_deadline * clock.period
         )
-        # The drive's 0x6076 must be the transmission's rated torque: checked at boot; its
-        # following-error window is the joint's, in counts.
-        drives = [
-            dataclasses.replace(
-                j.drive, rated_torque_mnm=round(j.transmission.rated_torque * 1000.0),
-                following_error_window=j.following_error_counts,
-            )
-            for j in self.config.joints
-        ]
+        drives = drive_configs(self.config, is_hardware(bus.interface))
         network = self.network = DriveNetwork(
             self.port, drives, clock.period, deadline=deadline,
             bench_time=clock.mode == "lockstep",
@@ -341,7 +335,7 @@ class _Run:
         return Cia402System(
             network,
             tuple(j.transmission for j in self.config.joints),
-            tuple(j.drive.max_torque_permille for j in self.config.joints),
+            tuple(d.max_torque_permille for d in drives),
         )
 
     def event(self, level: str, name: str, message: str, t: float = 0.0) -> None:
@@ -397,12 +391,13 @@ def run_bench(
     mcap_path: Path | None = None,
     progress: Callable[[float], None] | None = None,
     announce: Callable[[RunStart], None] | None = None,
+    allow_hardware: bool = False,
 ) -> RunReport:
     """Run the bench once as configured; the report says how it went (exit code 0 or 1).
     ``announce`` is called once the run's id and channel are chosen, before anything starts.
 
-    Bad input (trajectory outside the envelope, a bus budget that cannot fit) raises before
-    anything starts."""
+    Bad input (trajectory outside the envelope, a bus budget that cannot fit, a hardware bus
+    without ``allow_hardware``) raises before anything starts."""
     start_ns = time.time_ns()
     now = datetime.fromtimestamp(start_ns / 1e9, UTC)
     trajectory = build_trajectory(config.trajectory)  # a CSV file is read once, here
@@ -412,6 +407,7 @@ def run_bench(
     bus = config.bus
     if (problem := interface_problem(bus.interface)) is not None:
         raise ConfigError("configuration", "bus.interface", problem)
+    refuse_hardware(bus, allow_hardware)  # before the bus is opened: no frame sent
     run_id = new_run_id(now)
     if (problem := channel_problem(bus.interface, run_channel(config, run_id))) is not None:
         raise ConfigError("configuration", "bus", problem)

@@ -25,6 +25,7 @@ from drivers.master.drive import DriveConfig
 from drivers.master.errors import BootError
 from drivers.master.events import PowerStateChanged
 from drivers.master.network import DriveNetwork
+from drivers.master.profile import DriveProfile
 from drivers.master.sdo_client import SdoClient
 from drivers.transport.can_port import CanPort, open_port
 
@@ -85,7 +86,7 @@ def _await_ready(process: subprocess.Popen, stderr: TextIO) -> None:
         pytest.fail(f"emulator did not start: {line!r}\n{stderr.read()[-2000:]}")
 
 
-def configs(overrides: dict[int, dict[str, int]] | None = None) -> list[DriveConfig]:
+def configs(overrides: dict[int, dict[str, object]] | None = None) -> list[DriveConfig]:
     """The bench's three drives, defaults but for `overrides` by node."""
     overrides = overrides or {}
     return [DriveConfig(node=n, **overrides.get(n, {})) for n in NODES]
@@ -170,7 +171,7 @@ def test_a_drive_that_never_boots_is_named_and_nothing_is_enabled(bench: Bench):
 
 def test_an_sdo_abort_during_boot_names_the_object(bench: Bench):
     # The emulated drive accepts 0x6007 values 0..3 only: writing 7 is aborted.
-    error = failed_boot(bench, configs({6: {"abort_connection_option": 7}}))
+    error = failed_boot(bench, configs({6: {"profile": DriveProfile(abort_connection_option=7)}}))
     assert error.node == 6 and error.obj == "0x6007:00"
     assert "0x06090031" in str(error) and "too high" in str(error)
 

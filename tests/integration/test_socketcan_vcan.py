@@ -28,7 +28,11 @@ def _vcan_missing() -> str | None:
 @pytest.mark.skipif(_vcan_missing() is not None, reason=str(_vcan_missing()))
 def test_lockstep_run_on_vcan(tmp_path):
     out = tmp_path / "vcan.mcap"
+    # vcan counts as hardware: allowed, and the emulated drives taken as commissioned (the
+    # commissioning torque limit is for a first run on real ones).
+    commissioned = [f"joints.{j}.commissioned=true" for j in range(3)]
     result = rcm_hil("run", "--bus", "socketcan", "--channel", CHANNEL, "--emulate",
+                     "--allow-hardware", *(a for c in commissioned for a in ("--set", c)),
                      "--clock", "lockstep", "--duration", "1", "--out", str(out))
     assert result.returncode == 0, result.stdout + result.stderr
     assert abs(len(read_run(out).channels["/controller/state"]) - 1000) <= 1

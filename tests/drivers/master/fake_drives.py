@@ -32,6 +32,7 @@ _STORE = {  # (index, sub) -> initial value bytes; PDO parameters start as EPOS4
     (0x6007, 0): struct.pack("<h", 3),
     (0x6041, 0): struct.pack("<H", 0x0240),
     (0x6060, 0): struct.pack("<b", 0),
+    (0x6061, 0): struct.pack("<b", 0),
     (0x6072, 0): struct.pack("<H", 1000),
 }
 for _comm, _map in ((0x1400, 0x1600), (0x1800, 0x1A00), (0x1801, 0x1A01)):
@@ -125,6 +126,8 @@ class FakeDrive:
             return sdo.abort(n, *key, 0x06070010)
         if key not in self.ignore_writes:
             self.store[key] = request.data
+            if key == (od.MODES_OF_OPERATION, 0):  # the mode takes at once, as on an EPOS4
+                self.store[(od.MODES_OF_OPERATION_DISPLAY, 0)] = request.data
         return sdo.download_ack(n, *key)
 
     def _sync(self) -> list[Frame]:

@@ -11,6 +11,7 @@ from drivers.codec import sdo
 from drivers.master.drive import Cia402Drive, DriveConfig, Target
 from drivers.master.errors import BootError
 from drivers.master.events import LeftOperation, PowerStateChanged
+from drivers.master.profile import DriveProfile, HeartbeatOptions
 from drivers.master.sdo_client import SdoClient
 
 # Statuswords (cia402.md): switch on disabled 0x0240, ready 0x0221, switched on 0x0223,
@@ -24,9 +25,9 @@ def test_config_fields_carry_docs_and_ranges():
     assert dataclasses.fields(DriveConfig)[0].metadata["max"] == 127
 
 
-def test_config_rejects_a_loss_timeout_within_the_heartbeat_period():
+def test_profile_rejects_a_loss_timeout_within_the_heartbeat_period():
     with pytest.raises(ValueError, match="must exceed"):
-        DriveConfig(node=5, producer_heartbeat_ms=100, heartbeat_timeout_ms=100)
+        HeartbeatOptions(producer_ms=100, timeout_ms=100)
 
 
 def test_enable_walks_06_07_0f_each_after_the_statusword_confirms():
@@ -104,9 +105,8 @@ def configured(fake: FakeDrive) -> tuple[Cia402Drive, FakePort]:
     drive = Cia402Drive(
         DriveConfig(
             node=fake.node,
-            producer_heartbeat_ms=50,
-            heartbeat_timeout_ms=150,
-            consumer_heartbeat_ms=250,
+            profile=DriveProfile(
+                heartbeat=HeartbeatOptions(producer_ms=50, timeout_ms=150, consumer_ms=250)),
             max_torque_permille=800,
         )
     )

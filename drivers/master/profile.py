@@ -1,0 +1,197 @@
+"""A drive model's profile: what the master maps, expects and works around on that model.
+
+One profile per kind of drive (the emulated one, a generic CiA 402 servo, a maxon EPOS4), chosen
+per joint (`joints[].drive.profile`). The master writes the profile's PDO mapping and reads it
+back, writes its heartbeat times and abort connection option, checks its device type and rated
+torque, and applies its quirks. The values are the wire's (counts, ‰, ms), as the drive's own
+documentation gives them. `homing` and `brake` are placeholders whose fields are defined here
+for the drive's configuration; what the bench does with them is homing's and the brakes' work.
+"""
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+from drivers.cia402 import objects as od
+from drivers.codec.pdo import PdoEntry
+
+_BITS = (8, 16, 32)
+
+
+def _doc(text: str, low: float | None = None, high: float | None = None) -> dict[str, object]:
+    meta: dict[str, object] = {"doc": text}
+    if low is not None:
+        meta["min"] = low
+    if high is not None:
+        meta["max"] = high
+    return meta
+
+
+@dataclass(frozen=True, slots=True)
+class MappedObject:
+    """One object a PDO carries: index, subindex, length and whether it is signed."""
+
+    index: int = field(metadata=_doc("object index (0x6064 …)", 0x1000, 0xFFFF))
+    bits: int = field(metadata=_doc("mapped length, bits: 8, 16 or 32"))
+    signed: bool = field(metadata=_doc("a signed integer (INTEGERn) rather than UNSIGNEDn"))
+    subindex: int = field(default=0, metadata=_doc("object subindex", 0, 255))
+
+    def __post_init__(self) -> None:
+        if self.bits not in _BITS:
+            raise ValueError(f"0x{self.index:04X}: {self.bits} bits, expected 8, 16 or 32")
+
+    @property
+    def entry(self) -> PdoEntry:
+        """The entry as the PDO codec and the remapping take it."""
+        return PdoEntry(self.index, self.subindex, self.bits, self.signed)
+
+
+def _mapped(entries: tuple[PdoEntry, ...]) -> tuple[MappedObject, ...]:
+    return tuple(MappedObject(e.index, e.bits, e.signed, e.subindex) for e in entries)
+
+
+# What the master decodes from each PDO, in this order (drivers.master.network): a profile may
+# give other lengths (a drive that maps a 16-bit velocity), never other objects.
+PDO_ROLES: dict[str, tuple[int, ...]] = {
+    "rpdo1": (od.CONTROLWORD, od.TARGET_TORQUE),
+    "rpdo2": (od.TARGET_POSITION,),
+    "tpdo1": (od.POSITION_ACTUAL, od.VELOCITY_ACTUAL),
+    "tpdo2": (od.STATUSWORD, od.TORQUE_ACTUAL),
+}
+
+
+@dataclass(frozen=True, slots=True)
+class PdoMapping:
+    """The four PDOs the bench maps (DESIGN §3), as the drive takes their entries."""
+
+    rpdo1: tuple[MappedObject, ...] = field(
+        default=_mapped(od.RPDO1_MAPPING),
+        metadata=_doc("RPDO1, every SYNC: controlword 0x6040, target torque 0x6071"))
+    rpdo2: tuple[MappedObject, ...] = field(
+        default=_mapped(od.RPDO2_MAPPING),
+        metadata=_doc("RPDO2, with a following-error window: target position 0x607A"))
+    tpdo1: tuple[MappedObject, ...] = field(
+        default=_mapped(od.TPDO1_MAPPING),
+        metadata=_doc("TPDO1, every SYNC: position actual 0x6064, velocity actual 0x606C"))
+    tpdo2: tuple[MappedObject, ...] = field(
+        default=_mapped(od.TPDO2_MAPPING),
+        metadata=_doc("TPDO2, on change: statusword 0x6041, torque actual 0x6077"))
+
+    def __post_init__(self) -> None:
+        for name, indices in PDO_ROLES.items():
+            mapped = tuple(m.index for m in getattr(self, name))
+            if mapped != indices:
+                want = ", ".join(f"0x{i:04X}" for i in indices)
+                got = ", ".join(f"0x{i:04X}" for i in mapped) or "nothing"
+                raise ValueError(f"{name} maps {got}; the master decodes {want} from it")
+            if sum(m.bits for m in getattr(self, name)) > 64:
+                raise ValueError(f"{name} maps more than 8 bytes")
+
+    def entries(self, name: str) -> tuple[PdoEntry, ...]:
+        """The PDO `name` (rpdo1 …) as codec entries."""
+        return tuple(m.entry for m in getattr(self, name))
+
+    def all_objects(self) -> tuple[tuple[str, MappedObject], ...]:
+        """(PDO name, mapped object) of every PDO, RPDOs first."""
+        return tuple((name, m) for name in PDO_ROLES for m in getattr(self, name))
+
+
+@dataclass(frozen=True, slots=True)
+class Units:
+    """The drive's position and velocity units (the torque's is ‰ of 0x6076 by CiA 402)."""
+
+    counts_per_rev: int = field(
+        default=4096,
+        metadata=_doc("position 0x6064 increments per motor revolution (after quadrature); "
+                      "joints[].transmission.counts_per_rev must agree", 1))
+    velocity_unit_rpm: float = field(
+        default=1.0,
+        metadata=_doc("motor rpm per unit of velocity 0x606C (EPOS4: 1 rpm); "
+                      "joints[].transmission.velocity_unit_rpm must agree", 1e-12))
+
+
+@dataclass(frozen=True, slots=True)
+class HeartbeatOptions:
+    """Heartbeats between master and drive (CiA 301 0x1016, 0x1017)."""
+
+    producer_ms: int = field(
+        default=100, metadata=_doc("drive's heartbeat period written to 0x1017, ms", 1, 65535))
+    timeout_ms: int = field(
+        default=300,
+        metadata=_doc("master declares the drive lost after this silence, ms", 1, 65535))
+    consumer_ms: int = field(
+        default=300,
+        metadata=_doc("drive's timeout for the master's heartbeat, 0x1016:01, ms", 1, 65535))
+
+    def __post_init__(self) -> None:
+        if self.timeout_ms <= self.producer_ms:
+            raise ValueError(f"heartbeat timeout {self.timeout_ms} ms must exceed the producer "
+                             f"period {self.producer_ms} ms")
+
+
+@dataclass(frozen=True, slots=True)
+class Quirks:
+    """What a drive model needs beyond CiA 402."""
+
+    reset_communication_before_fault_reset: tuple[int, ...] = field(
+        default=(),
+        metadata=_doc("error codes 0x603F (EMCY) after which the drive takes a fault reset "
+                      "only after an NMT reset communication (EPOS4: 0x8120 CAN passive, 0x8130 "
+                      "heartbeat), 1", 0, 0xFFFF))
+
+
+@dataclass(frozen=True, slots=True)
+class Homing:
+    """How the joint is referenced before the approach (a placeholder: homing reads it)."""
+
+    method: int | Literal["absolute"] = field(
+        default=37,
+        metadata=_doc("CiA 402 homing method 0x6098 (37: the current position is home), or "
+                      "absolute: an absolute encoder, only the offset is applied", -128, 127))
+    offset_counts: int = field(
+        default=0,
+        metadata=_doc("home offset 0x607C, increments", -0x80000000, 0x7FFFFFFF))
+
+
+@dataclass(frozen=True, slots=True)
+class Brake:
+    """The motor's holding brake (a placeholder: the brakes' work reads it)."""
+
+    release_delay_ms: int = field(
+        default=0, metadata=_doc("after enable, until the brake has released, ms", 0, 65535))
+    engage_delay_ms: int = field(
+        default=0, metadata=_doc("before disable, until the brake holds, ms", 0, 65535))
+
+
+@dataclass(frozen=True, slots=True)
+class DriveProfile:
+    """A drive model as the master boots it (the defaults: a generic CiA 402 servo drive)."""
+
+    name: str = field(default="generic CiA 402 servo drive",
+                      metadata=_doc("what the profile describes, for messages"))
+    device_type: int = field(
+        default=od.DEVICE_TYPE_SERVO,
+        metadata=_doc("expected 0x1000 device type (0x00020192: CiA 402 servo)", 0, 0xFFFFFFFF))
+    pdo: PdoMapping = field(default=PdoMapping(), metadata=_doc("the PDO mapping written"))
+    units: Units = field(default=Units(), metadata=_doc("position and velocity units"))
+    rated_torque_mnm: int = field(
+        default=0,
+        metadata=_doc("motor rated torque 0x6076 the profile fixes, mN·m; 0: the joint's "
+                      "transmission.rated_torque alone says (it is checked at boot either way)",
+                      0, 0xFFFFFFFF))
+    commissioning_torque_permille: int = field(
+        default=100,
+        metadata=_doc("on hardware, 0x6072 max torque and the loop's clamp are at most this, "
+                      "‰ of 0x6076, unless the joint is marked commissioned", 0, 65535))
+    heartbeat: HeartbeatOptions = field(default=HeartbeatOptions(),
+                                        metadata=_doc("heartbeat times"))
+    abort_connection_option: int = field(
+        default=od.ABORT_QUICK_STOP,
+        metadata=_doc("0x6007 reaction to communication loss: 0 none, 1 fault, 2 disable "
+                      "voltage, 3 quick stop", -32768, 32767))
+    quirks: Quirks = field(default=Quirks(), metadata=_doc("vendor quirks"))
+    homing: Homing = field(default=Homing(), metadata=_doc("referencing (placeholder)"))
+    brake: Brake = field(default=Brake(), metadata=_doc("holding brake (placeholder)"))
+
+    def resets_communication_before_fault_reset(self, error_code: int) -> bool:
+        """Whether a fault of `error_code` (0x603F) needs NMT reset communication first."""
+        return error_code in self.quirks.reset_communication_before_fault_reset

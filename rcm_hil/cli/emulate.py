@@ -9,6 +9,7 @@ publishes `/plant/truth` (in batches) and declares its liveliness token.
 import argparse
 import signal
 from collections.abc import Callable
+from pathlib import Path
 
 from drivers.transport.can_port import channel_problem, interface_problem, open_port
 from drivers.transport.faults import FaultPlan
@@ -22,6 +23,7 @@ from rcm_hil.cli.common import add_config_arguments, check_run_id, load_config
 from rcm_hil.cli.run import VIRTUAL
 from rcm_hil.config.errors import ConfigError
 from rcm_hil.config.faults import describe_faults, injected
+from rcm_hil.drives.eds import export_eds_file
 from rcm_hil.recording.topics import frames_sent
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive
 from rcm_hil.telemetry.messages import PlantTruth, fault_injected
@@ -41,6 +43,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--endpoint", help="the run's Zenoh endpoint (with --run-id); alone: "
                         "carry the virtual bus on Zenoh there")
     parser.add_argument("--run-id", help="publish telemetry and liveliness for this run")
+    parser.add_argument("--export-eds", type=Path, metavar="DIR",
+                        help="write an EDS file per emulated drive into DIR and exit")
     parser.set_defaults(handler=main)
 
 
@@ -147,6 +151,10 @@ def _call_all(hooks: list[Callable[[], None]]) -> Callable[[], None]:
 
 def main(args: argparse.Namespace) -> int:
     config = load_config(args)
+    if args.export_eds is not None:
+        for params in config.emulator.drives:
+            print(f"node {params.node}: {export_eds_file(params, args.export_eds)}")
+        return 0
     interface = VIRTUAL_INTERFACE if args.bus == VIRTUAL else args.bus
     if (problem := interface_problem(interface)) is not None:
         raise ConfigError("--bus", "", problem)

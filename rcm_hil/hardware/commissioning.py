@@ -11,7 +11,7 @@ import dataclasses
 
 from drivers.master.drive import DriveConfig
 from drivers.transport.hardware import VIRTUAL_INTERFACE, is_hardware
-from rcm_hil.config.bench import BenchConfig, BusConfig, JointConfig
+from rcm_hil.config.bench import BenchConfig, JointConfig
 from rcm_hil.config.errors import ConfigError
 from rcm_hil.hardware.transmission import position_to_counts
 
@@ -49,12 +49,15 @@ def drive_configs(config: BenchConfig, hardware: bool) -> tuple[DriveConfig, ...
     )
 
 
-def refuse_hardware(bus: BusConfig, allow_hardware: bool) -> None:
-    """ConfigError unless the bus is the virtual one or hardware is allowed: called before the
-    bus is opened, so that a refused run sends no frame."""
-    if is_hardware(bus.interface) and not allow_hardware:
+def refuse_hardware(interface: str, channel: str, allow_hardware: bool,
+                    remedy: str = "run on it, at the drive profiles' commissioning torque "
+                                  "limit") -> None:
+    """ConfigError (option key bus.interface) unless the bus is the virtual one or hardware is
+    allowed: called before the bus is opened, so that a refused command sends no frame.
+    `remedy` says what --allow-hardware would let happen."""
+    if is_hardware(interface) and not allow_hardware:
         raise ConfigError(
             "configuration", "bus.interface",
-            f"{bus.interface} channel {bus.channel!r} may reach real drives (every interface but "
+            f"{interface} channel {channel!r} may reach real drives (every interface but "
             f"{VIRTUAL_INTERFACE} counts as hardware, vcan included): give --allow-hardware to "
-            f"run on it, at the drive profiles' commissioning torque limit")
+            f"{remedy}")

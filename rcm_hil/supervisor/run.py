@@ -407,7 +407,7 @@ def run_bench(
     bus = config.bus
     if (problem := interface_problem(bus.interface)) is not None:
         raise ConfigError("configuration", "bus.interface", problem)
-    refuse_hardware(bus, allow_hardware)  # before the bus is opened: no frame sent
+    refuse_hardware(bus.interface, bus.channel, allow_hardware)  # before the bus is opened
     run_id = new_run_id(now)
     if (problem := channel_problem(bus.interface, run_channel(config, run_id))) is not None:
         raise ConfigError("configuration", "bus", problem)

@@ -6,6 +6,7 @@ here fails :func:`test_every_option_of_every_subcommand_has_a_bad_value`.
 """
 
 import argparse
+import re
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
@@ -27,6 +28,7 @@ BASE = {
     "analyze": [],
     "compare": [],
     "validate": [],
+    "drives": [],
 }
 # (command, option) → cases of (arguments, the text the error line must contain). A flag's bad
 # value is an explicit argument it does not take; a positional argument's option is its name.
@@ -58,12 +60,16 @@ CORPUS: dict[tuple[str, str], list[tuple[list[str], str]]] = {
                           (["--inject", "silent:node=9"], "node 9"),
                           (["--inject", "encoder_spike:node=5"], "counts"),
                           (["--inject", "stall:process=recorder,duration=1"], "recorder")],
+    ("run", "--allow-hardware"): [(["--allow-hardware=yes"], "yes"),
+                                  (["--bus", "pcan", "--channel", "PCAN_USBBUS1"],
+                                   "--allow-hardware")],
     ("run", "--out"): [(["--out", "{tmp}"], "{tmp}"),
                        (["--out", "/proc/rcm-hil/x.mcap"], "/proc/rcm-hil/x.mcap")],
     ("emulate", "--config"): [(["--config", "/no/such/bench.yaml"], "/no/such/bench.yaml")],
     ("emulate", "--set"): [(["--set", "emulator.nosuch=1"], "nosuch")],
     ("emulate", "--bus"): [(["--bus", "nosuch"], "nosuch"),
                            (["--bus", "socketcan", "--channel", "vcan0"], "socketcan")],
+    ("emulate", "--export-eds"): [(["--export-eds", "/proc/rcm-hil/eds"], "/proc/rcm-hil")],
     ("emulate", "--channel"): [(["--channel", "bad/chan"], "bad/chan")],
     ("emulate", "--clock"): [(["--clock", "sometimes"], "sometimes")],
     ("emulate", "--endpoint"): [(["--endpoint", "tcp/192.0.2.1:7447"], "192.0.2.1"),
@@ -109,6 +115,26 @@ CORPUS: dict[tuple[str, str], list[tuple[list[str], str]]] = {
     ("compare", "--report"): [(["{tmp}/a.mcap", "{tmp}/b.mcap", "--report",
                                 "{tmp}/columns.csv"], "columns.csv")],
     ("compare", "--skip"): [(["{tmp}/a.mcap", "{tmp}/b.mcap", "--skip", "-1"], "-1")],
+    ("drives", "drives_command"): [
+        (["nosuch"], "nosuch"),
+        (["scan", "--bus", "nosuch"], "nosuch"),
+        (["status", "--channel", "bad/chan"], "bad/chan"),
+        (["status", "0"], "0"),
+        (["sdo-read", "5", "0xZZ"], "0xZZ"),
+        (["sdo-read", "5", "0x6041", "--type", "u64"], "u64"),
+        (["sdo-read", "5", "0x6041", "--profile", "{tmp}/none.yaml"], "none.yaml"),
+        (["sdo-write", "5", "0x6040", "abc"], "abc"),
+        (["sdo-write", "5", "0x2000", "1"], "--type"),
+        (["sdo-write", "5", "0x6040", "6", "--bus", "pcan", "--channel", "PCAN_USBBUS1"],
+         "--allow-hardware"),
+        (["fault-reset", "5", "--bus", "pcan", "--channel", "PCAN_USBBUS1"],
+         "--allow-hardware"),
+        (["nmt", "start", "5", "--bus", "pcan", "--channel", "PCAN_USBBUS1"],
+         "--allow-hardware"),
+        (["nmt", "reboot", "5"], "reboot"),
+        (["check-profile", "{tmp}/none.yaml", "{tmp}/none.eds"], "none.yaml"),
+        (["check-profile", "cia402", "{tmp}/columns.csv"], "columns.csv"),
+    ],
     ("validate", "--config"): [(["--config", "{tmp}/columns.csv"], "columns.csv")],
     ("validate", "--set"): [(["--set", "clock.period=-0.001"], "-0.001"),
                             (["--set", "trajectory={type: csv, params: {path: {tmp}}}"],
@@ -161,7 +187,8 @@ def test_a_bad_value_gets_one_line_exit_2_and_no_traceback(name, results):
     assert "Traceback" not in result.stderr + result.stdout
     lines = result.stderr.splitlines()
     assert len(lines) == 1, result.stderr
-    assert lines[0].startswith(f"rcm-hil {command}: error: "), lines[0]
+    # argparse names a subcommand's own subcommand too: "rcm-hil drives status: error: …"
+    assert re.match(rf"rcm-hil {command}( [a-z-]+)?: error: ", lines[0]), lines[0]
     assert expected.replace("{tmp}", str(directory)) in lines[0], lines[0]
     assert [p.name for p in directory.iterdir()] == ["columns.csv"]  # refused before anything
     assert not Path("/proc/rcm-hil").exists()

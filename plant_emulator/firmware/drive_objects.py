@@ -19,6 +19,7 @@ from plant_emulator.firmware.params import DriveParams
 
 SUPPORTED_MODES = frozenset({obj.MODE_CST})
 MAPPING_SUBS = 8  # entries per mapping object: 8 × 8 bits fill a classical CAN frame
+ERROR_FIELD_SIZE = 8  # 0x1003 keeps the newest 8 errors
 
 _U8, _I8, _U16, _I16, _U32, _I32 = (
     DataType.U8, DataType.I8, DataType.U16, DataType.I16, DataType.U32, DataType.I32
@@ -100,6 +101,11 @@ def build_drive_dictionary(params: DriveParams) -> ObjectDictionary:
     entries = [
         _var(obj.DEVICE_TYPE, "device type", _U32, _CONST, obj.DEVICE_TYPE_SERVO),
         _var(obj.ERROR_REGISTER, "error register", _U8, _RO, 0, mappable=True),
+        # Writing 0 to sub 0 clears the field (CiA 301): no other count may be written.
+        _var(obj.PREDEFINED_ERROR_FIELD, "pre-defined error field number of errors", _U8, _RW, 0,
+             maximum=0),
+        *(_var(obj.PREDEFINED_ERROR_FIELD, f"pre-defined error field standard error {n}", _U32,
+               _RO, 0, subindex=n) for n in range(1, ERROR_FIELD_SIZE + 1)),
         _var(obj.DEVICE_NAME, "manufacturer device name", DataType.VISIBLE_STRING, _CONST,
              params.name),
         _var(obj.CONSUMER_HEARTBEAT, "consumer heartbeat highest subindex", _U8, _CONST, 1),

@@ -1,4 +1,5 @@
-"""The EMCY producer of one node, keeping 0x1001 error register and 0x603F error code.
+"""The EMCY producer of one node, keeping 0x1001 error register, 0x1003 pre-defined error field
+and 0x603F error code.
 
 Components report errors here; the frames wait in `pending` until the drive collects them, which
 lets the drive hold them back where CiA 301 forbids EMCY (NMT stopped). The error register keeps
@@ -9,6 +10,7 @@ seen, the state machine says whether the drive still refuses to run.
 from drivers.cia402 import objects as obj
 from drivers.codec.emcy import Emcy, encode_emcy
 from drivers.codec.frame import Frame
+from plant_emulator.firmware.drive_objects import ERROR_FIELD_SIZE
 from plant_emulator.firmware.object_dictionary import ObjectDictionary
 
 REGISTER_GENERIC = 0x01
@@ -37,11 +39,28 @@ class EmcyProducer:
         self.node = node
         self._od = od
         self.pending: list[Frame] = []
+        od.watch(obj.PREDEFINED_ERROR_FIELD, observer=self._on_error_field)
+
+    def _on_error_field(self, _subindex: int, _value: object) -> None:
+        # Only 0 may be written to sub 0 (its range): the field is cleared.
+        self._record_errors(())
+
+    def _errors(self) -> tuple[int, ...]:
+        count = int(self._od.get(obj.PREDEFINED_ERROR_FIELD, 0))
+        return tuple(int(self._od.get(obj.PREDEFINED_ERROR_FIELD, n)) for n in range(1, count + 1))
+
+    def _record_errors(self, errors: tuple[int, ...]) -> None:
+        errors = errors[:ERROR_FIELD_SIZE]
+        self._od.set(obj.PREDEFINED_ERROR_FIELD, 0, len(errors))
+        for n in range(1, ERROR_FIELD_SIZE + 1):
+            self._od.set(obj.PREDEFINED_ERROR_FIELD, n, errors[n - 1] if n <= len(errors) else 0)
 
     def report(self, code: int, *, fault: bool) -> None:
         """Queue the EMCY of `code`; a fault also becomes 0x603F, the drive's last fault."""
         register = int(self._od.get(obj.ERROR_REGISTER)) | register_bits(code)
         self._od.set(obj.ERROR_REGISTER, 0, register)
+        # 0x1003: the newest error in sub 1 (CiA 301); an error reset does not clear it.
+        self._record_errors((code, *self._errors()))
         if fault:
             self._od.set(obj.ERROR_CODE, 0, code)
         self.pending.append(encode_emcy(self.node, Emcy(code, register)))

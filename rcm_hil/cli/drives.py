@@ -7,6 +7,7 @@ The work is rcm_hil.drives'; this module parses, refuses and prints (plain or --
 
 import argparse
 import json
+import sys
 from collections.abc import Callable
 from pathlib import Path
 
@@ -159,7 +160,7 @@ def _print(context_json: bool, data: object, plain: Callable[[], list[str]]) -> 
 
 
 def _failed(message: str) -> int:
-    print(message)
+    print(message, file=sys.stderr)
     return EXIT_FAILED
 
 

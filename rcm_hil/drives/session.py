@@ -29,7 +29,6 @@ class DriveBus:
         self.states: dict[int, NmtState] = {}  # node → the NMT state its last heartbeat gave
         self.boot_ups: dict[int, float] = {}  # node → monotonic s of its last boot-up
         self.emcys: list[tuple[int, Emcy]] = []
-        self.other: list[Frame] = []  # frames of no kind above, kept for a caller that looks
 
     def __enter__(self) -> "DriveBus":
         return self
@@ -39,14 +38,21 @@ class DriveBus:
         self.close()
 
     def sdo(self, node: int) -> SdoClient:
-        """An SDO client of `node` whose by-catch goes to this session."""
+        """An SDO client of `node` whose by-catch goes to this session. What is queued goes
+        first: another client's answers (a second tool on the bus) must not pass for ours."""
+        self.drain()
         return SdoClient(self.port, node, self.dispatch, self.sdo_timeout)
+
+    def drain(self) -> None:
+        """Take in what has arrived already."""
+        while (item := self.port.recv(0.0)) is not None:
+            self.dispatch(item)
 
     def send(self, frame: Frame) -> None:
         self.port.send(frame)
 
     def dispatch(self, item: Frame | BusError | CycleMarker) -> None:
-        """Keep what a drive sent: heartbeat and boot-up, EMCY, anything else."""
+        """Keep what a drive sent: heartbeat and boot-up, EMCY (the rest is not ours)."""
         if not isinstance(item, Frame):
             return
         kind = item.can_id & ~_NODE_MASK
@@ -57,13 +63,10 @@ class DriveBus:
                     self.boot_ups[node] = time.monotonic()
                     state = NmtState.PRE_OPERATIONAL  # where a boot-up leaves a node
                 self.states[node] = state
-                return
-            if kind == EMCY_BASE and item.can_id != EMCY_BASE:
+            elif kind == EMCY_BASE and item.can_id != EMCY_BASE:
                 self.emcys.append(decode_emcy(item))
-                return
         except (FrameError, ValueError):
-            pass  # not what its COB-ID says: kept below
-        self.other.append(item)
+            pass  # not what its COB-ID says: a maintenance tool has no use for it
 
     def receive(self, timeout: float) -> Frame | None:
         """The next frame within `timeout` s (dispatched too), None when none came."""

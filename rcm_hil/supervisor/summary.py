@@ -1,7 +1,9 @@
 """The table printed at the end of a run (DESIGN §10)."""
 
+from drivers.transport.hardware import is_hardware
 from rcm_hil.config.bench import BenchConfig
 from rcm_hil.config.faults import describe_faults
+from rcm_hil.hardware.commissioning import drive_configs
 from rcm_hil.loop.control_loop import LoopOutcome
 from rcm_hil.supervisor.run import RunReport
 
@@ -59,6 +61,15 @@ def _reaction(outcome: LoopOutcome, config: BenchConfig) -> str:
             f"{fault.kind} on node {fault.node} ({outcome.stop.kind})")
 
 
+def _drives_line(config: BenchConfig) -> str:
+    """On hardware: each joint's profile and the max torque its drive got (0x6072)."""
+    drives = drive_configs(config, hardware=True)
+    parts = [f"{j.name} {d.max_torque_permille} ‰ ({j.drive.profile.name}"
+             + (")" if j.commissioned else ", commissioning limit)")
+             for j, d in zip(config.joints, drives, strict=True)]
+    return f"  hardware: max torque 0x6072 {'; '.join(parts)}"
+
+
 def format_summary(report: RunReport, config: BenchConfig) -> str:
     """A plain-text summary between two lines that say how the run ended: tracking error per
     joint, timing, CAN, faults, the MCAP path."""
@@ -67,6 +78,8 @@ def format_summary(report: RunReport, config: BenchConfig) -> str:
         f"  {config.controller.TYPE} on {config.trajectory.TYPE}, {config.clock.mode} clock, "
         f"{config.bus.interface} {report.channel!r}",
     ]
+    if is_hardware(config.bus.interface):
+        lines.append(_drives_line(config))
     outcome = report.outcome
     if outcome is not None:
         loop_wall = outcome.wall_time

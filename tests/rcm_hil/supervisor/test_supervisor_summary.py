@@ -178,3 +178,14 @@ def test_a_recording_ended_before_the_run_is_incomplete():
     expected = ("completed 2,000 cycles, no faults; RECORDING INCOMPLETE: the recorder ended "
                 "its file at bench time 3.577 s, before the run's end")
     assert format_summary(early, CONFIG).splitlines()[-1] == expected and early.exit_code == 1
+
+
+def test_on_hardware_the_summary_gives_each_drives_torque_limit_and_profile():
+    hardware = load_bench_config(overrides=("bus.interface=socketcan", "bus.channel=can0",
+                                            "bus.emulate=false", "joints.2.commissioned=true"))
+    lines = format_summary(report(), hardware).splitlines()
+    assert lines[2] == (
+        "  hardware: max torque 0x6072 joint 5 100 ‰ (RCM-HIL emulated CiA 402 drive, "
+        "commissioning limit); joint 6 100 ‰ (RCM-HIL emulated CiA 402 drive, commissioning "
+        "limit); joint 7 2000 ‰ (RCM-HIL emulated CiA 402 drive)")
+    assert "hardware" not in format_summary(report(), CONFIG)

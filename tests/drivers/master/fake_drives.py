@@ -33,6 +33,7 @@ _STORE = {  # (index, sub) -> initial value bytes; PDO parameters start as EPOS4
     (0x6041, 0): struct.pack("<H", 0x0240),
     (0x6060, 0): struct.pack("<b", 0),
     (0x6061, 0): struct.pack("<b", 0),
+    (0x6064, 0): struct.pack("<i", 0),
     (0x6072, 0): struct.pack("<H", 1000),
 }
 for _comm, _map in ((0x1400, 0x1600), (0x1800, 0x1A00), (0x1801, 0x1A01)):
@@ -117,6 +118,8 @@ class FakeDrive:
             value = self.store[key]
             if key == (od.STATUSWORD, 0):
                 value = struct.pack("<H", self.statusword)
+            elif key == (od.POSITION_ACTUAL, 0):
+                value = struct.pack("<i", self.position)
             if len(value) <= 4:
                 return sdo.upload_expedited(n, *key, value)
             self._segments = deque(value[i : i + 7] for i in range(0, len(value), 7))

@@ -11,7 +11,7 @@ from drivers.codec import sdo
 from drivers.master.drive import Cia402Drive, DriveConfig, Target
 from drivers.master.errors import BootError
 from drivers.master.events import LeftOperation, PowerStateChanged
-from drivers.master.profile import DriveProfile, HeartbeatOptions
+from drivers.master.profile import DriveProfile, HeartbeatOptions, MappedObject, PdoMapping
 from drivers.master.sdo_client import SdoClient
 
 # Statuswords (cia402.md): switch on disabled 0x0240, ready 0x0221, switched on 0x0223,
@@ -100,7 +100,7 @@ def test_disable_and_quick_stop_requests():
     assert drive.next_controlword() == 0x00
 
 
-def configured(fake: FakeDrive) -> tuple[Cia402Drive, FakePort]:
+def configured(fake: FakeDrive, **config: object) -> tuple[Cia402Drive, FakePort]:
     port = FakePort([fake])
     drive = Cia402Drive(
         DriveConfig(
@@ -108,6 +108,7 @@ def configured(fake: FakeDrive) -> tuple[Cia402Drive, FakePort]:
             profile=DriveProfile(
                 heartbeat=HeartbeatOptions(producer_ms=50, timeout_ms=150, consumer_ms=250)),
             max_torque_permille=800,
+            **config,
         )
     )
     drive.configure(SdoClient(port, fake.node, lambda item: None, 0.05), master_node=1)
@@ -181,3 +182,44 @@ def test_sdo_abort_fails_boot_naming_object_and_meaning():
         configured(fake)
     assert caught.value.node == 7 and caught.value.obj == "0x6060:00"
     assert "invalid value for parameter" in str(caught.value)
+
+
+def test_a_mode_the_drive_does_not_take_fails_boot_naming_expected_and_found():
+    fake = FakeDrive(5)
+    fake.ignore_writes.add((0x6060, 0))  # acked, but 0x6061 stays 0
+    with pytest.raises(BootError, match=r"node 5 failed at 0x6061:00: mode 0, expected 10"):
+        configured(fake)
+
+
+def test_a_max_torque_the_drive_caps_fails_boot():
+    fake = FakeDrive(5)
+    fake.ignore_writes.add((0x6072, 0))  # keeps its 1000 ‰
+    with pytest.raises(BootError, match=r"0x6072:00: max torque 1000 ‰ read back, expected 800"):
+        configured(fake)
+
+
+def test_a_position_outside_the_window_fails_boot_before_anything_is_written():
+    fake = FakeDrive(5)
+    fake.position = 5000
+    with pytest.raises(BootError, match=r"0x6064:00: position 5000 increments, expected within "
+                                        r"\[-4000, 4000\]"):
+        configured(fake, position_window=(-4000, 4000))
+    assert fake.store[(0x1400, 1)] == struct.pack("<I", 0x80000000)  # no PDO touched
+    configured(FakeDrive(5), position_window=(-4000, 4000))  # at 0: inside
+
+
+def test_the_profiles_heartbeats_and_abort_option_are_written():
+    fake = FakeDrive(5)
+    configured(fake)
+    assert fake.store[(0x1017, 0)] == struct.pack("<H", 50)
+    assert fake.store[(0x1016, 1)] == struct.pack("<I", 1 << 16 | 250)
+    assert fake.store[(0x6007, 0)] == struct.pack("<h", 3)
+    assert fake.store[(0x6061, 0)] == struct.pack("<b", 10)
+
+
+def test_a_profile_may_not_map_other_objects_than_the_master_decodes():
+    with pytest.raises(ValueError, match=r"tpdo1 maps 0x6064, 0x6078; the master decodes "
+                                         r"0x6064, 0x606C from it"):
+        PdoMapping(tpdo1=(MappedObject(0x6064, 32, True), MappedObject(0x6078, 16, True)))
+    with pytest.raises(ValueError, match="12 bits"):
+        MappedObject(0x6071, 12, True)

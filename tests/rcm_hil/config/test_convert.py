@@ -119,3 +119,24 @@ def test_override_indexes_lists():
     assert from_data(Root, data, "bench.yaml").lam == (1.0, 5.0, 3.0)
     with pytest.raises(ConfigError, match=r"--set: lam\.3: no such key"):
         apply_override(data, "lam.3=5", lambda t: parse_yaml(t, "--set"))
+
+
+@dataclass(frozen=True, slots=True)
+class Method:
+    method: int | Literal["absolute"] = field(default=37, metadata={"min": -128, "max": 127})
+
+
+@pytest.mark.parametrize("value, expected", [(35, 35), ("absolute", "absolute"), (-1, -1)])
+def test_a_union_of_a_number_and_a_word_takes_either(value, expected):
+    assert from_data(Method, {"method": value}, "f.yaml").method == expected
+
+
+@pytest.mark.parametrize("value, reason", [
+    ("relative", "expected an integer, got str 'relative'; or 'relative' is not one of "
+                 "'absolute'"),
+    (300, "300 is above the maximum 127; or 300 is not one of 'absolute'"),
+])
+def test_a_union_of_a_number_and_a_word_names_both_refusals(value, reason):
+    with pytest.raises(ConfigError) as refused:
+        from_data(Method, {"method": value}, "f.yaml")
+    assert str(refused.value) == f"f.yaml: method: {reason}"

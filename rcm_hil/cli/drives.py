@@ -172,11 +172,15 @@ def _scan(args: argparse.Namespace) -> int:
     with context.bus() as bus:
         found = inspection.scan(bus, wait=args.wait)
     where = f"{context.interface} {context.channel!r}"
-    _print(context.json, [f.to_json() for f in found], lambda: [
-        *(f"node {f.node}: device type 0x{f.device_type:08X}, NMT "
-          f"{f.nmt or 'not heard (heartbeat off): pre-operational or operational'}"
-          for f in found),
-        f"{len(found)} node(s) answered on {where}"])
+    def plain(f: inspection.Found) -> str:
+        vendor, product, revision, serial = (_reading(r, "u32") for r in f.identity)
+        return (f"node {f.node}: device type 0x{f.device_type:08X}, NMT "
+                f"{f.nmt or 'not heard (heartbeat off): pre-operational or operational'}, "
+                f"{f.state or 'state unknown'}; vendor {vendor}, product {product}, "
+                f"revision {revision}, serial {serial}")
+
+    _print(context.json, [f.to_json() for f in found],
+           lambda: [*(plain(f) for f in found), f"{len(found)} node(s) answered on {where}"])
     return EXIT_OK if found else EXIT_FAILED
 
 

@@ -23,40 +23,6 @@ _REGISTER_BITS = ("generic", "current", "voltage", "temperature", "communication
                   "device profile", "reserved", "manufacturer")
 
 
-@dataclass(frozen=True, slots=True)
-class Found:
-    """A node that answered the scan."""
-
-    node: int
-    device_type: int
-    nmt: str | None  # from its heartbeat; None: none heard
-
-    def to_json(self) -> dict[str, object]:
-        return {"node": self.node, "device_type": self.device_type, "nmt": self.nmt}
-
-
-def scan(bus: DriveBus, nodes: range | list[int] = ALL_NODES, wait: float = 0.5) -> list[Found]:
-    """The nodes that answer an SDO read of 0x1000 within `wait` s (all asked at once), with
-    the NMT state of the heartbeats heard meanwhile; by node."""
-    for node in nodes:
-        bus.send(sdo.upload_request(node, od.DEVICE_TYPE, 0))
-    answers: dict[int, int] = {}
-    deadline = time.monotonic() + wait
-    while (remaining := deadline - time.monotonic()) > 0:
-        frame = bus.receive(remaining)
-        if frame is None or not sdo.SDO_RESPONSE_BASE < frame.can_id <= sdo.SDO_RESPONSE_BASE + 127:
-            continue
-        try:
-            response = sdo.decode_response(frame)
-        except FrameError:
-            continue
-        if isinstance(response, sdo.UploadExpedited) and response.index == od.DEVICE_TYPE \
-                and len(response.data) == 4:
-            answers[frame.can_id - sdo.SDO_RESPONSE_BASE] = int.from_bytes(response.data,
-                                                                            "little")
-    return [Found(n, answers[n], _nmt(bus, n)) for n in sorted(answers)]
-
-
 def _nmt(bus: DriveBus, node: int) -> str | None:
     state = bus.states.get(node)
     return None if state is None else state.name.lower().replace("_", "-")
@@ -83,6 +49,53 @@ def read(bus: DriveBus, node: int, index: int, subindex: int, kind: str) -> Read
         return Reading(None, failed.reason)
     except ValueError as bad:
         return Reading(None, str(bad))
+
+
+@dataclass(frozen=True, slots=True)
+class Found:
+    """A node that answered the scan: its device type, NMT and CiA 402 state, identity."""
+
+    node: int
+    device_type: int
+    nmt: str | None  # from its heartbeat; None: none heard
+    statusword: Reading
+    identity: tuple[Reading, Reading, Reading, Reading]  # 0x1018:1..4
+
+    @property
+    def state(self) -> str | None:
+        return power_state(self.statusword)
+
+    def to_json(self) -> dict[str, object]:
+        vendor, product, revision, serial = (r.to_json() for r in self.identity)
+        return {"node": self.node, "device_type": self.device_type, "nmt": self.nmt,
+                "state": self.state, "statusword": self.statusword.to_json(),
+                "vendor_id": vendor, "product_code": product, "revision": revision,
+                "serial": serial}
+
+
+def scan(bus: DriveBus, nodes: range | list[int] = ALL_NODES, wait: float = 0.5) -> list[Found]:
+    """The nodes that answer an SDO read of 0x1000 within `wait` s (all asked at once), with
+    the NMT state of the heartbeats heard meanwhile, then each one's statusword and identity
+    read; by node."""
+    for node in nodes:
+        bus.send(sdo.upload_request(node, od.DEVICE_TYPE, 0))
+    answers: dict[int, int] = {}
+    deadline = time.monotonic() + wait
+    while (remaining := deadline - time.monotonic()) > 0:
+        frame = bus.receive(remaining)
+        if frame is None or not sdo.SDO_RESPONSE_BASE < frame.can_id <= sdo.SDO_RESPONSE_BASE + 127:
+            continue
+        try:
+            response = sdo.decode_response(frame)
+        except FrameError:
+            continue
+        if isinstance(response, sdo.UploadExpedited) and response.index == od.DEVICE_TYPE \
+                and len(response.data) == 4:
+            answers[frame.can_id - sdo.SDO_RESPONSE_BASE] = int.from_bytes(response.data,
+                                                                            "little")
+    return [Found(n, answers[n], _nmt(bus, n), read(bus, n, od.STATUSWORD, 0, "u16"),
+                  tuple(read(bus, n, od.IDENTITY, sub, "u32") for sub in (1, 2, 3, 4)))
+            for n in sorted(answers)]
 
 
 @dataclass(frozen=True, slots=True)
@@ -138,9 +151,7 @@ class Status:
 
     @property
     def state(self) -> str | None:
-        word = self.statusword.value
-        decoded = decode_statusword(word) if isinstance(word, int) else None
-        return decoded.value if decoded is not None else None
+        return power_state(self.statusword)
 
     def to_json(self) -> dict[str, object]:
         return {"node": self.node, "nmt": self.nmt, "state": self.state,
@@ -151,6 +162,13 @@ class Status:
                 "error_code_meaning": error_meaning(self.error_code.value),
                 "errors": self.errors.to_json(), "position": self.position.to_json(),
                 "identity": self.identity.to_json(), "emcys": list(self.emcys)}
+
+
+def power_state(statusword: Reading) -> str | None:
+    """The CiA 402 power state a statusword reading gives, None when there is none."""
+    word = statusword.value
+    decoded = decode_statusword(word) if isinstance(word, int) else None
+    return decoded.value if decoded is not None else None
 
 
 def register_bits(value: Value | None) -> list[str]:

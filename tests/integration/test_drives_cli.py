@@ -53,15 +53,17 @@ def drives(*args: str) -> subprocess.CompletedProcess:
     return rcm_hil("drives", *args, timeout=60)
 
 
-def test_scan_lists_nodes_5_6_7_with_device_type_and_nmt_state(channel):
+def test_scan_lists_nodes_5_6_7_with_state_and_identity(channel):
     result = drives("scan", "--channel", channel)
     assert result.returncode == 0, result.stdout + result.stderr
     for node in NODES:
-        assert f"node {node}: device type 0x00020192, NMT pre-operational" in result.stdout
+        assert (f"node {node}: device type 0x00020192, NMT pre-operational, switch on "
+                f"disabled; vendor 0x00000000 (0), product 0x52434D07 (1380142343), revision "
+                f"0x00010000 (65536), serial 0x{node:08X} ({node})") in result.stdout
     assert "3 node(s) answered on rcm_virtual" in result.stdout
     found = json.loads(drives("scan", "--channel", channel, "--json").stdout)
-    assert [(f["node"], f["device_type"], f["nmt"]) for f in found] == [
-        (n, od.DEVICE_TYPE_SERVO, "pre-operational") for n in NODES]
+    assert [(f["node"], f["device_type"], f["nmt"], f["state"], f["serial"]) for f in found] == [
+        (n, od.DEVICE_TYPE_SERVO, "pre-operational", "switch on disabled", n) for n in NODES]
 
 
 def test_status_gives_state_identity_and_error_objects_of_each_node(channel):

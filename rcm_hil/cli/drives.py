@@ -8,12 +8,14 @@ The work is rcm_hil.drives'; this module parses, refuses and prints (plain or --
 import argparse
 import json
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from drivers.master.errors import SdoError
 from drivers.master.profile import DriveProfile
 from drivers.transport.can_port import channel_problem, interface_problem
+from drivers.transport.local_carrier import ChannelError, MasterLock
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from rcm_hil.cli.common import add_config_arguments, load_config
 from rcm_hil.cli.run import VIRTUAL
@@ -134,7 +136,8 @@ class _Context:
             raise ConfigError("--bus", "", problem)
         if (problem := channel_problem(self.interface, self.channel)) is not None:
             raise ConfigError("--channel", "", problem)
-        if getattr(args, "allow_hardware", None) is not None:
+        self.writes = getattr(args, "allow_hardware", None) is not None
+        if self.writes:
             refuse_hardware(self.interface, self.channel, args.allow_hardware,
                             f"write to the drives on it (rcm-hil drives {args.drives_command})")
         self.json = args.json
@@ -147,9 +150,25 @@ class _Context:
             return self._profile
         return self._by_node.get(node, DriveProfile())
 
-    def bus(self) -> DriveBus:
-        return DriveBus(self.interface, self.channel, sdo_timeout=self.sdo_timeout,
-                        bitrate=self.bitrate)
+    @contextmanager
+    def bus(self) -> Iterator[DriveBus]:
+        """The session's bus. A command that writes is the channel's master while it runs: on
+        the virtual bus a run's master (or another writing command) holding it refuses it."""
+        lock = None
+        if self.writes and self.interface == VIRTUAL_INTERFACE:
+            try:
+                lock = MasterLock(self.channel)
+            except ChannelError as held:
+                raise ConfigError("--channel", "", f"{str(held).partition(';')[0]}: rcm-hil "
+                                  f"drives writes only where no run commands the drives"
+                                  ) from None
+        try:
+            with DriveBus(self.interface, self.channel, sdo_timeout=self.sdo_timeout,
+                          bitrate=self.bitrate) as bus:
+                yield bus
+        finally:
+            if lock is not None:
+                lock.close()
 
 
 def _print(context_json: bool, data: object, plain: Callable[[], list[str]]) -> None:

@@ -19,6 +19,7 @@ from drivers.codec.frame import Frame
 from drivers.master.drive import DriveConfig
 from drivers.master.network import DriveNetwork
 from drivers.transport.can_port import CanPort, open_port
+from drivers.transport.local_carrier import MasterLock
 from rcm_hil.drives.session import DriveBus
 from tests.integration.bench_runs import rcm_hil, wait_for
 
@@ -167,3 +168,14 @@ def test_nmt_reset_communication_waits_for_the_boot_up(channel):
     result = drives("nmt", "reset-communication", "6", "--channel", channel)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "node 6: NMT reset-communication sent; boot-up seen"
+
+
+def test_a_writing_command_is_refused_on_a_channel_a_run_commands(channel):
+    lock = MasterLock(channel)  # as a run's master holds it
+    try:
+        result = drives("nmt", "start", "5", "--channel", channel)
+        reading = drives("sdo-read", "5", "0x6041", "--channel", channel)
+    finally:
+        lock.close()
+    assert result.returncode == 2 and "already has a master" in result.stderr, result.stderr
+    assert reading.returncode == 0  # reading disturbs no run

@@ -141,7 +141,7 @@ class Cia402Drive:
         self.tpdo1_cob_id = tpdo_cob_id(1, self.node)
         self.tpdo2_cob_id = tpdo_cob_id(2, self.node)
         self.rpdo2_cob_id = rpdo_cob_id(2, self.node)
-        self.mapping = mapping = config.profile.pdo
+        mapping = config.profile.pdo
         self.rpdo1 = PdoCodec(mapping.entries("rpdo1"))
         self.rpdo2 = PdoCodec(mapping.entries("rpdo2"))
         self.tpdo1 = PdoCodec(mapping.entries("tpdo1"))

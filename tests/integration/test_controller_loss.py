@@ -4,6 +4,7 @@ drive's RPDO timeout (100 ms, EMCY 0x8250, fault) fires first, then its heartbea
 out, and the joints come to rest. Real processes: emulator, `rcm-hil run`, and a listener on
 the bus."""
 
+import math
 import os
 import signal
 import subprocess
@@ -21,6 +22,9 @@ from tests.integration.bench_runs import start_rcm_hil, wait_for
 
 pytestmark = pytest.mark.timeout(120)
 NODES = (5, 6, 7)
+# 0.2 rad of joint 6 in encoder counts (4096 × 370 / 2π per rad): its gravity torque there,
+# 7.1 N·m, is well above its coulomb friction, 6 N·m (configs/plant/rcm_paper.yaml).
+JOINT_6_SINKS = round(0.2 * 4096 * 370 / (2 * math.pi))
 
 
 def _recorded_emcy(path) -> dict[int, list[int]] | None:
@@ -53,10 +57,14 @@ def test_killed_controller_makes_every_drive_react_to_heartbeat_loss(tmp_path):
         # Every drive reports operation enabled, then the master's heartbeat comes once more:
         # the drives' consumers watch it only after a heartbeat that followed their 0x1016
         # set-up (CiA 301), and the RPDO timeout only in operation enabled.
+        # And the loop has carried joint 6 past JOINT_6_SINKS, where gravity beats its
+        # coulomb friction: killed nearer 0, the joint may stay where it stops.
         enabled: set[int] = set()
         heartbeat_after = False
+        joint_6 = 0
         deadline = time.monotonic() + 30
-        while not heartbeat_after and time.monotonic() < deadline:
+        while not (heartbeat_after and joint_6 > JOINT_6_SINKS) \
+                and time.monotonic() < deadline:
             item = listener.recv(0.1)
             if not isinstance(item, Frame):
                 continue
@@ -66,7 +74,10 @@ def test_killed_controller_makes_every_drive_react_to_heartbeat_loss(tmp_path):
                     enabled.add(item.can_id - 0x280)
             elif item.can_id == 0x701 and enabled == set(NODES):
                 heartbeat_after = True
-        assert heartbeat_after, (enabled, controller.poll())
+            elif item.can_id == 0x186 and heartbeat_after:
+                joint_6 = int.from_bytes(item.data[:4], "little", signed=True)
+        assert heartbeat_after and joint_6 > JOINT_6_SINKS, (enabled, joint_6,
+                                                              controller.poll())
         controller.send_signal(signal.SIGKILL)
         controller.wait(10)
         emcy: dict[int, list[int]] = {n: [] for n in NODES}

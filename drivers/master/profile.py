@@ -4,8 +4,10 @@ One profile per kind of drive (the emulated one, a generic CiA 402 servo, a maxo
 per joint (`joints[].drive.profile`). The master writes the profile's PDO mapping and reads it
 back, writes its heartbeat times and abort connection option, checks its device type and rated
 torque, and applies its quirks. The values are the wire's (counts, ‰, ms), as the drive's own
-documentation gives them. `homing` and `brake` are placeholders whose fields are defined here
-for the drive's configuration; what the bench does with them is homing's and the brakes' work.
+documentation gives them. `homing` and `brake` are placeholders the master does not read here:
+their fields have the names and defaults of the homing and brakes work of issue 12
+(drivers.master.homing.HomingParams, drivers.master.brake.BrakeParams), which can take them
+from the profile.
 """
 
 from dataclasses import dataclass, field
@@ -140,26 +142,33 @@ class Quirks:
 
 
 @dataclass(frozen=True, slots=True)
-class Homing:
-    """How the joint is referenced before the approach (a placeholder: homing reads it)."""
+class HomingParams:
+    """How a drive's position is referenced (placeholder: drivers.master.homing.HomingParams's
+    fields and defaults)."""
 
     method: int | Literal["absolute"] = field(
-        default=37,
-        metadata=_doc("CiA 402 homing method 0x6098 (37: the current position is home), or "
-                      "absolute: an absolute encoder, only the offset is applied", -128, 127))
+        default="absolute",
+        metadata=_doc("`absolute`: an absolute encoder, referenced by the home offset alone; a "
+                      "number: the CiA 402 homing method 0x6098 (37: on the current position)",
+                      -128, 127))
     offset_counts: int = field(
         default=0,
-        metadata=_doc("home offset 0x607C, increments", -0x80000000, 0x7FFFFFFF))
+        metadata=_doc("home offset 0x607C: the position the drive reports at home, increments",
+                      -0x80000000, 0x7FFFFFFF))
 
 
 @dataclass(frozen=True, slots=True)
-class Brake:
-    """The motor's holding brake (a placeholder: the brakes' work reads it)."""
+class BrakeParams:
+    """The motor's holding brake (placeholder: drivers.master.brake.BrakeParams's fields and
+    defaults)."""
 
     release_delay_ms: int = field(
-        default=0, metadata=_doc("after enable, until the brake has released, ms", 0, 65535))
+        default=0,
+        metadata=_doc("time the brake takes to open after enable, ms", 0, 10_000))
     engage_delay_ms: int = field(
-        default=0, metadata=_doc("before disable, until the brake holds, ms", 0, 65535))
+        default=20,
+        metadata=_doc("time the brake takes to close after the drive leaves operation enabled, "
+                      "ms", 0, 10_000))
 
 
 @dataclass(frozen=True, slots=True)
@@ -189,8 +198,11 @@ class DriveProfile:
         metadata=_doc("0x6007 reaction to communication loss: 0 none, 1 fault, 2 disable "
                       "voltage, 3 quick stop", -32768, 32767))
     quirks: Quirks = field(default=Quirks(), metadata=_doc("vendor quirks"))
-    homing: Homing = field(default=Homing(), metadata=_doc("referencing (placeholder)"))
-    brake: Brake = field(default=Brake(), metadata=_doc("holding brake (placeholder)"))
+    homing: HomingParams = field(default=HomingParams(),
+                                 metadata=_doc("how the joint is referenced before tracking"))
+    brake: BrakeParams | None = field(
+        default=BrakeParams(),
+        metadata=_doc("the motor's holding brake, as the drive handles it; null: none"))
 
     def resets_communication_before_fault_reset(self, error_code: int) -> bool:
         """Whether a fault of `error_code` (0x603F) needs NMT reset communication first."""

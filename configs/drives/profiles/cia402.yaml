@@ -22,5 +22,5 @@ heartbeat: {producer_ms: 100, timeout_ms: 300, consumer_ms: 300}
 abort_connection_option: 3         # quick stop (CiA 402 0x6007: 0 none, 1 fault, 2 disable
                                    # voltage, 3 quick stop)
 quirks: {reset_communication_before_fault_reset: []}
-homing: {method: 37, offset_counts: 0}
-brake: {release_delay_ms: 0, engage_delay_ms: 0}
+homing: {method: 37, offset_counts: 0}   # 37: current position is home; absolute: an abs. encoder
+brake: null                        # {release_delay_ms, engage_delay_ms} for a motor with a brake

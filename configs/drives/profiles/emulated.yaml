@@ -21,5 +21,5 @@ commissioning_torque_permille: 100 # on hardware (a `virtual` stand-in) until co
 heartbeat: {producer_ms: 100, timeout_ms: 300, consumer_ms: 300}
 abort_connection_option: 3         # quick stop on a lost master heartbeat
 quirks: {reset_communication_before_fault_reset: []}
-homing: {method: 37, offset_counts: 0}              # 37: the current position is home
-brake: {release_delay_ms: 0, engage_delay_ms: 0}
+homing: {method: absolute, offset_counts: 0}        # as configs/drives/emulated.yaml's drives
+brake: {release_delay_ms: 0, engage_delay_ms: 20}

@@ -26,4 +26,4 @@ quirks:
   # communication before it takes the fault reset [verify].
   reset_communication_before_fault_reset: [0x8120, 0x8130]
 homing: {method: 37, offset_counts: 0}   # 37: current position; an absolute encoder: absolute
-brake: {release_delay_ms: 0, engage_delay_ms: 0}   # the brake's data sheet; 0: no brake
+brake: null                        # the brake's data sheet: {release_delay_ms, engage_delay_ms}

@@ -183,8 +183,9 @@ def test_a_recording_ended_before_the_run_is_incomplete():
 def test_on_hardware_the_summary_gives_each_drives_torque_limit_and_profile():
     hardware = load_bench_config(overrides=("bus.interface=socketcan", "bus.channel=can0",
                                             "bus.emulate=false", "joints.2.commissioned=true"))
-    lines = format_summary(report(), hardware).splitlines()
-    assert lines[2] == (
+    [line] = [x for x in format_summary(report(), hardware).splitlines()
+              if x.startswith("  hardware:")]
+    assert line == (
         "  hardware: max torque 0x6072 joint 5 100 ‰ (RCM-HIL emulated CiA 402 drive, "
         "commissioning limit); joint 6 100 ‰ (RCM-HIL emulated CiA 402 drive, commissioning "
         "limit); joint 7 2000 ‰ (RCM-HIL emulated CiA 402 drive)")

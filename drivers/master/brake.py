@@ -1,9 +1,8 @@
 """What the master knows of a drive's holding brake: its delays and what the drive reports.
 
-Until drive profiles carry them (issue 12), `DriveConfig.brake` holds the values of a profile's
-`brake` section with its field names. The drive reports the brake holding in statusword bit 14
-(manufacturer specific; the bench's emulated drive sets it from the end of its engage delay to
-the end of its release delay).
+A drive profile's `brake` section (drivers.master.profile) holds these values. The drive
+reports the brake holding in statusword bit 14 (manufacturer specific; the bench's emulated
+drive sets it from the end of its engage delay to the end of its release delay).
 """
 
 from dataclasses import dataclass, field

@@ -65,7 +65,7 @@ def home_all(network: "DriveNetwork", wait: float) -> None:
     """Home every drive configured for homing mode (the others stay at zero torque), then
     leave all disabled with those back in CST. BootError (all disabled) names a drive whose
     homing failed or did not end within `wait` s of bench time."""
-    homing = [d for d in network.drives if d.config.homing.homing_mode]
+    homing = [d for d in network.drives if d.config.profile.homing.homing_mode]
     if not homing:
         return
     network.enable()
@@ -80,7 +80,7 @@ def home_all(network: "DriveNetwork", wait: float) -> None:
             outcome = _outcome(drive)
             if outcome is not True:
                 why = "homing error" if outcome is False else f"not attained within {wait:g} s"
-                raise BootError(drive.node, f"{why} (method {drive.config.homing.method}), "
+                raise BootError(drive.node, f"{why} (method {drive.config.profile.homing.method}), "
                                 f"statusword 0x{drive.statusword or 0:04X}",
                                 object_name(od.HOMING_METHOD, 0))
     except BootError:

@@ -91,7 +91,7 @@ class _Node:
         cfg = drive.config
         self.drive = drive
         self.consumer = HeartbeatConsumer(
-            drive.node, cfg.boot_timeout_s, cfg.heartbeat_timeout_ms / 1e3
+            drive.node, cfg.boot_timeout_s, cfg.profile.heartbeat.timeout_ms / 1e3
         )
         self.position = 0
         self.velocity = 0
@@ -488,7 +488,8 @@ class DriveNetwork:
         stop active too). Whether all confirmed."""
         for drive in self.drives:
             drive.request_quick_stop()
-        engage = max((d.config.brake.engage_delay_ms for d in self.drives if d.config.brake),
+        engage = max((d.config.profile.brake.engage_delay_ms for d in self.drives
+                       if d.config.profile.brake),
                      default=0)
         return self._settle(wait, lambda d: d.braked,
                             math.ceil(engage / 1000.0 / self.period - 1e-9))

@@ -146,13 +146,15 @@ class _Converter:
 
     def plain_union(self, members: list[Any], value: Any, path: str,
                     meta: Mapping[str, Any]) -> Any:
+        """The first of the plain `members` (`int | Literal["absolute"]`) that takes `value`;
+        refused by all, the error gives each one's reason."""
         reasons = []
         for member in members:
             try:
                 return self.convert(member, value, path, meta)
             except ConfigError as error:
                 reasons.append(error.reason)
-        self.fail(path, " or ".join(reasons))
+        self.fail(path, "; or ".join(reasons))
 
     def included(self, value: Any, path: str) -> "tuple[_Converter, Any] | None":
         """(converter of the included file, its data with the node's `set` values applied)

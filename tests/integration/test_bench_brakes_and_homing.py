@@ -18,7 +18,7 @@ ENGAGE_DELAY = 0.020  # s: the emulated drive's default
 BRAKE_CHECK = 0.2  # s: the bench's cycles after the stop (rcm_hil.hardware.cia402_system)
 REST_WITHIN = 0.005  # s: a closed brake (148 N·m at joint 6) stops 0.33 rad/s in 2 ms
 NO_BRAKES = [arg for j in range(3) for arg in (
-    "--set", f"emulator.drives.{j}.brake=null", "--set", f"joints.{j}.drive.brake=null")]
+    "--set", f"emulator.drives.{j}.brake=null", "--set", f"joints.{j}.drive.profile.brake=null")]
 COUNTS_PER_RAD_6 = 4096 * 370.0 / (2.0 * math.pi)  # joint 6: encoder × reducer
 
 
@@ -94,7 +94,7 @@ def test_homing_method_37_references_joint_6_with_its_offset_and_moves_nothing(t
     # Drive 6 with an incremental encoder (the emulated profile's default is absolute), which
     # the master references by homing on the current position.
     result, log = _run(tmp_path, "homed", "--set",
-                       f"joints.1.drive.homing={{method: 37, offset_counts: {offset}}}",
+                       f"joints.1.drive.profile.homing={{method: 37, offset_counts: {offset}}}",
                        "--set", "emulator.drives.1.homing={method: 37}", duration=0.3)
     assert result.returncode == 0, result.stdout + result.stderr
     requests = [f["data"] for f in log.channels["/can/frames"] if f["id"] == 0x606]
@@ -132,7 +132,7 @@ def test_homing_method_37_references_joint_6_with_its_offset_and_moves_nothing(t
 
 
 def test_a_homing_method_the_drive_cannot_run_fails_the_boot_naming_it(tmp_path):
-    result, log = _run(tmp_path, "unhomed", "--set", "joints.1.drive.homing={method: 1}",
+    result, log = _run(tmp_path, "unhomed", "--set", "joints.1.drive.profile.homing={method: 1}",
                        duration=0.3)
     assert result.returncode == 1
     assert result.stdout.splitlines()[-1] == (

@@ -32,6 +32,8 @@ _STORE = {  # (index, sub) -> initial value bytes; PDO parameters start as EPOS4
     (0x6007, 0): struct.pack("<h", 3),
     (0x6041, 0): struct.pack("<H", 0x0240),
     (0x6060, 0): struct.pack("<b", 0),
+    (0x6061, 0): struct.pack("<b", 0),
+    (0x6064, 0): struct.pack("<i", 0),
     (0x6072, 0): struct.pack("<H", 1000),
     (0x607C, 0): struct.pack("<i", 0),
 }
@@ -117,6 +119,8 @@ class FakeDrive:
             value = self.store[key]
             if key == (od.STATUSWORD, 0):
                 value = struct.pack("<H", self.statusword)
+            elif key == (od.POSITION_ACTUAL, 0):
+                value = struct.pack("<i", self.position)
             if len(value) <= 4:
                 return sdo.upload_expedited(n, *key, value)
             self._segments = deque(value[i : i + 7] for i in range(0, len(value), 7))
@@ -126,6 +130,8 @@ class FakeDrive:
             return sdo.abort(n, *key, 0x06070010)
         if key not in self.ignore_writes:
             self.store[key] = request.data
+            if key == (od.MODES_OF_OPERATION, 0):  # the mode takes at once, as on an EPOS4
+                self.store[(od.MODES_OF_OPERATION_DISPLAY, 0)] = request.data
         return sdo.download_ack(n, *key)
 
     def _sync(self) -> list[Frame]:

@@ -206,3 +206,15 @@ def test_the_summary_says_which_sync_ran():
     assert ("  SYNC: periodic, sent by the bus itself (the kernel's broadcast manager); the loop "
             "synchronised on the 4 SYNC frames it saw: period (ms) p50 1.000, p99 1.500, max "
             "1.500, min 1.000, mean 1.167") in format_summary(periodic, config).splitlines()
+
+
+def test_on_hardware_the_summary_gives_each_drives_torque_limit_and_profile():
+    hardware = load_bench_config(overrides=("bus.interface=socketcan", "bus.channel=can0",
+                                            "bus.emulate=false", "joints.2.commissioned=true"))
+    [line] = [x for x in format_summary(report(), hardware).splitlines()
+              if x.startswith("  hardware:")]
+    assert line == (
+        "  hardware: max torque 0x6072 joint 5 100 ‰ (RCM-HIL emulated CiA 402 drive, "
+        "commissioning limit); joint 6 100 ‰ (RCM-HIL emulated CiA 402 drive, commissioning "
+        "limit); joint 7 2000 ‰ (RCM-HIL emulated CiA 402 drive)")
+    assert "hardware" not in format_summary(report(), CONFIG)

@@ -105,6 +105,20 @@ def encode_data_frames(sender: int, first_seq: int, sender_time: float,
                  ((can_id, 0, len(data), data) for can_id, data in frames))
 
 
+def encode_records(sender: int, first_seq: int, sender_time: float,
+                   records: Sequence[tuple[int, int, int, bytes]], marker: int = 0) -> bytes:
+    """Encode frame records ``(arbitration_id, flags, dlc, data)`` as one payload: frames as
+    :func:`iter_frames` gives them back (a recording's, error and remote frames included),
+    without `can.Message` objects. The caller checks ids, flags and lengths.
+
+    :param sender: sender id (u64).
+    :param first_seq: sequence number of ``records[0]`` (u64).
+    :param sender_time: send time, s since the epoch.
+    :param marker: cycle marker (u32), 0 for none.
+    """
+    return _pack(sender, first_seq, sender_time, marker, len(records), records)
+
+
 def _pack(sender: int, first_seq: int, sender_time: float, marker: int, count: int,
           records: Iterable[tuple[int, int, int, bytes]]) -> bytes:
     """The payload of ``count`` frame records ``(id, flags, dlc, data)`` behind its header."""

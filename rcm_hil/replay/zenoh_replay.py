@@ -1,0 +1,172 @@
+"""A recording's messages back on Zenoh, as the run's processes published them: the run's
+metadata first, then the schedule (:mod:`rcm_hil.replay.schedule`) on its recorded timeline,
+then each process's end-of-run record, the controller's last.
+
+The replay stands in for the run's supervisor: it declares the ``supervisor`` liveliness token
+(a recorder started with ``rcm-hil record`` stops when it goes), sends nothing before every one
+of its publishers has a subscriber (a recorder's or a live tool's subscription arrived, so the
+first message is not lost to start-up), and once the controller's end-of-run record is out it
+waits for a recorder it saw to leave, so that the recorder has everything before the replay's
+session closes. Every put blocks on a full link rather than drop (congestion control BLOCK): a
+replay has no control loop to protect, and a copy that lost messages would not be complete.
+"""
+
+import threading
+import time
+from collections.abc import Callable
+
+import zenoh
+
+from drivers.transport.burst_codec import encode_records
+from rcm_hil.telemetry import keys
+from rcm_hil.telemetry.encoding import encode_run_end, encode_run_metadata
+from rcm_hil.telemetry.liveliness import declare_alive
+from rcm_hil.telemetry.publisher import SENT_AT
+from rcm_hil.replay.pacing import Pacer
+from rcm_hil.replay.schedule import Burst, Schedule, end_counts, sent_counts
+from rcm_hil.replay.source import Recording
+
+SUPERVISOR_ROLE = "supervisor"
+RECORDER_ROLE = "recorder"
+CONTROLLER_ROLE = "controller"
+#: s a recorder has to write its file and leave after the controller's end-of-run record.
+RECORDER_FINISH_S = 10.0
+_NS_PER_S = 1_000_000_000
+
+
+class ReplayError(Exception):
+    """The replay could not go on (nobody subscribed, the session failed); the message says
+    why."""
+
+
+def topic_key(run_id: str, topic: str) -> str:
+    """The Zenoh key of MCAP topic ``topic`` of run ``run_id``: ``rcm/<run-id>`` + topic, the
+    inverse of :func:`rcm_hil.recording.topics.route` for JSON topics."""
+    return keys.run_prefix(run_id) + topic
+
+
+class _Recorders:
+    """Whether a recorder of the run is there, from its liveliness token."""
+
+    def __init__(self, session: zenoh.Session, run_id: str) -> None:
+        self._present = False
+        self._seen = False
+        self._gone = threading.Event()
+        self._subscriber = session.liveliness().declare_subscriber(
+            keys.alive(run_id, RECORDER_ROLE), self._on_sample, history=True)
+
+    def _on_sample(self, sample: zenoh.Sample) -> None:
+        if sample.kind == zenoh.SampleKind.PUT:
+            self._present = self._seen = True
+            self._gone.clear()
+        else:
+            self._present = False
+            self._gone.set()
+
+    def wait_gone(self, timeout: float) -> bool:
+        """Until a recorder that was seen has left (True at once if none was seen)."""
+        return not self._seen or self._gone.wait(timeout)
+
+    def close(self) -> None:
+        self._subscriber.undeclare()
+
+
+class ZenohReplay:
+    """Replays ``schedule`` of ``recording`` on ``session`` as run ``run_id``."""
+
+    def __init__(self, session: zenoh.Session, run_id: str, recording: Recording,
+                 schedule: Schedule) -> None:
+        self.run_id = run_id
+        self._session = session
+        self._recording = recording
+        self._schedule = schedule
+        block = zenoh.CongestionControl.BLOCK
+        self._publishers: dict[str, zenoh.Publisher] = {}
+        for send in schedule.sends:
+            key = keys.can_channel(run_id, send.channel) if isinstance(send, Burst) \
+                else topic_key(run_id, send.topic)
+            if key not in self._publishers:
+                self._publishers[key] = session.declare_publisher(
+                    key, encoding=zenoh.Encoding.APPLICATION_JSON, congestion_control=block)
+        self._metadata = session.declare_publisher(keys.run_metadata(run_id),
+                                                   encoding=zenoh.Encoding.APPLICATION_JSON,
+                                                   congestion_control=block)
+        self._recorders = _Recorders(session, run_id)
+        self._token = declare_alive(session, run_id, SUPERVISOR_ROLE)
+        self.made = 0  # sends of the schedule made in the latest pass (all in an earlier one)
+        self._controller_ended = False
+
+    def wait_subscribed(self, timeout: float) -> None:
+        """Until every publisher has a subscriber Zenoh routes to.
+
+        :raises ReplayError: some still have none after ``timeout`` s.
+        """
+        publishers = [*self._publishers.values(), self._metadata]
+        deadline = time.monotonic() + timeout
+        while (missing := [str(p.key_expr) for p in publishers
+                           if not p.matching_status.matching]):
+            if time.monotonic() > deadline:
+                raise ReplayError(f"nobody subscribed to {', '.join(missing)} within "
+                                  f"{timeout:g} s (start `rcm-hil record --run-id "
+                                  f"{self.run_id}` or a live tool on the endpoint first)")
+            time.sleep(0.005)
+
+    def publish_metadata(self) -> None:
+        """The run's metadata as its supervisor published it (its UTC start among it)."""
+        self._metadata.put(encode_run_metadata(0, 0.0, self._recording.metadata),
+                           attachment=SENT_AT.pack(time.time_ns()))
+
+    def play(self, pacer: Pacer, stopped: Callable[[], bool],
+             on_send: Callable[[int, int], None] | None = None) -> int:
+        """Send the schedule, each send at its due time on ``pacer``; ``on_send(due, at)`` after
+        each (ns into the timeline, ns on the pacer's clock before the put). Stops early when
+        ``stopped()``. The number of sends made."""
+        run_id, publishers, made = self.run_id, self._publishers, 0
+        for send in self._schedule.sends:
+            at = pacer.wait(send.due)
+            if stopped():
+                break
+            if isinstance(send, Burst):
+                publishers[keys.can_channel(run_id, send.channel)].put(
+                    encode_records(send.sender, send.first_seq, time.time(), send.frames,
+                                   send.marker), attachment=SENT_AT.pack(time.time_ns()))
+            else:
+                publishers[topic_key(run_id, send.topic)].put(
+                    send.payload, attachment=SENT_AT.pack(time.time_ns()))
+            made += 1
+            if on_send is not None:
+                on_send(send.due, at)
+        self.made = max(self.made, made)
+        return made
+
+    def publish_ends(self, t: float) -> list[str]:
+        """Each recorded process's end-of-run record, at bench time ``t`` (s), with its counts
+        of what this replay sent (all of the schedule once a pass has ended, else what the
+        stopped pass made); the controller's last (a recorder stops at it). The roles."""
+        recording = self._recording
+        counts = end_counts(recording.ends, sent_counts(self._schedule.sends[:self.made]))
+        roles = sorted(counts, key=lambda role: role == CONTROLLER_ROLE)
+        for role in roles:
+            faults = recording.faults.get(role)
+            end = self._session.declare_publisher(
+                keys.run_end(self.run_id, role), encoding=zenoh.Encoding.APPLICATION_JSON,
+                congestion_control=zenoh.CongestionControl.BLOCK)
+            end.put(encode_run_end(0, t, (role, counts[role], faults)),
+                    attachment=SENT_AT.pack(time.time_ns()))
+            end.undeclare()
+        self._controller_ended = CONTROLLER_ROLE in roles
+        return roles
+
+    def close(self, wait_recorder: float = RECORDER_FINISH_S) -> bool:
+        """Wait up to ``wait_recorder`` s for a recorder that was seen to leave, then go (the
+        supervisor's token last; first when no controller's end-of-run record went out, as a
+        recorder waits for it or for the supervisor to go). Whether no recorder was left."""
+        if not self._controller_ended:
+            self._token.undeclare()
+        finished = self._recorders.wait_gone(wait_recorder)
+        self._recorders.close()
+        for publisher in (*self._publishers.values(), self._metadata):
+            publisher.undeclare()
+        if self._controller_ended:
+            self._token.undeclare()
+        return finished

@@ -168,7 +168,7 @@ def build_schedule(messages: Iterable[Recorded], start_ns: int, *, period: float
     batches: dict[str, _Batch] = {}
     burst: list[FrameRecord] = []
     burst_key: tuple[str, int, int, float] | None = None  # channel, sender, publish time, t
-    burst_due = burst_seq = 0
+    burst_due = burst_seq = last_due = 0
 
     def close_burst() -> None:
         nonlocal burst_key
@@ -186,7 +186,7 @@ def build_schedule(messages: Iterable[Recorded], start_ns: int, *, period: float
         bench = (message.log_time - start_ns) / _NS_PER_S
         if not start <= bench <= end:
             continue
-        due = message.log_time - origin
+        due = last_due = message.log_time - origin
         sample = orjson.loads(message.data)
         seq, t = sample.get("seq"), sample.get("t")
         if topic == CAN_TOPIC:
@@ -207,9 +207,8 @@ def build_schedule(messages: Iterable[Recorded], start_ns: int, *, period: float
         payload = live_event(message.data) if topic == _EVENTS else message.data
         sends.append(Put(due, topic, payload, next_seq))
     close_burst()
-    last = sends[-1].due if sends else 0
     # what is pending goes out at the end, as the publisher flushes before its end of run
-    sends.extend(Put(last, topic, batch.take(), batch.next_seq)
+    sends.extend(Put(last_due, topic, batch.take(), batch.next_seq)
                  for topic, batch in batches.items() if batch.samples)
     return Schedule(tuple(sends))
 

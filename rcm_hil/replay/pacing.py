@@ -3,10 +3,14 @@ by 1/rate, on the monotonic clock.
 
 Every due time is counted from the start, never from the previous send, so that a late send
 (a busy machine, a subscriber that makes a put wait) costs that send its time, not every
-later one: the replayed timeline does not drift. A wait sleeps until ``spin`` before its due
-time (a sleep overshoots by tens of µs on a loaded virtual machine), then spins on the clock.
+later one: the replayed timeline does not drift. A recording's first instant is a stretch
+collapsed to one bench time (a run's boot, hundreds of SDO exchanges, is all at bench time
+0): a replay sends it as fast as it can, then restarts the timeline from there
+(:meth:`Pacer.restart`). A wait sleeps until ``spin`` before its due time (a sleep overshoots
+by tens of µs on a loaded virtual machine), then spins on the clock.
 """
 
+import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -37,6 +41,11 @@ class Pacer:
     def __post_init__(self) -> None:
         if not (self.rate >= 0.0 and self.rate != float("inf")):
             raise ValueError(f"rate {self.rate}: must be a finite number ≥ 0")
+
+    def restart(self, due: int) -> "Pacer":
+        """This pacer with its timeline moved so that ``due`` (ns into it) is now."""
+        return dataclasses.replace(self, start=self.clock() - (
+            0 if self.rate == 0.0 else round(due / self.rate)))
 
     def at(self, due: int) -> int:
         """The clock time (ns) of the send due ``due`` ns into the recorded timeline."""

@@ -18,13 +18,13 @@ from collections.abc import Callable
 import zenoh
 
 from drivers.transport.burst_codec import encode_records
+from rcm_hil.replay.pacing import Pacer
+from rcm_hil.replay.schedule import Burst, Schedule, end_counts, sent_counts
+from rcm_hil.replay.source import Recording
 from rcm_hil.telemetry import keys
 from rcm_hil.telemetry.encoding import encode_run_end, encode_run_metadata
 from rcm_hil.telemetry.liveliness import declare_alive
 from rcm_hil.telemetry.publisher import SENT_AT
-from rcm_hil.replay.pacing import Pacer
-from rcm_hil.replay.schedule import Burst, Schedule, end_counts, sent_counts
-from rcm_hil.replay.source import Recording
 
 SUPERVISOR_ROLE = "supervisor"
 RECORDER_ROLE = "recorder"
@@ -118,11 +118,16 @@ class ZenohReplay:
 
     def play(self, pacer: Pacer, stopped: Callable[[], bool],
              on_send: Callable[[int, int], None] | None = None) -> int:
-        """Send the schedule, each send at its due time on ``pacer``; ``on_send(due, at)`` after
-        each (ns into the timeline, ns on the pacer's clock before the put). Stops early when
-        ``stopped()``. The number of sends made."""
+        """Send the schedule, each send at its due time on ``pacer``: the sends of its first
+        instant at once, the timeline restarted once they are out (:mod:`pacing`).
+        ``on_send(due, late)`` after each: ns into the timeline, and ns it went after its
+        time (before the put). Stops early when ``stopped()``. The number of sends made."""
         run_id, publishers, made = self.run_id, self._publishers, 0
-        for send in self._schedule.sends:
+        sends = self._schedule.sends
+        first = sends[0].due if sends else 0
+        for send in sends:
+            if made and send.due > first and sends[made - 1].due == first:
+                pacer = pacer.restart(first)
             at = pacer.wait(send.due)
             if stopped():
                 break
@@ -135,7 +140,7 @@ class ZenohReplay:
                     send.payload, attachment=SENT_AT.pack(time.time_ns()))
             made += 1
             if on_send is not None:
-                on_send(send.due, at)
+                on_send(send.due, at - pacer.at(send.due))
         self.made = max(self.made, made)
         return made
 

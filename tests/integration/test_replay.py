@@ -12,9 +12,9 @@ import can.interfaces.virtual
 import pytest
 from mcap.reader import make_reader
 
-from drivers.codec.pdo import PdoCodec
 from drivers.cia402.objects import RPDO1_MAPPING
 from drivers.codec.frame import Frame
+from drivers.codec.pdo import PdoCodec
 from drivers.transport.zenoh_session import endpoint_is_live
 from rcm_hil.cli.main import main as rcm_hil_main
 from rcm_hil.recording.reader import read_run

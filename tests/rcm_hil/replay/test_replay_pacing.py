@@ -69,3 +69,12 @@ def test_a_long_gap_sleeps_in_slices_and_gives_up_when_stopped():
 def test_a_rate_that_is_no_speed_is_refused(rate):
     with pytest.raises(ValueError, match="rate"):
         Pacer(0, rate)
+
+
+def test_restart_moves_the_timeline_so_that_a_due_time_is_now():
+    fake = FakeClock()
+    p = pacer(fake)
+    fake.now += 7_000_000  # the first instant took 7 ms to send
+    moved = p.restart(0)
+    assert 0 <= moved.at(1_000_000) - (fake.now + 1_000_000) <= fake.tick
+    assert pacer(fake, rate=2.0).restart(4_000_000).at(4_000_000) == fake.now

@@ -68,9 +68,12 @@ def test_a_second_recorder_gets_the_same_messages_per_channel_in_the_same_order(
     original, replayed = messages_by_topic(recording), messages_by_topic(copy)
     assert {t: len(m) for t, m in replayed.items()} == {t: len(m) for t, m in original.items()}
     for topic, payloads in original.items():
-        assert replayed[topic] == payloads, topic
+        differ = next((n for n, (a, b) in enumerate(zip(payloads, replayed[topic], strict=True))
+                       if a != b), None)
+        assert differ is None, (topic, differ, payloads[differ - 1:differ + 2],
+                                replayed[topic][differ - 1:differ + 2])
     copied = read_run(copy)
-    assert copied.complete and copied.loss is None
+    assert copied.complete and copied.loss is None, (copied.loss, copied.metadata)
     assert copied.metadata["run"] == read_run(recording).metadata["run"]
 
 

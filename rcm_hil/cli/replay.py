@@ -54,7 +54,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("log", type=Path, help="the recording (MCAP) to replay")
     parser.add_argument("--rate", type=_number(0.0, "a finite number ≥ 0"), default=1.0,
                         help="timeline speed: 1 as recorded, 2 twice as fast, 0 as fast as "
-                             "possible")
+                             "possible (--to-bus in lockstep: the emulator's answers pace it)")
     parser.add_argument("--loop", action="store_true",
                         help="start again at the end, until Ctrl-C (Zenoh only: for live "
                              "tools, a recorder would get every message once per pass)")

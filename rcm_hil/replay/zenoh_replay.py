@@ -147,10 +147,15 @@ class ZenohReplay:
     def publish_ends(self, t: float) -> list[str]:
         """Each recorded process's end-of-run record, at bench time ``t`` (s), with its counts
         of what this replay sent (all of the schedule once a pass has ended, else what the
-        stopped pass made); the controller's last (a recorder stops at it). The roles."""
+        stopped pass made); the controller's last (a recorder stops at it). The roles whose
+        record went out."""
         recording = self._recording
         counts = end_counts(recording.ends, sent_counts(self._schedule.sends[:self.made]))
-        roles = sorted(counts, key=lambda role: role == CONTROLLER_ROLE)
+        # a process none of whose topics was replayed has nothing to say (the controller's
+        # record, which ends a recorder's file, always goes)
+        roles = sorted((role for role, sent in counts.items()
+                        if sent or role == CONTROLLER_ROLE),
+                       key=lambda role: role == CONTROLLER_ROLE)
         for role in roles:
             faults = recording.faults.get(role)
             end = self._session.declare_publisher(

@@ -4,12 +4,12 @@ with gaps, against two baselines measured in the same run.
 Records a 2 s lockstep run (``rcm-hil run --clock lockstep --duration 2``) unless ``--mcap``
 names one, and cuts stretches out of its messages (bench time 0.4–0.7 s, 1.0–1.02 s and
 1.3–1.5 s: a recording with gaps, where a replay sleeps long and must still land on time).
-Each round replays it over Zenoh to a real ``rcm-hil record`` at nice 10 as in a run (the
-recording protocol in full: handshake, metadata, batches, CAN bursts, end-of-run records),
-once per pacing, interleaved:
+Each round replays it over Zenoh to a real ``rcm-hil record`` started as a user starts one
+(nice 0; the recording protocol in full: handshake, metadata, batches, CAN bursts, end-of-run
+records), once per pacing, interleaved:
 
 - *precise* (``rcm_hil.replay.pacing.Pacer``, what ``rcm-hil replay`` uses): each send due at
-  its time after the start, sleep until 0.3 ms before, then spin on the monotonic clock;
+  its time after the start, sleep until 0.15 ms before, then spin on the monotonic clock;
 - *sleep-only* (baseline): the same due times after the start, ``time.sleep`` to each, no spin;
 - *relative* (baseline): each send a sleep of its delta after the previous one (what drifts).
 
@@ -18,8 +18,10 @@ recorded ``log_time`` − the window's start). The recording's first instant (be
 run's boot, about 400 bursts that took the run tens of ms, all at 0) goes out as fast as it
 can and the timeline starts once it is out (``rcm_hil.replay.pacing``): printed apart, as the
 time it took. Printed: per round p50, p99 and max of the difference over the sends after it,
-in ms; the medians over the rounds; the ratios of the precise p99 to each baseline's. Target:
-the precise p99 ≤ 2 ms.
+in ms; the time the replay's puts spent blocked on the recorder (Zenoh congestion control
+BLOCK: a replay waits for a slow subscriber rather than lose its messages, and the sends after
+such a wait are late by it); the medians over the rounds; the ratios of the precise p99 to
+each baseline's. Target: the precise p99 ≤ 2 ms.
 
 Run: ``.venv/bin/python benchmarks/replay.py [--rounds 3] [--mcap RUN.mcap]`` (loopback only).
 """
@@ -47,7 +49,7 @@ ROOT = Path(__file__).resolve().parents[1]
 GAPS = ((0.4, 0.7), (1.0, 1.02), (1.3, 1.5))  # s of bench time without a message
 TARGET_P99_MS = 2.0
 PATHS = ("precise", "sleep-only", "relative")
-RECORDER_NICE = 10  # as in a run (rcm_hil.supervisor.run): the replay is what is timed
+BLOCKED_NS = 1_000_000  # a put that took longer waited for the subscriber (BLOCK)
 _NS_PER_S = 1_000_000_000
 
 
@@ -105,8 +107,7 @@ def replay_round(recording: Recording, messages: list, path: str, directory: Pat
     recorder = subprocess.Popen(
         [sys.executable, "-m", "rcm_hil.cli.main", "record", "--listen", "--endpoint",
          endpoint, "--run-id", recording.run_id, "--out", str(directory / f"{name}.mcap")],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, stdin=subprocess.DEVNULL,
-        preexec_fn=lambda: os.nice(RECORDER_NICE))
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, stdin=subprocess.DEVNULL)
     try:
         deadline = time.monotonic() + 20
         while not endpoint_is_live(endpoint):
@@ -115,13 +116,14 @@ def replay_round(recording: Recording, messages: list, path: str, directory: Pat
             time.sleep(0.05)
         schedule = build_schedule(messages, recording.start_ns, period=recording.period)
         session = open_session(connect=[endpoint], mode="client")
-        drifts: list[tuple[int, int]] = []
+        drifts: list[tuple[int, int, int]] = []
         try:
             replay = ZenohReplay(session, recording.run_id, recording, schedule)
             replay.wait_subscribed(20.0)
             replay.publish_metadata()
             pacer = pacer_for(path)()
-            replay.play(pacer, lambda: False, lambda due, late: drifts.append((due, late)))
+            replay.play(pacer, lambda: False, lambda due, late, at: drifts.append(
+                (due, late, time.monotonic_ns() - at)))
             replay.publish_ends(schedule.duration / _NS_PER_S)
             replay.close()
         finally:
@@ -143,6 +145,7 @@ def main() -> None:
     p99: dict[str, list[float]] = {path: [] for path in PATHS}
     worst: dict[str, list[float]] = {path: [] for path in PATHS}
     boot: dict[str, list[float]] = {path: [] for path in PATHS}
+    blocked: dict[str, list[float]] = {path: [] for path in PATHS}
     try:
         recording = read_recording(args.mcap or record_run(directory))
         messages = with_gaps(recording)
@@ -159,18 +162,22 @@ def main() -> None:
                 p99[path].append(float(np.percentile(ms, 99)))
                 worst[path].append(float(ms.max()))
                 boot[path].append(float(drift[instant, 1].max() / 1e6))
+                puts = drift[:, 2]
+                blocked[path].append(float(puts[puts > BLOCKED_NS].sum() / 1e6))
                 print(f"round {n} {path:10s}: first instant {int(instant.sum())} sends out in "
                       f"{boot[path][-1]:6.2f} ms; then {len(ms)} sends, drift p50 "
                       f"{p50[path][-1]:7.3f} ms, p99 {p99[path][-1]:7.3f} ms, max "
-                      f"{worst[path][-1]:7.3f} ms; {recorded}", flush=True)
+                      f"{worst[path][-1]:7.3f} ms; puts blocked {blocked[path][-1]:6.1f} ms; "
+                      f"{recorded}", flush=True)
     finally:
         shutil.rmtree(directory, ignore_errors=True)
     median = statistics.median
-    print(f"\n{'pacing':<12}{'p50 ms':>9}{'p99 ms':>9}{'max ms':>9}{'boot ms':>9}   "
-          f"(medians of {args.rounds} rounds)")
+    print(f"\n{'pacing':<12}{'p50 ms':>9}{'p99 ms':>9}{'max ms':>9}{'boot ms':>9}"
+          f"{'blocked ms':>12}   (medians of {args.rounds} rounds)")
     for path in PATHS:
         print(f"{path:<12}{median(p50[path]):>9.3f}{median(p99[path]):>9.3f}"
-              f"{median(worst[path]):>9.3f}{median(boot[path]):>9.2f}")
+              f"{median(worst[path]):>9.3f}{median(boot[path]):>9.2f}"
+              f"{median(blocked[path]):>12.1f}")
     for baseline in PATHS[1:]:
         ratio = median(a / b for a, b in zip(p99["precise"], p99[baseline], strict=True))
         print(f"ratio p99 precise / {baseline}: {ratio:.3f}")

@@ -15,10 +15,11 @@ from rcm_hil.config.errors import ConfigError
 from rcm_hil.recording.errors import RecordingError
 from rcm_hil.recording.topics import CAN_TOPIC
 from rcm_hil.replay.bus_player import BusPlayer, master_frames
+from rcm_hil.replay.errors import ReplayError
 from rcm_hil.replay.pacing import Pacer
 from rcm_hil.replay.schedule import build_schedule
 from rcm_hil.replay.source import Recording, read_recording
-from rcm_hil.replay.zenoh_replay import ReplayError, ZenohReplay
+from rcm_hil.replay.zenoh_replay import ZenohReplay
 
 #: The target torque a replay onto hardware holds every RPDO1 to by default, ‰ of rated.
 SAFE_TORQUE_PERMILLE = 100

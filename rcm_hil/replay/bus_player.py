@@ -28,10 +28,10 @@ from drivers.codec.nmt import NMT_COB_ID
 from drivers.codec.sync import SYNC_COB_ID
 from drivers.transport.can_port import CanPort, CycleMarker
 from rcm_hil.recording.topics import CAN_TOPIC
+from rcm_hil.replay.errors import ReplayError
 from rcm_hil.replay.pacing import Pacer
 from rcm_hil.replay.source import Recorded
 from rcm_hil.replay.torque_limit import is_rpdo1, limit_torque
-from rcm_hil.replay.zenoh_replay import ReplayError
 
 _NS_PER_S = 1_000_000_000
 _WAIT_SLICE = 0.1  # s: the longest single receive while a cycle waits for its marker

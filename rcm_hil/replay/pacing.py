@@ -16,8 +16,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 _NS_PER_S = 1_000_000_000
-#: How long before its due time a wait stops sleeping and spins, ns.
-DEFAULT_SPIN_NS = 300_000
+#: How long before its due time a wait stops sleeping and spins, ns: the median overshoot of
+#: a sleep on the project's loaded 2-core machines (~90 µs); spinning longer costs CPU that a
+#: shared machine's scheduler then takes back as stalls (benchmarks/replay.py).
+DEFAULT_SPIN_NS = 150_000
 #: The longest single sleep, s: a stop request is noticed within it during a long gap.
 _SLEEP_SLICE = 0.1
 

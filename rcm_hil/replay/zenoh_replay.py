@@ -18,6 +18,7 @@ from collections.abc import Callable
 import zenoh
 
 from drivers.transport.burst_codec import encode_records
+from rcm_hil.replay.errors import ReplayError
 from rcm_hil.replay.pacing import Pacer
 from rcm_hil.replay.schedule import Burst, Schedule, end_counts, sent_counts
 from rcm_hil.replay.source import Recording
@@ -32,11 +33,6 @@ CONTROLLER_ROLE = "controller"
 #: s a recorder has to write its file and leave after the controller's end-of-run record.
 RECORDER_FINISH_S = 10.0
 _NS_PER_S = 1_000_000_000
-
-
-class ReplayError(Exception):
-    """The replay could not go on (nobody subscribed, the session failed); the message says
-    why."""
 
 
 def topic_key(run_id: str, topic: str) -> str:
@@ -117,11 +113,13 @@ class ZenohReplay:
                            attachment=SENT_AT.pack(time.time_ns()))
 
     def play(self, pacer: Pacer, stopped: Callable[[], bool],
-             on_send: Callable[[int, int], None] | None = None) -> int:
+             on_send: Callable[[int, int, int], None] | None = None) -> int:
         """Send the schedule, each send at its due time on ``pacer``: the sends of its first
         instant at once, the timeline restarted once they are out (:mod:`pacing`).
-        ``on_send(due, late)`` after each: ns into the timeline, and ns it went after its
-        time (before the put). Stops early when ``stopped()``. The number of sends made."""
+        ``on_send(due, late, at)`` after each: ns into the timeline, ns it went after its
+        time, and the pacer's clock when it went (ns, before the put: a put that blocked on a
+        slow subscriber shows as the time from ``at`` to the call). Stops early when
+        ``stopped()``. The number of sends made."""
         run_id, publishers, made = self.run_id, self._publishers, 0
         sends = self._schedule.sends
         first = sends[0].due if sends else 0
@@ -140,7 +138,7 @@ class ZenohReplay:
                     send.payload, attachment=SENT_AT.pack(time.time_ns()))
             made += 1
             if on_send is not None:
-                on_send(send.due, at - pacer.at(send.due))
+                on_send(send.due, at - pacer.at(send.due), at)
         self.made = max(self.made, made)
         return made
 

@@ -6,9 +6,9 @@ import pytest
 from drivers.codec.frame import Frame
 from drivers.transport.can_port import CycleMarker
 from rcm_hil.replay.bus_player import BusPlayer, master_frames
+from rcm_hil.replay.errors import ReplayError
 from rcm_hil.replay.pacing import Pacer
 from rcm_hil.replay.source import Recorded
-from rcm_hil.replay.zenoh_replay import ReplayError
 
 MASTER, DRIVE = 7, 9
 

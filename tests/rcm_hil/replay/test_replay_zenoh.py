@@ -6,10 +6,11 @@ import pytest
 
 from rcm_hil.recording.reader import read_run
 from rcm_hil.recording.recorder import Recorder
+from rcm_hil.replay.errors import ReplayError
 from rcm_hil.replay.pacing import Pacer
 from rcm_hil.replay.schedule import build_schedule
 from rcm_hil.replay.source import Recorded, Recording
-from rcm_hil.replay.zenoh_replay import ReplayError, ZenohReplay
+from rcm_hil.replay.zenoh_replay import ZenohReplay
 from tests.rcm_hil.recording.recording_waits import wait_for
 
 RUN = "replay-unit"

@@ -11,6 +11,8 @@ from drivers.transport.burst_codec import (
     decode_header,
     encode_burst,
     encode_data_frames,
+    encode_records,
+    iter_frames,
 )
 
 SYNC = can.Message(arbitration_id=0x080, is_extended_id=False, data=b"")
@@ -89,3 +91,10 @@ def test_malformed_payloads_are_refused(payload: bytes, reason: str) -> None:
 def test_frames_classical_can_cannot_carry_are_refused(msg: can.Message, reason: str) -> None:
     with pytest.raises(ValueError, match=reason):
         check_frame(msg)
+
+
+def test_frame_records_as_iter_frames_gives_them_encode_to_the_documented_layout():
+    records = [(0x080, 0, 0, bytes(8)), (0x205, 0, 4, bytes.fromhex("0F00E80300000000"))]
+    payload = encode_records(0x0102030405060708, 5, 1.5, records)
+    assert payload == GOLDEN
+    assert list(iter_frames(payload)) == records

@@ -3,12 +3,14 @@ metadata first, then the schedule (:mod:`rcm_hil.replay.schedule`) on its record
 then each process's end-of-run record, the controller's last.
 
 The replay stands in for the run's supervisor: it declares the ``supervisor`` liveliness token
-(a recorder started with ``rcm-hil record`` stops when it goes), sends nothing before every one
-of its publishers has a subscriber (a recorder's or a live tool's subscription arrived, so the
-first message is not lost to start-up), and once the controller's end-of-run record is out it
-waits for a recorder it saw to leave, so that the recorder has everything before the replay's
-session closes. Every put blocks on a full link rather than drop (congestion control BLOCK): a
-replay has no control loop to protect, and a copy that lost messages would not be complete.
+(a recorder started with ``rcm-hil record`` stops when it goes), sends nothing before each of
+its topics has a subscriber (a recorder's or a live tool's subscription arrived, so the first
+message is not lost to start-up), and once the controller's end-of-run record is out it waits
+for a recorder it saw to leave, so that the recorder has everything before the replay's
+session closes. A python-can program on the bench's virtual bus with the Zenoh carrier
+(``key_prefix="rcm/<run-id>"`` and the replay's endpoint) sees the replayed frames live.
+Every put blocks on a full link rather than drop (congestion control BLOCK): a replay has no
+control loop to protect, and a copy that lost messages would not be complete.
 """
 
 import threading
@@ -93,11 +95,13 @@ class ZenohReplay:
         self._controller_ended = False
 
     def wait_subscribed(self, timeout: float) -> None:
-        """Until every publisher has a subscriber Zenoh routes to.
+        """Until the publisher of every topic to replay has a subscriber Zenoh routes to (the
+        metadata goes to whoever wants it: a recorder's subscription covers it with the rest,
+        a live tool of one topic, a virtual bus on its ``can/<channel>`` key, has none).
 
         :raises ReplayError: some still have none after ``timeout`` s.
         """
-        publishers = [*self._publishers.values(), self._metadata]
+        publishers = list(self._publishers.values()) or [self._metadata]
         deadline = time.monotonic() + timeout
         while (missing := [str(p.key_expr) for p in publishers
                            if not p.matching_status.matching]):

@@ -77,6 +77,31 @@ def test_a_second_recorder_gets_the_same_messages_per_channel_in_the_same_order(
     assert copied.metadata["run"] == read_run(recording).metadata["run"]
 
 
+def test_a_python_can_program_on_the_zenoh_carrier_sees_the_replayed_frames_live(
+        recording, tmp_path):
+    log = read_run(recording)
+    frames = log.channels["/can/frames"]
+    endpoint = f"unixsock-stream/{tmp_path}/live.sock"
+    replay = start_rcm_hil("replay", str(recording), "--endpoint", endpoint, "--listen",
+                           "--topics", "/can/frames", "--rate", "0")
+    try:
+        wait_for(lambda: endpoint_is_live(endpoint), 20, "the replay's endpoint")
+        bus = can.Bus(interface="rcm_virtual", channel=frames[0]["channel"], mode="client",
+                      key_prefix=f"rcm/{log.metadata['run']['run_id']}", endpoint=endpoint)
+        try:
+            received = []
+            while len(received) < len(frames) and (message := bus.recv(10.0)) is not None:
+                received.append((message.arbitration_id, bytes(message.data).hex()))
+        finally:
+            bus.shutdown()
+        stdout, stderr = replay.communicate(timeout=30)
+        assert replay.returncode == 0, stdout + stderr
+    finally:
+        replay.kill()
+        replay.wait()
+    assert received == [(f["id"], f["data"]) for f in frames]
+
+
 def test_replay_to_the_virtual_bus_drives_a_lockstep_emulator_through_the_same_truth(
         recording, tmp_path):
     endpoint = f"unixsock-stream/{tmp_path}/truth.sock"

@@ -1,8 +1,9 @@
 """A recording's master frames back onto a CAN bus, open loop: what the controller sent (NMT,
 SDO, heartbeat, RPDOs, SYNC), burst by burst as it sent them, whatever the drives answer.
 
-The master is the sender of the recording's NMT and SYNC frames; its frames are taken in its
-own send order (their sequence numbers) and grouped into its bursts (one send time each). A
+The master is the sender of the recording's NMT and SYNC frames (on a real bus, whose tap gives
+every frame one sender, its frames are told by their COB-IDs); its frames are taken in its own
+send order (their sequence numbers) and grouped into its bursts (one send time each). A
 burst with RPDO1s or a SYNC is a cycle of the control loop. Two ways to pace them:
 
 - lockstep (a lockstep recording onto the bench's virtual bus, where a lockstep emulator
@@ -24,8 +25,11 @@ from dataclasses import dataclass
 import orjson
 
 from drivers.codec.frame import Frame
-from drivers.codec.nmt import NMT_COB_ID
+from drivers.codec.nmt import HEARTBEAT_BASE, NMT_COB_ID
+from drivers.codec.pdo import RPDO_BASES
+from drivers.codec.sdo import SDO_REQUEST_BASE
 from drivers.codec.sync import SYNC_COB_ID
+from drivers.master.network import MasterConfig
 from drivers.transport.can_port import CanPort, CycleMarker
 from rcm_hil.recording.topics import CAN_TOPIC
 from rcm_hil.replay.errors import ReplayError
@@ -69,8 +73,13 @@ def master_frames(messages: Iterable[Recorded], start: float = 0.0,
                    if frame["id"] in (NMT_COB_ID, SYNC_COB_ID) and not frame["error"]), None)
     if master is None:
         raise ValueError("its /can/frames hold no master's frame (no NMT, no SYNC)")
+    # On the virtual bus each member has its sender id; a real bus's tap gives every frame
+    # its own (TAP_SENDER): there the COB-IDs tell the master's frames.
+    tapped = any(frame["sender"] == master and not _sent_by_master(frame["id"])
+                 for _, frame in frames if not frame["error"])
     mine = sorted(((frame["seq"], sent, frame) for sent, frame in frames
-                   if frame["sender"] == master and start <= frame["t"] <= end),
+                   if frame["sender"] == master and start <= frame["t"] <= end
+                   and (not tapped or _sent_by_master(frame["id"]))),
                   key=lambda item: item[0])
     bursts: list[MasterBurst] = []
     group: list[Frame] = []
@@ -91,6 +100,14 @@ def master_frames(messages: Iterable[Recorded], start: float = 0.0,
     if group:
         bursts.append(_burst(last_sent - first, t, group))
     return MasterFrames(tuple(bursts), skipped)
+
+
+def _sent_by_master(can_id: int) -> bool:
+    """Whether a master sends on ``can_id`` (CiA 301's predefined connection set): NMT, SYNC,
+    RPDOs, SDO requests and its own heartbeat."""
+    return can_id in (NMT_COB_ID, SYNC_COB_ID, HEARTBEAT_BASE + MasterConfig().node) \
+        or RPDO_BASES[0] < can_id <= RPDO_BASES[-1] + 0x7F \
+        or SDO_REQUEST_BASE < can_id <= SDO_REQUEST_BASE + 0x7F
 
 
 def _burst(due: int, t: float, frames: list[Frame]) -> MasterBurst:

@@ -44,6 +44,13 @@ def test_the_masters_frames_go_in_its_own_bursts_in_its_send_order():
         (300, True, (Frame(0x205, bytes.fromhex("07000000")), Frame(0x080, b"")))]
 
 
+def test_on_a_real_bus_whose_tap_gives_every_frame_one_sender_the_cob_ids_tell_them():
+    tapped = [frame(n, 0.0, 0, orjson.loads(r.data)["id"], orjson.loads(r.data)["data"],
+                    sent=n) for n, r in enumerate(RECORDED)]
+    sent = [f for b in master_frames(tapped).bursts for f in b.frames]
+    assert [f.can_id for f in sent] == [0x000, 0x605, 0x205, 0x080, 0x205, 0x080]
+
+
 def test_a_recording_without_a_master_is_refused():
     with pytest.raises(ValueError, match="no master"):
         master_frames([r for r in RECORDED if orjson.loads(r.data)["sender"] == DRIVE])

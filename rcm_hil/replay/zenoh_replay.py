@@ -43,6 +43,16 @@ def topic_key(run_id: str, topic: str) -> str:
     return keys.run_prefix(run_id) + topic
 
 
+def _publisher(session: zenoh.Session, key: str) -> zenoh.Publisher:
+    """A replay's publisher: BLOCK (never drop) and express. Batched (not express), BLOCK puts
+    in a row lost a payload in about one replay of ten at ``--rate 0`` here (zenoh 1.10, a
+    router and a client on a Unix socket; tests/integration/test_replay.py saw it), and the
+    last batch when the session closed soon after; express, none in 70."""
+    return session.declare_publisher(key, encoding=zenoh.Encoding.APPLICATION_JSON,
+                                     congestion_control=zenoh.CongestionControl.BLOCK,
+                                     express=True)
+
+
 class _Recorders:
     """Whether a recorder of the run is there, from its liveliness token."""
 
@@ -78,17 +88,13 @@ class ZenohReplay:
         self._session = session
         self._recording = recording
         self._schedule = schedule
-        block = zenoh.CongestionControl.BLOCK
         self._publishers: dict[str, zenoh.Publisher] = {}
         for send in schedule.sends:
             key = keys.can_channel(run_id, send.channel) if isinstance(send, Burst) \
                 else topic_key(run_id, send.topic)
             if key not in self._publishers:
-                self._publishers[key] = session.declare_publisher(
-                    key, encoding=zenoh.Encoding.APPLICATION_JSON, congestion_control=block)
-        self._metadata = session.declare_publisher(keys.run_metadata(run_id),
-                                                   encoding=zenoh.Encoding.APPLICATION_JSON,
-                                                   congestion_control=block)
+                self._publishers[key] = _publisher(session, key)
+        self._metadata = _publisher(session, keys.run_metadata(run_id))
         self._recorders = _Recorders(session, run_id)
         self._token = declare_alive(session, run_id, SUPERVISOR_ROLE)
         self.made = 0  # sends of the schedule made in the latest pass (all in an earlier one)
@@ -160,9 +166,7 @@ class ZenohReplay:
                        key=lambda role: role == CONTROLLER_ROLE)
         for role in roles:
             faults = recording.faults.get(role)
-            end = self._session.declare_publisher(
-                keys.run_end(self.run_id, role), encoding=zenoh.Encoding.APPLICATION_JSON,
-                congestion_control=zenoh.CongestionControl.BLOCK)
+            end = _publisher(self._session, keys.run_end(self.run_id, role))
             end.put(encode_run_end(0, t, (role, counts[role], faults)),
                     attachment=SENT_AT.pack(time.time_ns()))
             end.undeclare()

@@ -6,10 +6,10 @@ names one, and cuts stretches out of its messages (bench time 0.4–0.7 s, 1.0�
 1.3–1.5 s: a recording with gaps, where a replay sleeps long and must still land on time).
 Each round replays it over Zenoh to a real ``rcm-hil record`` started as a user starts one
 (nice 0; the recording protocol in full: handshake, metadata, batches, CAN bursts, end-of-run
-records), once per pacing, interleaved:
+records), once per pacing, interleaved (each first in turn):
 
 - *precise* (``rcm_hil.replay.pacing.Pacer``, what ``rcm-hil replay`` uses): each send due at
-  its time after the start, sleep until 0.15 ms before, then spin on the monotonic clock;
+  its time after the start, sleep until 50 µs before, then spin on the monotonic clock;
 - *sleep-only* (baseline): the same due times after the start, ``time.sleep`` to each, no spin;
 - *relative* (baseline): each send a sleep of its delta after the previous one (what drifts).
 
@@ -153,7 +153,9 @@ def main() -> None:
         print(f"{recording.path}: {len(messages)} of {len(recording.messages)} messages kept "
               f"(gaps {gaps})", flush=True)
         for n in range(args.rounds):
-            for path in PATHS:
+            # each path first in turn: the first replay after the previous round's recorder
+            # (still writing its file) measured worse whichever path it was
+            for path in PATHS[n % len(PATHS):] + PATHS[:n % len(PATHS)]:
                 drift, recorded = replay_round(recording, messages, path, directory,
                                                f"r{n}-{path}")
                 instant = drift[:, 0] == drift[0, 0]

@@ -16,10 +16,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 _NS_PER_S = 1_000_000_000
-#: How long before its due time a wait stops sleeping and spins, ns: the median overshoot of
-#: a sleep on the project's loaded 2-core machines (~90 µs); spinning longer costs CPU that a
-#: shared machine's scheduler then takes back as stalls (benchmarks/replay.py).
-DEFAULT_SPIN_NS = 150_000
+#: How long before its due time a wait stops sleeping and spins, ns: short, as a spin takes CPU
+#: that a subscriber on the same 2-core machine (a recorder) needs to keep up, and a put then
+#: waits for it (benchmarks/replay.py: drift p50 0.06 ms, p99 1.4 ms at 50 µs).
+DEFAULT_SPIN_NS = 50_000
 #: The longest single sleep, s: a stop request is noticed within it during a long gap.
 _SLEEP_SLICE = 0.1
 

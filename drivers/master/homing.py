@@ -80,7 +80,8 @@ def home_all(network: "DriveNetwork", wait: float) -> None:
             outcome = _outcome(drive)
             if outcome is not True:
                 why = "homing error" if outcome is False else f"not attained within {wait:g} s"
-                raise BootError(drive.node, f"{why} (method {drive.config.profile.homing.method}), "
+                method = drive.config.profile.homing.method
+                raise BootError(drive.node, f"{why} (method {method}), "
                                 f"statusword 0x{drive.statusword or 0:04X}",
                                 object_name(od.HOMING_METHOD, 0))
     except BootError:
@@ -92,7 +93,13 @@ def home_all(network: "DriveNetwork", wait: float) -> None:
     network.disable_all(wait)
     for drive in homing:
         try:
-            network.sdo(drive).write_i8(od.MODES_OF_OPERATION, 0, od.MODE_CST)
+            sdo = network.sdo(drive)
+            sdo.write_i8(od.MODES_OF_OPERATION, 0, od.MODE_CST)
+            mode = sdo.read_i8(od.MODES_OF_OPERATION_DISPLAY, 0)
         except SdoError as error:
             raise BootError(drive.node, error.reason,
                             object_name(error.index, error.subindex)) from error
+        if mode != od.MODE_CST:  # read back, as the boot does before homing
+            raise BootError(drive.node, f"mode {mode} after homing, expected {od.MODE_CST} "
+                            "(cyclic synchronous torque)",
+                            object_name(od.MODES_OF_OPERATION_DISPLAY, 0))

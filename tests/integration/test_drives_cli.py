@@ -80,14 +80,14 @@ def test_status_gives_state_identity_and_error_objects_of_each_node(channel):
         assert s["identity"]["name"] == f"RCM-HIL emulated CiA 402 drive, joint {s['node']}"
     plain = drives("status", "6", "--channel", channel).stdout
     assert "node 6: RCM-HIL emulated CiA 402 drive, joint 6" in plain
-    assert "CiA 402 state:  switch on disabled (statusword 0x0240" in plain
+    assert "CiA 402 state:  switch on disabled (statusword 0x4240" in plain
     assert "serial 0x00000006 (6)" in plain
 
 
 def test_sdo_read_gives_the_profiles_type_and_names_an_abort_codes_meaning(channel):
     result = drives("sdo-read", "5", "0x6041", "--channel", channel)
     assert result.returncode == 0, result.stderr
-    assert result.stdout.strip() == "node 5 0x6041:00 u16 = 0x0240 (576)"
+    assert result.stdout.strip() == "node 5 0x6041:00 u16 = 0x4240 (16960)"
     missing = drives("sdo-read", "5", "0x2000:01", "--channel", channel)
     assert missing.returncode == 1
     assert ("SDO abort 0x06020000 (object does not exist in the object dictionary)"

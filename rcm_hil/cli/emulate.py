@@ -14,17 +14,15 @@ from drivers.transport.can_port import channel_problem, interface_problem, open_
 from drivers.transport.faults import FaultPlan
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from drivers.transport.zenoh_session import open_session
-from plant_emulator.faults import DriveFault
-from plant_emulator.params import motor_to_joint_ratio
-from plant_emulator.physics.plant import truth
 from plant_emulator.runner import Emulator, StopFlag
 from rcm_hil.cli.common import add_config_arguments, check_run_id, load_config
 from rcm_hil.cli.run import VIRTUAL
 from rcm_hil.config.errors import ConfigError
 from rcm_hil.config.faults import describe_faults, injected
 from rcm_hil.recording.topics import frames_sent
+from rcm_hil.telemetry.emulator_hooks import FaultEvents, TruthPublisher
 from rcm_hil.telemetry.liveliness import declare_alive, wait_alive
-from rcm_hil.telemetry.messages import PlantTruth, fault_injected
+from rcm_hil.telemetry.messages import fault_injected
 from rcm_hil.telemetry.publisher import TelemetryPublisher, telemetry_wait
 
 RECORDER_WAIT_S = 10.0
@@ -42,46 +40,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         "carry the virtual bus on Zenoh there")
     parser.add_argument("--run-id", help="publish telemetry and liveliness for this run")
     parser.set_defaults(handler=main)
-
-
-class _TruthPublisher:
-    """Publishes the plant's true state sampled at each cycle (joint side, SI), at the cycle's
-    bench time (s); the publisher batches the samples, so a cycle costs no Zenoh put."""
-
-    def __init__(self, emulator: Emulator, telemetry: TelemetryPublisher) -> None:
-        self.emulator = emulator
-        self.telemetry = telemetry
-        self.ratios = tuple(motor_to_joint_ratio(j) for j in emulator.plant_params.joints)
-
-    def __call__(self) -> None:
-        sampled = truth(self.emulator.state)
-        n = self.ratios
-        self.telemetry.publish_plant_truth(
-            self.emulator.sampled_at,
-            PlantTruth(
-                sampled.q,
-                sampled.dq,
-                sampled.friction,
-                tuple(t * r for t, r in zip(sampled.motor_torque, n, strict=True)),
-            ),
-        )
-
-
-class _FaultEvents:
-    """Each drive fault as it starts, in ``/events``: what, where, bench time."""
-
-    def __init__(self, telemetry: TelemetryPublisher) -> None:
-        self.telemetry = telemetry
-
-    def __call__(self, fault: DriveFault, t: float) -> None:
-        what = f"{fault.kind} on node {fault.node}"
-        if fault.kind == "emcy":
-            what += f" (code 0x{fault.code:04X})"
-        elif fault.kind == "encoder_spike":
-            what += f" ({fault.counts:+d} counts)"
-        if fault.duration is not None:
-            what += f" for {fault.duration:g} s"
-        self.telemetry.publish_event(t, fault_injected(what, t))
 
 
 class _BusFaults:
@@ -124,7 +82,7 @@ class _ZenohLink:
     def __call__(self) -> None:
         if not self.cut.is_set() or self.session is None:
             return
-        self.hooks[:] = [h for h in self.hooks if not isinstance(h, _TruthPublisher | _ZenohLink)]
+        self.hooks[:] = [h for h in self.hooks if not isinstance(h, TruthPublisher | _ZenohLink)]
         for hook in self.hooks:
             if isinstance(hook, _BusFaults):
                 hook.telemetry = None
@@ -184,8 +142,8 @@ def main(args: argparse.Namespace) -> int:
             if missing:
                 print(f"emulator: the recorder did not subscribe to {', '.join(missing)} "
                       f"within {RECORDER_WAIT_S:g} s", flush=True)
-            hooks.append(_TruthPublisher(emulator, telemetry))
-            emulator.on_fault = _FaultEvents(telemetry)
+            hooks.append(TruthPublisher(emulator, telemetry))
+            emulator.on_fault = FaultEvents(telemetry)
             token = declare_alive(session, args.run_id, "emulator")
             link = _ZenohLink(emulator, session, telemetry, token, hooks)
             hooks.insert(0, link)

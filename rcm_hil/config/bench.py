@@ -1,6 +1,6 @@
 """The bench's configuration: one typed tree, loaded strictly from `configs/bench.yaml`."""
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal
 
@@ -96,6 +96,14 @@ class JointConfig:
             raise ValueError(
                 f"following_error {self.following_error} is {counts} encoder counts: 0 or "
                 f"0xFFFFFFFF and beyond would switch the drive's check off")
+
+    @property
+    def master_drive(self) -> DriveConfig:
+        """What the master sets the drive up with: `drive`, its 0x6076 the transmission's
+        rated torque (checked at boot) and its following-error window (0x6065) the joint's,
+        in counts."""
+        return replace(self.drive, rated_torque_mnm=round(self.transmission.rated_torque * 1000.0),
+                       following_error_window=self.following_error_counts)
 
     @property
     def following_error_counts(self) -> int | None:

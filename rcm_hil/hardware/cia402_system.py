@@ -6,7 +6,9 @@ between the controller's joint quantities and the wire's units in one place.
 
 from dataclasses import dataclass
 
+from drivers.cia402.states import PowerState
 from drivers.master.drive import Identity
+from drivers.master.events import NetworkEvent
 from drivers.master.network import CycleResult, DriveNetwork
 from rcm_hil.controllers.base import Measurement, Vec3
 from rcm_hil.hardware.transmission import (
@@ -38,6 +40,7 @@ class Cia402System:
         self.network = network
         self.transmissions = transmissions
         self.max_permille = max_permille
+        self._drives = {d.node: d for d in network.drives}
 
     def boot(self) -> tuple[Identity, ...]:
         """Boot, configure and enable every drive (BootError names the node and object)."""
@@ -67,6 +70,21 @@ class Cia402System:
             wire_velocity_to_joint(s2.velocity, tx[2]),
         )
         return HardwareSample(Measurement(q, dq), result)
+
+    def drive_state(self, node: int) -> tuple[PowerState | None, int | None]:
+        """Drive `node`'s power state and statusword as last reported (None before any).
+
+        :raises KeyError: a node that is not one of the network's drives."""
+        drive = self._drives[node]
+        return drive.state, drive.statusword
+
+    def take_log(self) -> list[NetworkEvent]:
+        """The events of the network's own cycles (boot, enable, stops) since the previous
+        call."""
+        log = self.network.log
+        events = list(log)
+        log.clear()
+        return events
 
     def protective_stop(self, wait: float) -> bool:
         """Quick stop every drive, then disable; whether all confirmed within `wait` s each."""

@@ -25,7 +25,7 @@ from drivers.master.events import (
     PowerStateChanged,
 )
 from rcm_hil.controllers.base import Controller
-from rcm_hil.hardware.cia402_system import Cia402System
+from rcm_hil.hardware.interface import Hardware
 from rcm_hil.loop.pacer import Pacer
 from rcm_hil.loop.safety import (
     SafetyLimits,
@@ -85,11 +85,11 @@ class StopSignal:
 
 
 class ControlLoop:
-    """Runs one controller against one `Cia402System` for a duration."""
+    """Runs one controller against one `Hardware` (a `Cia402System`) for a duration."""
 
     def __init__(
         self,
-        system: Cia402System,
+        system: Hardware,
         controller: Controller,
         trajectory: Trajectory,
         limits: SafetyLimits,
@@ -157,13 +157,11 @@ class ControlLoop:
     def _drive_status(
         self, t: float, node: int, state: PowerState | None, emcy: EmcyValue | None
     ) -> None:
-        drive = next(d for d in self.system.network.drives if d.node == node)
-        state = state or drive.state
+        known, statusword = self.system.drive_state(node)
+        state = state or known
         text = None if emcy is None else Emcy(emcy.code, emcy.register, emcy.describe())
         self.telemetry.publish_drive_status(
-            t,
-            DriveStatus(node, state.value if state else "unknown", drive.statusword or 0, text),
-        )
+            t, DriveStatus(node, state.value if state else "unknown", statusword or 0, text))
 
     def run(self, stop: StopSignal) -> LoopOutcome:
         """Cycle until the duration is done or a stop is latched; the drives are left as they

@@ -135,7 +135,8 @@ def _as_metadata(values: Mapping[str, object]) -> dict[str, str]:
 
 
 class Recorder:
-    """Record run ``run_id`` from ``session`` into the MCAP file ``path`` until :meth:`close`.
+    """Record run ``run_id`` from ``session`` into the MCAP file ``path`` until :meth:`close`
+    (``session`` None: only what :meth:`ingest` is given).
 
     :param can_keys: extra key expressions carrying virtual-bus bursts outside
         ``rcm/<run-id>/**`` (a bus with another key prefix); the channel name is the last chunk.
@@ -147,7 +148,8 @@ class Recorder:
         for a recording that is not of a bench run) the recorder's start, no period.
     """
 
-    def __init__(self, session: zenoh.Session, run_id: str, path: str | os.PathLike[str],
+    def __init__(self, session: zenoh.Session | None, run_id: str,
+                 path: str | os.PathLike[str],
                  config: RecorderConfig = RecorderConfig(), *, can_keys: Iterable[str] = (),
                  metadata: Mapping[str, object] | None = None,
                  on_end: Callable[[str], None] | None = None,
@@ -196,8 +198,9 @@ class Recorder:
         self._thread = threading.Thread(target=self._write_loop, name="mcap-writer",
                                         daemon=True)
         self._thread.start()
-        self._subscribers = [session.declare_subscriber(key_expr, self._on_sample)
-                             for key_expr in key_exprs]
+        # No session: everything comes through ingest() (an in-process run's telemetry).
+        self._subscribers = [] if session is None else [
+            session.declare_subscriber(key_expr, self._on_sample) for key_expr in key_exprs]
         self._closed = False
 
     # -- receivers' side: must never block --------------------------------------------------

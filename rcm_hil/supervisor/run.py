@@ -176,6 +176,24 @@ def _git_state() -> dict[str, object]:
     return {"git_commit": "unknown", "git_dirty": "unknown"}
 
 
+def run_metadata(config: BenchConfig, run_id: str, start_ns: int,
+                 pids: dict[str, int]) -> dict[str, object]:
+    """The run's ``/run/metadata``: the resolved configuration, versions, git state, host,
+    the processes' ids, and its UTC start (``start_ns``, ns: bench time 0)."""
+    return {
+        "run_id": run_id,
+        "clock": config.clock.mode,
+        "config": to_data(config),
+        "versions": _versions(),
+        **_git_state(),
+        "host": socket.gethostname(),
+        "user": getpass.getuser(),
+        "pids": pids,
+        "started": datetime.fromtimestamp(start_ns / 1e9, UTC).isoformat(),
+        "start_ns": start_ns,
+    }
+
+
 class _Run:
     """The resources of one run, released in reverse order whatever happens."""
 
@@ -302,20 +320,7 @@ class _Run:
     def publish_metadata(self) -> None:
         self.pids = {"controller": os.getpid(), **{r: c.pid for r, c in self.children.items()}}
         self.telemetry.publish_run_metadata(
-            0.0,
-            {
-                "run_id": self.run_id,
-                "clock": self.config.clock.mode,
-                "config": to_data(self.config),
-                "versions": _versions(),
-                **_git_state(),
-                "host": socket.gethostname(),
-                "user": getpass.getuser(),
-                "pids": self.pids,
-                "started": datetime.fromtimestamp(self.start_ns / 1e9, UTC).isoformat(),
-                "start_ns": self.start_ns,
-            },
-        )
+            0.0, run_metadata(self.config, self.run_id, self.start_ns, self.pids))
 
     def open_system(self) -> Cia402System:
         bus, clock = self.config.bus, self.config.clock
@@ -325,17 +330,9 @@ class _Run:
             if clock.mode == "lockstep"
             else clock.realtime_deadline * clock.period
         )
-        # The drive's 0x6076 must be the transmission's rated torque: checked at boot; its
-        # following-error window is the joint's, in counts.
-        drives = [
-            dataclasses.replace(
-                j.drive, rated_torque_mnm=round(j.transmission.rated_torque * 1000.0),
-                following_error_window=j.following_error_counts,
-            )
-            for j in self.config.joints
-        ]
         network = self.network = DriveNetwork(
-            self.port, drives, clock.period, deadline=deadline,
+            self.port, [j.master_drive for j in self.config.joints], clock.period,
+            deadline=deadline,
             bench_time=clock.mode == "lockstep",
         )
         return Cia402System(
@@ -426,6 +423,8 @@ def run_bench(
     failure: str | None = None
     system: Cia402System | None = None
     process_faults: ProcessFaults | None = None
+    # Only the main thread may install handlers: a run in a worker thread (a Dask worker's)
+    # is stopped by its caller instead.
     previous = {
         s: signal.signal(
             s,
@@ -434,7 +433,7 @@ def run_bench(
             ),
         )
         for s in (signal.SIGINT, signal.SIGTERM)
-    }
+    } if threading.current_thread() is threading.main_thread() else {}
     try:
         run.start_children()
         run.check_recording()
@@ -466,16 +465,14 @@ def run_bench(
             progress,
             process_faults if config.faults.process_faults() else None,
         )
-        network = system.network
-        loop.record_network_log(0.0, network.log)  # the state changes of boot and enable
-        network.log.clear()
+        loop.record_network_log(0.0, system.take_log())  # the state changes of boot, enable
         outcome = loop.run(run.stop)
         if outcome.stop is not None:
             failure = f"protective stop: {outcome.stop}"
             system.protective_stop(STOP_WAIT_S)
         else:
             system.shut_down(STOP_WAIT_S)
-        loop.record_network_log(outcome.bench_time, network.log)  # the stop's state changes
+        loop.record_network_log(outcome.bench_time, system.take_log())  # the stop's
         for role, at in run.links_lost.items():
             run.event("warning", "link lost",
                       f"the {role}'s Zenoh link was lost at bench time {at:.3f} s, its process "

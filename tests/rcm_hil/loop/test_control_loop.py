@@ -1,6 +1,6 @@
 """The control loop against a scripted drive network: cycle count, bench time, protective stops.
 
-The hardware is a fake with the duck type of `Cia402System` (`exchange`, `network.drives`); the
+The hardware is a fake with the duck type of `Cia402System` (`exchange`, `drive_state`); the
 controller (PID), nominal model and trajectory are the real ones, paced in lockstep.
 """
 
@@ -45,11 +45,6 @@ class FakeDrive:
 
 
 @dataclass
-class FakeNetwork:
-    drives: tuple[FakeDrive, ...] = tuple(FakeDrive(n) for n in NODES)
-
-
-@dataclass
 class Script:
     """What the fake network reports in loop cycle k (0-based)."""
 
@@ -66,9 +61,13 @@ class FakeHardware:
 
     def __init__(self, script: Script) -> None:
         self.script = script
-        self.network = FakeNetwork()
+        self.drives = {n: FakeDrive(n) for n in NODES}
         self.sent: list[tuple[float, float, float]] = []
         self.misses = dict.fromkeys(NODES, 0)
+
+    def drive_state(self, node):
+        drive = self.drives[node]
+        return drive.state, drive.statusword
 
     def exchange(self, tau, q_demand=None):
         k = len(self.sent)

@@ -1,0 +1,113 @@
+"""One lockstep run in this process: the bench's `ControlLoop`, controller, master and emulated
+drives and plant on the in-process hardware (:mod:`rcm_hil.hardware.in_process`), recorded
+into an MCAP of the bench's channels (:mod:`rcm_hil.recording.direct_telemetry`).
+
+The sequence is a bench run's (:func:`rcm_hil.supervisor.run.run_bench`): metadata, CANopen
+boot and enable, the loop, a stop or a shut-down, the emulator's then the controller's
+end-of-run counts; without the processes, Zenoh and the bus, so that its controller values are
+those of a bench run of the same configuration in lockstep, cycle for cycle.
+"""
+
+import os
+import time
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+
+from drivers.master.errors import BootError, SdoError
+from rcm_hil.config.bench import BenchConfig
+from rcm_hil.config.errors import ConfigError
+from rcm_hil.controllers.registry import build_controller
+from rcm_hil.hardware.in_process import in_process_system
+from rcm_hil.loop.control_loop import ControlLoop, LoopOutcome, StopSignal
+from rcm_hil.loop.pacer import LockstepPacer
+from rcm_hil.model.nominal import NominalModel
+from rcm_hil.recording.direct_telemetry import DirectTelemetry
+from rcm_hil.recording.output import check_output
+from rcm_hil.recording.recorder import Recorder, RecorderConfig
+from rcm_hil.recording.time_base import TimeBase
+from rcm_hil.supervisor.run import STOP_WAIT_S, new_run_id, run_metadata
+from rcm_hil.telemetry.emulator_hooks import FaultEvents, TruthPublisher
+from rcm_hil.telemetry.messages import Event
+from rcm_hil.trajectories.envelope import check_envelope
+from rcm_hil.trajectories.registry import build_trajectory
+
+MODE = "in-process"
+
+
+@dataclass(frozen=True, slots=True)
+class InProcessReport:
+    """What an in-process run did: as `RunReport`, for the parts that exist in one process."""
+
+    run_id: str
+    mcap_path: Path
+    outcome: LoopOutcome | None  # None when the run stopped before the loop
+    failure: str | None  # why the run failed, None for a run that completed
+    wall_time: float  # s from start to the end of the loop
+    pids: dict[str, int]
+    lost: int  # messages the recording lost (0: complete)
+
+
+def run_in_process(config: BenchConfig, mcap_path: Path, run_id: str | None = None,
+                   progress=None) -> InProcessReport:
+    """Run ``config`` once in this process (lockstep only) into ``mcap_path``.
+
+    :raises ConfigError: a configuration the in-process hardware cannot run (realtime, bus or
+        process faults), a trajectory outside the envelope, an ``mcap_path`` that cannot be
+        written."""
+    if config.clock.mode != "lockstep":
+        raise ConfigError("configuration", "clock.mode",
+                          "in-process runs are lockstep runs (realtime needs the bench's processes)")
+    start_ns = time.time_ns()
+    trajectory = build_trajectory(config.trajectory)
+    check_envelope(trajectory, config.duration, config.envelope,
+                   (config.safety.q_min, config.safety.q_max))
+    try:
+        system, emulator = in_process_system(config)
+    except ValueError as exc:
+        raise ConfigError("configuration", "faults", str(exc)) from None
+    run_id = run_id or new_run_id(datetime.fromtimestamp(start_ns / 1e9, UTC))
+    check_output(mcap_path, "--out")
+    period = config.clock.period
+    pids = {"controller": os.getpid(), "emulator": os.getpid()}
+    recorder = Recorder(None, run_id, mcap_path,
+                        RecorderConfig(flush_interval=config.recording.flush_interval),
+                        time_base=TimeBase(start_ns, period), metadata={"mode": MODE})
+    nodes = [j.drive.node for j in config.joints]
+    telemetry = DirectTelemetry(recorder, run_id, nodes)  # the controller's, as in a run
+    drives_telemetry = DirectTelemetry(recorder, run_id, ())  # the emulator's
+    emulator.on_sampled = TruthPublisher(emulator, drives_telemetry)
+    emulator.on_fault = FaultEvents(drives_telemetry)
+    telemetry.publish_run_metadata(0.0, run_metadata(config, run_id, start_ns, pids)
+                                   | {"mode": MODE})
+    start = time.monotonic()
+    outcome: LoopOutcome | None = None
+    failure: str | None = None
+    booted = False
+    try:
+        system.boot()
+        booted = True
+        loop = ControlLoop(system, build_controller(config.controller, NominalModel(config.model)),
+                           trajectory, config.safety, LockstepPacer(), period, config.duration,
+                           telemetry, progress)
+        loop.record_network_log(0.0, system.take_log())  # the state changes of boot, enable
+        outcome = loop.run(StopSignal())
+        if outcome.stop is not None:
+            failure = f"protective stop: {outcome.stop}"
+            system.protective_stop(STOP_WAIT_S)
+        else:
+            system.shut_down(STOP_WAIT_S)
+        loop.record_network_log(outcome.bench_time, system.take_log())  # the stop's
+    except (BootError, SdoError) as exc:
+        failure = str(exc)
+        telemetry.publish_event(0.0, Event("error", "run failed", failure))
+        if booted:
+            system.protective_stop(STOP_WAIT_S)
+    finally:
+        wall = time.monotonic() - start
+        system.close()
+        drives_telemetry.publish_run_end(emulator.stats.syncs * period, "emulator")
+        telemetry.publish_run_end(outcome.bench_time if outcome is not None else 0.0,
+                                  "controller")
+        stats = recorder.close()
+    return InProcessReport(run_id, mcap_path, outcome, failure, wall, pids, stats.lost)

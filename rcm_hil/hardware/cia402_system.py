@@ -40,7 +40,6 @@ class Cia402System:
         self.network = network
         self.transmissions = transmissions
         self.max_permille = max_permille
-        self._drives = {d.node: d for d in network.drives}
 
     def boot(self) -> tuple[Identity, ...]:
         """Boot, configure and enable every drive (BootError names the node and object)."""
@@ -75,7 +74,9 @@ class Cia402System:
         """Drive `node`'s power state and statusword as last reported (None before any).
 
         :raises KeyError: a node that is not one of the network's drives."""
-        drive = self._drives[node]
+        drive = next((d for d in self.network.drives if d.node == node), None)
+        if drive is None:
+            raise KeyError(f"node {node} is not one of the network's drives")
         return drive.state, drive.statusword
 
     def take_log(self) -> list[NetworkEvent]:

@@ -10,6 +10,7 @@ those of a bench run of the same configuration in lockstep, cycle for cycle.
 
 import os
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -49,15 +50,15 @@ class InProcessReport:
 
 
 def run_in_process(config: BenchConfig, mcap_path: Path, run_id: str | None = None,
-                   progress=None) -> InProcessReport:
+                   progress: Callable[[float], None] | None = None) -> InProcessReport:
     """Run ``config`` once in this process (lockstep only) into ``mcap_path``.
 
     :raises ConfigError: a configuration the in-process hardware cannot run (realtime, bus or
         process faults), a trajectory outside the envelope, an ``mcap_path`` that cannot be
         written."""
     if config.clock.mode != "lockstep":
-        raise ConfigError("configuration", "clock.mode",
-                          "in-process runs are lockstep runs (realtime needs the bench's processes)")
+        raise ConfigError("configuration", "clock.mode", "in-process runs are lockstep runs "
+                          "(realtime needs the bench's processes)")
     start_ns = time.time_ns()
     trajectory = build_trajectory(config.trajectory)
     check_envelope(trajectory, config.duration, config.envelope,

@@ -10,11 +10,11 @@ import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
-from rcm_hil.cli import analyze, compare, emulate, info, record, run, validate
+from rcm_hil.cli import analyze, campaign, compare, emulate, info, record, run, validate
 from rcm_hil.errors import BadInputError
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
-_COMMANDS = (run, emulate, record, info, analyze, compare, validate)
+_COMMANDS = (run, emulate, record, info, analyze, compare, validate, campaign)
 
 
 class _Parser(argparse.ArgumentParser):

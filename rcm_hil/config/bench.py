@@ -181,7 +181,8 @@ class BenchConfig:
                              f"inject them, not {self.bus.interface}")
 
 
-def _include(name: str, including: str) -> tuple[Any, str]:
+def include_relative(name: str, including: str) -> tuple[Any, str]:
+    """The data of `{include: name}` in the file `including`: `name` is relative to it."""
     path = Path(including).parent / name
     return read_yaml(path), str(path)
 
@@ -193,4 +194,4 @@ def load_bench_config(path: Path = DEFAULT_CONFIG, overrides: tuple[str, ...] = 
         raise ConfigError(str(path), "", "expected a mapping at the top level")
     for assignment in overrides:
         apply_override(data, assignment, lambda text: parse_yaml(text, "--set"))
-    return from_data(BenchConfig, data, str(path), include=_include)
+    return from_data(BenchConfig, data, str(path), include=include_relative)

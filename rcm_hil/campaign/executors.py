@@ -1,0 +1,50 @@
+"""Where a campaign's runs execute: local worker processes (the default) or the workers of a
+Dask ``distributed`` scheduler (``--cluster ADDRESS``). Either way each run is one call of
+:func:`rcm_hil.campaign.runner.execute` in a worker process, which sends back its
+:class:`RunResult` (metrics, not the MCAP: it stays in the run's folder on the worker's
+machine); ``on_done`` is called in this process with each result as it comes."""
+
+import multiprocessing
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+
+from rcm_hil.campaign.runner import RunResult, execute
+from rcm_hil.campaign.spec import RunPlan
+
+OnDone = Callable[[RunResult], None]
+
+
+def run_local(runs: Sequence[RunPlan], out_dir: str, in_process: bool, jobs: int,
+              on_done: OnDone) -> list[RunResult]:
+    """The runs in ``jobs`` worker processes of this machine; the results in run order.
+
+    Workers are spawned, not forked: a fork would inherit this process's threads and Zenoh
+    runtime half-copied."""
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+        futures = [pool.submit(execute, run, out_dir, in_process) for run in runs]
+        results = []
+        for future in as_completed(futures):
+            result = future.result()
+            on_done(result)
+            results.append(result)
+    return sorted(results, key=lambda r: r.index)
+
+
+def run_cluster(runs: Sequence[RunPlan], out_dir: str, in_process: bool, address: str,
+                on_done: OnDone) -> list[RunResult]:
+    """The runs on the workers of the Dask scheduler at ``address`` (e.g.
+    ``tcp://127.0.0.1:8786``); the results in run order. Each task is one run, not retried
+    elsewhere (``retries=0``), and not cached (``pure=False``: the same plan twice is two runs)."""
+    from distributed import Client
+    from distributed import as_completed as completed
+
+    with Client(address, set_as_default=False) as client:
+        futures = [client.submit(execute, run, out_dir, in_process, pure=False, retries=0)
+                   for run in runs]
+        results = []
+        for future in completed(futures):
+            result = future.result()
+            on_done(result)
+            results.append(result)
+    return sorted(results, key=lambda r: r.index)

@@ -39,7 +39,7 @@ def run_cluster(runs: Sequence[RunPlan], out_dir: str, in_process: bool, address
     from distributed import Client
     from distributed import as_completed as completed
 
-    with Client(address, set_as_default=False) as client:
+    with Client(address) as client:
         futures = [client.submit(execute, run, out_dir, in_process, pure=False, retries=0)
                    for run in runs]
         results = []

@@ -1,0 +1,79 @@
+"""`rcm-hil campaign` as a user runs it (real subprocesses): the in-process runs and the full
+bench's (recorder, emulator, virtual bus, Zenoh) give the same controller values, identical
+in lockstep, and the same table; on a Dask cluster (a LocalCluster on 127.0.0.1 started here)
+the same table again, its runs done in the cluster's worker processes."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from rcm_hil.recording.reader import read_run
+from tests.integration.bench_runs import rcm_hil, state_values
+
+pytestmark = pytest.mark.timeout(600)
+CONFIGS = Path(__file__).resolve().parents[2] / "configs"
+DURATION = 1.0  # s of bench time per run
+
+
+def campaign_file(folder: Path, controllers: list[str], conditions: str) -> Path:
+    path = folder / "campaign.yaml"
+    includes = "\n".join(f"  - {{include: {CONFIGS}/controllers/{c}.yaml}}" for c in controllers)
+    path.write_text(f"bench: {CONFIGS}/bench.yaml\nduration: {DURATION}\n"
+                    f"trajectory: {{include: {CONFIGS}/trajectories/sinusoid.yaml}}\n"
+                    f"controllers:\n{includes}\nconditions:\n{conditions}\nseed: 3\n")
+    return path
+
+
+def run_campaign(path: Path, out: Path, *options: str) -> list[dict]:
+    done = rcm_hil("campaign", str(path), "--out", str(out), *options, timeout=400)
+    assert done.returncode == 0, done.stdout + done.stderr
+    return json.loads((out / "results.json").read_text())
+
+
+def truth_values(path: Path) -> list[dict]:
+    return read_run(path).channels["/plant/truth"]
+
+
+def test_in_process_and_full_bench_runs_give_the_same_controller_values(tmp_path):
+    path = campaign_file(tmp_path, ["pid", "fsmcc"],
+                         "  - name: nominal\n  - name: friction x2\n    friction_scale: 2.0")
+    bench = run_campaign(path, tmp_path / "bench", "--jobs", "2")
+    local = run_campaign(path, tmp_path / "local", "--jobs", "2", "--in-process")
+    assert len(bench) == len(local) == 4
+    cycles = round(DURATION / 0.001)
+    for b, i in zip(bench, local, strict=True):
+        assert (b["controller"], b["condition"], b["seed"]) == \
+            (i["controller"], i["condition"], i["seed"])
+        assert b["failure"] is None and i["failure"] is None
+        assert b["run_id"] != i["run_id"]
+        states = state_values(Path(i["mcap"]))
+        assert len(states) == cycles
+        assert states == state_values(Path(b["mcap"])), (b["mcap"], i["mcap"])
+        assert truth_values(Path(i["mcap"]))[:cycles] == truth_values(Path(b["mcap"]))[:cycles]
+        assert read_run(Path(i["mcap"])).complete
+    # the two conditions differ (the doubled friction reached the plant)
+    assert state_values(Path(local[0]["mcap"])) != state_values(Path(local[2]["mcap"]))
+    assert (tmp_path / "bench" / "report.txt").read_text() == \
+        (tmp_path / "local" / "report.txt").read_text()
+
+
+def test_a_campaign_on_a_dask_cluster_gives_the_local_table_from_its_workers(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    path = campaign_file(tmp_path, ["pid", "smc", "fsmcc"], "  - name: nominal")
+    local = run_campaign(path, tmp_path / "local", "--in-process")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None,
+                                  worker_dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
+        workers = set(client.run(lambda: __import__("os").getpid()).values())
+        remote = run_campaign(path, tmp_path / "cluster", "--in-process", "--cluster",
+                              cluster.scheduler_address)
+    assert (tmp_path / "cluster" / "report.txt").read_text() == \
+        (tmp_path / "local" / "report.txt").read_text()
+    assert len(remote) == 3
+    for result in remote:  # run by the cluster's workers, not by the campaign's process
+        assert result["pid"] in workers
+        metadata = read_run(Path(result["mcap"])).metadata["run"]
+        assert json.loads(metadata["pids"])["controller"] == result["pid"]

@@ -5,6 +5,7 @@ Dask ``distributed`` scheduler (``--cluster ADDRESS``). Either way each run is o
 machine); ``on_done`` is called in this process with each result as it comes."""
 
 import multiprocessing
+import re
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
@@ -12,6 +13,17 @@ from rcm_hil.campaign.runner import RunResult, execute
 from rcm_hil.campaign.spec import RunPlan
 
 OnDone = Callable[[RunResult], None]
+#: What a Dask scheduler address looks like: a comm scheme, a host, a port.
+_ADDRESS = re.compile(r"(tcp|tls|ws|wss|ucx)://[^\s/:]+:\d{1,5}")
+CONNECT_TIMEOUT_S = 10.0  # for the scheduler to answer the client
+
+
+def address_problem(address: str) -> str | None:
+    """Why ``address`` cannot be a Dask scheduler's (e.g. ``tcp://127.0.0.1:8786``), or None."""
+    if _ADDRESS.fullmatch(address) is None:
+        return f"{address!r} is not a scheduler address (SCHEME://HOST:PORT, e.g. " \
+               f"tcp://127.0.0.1:8786)"
+    return None
 
 
 def run_local(runs: Sequence[RunPlan], out_dir: str, in_process: bool, jobs: int,
@@ -39,7 +51,12 @@ def run_cluster(runs: Sequence[RunPlan], out_dir: str, in_process: bool, address
     from distributed import Client
     from distributed import as_completed as completed
 
-    with Client(address) as client:
+    try:
+        client = Client(address, timeout=CONNECT_TIMEOUT_S)
+    except OSError as exc:  # nobody answers there (distributed's TimeoutError is an OSError)
+        raise ConnectionError(f"no Dask scheduler answers at {address} within "
+                              f"{CONNECT_TIMEOUT_S:g} s ({exc})") from None
+    with client:
         futures = [client.submit(execute, run, out_dir, in_process, pure=False, retries=0)
                    for run in runs]
         results = []

@@ -50,13 +50,15 @@ def main(args: argparse.Namespace) -> int:
     # imported here: the analysis (numpy, the analysis package) only for this command
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
-    from rcm_hil.campaign.executors import run_cluster, run_local
+    from rcm_hil.campaign.executors import address_problem, run_cluster, run_local
     from rcm_hil.campaign.report import campaign_table, results_json
     from rcm_hil.campaign.spec import load_campaign, plan_runs
 
     if not args.file.is_file():
         raise ConfigError(str(args.file), "", "no such campaign file")
     if args.cluster is not None:
+        if (problem := address_problem(args.cluster)) is not None:
+            raise ConfigError("--cluster", "", problem)
         try:
             import distributed  # noqa: F401 - only to tell the user what is missing
         except ImportError:
@@ -80,7 +82,11 @@ def main(args: argparse.Namespace) -> int:
                             description=f"{result.condition} / {result.controller}")
 
         if args.cluster is not None:
-            results = run_cluster(runs, str(out.resolve()), args.in_process, args.cluster, done)
+            try:
+                results = run_cluster(runs, str(out.resolve()), args.in_process, args.cluster,
+                                      done)
+            except ConnectionError as exc:
+                raise ConfigError("--cluster", "", str(exc)) from None
         else:
             results = run_local(runs, str(out), args.in_process, args.jobs, done)
     wall = time.monotonic() - start

@@ -61,7 +61,7 @@ def test_in_process_and_full_bench_runs_give_the_same_controller_values(tmp_path
 def test_a_campaign_on_a_dask_cluster_gives_the_local_table_from_its_workers(tmp_path):
     distributed = pytest.importorskip("distributed")
     path = campaign_file(tmp_path, ["pid", "smc", "fsmcc"], "  - name: nominal")
-    local = run_campaign(path, tmp_path / "local", "--in-process")
+    run_campaign(path, tmp_path / "local", "--in-process")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   host="127.0.0.1", dashboard_address=None,
                                   worker_dashboard_address=None) as cluster, \

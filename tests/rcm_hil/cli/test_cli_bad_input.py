@@ -27,7 +27,9 @@ BASE = {
     "analyze": [],
     "compare": [],
     "validate": [],
+    "campaign": [],
 }
+PAPER = str(Path(__file__).resolve().parents[3] / "configs" / "campaigns" / "paper.yaml")
 # (command, option) → cases of (arguments, the text the error line must contain). A flag's bad
 # value is an explicit argument it does not take; a positional argument's option is its name.
 CORPUS: dict[tuple[str, str], list[tuple[list[str], str]]] = {
@@ -109,6 +111,16 @@ CORPUS: dict[tuple[str, str], list[tuple[list[str], str]]] = {
     ("compare", "--report"): [(["{tmp}/a.mcap", "{tmp}/b.mcap", "--report",
                                 "{tmp}/columns.csv"], "columns.csv")],
     ("compare", "--skip"): [(["{tmp}/a.mcap", "{tmp}/b.mcap", "--skip", "-1"], "-1")],
+    ("campaign", "file"): [(["{tmp}/none.yaml"], "none.yaml"),
+                           (["{tmp}/columns.csv"], "columns.csv")],
+    ("campaign", "--jobs"): [([PAPER, "--jobs", "0"], "0"), ([PAPER, "--jobs", "x"], "x")],
+    ("campaign", "--in-process"): [([PAPER, "--in-process=yes"], "yes")],
+    ("campaign", "--cluster"): [([PAPER, "--cluster", "garbage"], "garbage"),
+                                ([PAPER, "--cluster", "tcp://127.0.0.1"], "127.0.0.1")],
+    ("campaign", "--out"): [([PAPER, "--out", "{tmp}/columns.csv"], "columns.csv"),
+                            ([PAPER, "--out", "/proc/rcm-hil/x"], "/proc/rcm-hil/x")],
+    ("campaign", "--duration"): [([PAPER, "--duration", "0"], "0"),
+                                 ([PAPER, "--duration", "nan"], "nan")],
     ("validate", "--config"): [(["--config", "{tmp}/columns.csv"], "columns.csv")],
     ("validate", "--set"): [(["--set", "clock.period=-0.001"], "-0.001"),
                             (["--set", "trajectory={type: csv, params: {path: {tmp}}}"],

@@ -4,6 +4,7 @@ processes (or on a Dask cluster), a progress bar over the runs, one comparison t
 end (also in DIR/report.txt, every metric in DIR/results.json, one MCAP per run in DIR)."""
 
 import argparse
+import os
 import sys
 import time
 from datetime import UTC, datetime
@@ -19,8 +20,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser("campaign", help="a campaign of lockstep runs and their comparison")
     parser.add_argument("file", type=Path, metavar="FILE",
                         help="campaign file, e.g. configs/campaigns/paper.yaml")
-    parser.add_argument("--jobs", type=positive(int), default=1, metavar="N",
-                        help="runs at the same time, each in its own worker process (default 1)")
+    parser.add_argument("--jobs", type=positive(int), default=os.cpu_count() or 1, metavar="N",
+                        help="runs at the same time, each in its own worker process (default: "
+                             "the machine's CPU count)")
     parser.add_argument("--in-process", action="store_true",
                         help="each run in its worker process: the same control loop, master, "
                              "drive firmware and plant without processes, Zenoh or bus")

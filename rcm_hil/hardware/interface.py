@@ -6,7 +6,7 @@ the bench's virtual bus to an emulator process, a real CAN bus, or the in-proces
 loop and the supervisor reach the drives through these methods only.
 """
 
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 from drivers.cia402.states import PowerState
 from drivers.master.drive import Identity
@@ -15,6 +15,7 @@ from rcm_hil.controllers.base import Vec3
 from rcm_hil.hardware.cia402_system import HardwareSample
 
 
+@runtime_checkable
 class Hardware(Protocol):
     """The drives of joints 5, 6, 7 as the loop sees them: SI in, SI out."""
 

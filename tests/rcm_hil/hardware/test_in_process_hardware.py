@@ -7,14 +7,17 @@ own path now."""
 import numpy as np
 import pytest
 
+from drivers.cia402.states import PowerState
 from drivers.codec.frame import Frame
 from drivers.codec.nmt import HEARTBEAT_BASE
+from drivers.master.events import PowerStateChanged
 from plant_emulator.runner import Emulator
 from rcm_hil.campaign.in_process import run_in_process
 from rcm_hil.config.bench import load_bench_config
 from rcm_hil.config.errors import ConfigError
 from rcm_hil.controllers.base import Internals
 from rcm_hil.hardware.in_process import InProcessPort, in_process_system
+from rcm_hil.hardware.interface import Hardware
 from rcm_hil.hardware.transmission import motor_per_joint
 from rcm_hil.loop.control_loop import ControlLoop, StopSignal
 from rcm_hil.loop.pacer import LockstepPacer
@@ -160,3 +163,22 @@ def test_only_lockstep_runs_and_no_bus_or_process_faults(tmp_path):
     with pytest.raises(ValueError, match="lockstep"):
         InProcessPort().attach(realtime)
     assert not (tmp_path / "x.mcap").exists()
+
+
+def test_the_system_is_the_loops_door_to_the_drives_state_and_log():
+    system, _ = in_process_system(lockstep(0.1))
+    assert isinstance(system, Hardware)
+    assert system.drive_state(6) == (None, None)  # nothing heard yet
+    system.boot()
+    state, statusword = system.drive_state(6)
+    assert state is PowerState.OPERATION_ENABLED
+    assert statusword & 0x006F == 0x0027  # CiA 402: operation enabled
+    log = system.take_log()
+    assert any(isinstance(e, PowerStateChanged) and e.node == 6
+               and e.state is PowerState.OPERATION_ENABLED for e in log)
+    assert system.take_log() == []  # taken
+    with pytest.raises(KeyError, match="node 9"):
+        system.drive_state(9)
+    system.shut_down(0.5)
+    assert system.drive_state(6)[0] is not PowerState.OPERATION_ENABLED
+    system.close()

@@ -6,8 +6,9 @@ under the same condition (the analysis comparison's ratio)."""
 import json
 from collections.abc import Sequence
 
-from rcm_hil.analysis.comparison import ratio
+from rcm_hil.analysis.comparison import compare, ratio
 from rcm_hil.analysis.metric_table import JOINT_KEYS, format_value
+from rcm_hil.analysis.text_report import comparison_text
 from rcm_hil.campaign.runner import CLAMPED, RunResult
 
 #: (metric family, column head) of the table, per joint where the family has joints.
@@ -59,3 +60,15 @@ def results_json(results: Sequence[RunResult]) -> str:
         "failure": r.failure, "wall_time_s": r.wall_time,
         "metrics": {m.key: {"value": m.value, "unit": m.unit} for m in r.metrics},
     } for r in results], indent=1)
+
+
+def comparison_report(results: Sequence[RunResult]) -> str | None:
+    """Every metric of every run that has one side by side with its ratio to the first run's,
+    as ``rcm-hil compare`` prints it (``comparison.txt``; each run named by its index and
+    controller, short enough for the columns: its file names the condition); None with fewer
+    than two."""
+    analysed = [r for r in results if r.analysis is not None]
+    if len(analysed) < 2:
+        return None
+    return comparison_text(compare([r.analysis for r in analysed]),
+                           [f"{r.index}:{r.controller}" for r in analysed])

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from rcm_hil.analysis.metric_table import Metric
-from rcm_hil.analysis.run_analysis import analyze_run
+from rcm_hil.analysis.run_analysis import RunAnalysis, analyze_run
 from rcm_hil.campaign.in_process import run_in_process
 from rcm_hil.campaign.spec import RunPlan
 from rcm_hil.recording.errors import RecordingError
@@ -23,7 +23,8 @@ CLAMPED = "clamped_cycles"
 class RunResult:
     """What one run gave back to the campaign: its identity, where it ran (host, process id:
     the controller's), how it ended, its wall time (s) and its metrics (the analysis', plus
-    :data:`CLAMPED`); no metrics for a run that did not reach its loop."""
+    :data:`CLAMPED`) and its whole analysis (what ``rcm-hil compare`` compares); no metrics
+    and no analysis for a run that did not reach its loop."""
 
     index: int
     controller: str
@@ -36,6 +37,7 @@ class RunResult:
     failure: str | None
     wall_time: float
     metrics: tuple[Metric, ...]
+    analysis: RunAnalysis | None
 
     def value(self, key: str) -> float | None:
         return next((m.value for m in self.metrics if m.key == key), None)
@@ -58,6 +60,7 @@ def execute(plan: RunPlan, out_dir: str, in_process: bool) -> RunResult:
             failure = "recording incomplete"
     wall = time.monotonic() - start
     metrics: tuple[Metric, ...] = ()
+    analysis = None
     if outcome is not None:
         try:
             analysis = analyze_run(load_run(mcap))
@@ -68,4 +71,4 @@ def execute(plan: RunPlan, out_dir: str, in_process: bool) -> RunResult:
                        Metric(CLAMPED, "effort", "cycles with a clamped command", "",
                               float(outcome.clamped)))
     return RunResult(plan.index, plan.controller, plan.condition, plan.seed, run_id, str(mcap),
-                     socket.gethostname(), os.getpid(), failure, wall, metrics)
+                     socket.gethostname(), os.getpid(), failure, wall, metrics, analysis)

@@ -1,7 +1,8 @@
 """`rcm-hil campaign FILE [--jobs N] [--in-process] [--cluster ADDRESS] [--out DIR]`: every
 controller of a campaign file under every condition, lockstep runs in parallel worker
 processes (or on a Dask cluster), a progress bar over the runs, one comparison table at the
-end (also in DIR/report.txt, every metric in DIR/results.json, one MCAP per run in DIR)."""
+end (also in DIR/report.txt; every metric in DIR/results.json and, as `rcm-hil compare` puts
+them side by side, in DIR/comparison.txt; one MCAP per run in DIR)."""
 
 import argparse
 import os
@@ -53,7 +54,7 @@ def main(args: argparse.Namespace) -> int:
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
     from rcm_hil.campaign.executors import address_problem, run_cluster, run_local
-    from rcm_hil.campaign.report import campaign_table, results_json
+    from rcm_hil.campaign.report import campaign_table, comparison_report, results_json
     from rcm_hil.campaign.spec import load_campaign, plan_runs
 
     if not args.file.is_file():
@@ -95,8 +96,11 @@ def main(args: argparse.Namespace) -> int:
     table = campaign_table(results)
     (out / "report.txt").write_text(table + "\n")
     (out / "results.json").write_text(results_json(results) + "\n")
+    if (comparison := comparison_report(results)) is not None:
+        (out / "comparison.txt").write_text(comparison + "\n")
     failed = [r for r in results if r.failure is not None]
     print(table)
     print(f"\n{len(results) - len(failed)} of {len(results)} runs completed in {wall:.1f} s "
-          f"wall time; report: {out / 'report.txt'}, every metric: {out / 'results.json'}")
+          f"wall time; report: {out / 'report.txt'}, every metric: {out / 'results.json'} "
+          f"and side by side: {out / 'comparison.txt'}")
     return 1 if failed else 0

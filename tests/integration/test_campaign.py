@@ -56,6 +56,12 @@ def test_in_process_and_full_bench_runs_give_the_same_controller_values(tmp_path
     assert state_values(Path(local[0]["mcap"])) != state_values(Path(local[2]["mcap"]))
     assert (tmp_path / "bench" / "report.txt").read_text() == \
         (tmp_path / "local" / "report.txt").read_text()
+    # every metric side by side, as `rcm-hil compare` gives it: the bus figures only where
+    # there was a bus
+    bench_side, local_side = ((tmp_path / d / "comparison.txt").read_text()
+                              for d in ("bench", "local"))
+    assert "rms_error.j5" in bench_side and "rms_error.j5" in local_side
+    assert "can_sync_frames" in bench_side and "can_sync_frames" not in local_side
 
 
 def test_a_campaign_on_a_dask_cluster_gives_the_local_table_from_its_workers(tmp_path):

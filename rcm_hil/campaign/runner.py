@@ -57,7 +57,11 @@ def execute(plan: RunPlan, out_dir: str, in_process: bool) -> RunResult:
         bench = run_bench(plan.config, mcap)
         failure, outcome, run_id = bench.failure, bench.outcome, bench.run_id
         if failure is None and bench.exit_code:
-            failure = "recording incomplete"
+            missing = bench.recording_missing
+            failure = "recording incomplete: " + (
+                ", ".join(f"{n} messages missing on {topic}" for topic, n in missing.items())
+                if missing else "cut, ended early or a Zenoh link lost (rcm-hil info "
+                                f"{mcap} tells)")
     wall = time.monotonic() - start
     metrics: tuple[Metric, ...] = ()
     analysis = None

@@ -38,7 +38,8 @@ def truth_values(path: Path) -> list[dict]:
 def test_in_process_and_full_bench_runs_give_the_same_controller_values(tmp_path):
     path = campaign_file(tmp_path, ["pid", "fsmcc"],
                          "  - name: nominal\n  - name: friction x2\n    friction_scale: 2.0")
-    bench = run_campaign(path, tmp_path / "bench", "--jobs", "2")
+    # one run at a time over the full bench: three processes each, on a shared 2-core machine
+    bench = run_campaign(path, tmp_path / "bench", "--jobs", "1")
     local = run_campaign(path, tmp_path / "local", "--jobs", "2", "--in-process")
     assert len(bench) == len(local) == 4
     cycles = round(DURATION / 0.001)

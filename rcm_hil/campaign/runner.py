@@ -13,7 +13,7 @@ from rcm_hil.campaign.in_process import run_in_process
 from rcm_hil.campaign.spec import RunPlan
 from rcm_hil.recording.errors import RecordingError
 from rcm_hil.recording.loader import load_run
-from rcm_hil.supervisor.run import run_bench
+from rcm_hil.supervisor.run import RunReport, run_bench
 
 #: The metric a campaign adds to the analysis': the loop's own count (rcm_hil.loop.safety).
 CLAMPED = "clamped_cycles"
@@ -43,6 +43,19 @@ class RunResult:
         return next((m.value for m in self.metrics if m.key == key), None)
 
 
+def _incomplete(report: RunReport) -> str:
+    """What a full-bench run's recording lacks, in words."""
+    parts = [f"{n} messages missing on {topic}"
+             for topic, n in report.recording_missing.items()]
+    if report.recording_cut:
+        parts.append("the file has no recorder's report (cut)")
+    if (ended := report.recording_ended_early) is not None:
+        parts.append(f"the recorder ended it at bench time {ended:.3f} s")
+    parts += [f"the {role}'s Zenoh link was lost at bench time {at:.3f} s"
+              for role, at in report.links_lost.items()]
+    return "; ".join(parts) or "see rcm-hil info"
+
+
 def execute(plan: RunPlan, out_dir: str, in_process: bool) -> RunResult:
     """Run ``plan`` (lockstep) into ``out_dir``/its MCAP, in this process (``in_process``) or
     over the full bench (recorder and emulator processes, the virtual bus, Zenoh); analyse it."""
@@ -57,11 +70,7 @@ def execute(plan: RunPlan, out_dir: str, in_process: bool) -> RunResult:
         bench = run_bench(plan.config, mcap)
         failure, outcome, run_id = bench.failure, bench.outcome, bench.run_id
         if failure is None and bench.exit_code:
-            missing = bench.recording_missing
-            failure = "recording incomplete: " + (
-                ", ".join(f"{n} messages missing on {topic}" for topic, n in missing.items())
-                if missing else "cut, ended early or a Zenoh link lost (rcm-hil info "
-                                f"{mcap} tells)")
+            failure = "recording incomplete: " + _incomplete(bench)
     wall = time.monotonic() - start
     metrics: tuple[Metric, ...] = ()
     analysis = None

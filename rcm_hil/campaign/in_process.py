@@ -98,7 +98,7 @@ def run_in_process(config: BenchConfig, mcap_path: Path, run_id: str | None = No
             system.protective_stop(STOP_WAIT_S)
         else:
             system.shut_down(STOP_WAIT_S)
-        loop.record_network_log(outcome.bench_time, system.take_log())  # the stop's
+        loop.record_network_log(outcome.bench_time, system.take_log())  # the stop's changes
     except (BootError, SdoError) as exc:
         failure = str(exc)
         telemetry.publish_event(0.0, Event("error", "run failed", failure))

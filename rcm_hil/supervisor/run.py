@@ -423,8 +423,8 @@ def run_bench(
     failure: str | None = None
     system: Cia402System | None = None
     process_faults: ProcessFaults | None = None
-    # Only the main thread may install handlers: a run in a worker thread (a Dask worker's)
-    # is stopped by its caller instead.
+    # Only the main thread may install handlers: a run in another thread (a Dask worker's
+    # task) leaves the process's own.
     previous = {
         s: signal.signal(
             s,
@@ -472,7 +472,7 @@ def run_bench(
             system.protective_stop(STOP_WAIT_S)
         else:
             system.shut_down(STOP_WAIT_S)
-        loop.record_network_log(outcome.bench_time, system.take_log())  # the stop's
+        loop.record_network_log(outcome.bench_time, system.take_log())  # the stop's changes
         for role, at in run.links_lost.items():
             run.event("warning", "link lost",
                       f"the {role}'s Zenoh link was lost at bench time {at:.3f} s, its process "

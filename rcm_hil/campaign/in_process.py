@@ -84,10 +84,8 @@ def run_in_process(config: BenchConfig, mcap_path: Path, run_id: str | None = No
     start = time.monotonic()
     outcome: LoopOutcome | None = None
     failure: str | None = None
-    booted = False
     try:
         system.boot()
-        booted = True
         loop = ControlLoop(system, build_controller(config.controller, NominalModel(config.model)),
                            trajectory, config.safety, LockstepPacer(), period, config.duration,
                            telemetry, progress)
@@ -99,11 +97,9 @@ def run_in_process(config: BenchConfig, mcap_path: Path, run_id: str | None = No
         else:
             system.shut_down(STOP_WAIT_S)
         loop.record_network_log(outcome.bench_time, system.take_log())  # the stop's changes
-    except (BootError, SdoError) as exc:
+    except (BootError, SdoError) as exc:  # no drive is left enabled (DriveNetwork.boot)
         failure = str(exc)
         telemetry.publish_event(0.0, Event("error", "run failed", failure))
-        if booted:
-            system.protective_stop(STOP_WAIT_S)
     finally:
         wall = time.monotonic() - start
         system.close()

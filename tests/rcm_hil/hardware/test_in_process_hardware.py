@@ -182,3 +182,14 @@ def test_the_system_is_the_loops_door_to_the_drives_state_and_log():
     system.shut_down(0.5)
     assert system.drive_state(6)[0] is not PowerState.OPERATION_ENABLED
     system.close()
+
+
+def test_a_drive_that_never_boots_fails_the_run_with_its_node(tmp_path):
+    # the boot keeps its wall-clock timeouts (DESIGN §7): a short one for the test
+    config = lockstep(0.1, "faults={include: faults/drive_never_boots.yaml}",
+                      "joints.1.drive.boot_timeout_s=0.2")
+    report = run_in_process(config, tmp_path / "run.mcap")
+    assert report.outcome is None
+    assert "node 6" in report.failure, report.failure
+    log = read_run(tmp_path / "run.mcap")
+    assert any(m["name"] == "run failed" for m in log.channels["/events"])

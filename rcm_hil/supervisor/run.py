@@ -214,6 +214,9 @@ class _Run:
         self.network: DriveNetwork | None = None
         self.pids: dict[str, int] = {}
         self.links_lost: dict[str, float] = {}  # role → bench time its Zenoh link went (s)
+        # Set before the emulator is stopped: its token going then is no lost link (a loaded
+        # machine can take longer than PROCESS_EXIT_WAIT_S to end the process).
+        self.emulator_stopped = False
 
     # --- start ----------------------------------------------------------------------------
 
@@ -297,6 +300,8 @@ class _Run:
         # recorded) takes a moment to tell, as a dying process drops its sockets before it
         # exits: judged on a thread of its own.
         if role == "emulator":
+            if self.emulator_stopped:  # asked to stop: its token goes as it exits
+                return
             at = (self.network.cycles - 1) * self.config.clock.period if self.network else 0.0
             threading.Thread(target=self._judge_emulator_loss, args=(at,), daemon=True).start()
             return
@@ -352,6 +357,7 @@ class _Run:
         has everything, closes the MCAP and exits by itself (SIGTERM if it does not)."""
         emulator = self.children.get("emulator")
         if emulator is not None:
+            self.emulator_stopped = True
             emulator.stop(signal.SIGTERM)
         if self.telemetry is not None:
             frames = frames_sent(self.port.bus, self.channel) if self.port is not None else {}

@@ -33,7 +33,7 @@ def run_local(runs: Sequence[RunPlan], out_dir: str, in_process: bool, jobs: int
     Workers are spawned, not forked: a fork would inherit this process's threads and Zenoh
     runtime half-copied."""
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+    with ProcessPoolExecutor(max_workers=min(jobs, len(runs)), mp_context=context) as pool:
         futures = [pool.submit(execute, run, out_dir, in_process) for run in runs]
         results = []
         for future in as_completed(futures):

@@ -17,7 +17,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from rcm_hil.campaign.executors import run_local
+from rcm_hil.campaign.local import run_local
 from rcm_hil.campaign.runner import RunResult
 from rcm_hil.campaign.spec import RunPlan, load_campaign, plan_runs
 from rcm_hil.controllers.fsmcc import FsmccParams

@@ -53,7 +53,8 @@ def main(args: argparse.Namespace) -> int:
     # imported here: the analysis (numpy, the analysis package) only for this command
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
-    from rcm_hil.campaign.executors import address_problem, run_cluster, run_local
+    from rcm_hil.campaign.cluster import address_problem, run_cluster
+    from rcm_hil.campaign.local import run_local
     from rcm_hil.campaign.report import campaign_table, comparison_report, results_json
     from rcm_hil.campaign.spec import load_campaign, plan_runs
 

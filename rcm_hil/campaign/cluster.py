@@ -1,18 +1,17 @@
-"""Where a campaign's runs execute: local worker processes (the default) or the workers of a
-Dask ``distributed`` scheduler (``--cluster ADDRESS``). Either way each run is one call of
-:func:`rcm_hil.campaign.runner.execute` in a worker process, which sends back its
-:class:`RunResult` (metrics, not the MCAP: it stays in the run's folder on the worker's
-machine); ``on_done`` is called in this process with each result as it comes."""
+"""A campaign's runs on the workers of a Dask ``distributed`` scheduler (``--cluster
+ADDRESS``): each run is one task, a call of :func:`rcm_hil.campaign.runner.execute` in a
+worker process, which sends back its :class:`RunResult` (metrics and analysis, not the MCAP:
+it stays in the run's folder on the worker's machine); ``on_done`` is called here with each
+result as it comes. distributed is imported only when a campaign goes to a cluster (the
+``cluster`` extra)."""
 
-import multiprocessing
 import re
-from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections.abc import Sequence
 
+from rcm_hil.campaign.local import OnDone
 from rcm_hil.campaign.runner import RunResult, execute
 from rcm_hil.campaign.spec import RunPlan
 
-OnDone = Callable[[RunResult], None]
 #: What a Dask scheduler address looks like: a comm scheme, a host, a port.
 _ADDRESS = re.compile(r"(tcp|tls|ws|wss|ucx)://[^\s/:]+:\d{1,5}")
 CONNECT_TIMEOUT_S = 10.0  # for the scheduler to answer the client
@@ -24,23 +23,6 @@ def address_problem(address: str) -> str | None:
         return f"{address!r} is not a scheduler address (SCHEME://HOST:PORT, e.g. " \
                f"tcp://127.0.0.1:8786)"
     return None
-
-
-def run_local(runs: Sequence[RunPlan], out_dir: str, in_process: bool, jobs: int,
-              on_done: OnDone) -> list[RunResult]:
-    """The runs in ``jobs`` worker processes of this machine; the results in run order.
-
-    Workers are spawned, not forked: a fork would inherit this process's threads and Zenoh
-    runtime half-copied."""
-    context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=min(jobs, len(runs)), mp_context=context) as pool:
-        futures = [pool.submit(execute, run, out_dir, in_process) for run in runs]
-        results = []
-        for future in as_completed(futures):
-            result = future.result()
-            on_done(result)
-            results.append(result)
-    return sorted(results, key=lambda r: r.index)
 
 
 def run_cluster(runs: Sequence[RunPlan], out_dir: str, in_process: bool, address: str,

@@ -23,7 +23,7 @@ from rcm_hil.hardware.in_process import in_process_system
 from rcm_hil.loop.control_loop import ControlLoop, LoopOutcome, StopSignal
 from rcm_hil.loop.pacer import LockstepPacer
 from rcm_hil.model.nominal import NominalModel
-from rcm_hil.recording.direct_telemetry import DirectTelemetry
+from rcm_hil.recording.direct_telemetry import DirectCanFrames, DirectTelemetry
 from rcm_hil.recording.output import check_output
 from rcm_hil.recording.recorder import Recorder, RecorderConfig
 from rcm_hil.recording.time_base import TimeBase
@@ -34,6 +34,7 @@ from rcm_hil.trajectories.envelope import check_envelope
 from rcm_hil.trajectories.registry import build_trajectory
 
 MODE = "in-process"
+CHANNEL = "in-process"  # the CAN channel name of its frames in the recording
 
 
 @dataclass(frozen=True, slots=True)
@@ -63,10 +64,6 @@ def run_in_process(config: BenchConfig, mcap_path: Path, run_id: str | None = No
     trajectory = build_trajectory(config.trajectory)
     check_envelope(trajectory, config.duration, config.envelope,
                    (config.safety.q_min, config.safety.q_max))
-    try:
-        system, emulator = in_process_system(config)
-    except ValueError as exc:
-        raise ConfigError("configuration", "faults", str(exc)) from None
     run_id = run_id or new_run_id(datetime.fromtimestamp(start_ns / 1e9, UTC))
     check_output(mcap_path, "--out")
     period = config.clock.period
@@ -74,6 +71,13 @@ def run_in_process(config: BenchConfig, mcap_path: Path, run_id: str | None = No
     recorder = Recorder(None, run_id, mcap_path,
                         RecorderConfig(flush_interval=config.recording.flush_interval),
                         time_base=TimeBase(start_ns, period), metadata={"mode": MODE})
+    frames = DirectCanFrames(recorder, run_id, CHANNEL)
+    try:
+        system, emulator = in_process_system(config, frames)
+    except ValueError as exc:
+        recorder.close()
+        mcap_path.unlink()
+        raise ConfigError("configuration", "faults", str(exc)) from None
     nodes = [j.drive.node for j in config.joints]
     telemetry = DirectTelemetry(recorder, run_id, nodes)  # the controller's, as in a run
     drives_telemetry = DirectTelemetry(recorder, run_id, ())  # the emulator's
@@ -103,8 +107,9 @@ def run_in_process(config: BenchConfig, mcap_path: Path, run_id: str | None = No
     finally:
         wall = time.monotonic() - start
         system.close()
-        drives_telemetry.publish_run_end(emulator.stats.syncs * period, "emulator")
+        drives_telemetry.publish_run_end(emulator.stats.syncs * period, "emulator",
+                                         frames=frames.sent("drives"))
         telemetry.publish_run_end(outcome.bench_time if outcome is not None else 0.0,
-                                  "controller")
+                                  "controller", frames=frames.sent("controller"))
         stats = recorder.close()
     return InProcessReport(run_id, mcap_path, outcome, failure, wall, pids, stats.lost)

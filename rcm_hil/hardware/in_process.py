@@ -12,7 +12,7 @@ bench run in lockstep (DESIGN §7), since every answer depends on bench time onl
 
 import collections
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from drivers.codec.frame import Frame
 from drivers.master.network import DriveNetwork
@@ -23,19 +23,25 @@ from rcm_hil.config.bench import BenchConfig
 from rcm_hil.hardware.cia402_system import Cia402System
 
 Item = Frame | BusError | CycleMarker
+#: Sees every burst as it is sent: (side, frames, cycle marker), side "controller" (the
+#: master's) or "drives" (the emulator's, also before the master is there): a recording's tap.
+Tap = Callable[[str, Sequence[Frame], int], None]
 
 
 class _DrivesPort:
     """The emulator's side: what the drives send goes into the master's queue."""
 
-    def __init__(self, queue: collections.deque[Item]) -> None:
+    def __init__(self, queue: collections.deque[Item], tap: Tap | None) -> None:
         self._queue = queue
+        self._tap = tap
         self.connected = False  # the master is on the "bus": before, frames reach nobody
 
     def send(self, frame: Frame) -> None:
         self.send_many((frame,))
 
     def send_many(self, frames: Sequence[Frame], marker: int = 0) -> None:
+        if self._tap is not None:
+            self._tap("drives", frames, marker)
         if not self.connected:
             return
         self._queue.extend(frames)
@@ -49,11 +55,13 @@ class _DrivesPort:
 class InProcessPort:
     """The master's `CanPort` to an in-process lockstep emulator (see the module docstring).
 
-    Create it, build the `Emulator` on :attr:`drives_port`, then :meth:`attach` it."""
+    Create it, build the `Emulator` on :attr:`drives_port`, then :meth:`attach` it. ``tap``
+    sees both sides' bursts, as a recorder on a bus would."""
 
-    def __init__(self) -> None:
+    def __init__(self, tap: Tap | None = None) -> None:
         self._queue: collections.deque[Item] = collections.deque()
-        self.drives_port = _DrivesPort(self._queue)
+        self._tap = tap
+        self.drives_port = _DrivesPort(self._queue, tap)
         self._emulator: Emulator | None = None
         self.send_failures = 0  # nothing refuses a frame here
         self.ignored = 0
@@ -74,6 +82,8 @@ class InProcessPort:
         """Hand ``frames`` to the emulator in order, then the cycle marker, as the emulator
         process handles what it receives (`Emulator.run`): at its bench time, and before the
         first SYNC with a poll after each frame (what the boot set up starts at bench time 0)."""
+        if self._tap is not None:
+            self._tap("controller", frames, marker)
         emulator = self._emulator
         for frame in frames:
             emulator.on_item(frame, emulator.bench_time)
@@ -107,10 +117,11 @@ class InProcessPort:
         """Nothing to release."""
 
 
-def in_process_system(config: BenchConfig) -> tuple[Cia402System, Emulator]:
+def in_process_system(config: BenchConfig,
+                      tap: Tap | None = None) -> tuple[Cia402System, Emulator]:
     """The run's hardware in this process, lockstep: the configured emulated drives and plant
     (with the configuration's drive faults) behind the master `DriveNetwork` a bench run
-    builds, under a `Cia402System`.
+    builds, under a `Cia402System`; ``tap`` sees every burst (`InProcessPort`).
 
     :raises ValueError: a configuration with bus or process faults (they need a bus and
         processes), or without emulated drives."""
@@ -121,7 +132,7 @@ def in_process_system(config: BenchConfig) -> tuple[Cia402System, Emulator]:
         raise ValueError("faults: bus and process faults need the full bench (rcm-hil run); "
                          "in process only drive faults apply")
     clock = config.clock
-    port = InProcessPort()
+    port = InProcessPort(tap)
     emulator = Emulator(port.drives_port, config.emulator.drives, config.emulator.plant,
                         "lockstep", clock.period, faults.drive_faults())
     port.attach(emulator)

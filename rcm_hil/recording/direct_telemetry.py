@@ -4,13 +4,20 @@ MCAP of an in-process run (``rcm-hil campaign --in-process``).
 Each sample is encoded by :mod:`rcm_hil.telemetry.encoding`, as the publisher encodes it, and
 handed to :meth:`Recorder.ingest` under the key it would have on Zenoh, so that the file has the
 channels, schemas, bytes, ``log_time`` and loss report of a bench run's and the analysis reads
-both alike. One message per sample (no batches: nothing travels).
+both alike. One message per sample (no batches: nothing travels). :class:`DirectCanFrames`
+does the same for the CAN frames of an in-process run, as the recorder's bus tap hands it a
+bus's bursts.
 """
 
 import itertools
-from collections.abc import Iterable, Mapping
+import os
+import time
+from collections.abc import Iterable, Mapping, Sequence
 
+from drivers.codec.frame import Frame
+from drivers.transport.burst_codec import encode_data_frames
 from rcm_hil.recording.recorder import Recorder
+from rcm_hil.recording.topics import can_stream
 from rcm_hil.telemetry import keys
 from rcm_hil.telemetry.encoding import (
     encode_controller_state,
@@ -85,3 +92,32 @@ class DirectTelemetry:
         sent = {s.topic: s.sent for s in self._streams if s.sent} | dict(frames or {})
         _Stream(keys.run_end(self.run_id, role), f"/run/end/{role}").put(
             self._recorder, encode_run_end, t, (role, sent, faults))
+
+
+class DirectCanFrames:
+    """Both sides' bursts of an in-process run into ``recorder`` on CAN channel ``channel``
+    of run ``run_id``, each as the virtual bus would carry it (a burst with its sender's id,
+    sequence numbers and cycle marker: :mod:`drivers.transport.burst_codec`), so that
+    ``/can/frames`` and its loss count are a bench run's. Called as an
+    :data:`rcm_hil.hardware.in_process.Tap` with (side, frames, marker)."""
+
+    def __init__(self, recorder: Recorder, run_id: str, channel: str) -> None:
+        self._recorder = recorder
+        self._key = keys.can_channel(run_id, channel)
+        self.channel = channel
+        # side → [sender id (random, as each bus member's), frames sent so far]
+        self._senders = {side: [int.from_bytes(os.urandom(8), "little"), 0]
+                         for side in ("controller", "drives")}
+
+    def __call__(self, side: str, frames: Sequence[Frame], marker: int) -> None:
+        if not frames and not marker:
+            return
+        sender = self._senders[side]
+        self._recorder.ingest(self._key, encode_data_frames(sender[0], sender[1], time.time(),
+                                                            frames, marker))
+        sender[1] += len(frames)
+
+    def sent(self, side: str) -> dict[str, int]:
+        """The end-of-run count of ``side``'s frames, by stream (as ``frames_sent``)."""
+        sender, count = self._senders[side]
+        return {can_stream(self.channel, sender): count}

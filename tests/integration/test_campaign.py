@@ -35,6 +35,12 @@ def truth_values(path: Path) -> list[dict]:
     return read_run(path).channels["/plant/truth"]
 
 
+def frames(path: Path) -> list[tuple]:
+    """The CAN frames of a recording by bench time (the order within a cycle is the order the
+    recorder read the senders in)."""
+    return sorted((m["t"], m["id"], m["data"]) for m in read_run(path).channels["/can/frames"])
+
+
 def test_in_process_and_full_bench_runs_give_the_same_controller_values(tmp_path):
     path = campaign_file(tmp_path, ["pid", "fsmcc"],
                          "  - name: nominal\n  - name: friction x2\n    friction_scale: 2.0")
@@ -52,17 +58,16 @@ def test_in_process_and_full_bench_runs_give_the_same_controller_values(tmp_path
         assert len(states) == cycles
         assert states == state_values(Path(b["mcap"])), (b["mcap"], i["mcap"])
         assert truth_values(Path(i["mcap"]))[:cycles] == truth_values(Path(b["mcap"]))[:cycles]
+        assert frames(Path(i["mcap"])) == frames(Path(b["mcap"]))  # boot to shut-down
         assert read_run(Path(i["mcap"])).complete
     # the two conditions differ (the doubled friction reached the plant)
     assert state_values(Path(local[0]["mcap"])) != state_values(Path(local[2]["mcap"]))
     assert (tmp_path / "bench" / "report.txt").read_text() == \
         (tmp_path / "local" / "report.txt").read_text()
-    # every metric side by side, as `rcm-hil compare` gives it: the bus figures only where
-    # there was a bus
-    bench_side, local_side = ((tmp_path / d / "comparison.txt").read_text()
-                              for d in ("bench", "local"))
-    assert "rms_error.j5" in bench_side and "rms_error.j5" in local_side
-    assert "can_sync_frames" in bench_side and "can_sync_frames" not in local_side
+    # every metric side by side, as `rcm-hil compare` gives it, the bus figures too
+    for side in ("bench", "local"):
+        text = (tmp_path / side / "comparison.txt").read_text()
+        assert "rms_error.j5" in text and "can_sync_frames" in text
 
 
 def test_a_campaign_on_a_dask_cluster_gives_the_local_table_from_its_workers(tmp_path):

@@ -132,7 +132,11 @@ def test_an_in_process_run_records_the_bench_channels_completely(tmp_path):
     log = read_run(tmp_path / "run.mcap")
     assert log.complete
     assert {"/controller/state", "/plant/truth", "/events", "/drives/5/status",
-            "/drives/6/status", "/drives/7/status"} <= set(log.channels)
+            "/drives/6/status", "/drives/7/status", "/can/frames"} <= set(log.channels)
+    syncs = [m for m in log.channels["/can/frames"] if m["id"] == 0x080]
+    assert len(syncs) >= 200  # every cycle's SYNC, and the enable cycles'
+    boot_ups = [m for m in log.channels["/can/frames"] if m["id"] == 0x705 and m["data"] == "00"]
+    assert len(boot_ups) == 2  # at power-on, and after the master's NMT reset
     assert len(log.channels["/controller/state"]) == 200
     assert log.metadata["run"]["mode"] == "in-process"
     assert log.metadata["run"]["run_id"] == report.run_id

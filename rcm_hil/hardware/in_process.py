@@ -87,19 +87,22 @@ class InProcessPort:
         emulator = self._emulator
         for frame in frames:
             emulator.on_item(frame, emulator.bench_time)
-            if emulator.stats.syncs == 0:
+            if emulator.bench_time == 0.0:  # no SYNC yet: bench time stands at 0
                 emulator.on_poll(0.0)
         if marker:
             emulator.on_item(CycleMarker(marker), emulator.bench_time)
 
     def recv(self, timeout: float | None = 0.0) -> Item | None:
-        """The next frame or marker the drives sent; with none queued, time passes for the
-        drives as the emulator's own timer would let it (a poll at its bench time, which in
-        lockstep moves only with SYNC), and when that brings nothing either, nothing will
+        """The next frame or marker the drives sent; with none queued, before the first
+        SYNC, time passes for the drives as the emulator's own timer would let it (a poll at
+        bench time 0; from the first SYNC on each SYNC polls, and a poll between two at the
+        same bench time sends nothing), and when that brings nothing either, nothing will
         come: None after ``timeout`` s (wall clock), as a bus on which nobody answers."""
         queue = self._queue
         if not queue:
-            self._emulator.on_poll(self._emulator.bench_time)
+            emulator = self._emulator
+            if emulator.bench_time == 0.0:
+                emulator.on_poll(0.0)
             if not queue:
                 if timeout:
                     time.sleep(timeout)

@@ -22,8 +22,15 @@ def run_local(runs: Sequence[RunPlan], out_dir: str, in_process: bool, jobs: int
     with ProcessPoolExecutor(max_workers=min(jobs, len(runs)), mp_context=context) as pool:
         futures = [pool.submit(execute, run, out_dir, in_process) for run in runs]
         results = []
-        for future in as_completed(futures):
-            result = future.result()
-            on_done(result)
-            results.append(result)
+        try:
+            for future in as_completed(futures):
+                result = future.result()
+                on_done(result)
+                results.append(result)
+        except KeyboardInterrupt:
+            # Ctrl-C reached the workers too (one process group): their runs stop as a run
+            # does on Ctrl-C; the runs not started yet are not started.
+            for future in futures:
+                future.cancel()
+            raise
     return sorted(results, key=lambda r: r.index)

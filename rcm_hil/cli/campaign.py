@@ -54,7 +54,7 @@ def main(args: argparse.Namespace) -> int:
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
     from rcm_hil.campaign.cluster import address_problem, run_cluster
-    from rcm_hil.campaign.local import run_local
+    from rcm_hil.campaign.local import Interrupted, run_local
     from rcm_hil.campaign.report import campaign_table, comparison_report, results_json
     from rcm_hil.campaign.spec import load_campaign, plan_runs
 
@@ -76,6 +76,7 @@ def main(args: argparse.Namespace) -> int:
     print(f"campaign {args.file}: {len(runs)} lockstep runs of "
           f"{runs[0].config.duration:g} s {mode} on {where}; recording to {out}/", flush=True)
     start = time.monotonic()
+    interrupted = False
     with Progress("[progress.description]{task.description}", BarColumn(),
                   MofNCompleteColumn(), TimeElapsedColumn(), transient=True,
                   disable=not sys.stderr.isatty()) as progress:
@@ -92,7 +93,10 @@ def main(args: argparse.Namespace) -> int:
             except ConnectionError as exc:
                 raise ConfigError("--cluster", "", str(exc)) from None
         else:
-            results = run_local(runs, str(out), args.in_process, args.jobs, done)
+            try:
+                results = run_local(runs, str(out), args.in_process, args.jobs, done)
+            except Interrupted as stopped:
+                results, interrupted = stopped.results, True
     wall = time.monotonic() - start
     table = campaign_table(results)
     (out / "report.txt").write_text(table + "\n")
@@ -101,7 +105,9 @@ def main(args: argparse.Namespace) -> int:
         (out / "comparison.txt").write_text(comparison + "\n")
     failed = [r for r in results if r.failure is not None]
     print(table)
+    if interrupted:
+        print(f"\nSTOPPED by Ctrl-C: {len(results)} of {len(runs)} runs done")
     print(f"\n{len(results) - len(failed)} of {len(results)} runs completed in {wall:.1f} s "
           f"wall time; report: {out / 'report.txt'}, every metric: {out / 'results.json'} "
           f"and side by side: {out / 'comparison.txt'}")
-    return 1 if failed else 0
+    return 1 if failed or interrupted else 0

@@ -4,6 +4,11 @@ in lockstep, and the same table; on a Dask cluster (a LocalCluster on 127.0.0.1 
 the same table again, its runs done in the cluster's worker processes."""
 
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -89,3 +94,33 @@ def test_a_campaign_on_a_dask_cluster_gives_the_local_table_from_its_workers(tmp
         assert result["pid"] in workers
         metadata = read_run(Path(result["mcap"])).metadata["run"]
         assert json.loads(metadata["pids"])["controller"] == result["pid"]
+
+
+def test_ctrl_c_starts_no_further_run_and_reports_what_was_done(tmp_path):
+    path = campaign_file(tmp_path, ["pid", "smc", "fsmcc"],
+                         "  - name: nominal\n  - name: friction x2\n    friction_scale: 2.0\n"
+                         "  - name: mismatch\n    plant_inertia_scale: 1.2")
+    out = tmp_path / "out"
+    # its own process group, as a terminal's Ctrl-C reaches the whole foreground job
+    campaign = subprocess.Popen(
+        [sys.executable, "-m", "rcm_hil.cli.main", "campaign", str(path), "--in-process",
+         "--jobs", "1", "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        text=True, stdin=subprocess.DEVNULL, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120  # a hang check
+        while not list(out.glob("01_*.mcap")) and time.monotonic() < deadline:
+            time.sleep(0.05)  # the second run has started: the first is done
+        os.killpg(campaign.pid, signal.SIGINT)
+        stdout, stderr = campaign.communicate(timeout=120)
+    finally:
+        if campaign.poll() is None:
+            os.killpg(campaign.pid, signal.SIGKILL)
+    assert campaign.returncode == 1, stdout + stderr
+    assert "Traceback" not in stdout + stderr
+    results = json.loads((out / "results.json").read_text())
+    assert 2 <= len(results) < 9
+    assert f"STOPPED by Ctrl-C: {len(results)} of 9 runs done" in stdout
+    for result in results:  # the run under way finished, its recording whole
+        assert result["failure"] is None
+        assert read_run(Path(result["mcap"])).complete
+    assert len(list(out.glob("*.mcap"))) == len(results)  # none started after

@@ -8,7 +8,7 @@ result as it comes. distributed is imported only when a campaign goes to a clust
 import re
 from collections.abc import Sequence
 
-from rcm_hil.campaign.local import OnDone
+from rcm_hil.campaign.local import Interrupted, OnDone
 from rcm_hil.campaign.runner import RunResult, execute
 from rcm_hil.campaign.spec import RunPlan
 
@@ -29,7 +29,10 @@ def run_cluster(runs: Sequence[RunPlan], out_dir: str, in_process: bool, address
                 on_done: OnDone) -> list[RunResult]:
     """The runs on the workers of the Dask scheduler at ``address`` (e.g.
     ``tcp://127.0.0.1:8786``); the results in run order. Each task is one run, not retried
-    elsewhere (``retries=0``), and not cached (``pure=False``: the same plan twice is two runs)."""
+    elsewhere (``retries=0``), and not cached (``pure=False``: the same plan twice is two runs).
+
+    :raises Interrupted: Ctrl-C: the runs not done are cancelled (a worker's run under way may
+        be cut: the cluster's workers are not this terminal's)."""
     from distributed import Client
     from distributed import as_completed as completed
 
@@ -42,8 +45,12 @@ def run_cluster(runs: Sequence[RunPlan], out_dir: str, in_process: bool, address
         futures = [client.submit(execute, run, out_dir, in_process, pure=False, retries=0)
                    for run in runs]
         results = []
-        for future in completed(futures):
-            result = future.result()
-            on_done(result)
-            results.append(result)
+        try:
+            for future in completed(futures):
+                result = future.result()
+                on_done(result)
+                results.append(result)
+        except KeyboardInterrupt:  # Ctrl-C here: the runs not done are cancelled
+            client.cancel(futures)
+            raise Interrupted(sorted(results, key=lambda r: r.index)) from None
     return sorted(results, key=lambda r: r.index)

@@ -92,6 +92,8 @@ def main(args: argparse.Namespace) -> int:
                                       done)
             except ConnectionError as exc:
                 raise ConfigError("--cluster", "", str(exc)) from None
+            except Interrupted as stopped:
+                results, interrupted = stopped.results, True
         else:
             try:
                 results = run_local(runs, str(out), args.in_process, args.jobs, done)

@@ -31,8 +31,8 @@ def run_cluster(runs: Sequence[RunPlan], out_dir: str, in_process: bool, address
     ``tcp://127.0.0.1:8786``); the results in run order. Each task is one run, not retried
     elsewhere (``retries=0``), and not cached (``pure=False``: the same plan twice is two runs).
 
-    :raises Interrupted: Ctrl-C: the runs not done are cancelled (a worker's run under way may
-        be cut: the cluster's workers are not this terminal's)."""
+    :raises Interrupted: Ctrl-C: the runs not started are cancelled; one under way on a worker
+        (not this terminal's process) runs to its end there, unreported."""
     from distributed import Client
     from distributed import as_completed as completed
 
@@ -50,7 +50,7 @@ def run_cluster(runs: Sequence[RunPlan], out_dir: str, in_process: bool, address
                 result = future.result()
                 on_done(result)
                 results.append(result)
-        except KeyboardInterrupt:  # Ctrl-C here: the runs not done are cancelled
+        except KeyboardInterrupt:
             client.cancel(futures)
             raise Interrupted(sorted(results, key=lambda r: r.index)) from None
     return sorted(results, key=lambda r: r.index)

@@ -6,8 +6,9 @@ between the controller's joint quantities and the wire's units in one place.
 
 from dataclasses import dataclass
 
-from drivers.cia402.states import Statusword
+from drivers.cia402.states import PowerState, Statusword
 from drivers.master.drive import Identity
+from drivers.master.events import NetworkEvent
 from drivers.master.network import CycleResult, DriveNetwork
 from rcm_hil.controllers.base import Measurement, Vec3
 from rcm_hil.hardware.transmission import (
@@ -82,6 +83,21 @@ class Cia402System:
                                (s2.position, s2.velocity))),
             result, tau_actual, limited)  # type: ignore[arg-type]
 
+    @property
+    def cycles(self) -> int:
+        """SYNC cycles the network has run, boot and enable included: the newest cycle's bench
+        time is (cycles − 1) · period."""
+        return self.network.cycles
+
+    @property
+    def periodic_sync(self) -> bool:
+        """Whether the bus sends the SYNC itself (the loop waits for it in `exchange`)."""
+        return self.network.periodic_sync
+
+    def sync_overdue(self) -> bool:
+        """With the bus's SYNC: whether one came before this cycle's RPDOs were sent."""
+        return self.network.sync_overdue()
+
     def measurement(self) -> Measurement:
         """The joints as the newest TPDO1s left them, without a cycle (q rad, rad, m; q̇
         rad/s, rad/s, m/s): where they are after the enable cycles."""
@@ -101,6 +117,23 @@ class Cia402System:
             wire_velocity_to_joint(v2, tx[2]),
         )
         return Measurement(q, dq)
+
+    def drive_state(self, node: int) -> tuple[PowerState | None, int | None]:
+        """Drive `node`'s power state and statusword as last reported (None before any).
+
+        :raises KeyError: a node that is not one of the network's drives."""
+        drive = next((d for d in self.network.drives if d.node == node), None)
+        if drive is None:
+            raise KeyError(f"node {node} is not one of the network's drives")
+        return drive.state, drive.statusword
+
+    def take_log(self) -> list[NetworkEvent]:
+        """The events of the network's own cycles (boot, enable, stops) since the previous
+        call."""
+        log = self.network.log
+        events = list(log)
+        log.clear()
+        return events
 
     def protective_stop(self, wait: float, check: float = BRAKE_CHECK_S) -> bool:
         """Quick stop every drive, wait for the brakes to close (network.quick_stop_all), then

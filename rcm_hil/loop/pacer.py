@@ -49,7 +49,7 @@ class LockstepPacer:
 
 
 class SyncOverdue(Protocol):
-    """A network on the periodic SYNC (`DriveNetwork` with `periodic_sync`)."""
+    """Hardware on the periodic SYNC (`Cia402System` whose network has `periodic_sync`)."""
 
     def sync_overdue(self) -> bool: ...
 

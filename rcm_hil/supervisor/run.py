@@ -199,6 +199,24 @@ def _git_state() -> dict[str, object]:
     return {"git_commit": "unknown", "git_dirty": "unknown"}
 
 
+def run_metadata(config: BenchConfig, run_id: str, start_ns: int,
+                 pids: dict[str, int]) -> dict[str, object]:
+    """The run's ``/run/metadata``: the resolved configuration, versions, git state, host,
+    the processes' ids, and its UTC start (``start_ns``, ns: bench time 0)."""
+    return {
+        "run_id": run_id,
+        "clock": config.clock.mode,
+        "config": to_data(config),
+        "versions": _versions(),
+        **_git_state(),
+        "host": socket.gethostname(),
+        "user": getpass.getuser(),
+        "pids": pids,
+        "started": datetime.fromtimestamp(start_ns / 1e9, UTC).isoformat(),
+        "start_ns": start_ns,
+    }
+
+
 class _Run:
     """The resources of one run, released in reverse order whatever happens."""
 
@@ -219,6 +237,9 @@ class _Run:
         self.network: DriveNetwork | None = None
         self.pids: dict[str, int] = {}
         self.links_lost: dict[str, float] = {}  # role → bench time its Zenoh link went (s)
+        # Set before the emulator is stopped: its token going then is no lost link (a loaded
+        # machine can take longer than PROCESS_EXIT_WAIT_S to end the process).
+        self.emulator_stopped = False
 
     # --- start ----------------------------------------------------------------------------
 
@@ -304,6 +325,8 @@ class _Run:
         # recorded) takes a moment to tell, as a dying process drops its sockets before it
         # exits: judged on a thread of its own.
         if role == "emulator":
+            if self.emulator_stopped:  # asked to stop: its token goes as it exits
+                return
             at = (self.network.cycles - 1) * self.config.clock.period if self.network else 0.0
             threading.Thread(target=self._judge_emulator_loss, args=(at,), daemon=True).start()
             return
@@ -327,20 +350,7 @@ class _Run:
     def publish_metadata(self) -> None:
         self.pids = {"controller": os.getpid(), **{r: c.pid for r, c in self.children.items()}}
         self.telemetry.publish_run_metadata(
-            0.0,
-            {
-                "run_id": self.run_id,
-                "clock": self.config.clock.mode,
-                "config": to_data(self.config),
-                "versions": _versions(),
-                **_git_state(),
-                "host": socket.gethostname(),
-                "user": getpass.getuser(),
-                "pids": self.pids,
-                "started": datetime.fromtimestamp(self.start_ns / 1e9, UTC).isoformat(),
-                "start_ns": self.start_ns,
-            },
-        )
+            0.0, run_metadata(self.config, self.run_id, self.start_ns, self.pids))
 
     def open_system(self) -> Cia402System:
         bus, clock = self.config.bus, self.config.clock
@@ -374,6 +384,7 @@ class _Run:
         has everything, closes the MCAP and exits by itself (SIGTERM if it does not)."""
         emulator = self.children.get("emulator")
         if emulator is not None:
+            self.emulator_stopped = True
             emulator.stop(signal.SIGTERM)
         if self.telemetry is not None:
             frames = frames_sent(self.port.bus, self.channel) if self.port is not None else {}
@@ -409,6 +420,27 @@ class RunStart:
     interface: str
     channel: str
     mcap_path: Path
+
+
+def drive_loop(system: Cia402System, loop: ControlLoop, stop: StopSignal,
+               event: Callable[[str, str, str, float], None]) -> tuple[LoopOutcome, str | None]:
+    """Run the booted `system` under `loop` to its end, and stop or shut down the drives: the
+    outcome and the failure (a protective stop's cause, None when the run completed). Every
+    run, over the bench or in process, ends its drives here. `event(level, name, message, t)`
+    records the brake check after a protective stop."""
+    loop.record_network_log(0.0, system.take_log())  # the state changes of boot, enable
+    outcome = loop.run(stop)
+    failure = None
+    if outcome.stop is not None:
+        failure = f"protective stop: {outcome.stop}"
+        system.protective_stop(STOP_WAIT_S)
+        if (drift := system.describe_stop_drift()) is not None:
+            event("info", "brake check", drift, (system.cycles - 1) * loop.period)
+    else:
+        system.shut_down(STOP_WAIT_S)
+    # the stop's state changes, after the approach and the tracking
+    loop.record_network_log(outcome.bench_time + outcome.approach_time, system.take_log())
+    return outcome, failure
 
 
 def run_bench(
@@ -448,6 +480,8 @@ def run_bench(
     failure: str | None = None
     system: Cia402System | None = None
     process_faults: ProcessFaults | None = None
+    # Only the main thread may install handlers: a run in another thread (a Dask worker's
+    # task) leaves the process's own.
     previous = {
         s: signal.signal(
             s,
@@ -456,7 +490,7 @@ def run_bench(
             ),
         )
         for s in (signal.SIGINT, signal.SIGTERM)
-    }
+    } if threading.current_thread() is threading.main_thread() else {}
     try:
         run.start_children()
         run.check_recording()
@@ -474,8 +508,8 @@ def run_bench(
             config.faults.process_faults(), run.pids,
             lambda fault, t: run.telemetry.publish_event(t, fault_injected(fault.describe(), t)))
         model = NominalModel(config.model)
-        if system.network.periodic_sync:  # the bus's SYNC paces the loop
-            pacer = BusSyncPacer(system.network)
+        if system.periodic_sync:  # the bus's SYNC paces the loop
+            pacer = BusSyncPacer(system)
         elif config.clock.mode == "lockstep":
             pacer = LockstepPacer()
         else:
@@ -493,20 +527,7 @@ def run_bench(
             process_faults if config.faults.process_faults() else None,
             config.approach,
         )
-        network = system.network
-        loop.record_network_log(0.0, network.log)  # the state changes of boot and enable
-        network.log.clear()
-        outcome = loop.run(run.stop)
-        if outcome.stop is not None:
-            failure = f"protective stop: {outcome.stop}"
-            system.protective_stop(STOP_WAIT_S)
-            if (drift := system.describe_stop_drift()) is not None:
-                run.event("info", "brake check", drift,
-                          (system.network.cycles - 1) * config.clock.period)
-        else:
-            system.shut_down(STOP_WAIT_S)
-        # the stop's state changes, after the approach and the tracking
-        loop.record_network_log(outcome.bench_time + outcome.approach_time, network.log)
+        outcome, failure = drive_loop(system, loop, run.stop, run.event)
         for role, at in run.links_lost.items():
             run.event("warning", "link lost",
                       f"the {role}'s Zenoh link was lost at bench time {at:.3f} s, its process "

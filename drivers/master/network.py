@@ -279,7 +279,8 @@ class DriveNetwork:
         nodes = self._nodes
         for node in nodes:
             node.late = False
-        self._drain()  # what came after the previous deadline: late samples, events
+        if not self._marker:  # with markers a cycle's frames are those before its marker
+            self._drain()  # what came after the previous deadline: late samples, events
         frames = [node.drive.rpdo(t) for node, t in zip(nodes, torques, strict=True)]
         slot = self._index % POSITION_DEMAND_EVERY
         if slot < len(nodes) and nodes[slot].drive.config.following_error_window is not None:
@@ -303,8 +304,13 @@ class DriveNetwork:
             self._events.append(FaultInjected(fault, self._index, sync_time))
         if self.periodic_sync:  # the drives apply the RPDOs at the next SYNC and answer it
             sync_time = self._await_sync()
-        # A burst the bus refused (bus-off) was not sent: nothing will answer it.
-        latency = self._collect(sync_time) if self.port.send_failures == refused else None
+        # A burst the bus refused (bus-off) was not sent: nothing will answer it; what is
+        # queued (the bus's own error frame) is this cycle's.
+        latency = None
+        if self.port.send_failures == refused:
+            latency = self._collect(sync_time)
+        else:
+            self._drain()
         now = self._now()
         samples = []
         for node in nodes:
@@ -340,9 +346,13 @@ class DriveNetwork:
         )
 
     def _collect(self, sync_time: float) -> float | None:
-        """Receive until every TPDO1 is in and, with drives that send cycle markers, the
-        cycle's marker too (then also what is already queued, e.g. TPDO2s of the same bursts),
-        or the deadline passes; the latency to the last TPDO1 or None."""
+        """Receive until every TPDO1 is in (then also what is already queued, e.g. the TPDO2s
+        of the same bursts) or, with drives that send cycle markers, until the cycle's marker,
+        or the deadline passes; the latency to the last TPDO1 or None. With markers what the
+        drives send after the marker (what their timers do once the period has passed: a
+        statusword once a brake has closed) is the next cycle's, read in its collection: never
+        whichever of it happened to be in already, which would make a lockstep run depend on
+        the machine's speed."""
         deadline = sync_time + self.deadline
         recv, dispatch = self.port.recv, self._dispatch
         marked = self._marker > 0
@@ -362,7 +372,8 @@ class DriveNetwork:
                     dispatch(item)
                 if latency is None and not self._outstanding:
                     latency = time.monotonic() - sync_time
-            self._drain()
+            if not marked:
+                self._drain()
         finally:
             self._collecting = False
         return latency
@@ -504,15 +515,18 @@ class DriveNetwork:
     def _settle(self, wait: float, done: Callable[[Cia402Drive], bool] | None = None,
                 min_cycles: int = 0) -> bool:
         """Cycle at zero torque until every drive is `done` (default: out of operation enabled
-        and quick stop active) after at least `min_cycles`, or `wait` s have passed."""
+        and quick stop active) after at least `min_cycles`, or `wait` s have passed: of bench
+        time with `bench_time` (lockstep: a stop takes the same cycles however slow the
+        machine), else of the monotonic clock."""
         self.port.recover()  # a stop must reach the drives, also after a bus-off
         powered = (PowerState.OPERATION_ENABLED, PowerState.QUICK_STOP_ACTIVE)
         start = time.monotonic()
         zero = (0,) * len(self.drives)
         cycles = 0
+        most = math.ceil(wait / self.period - 1e-9)
         while cycles < min_cycles or not all(
                 d.state not in powered if done is None else done(d) for d in self.drives):
-            if time.monotonic() - start >= wait:
+            if (cycles >= most if self.bench_time else time.monotonic() - start >= wait):
                 return False
             self.log.extend(self.cycle(zero).events)
             cycles += 1
@@ -521,8 +535,8 @@ class DriveNetwork:
 
     def idle(self, cycles: int, wait: float = math.inf) -> list[CycleResult]:
         """Run up to `cycles` cycles at zero torque, paced at the period, for at most `wait` s
-        and no further once a cycle hears from no drive; their results (events also in
-        `log`)."""
+        of the monotonic clock (not with `bench_time`: lockstep runs them all) and no further
+        once a cycle hears from no drive; their results (events also in `log`)."""
         zero = (0,) * len(self.drives)
         start = time.monotonic()
         results = []
@@ -530,7 +544,8 @@ class DriveNetwork:
             result = self.cycle(zero)
             self.log.extend(result.events)
             results.append(result)
-            if len(result.missing) == len(self.drives) or time.monotonic() - start >= wait:
+            if len(result.missing) == len(self.drives) or (
+                    not self.bench_time and time.monotonic() - start >= wait):
                 break
             self._pace(start, n)
         return results

@@ -108,7 +108,10 @@ def test_the_controller_sees_the_wire_quantisation():
     config = lockstep(0.05)
     quantum = np.array([j.transmission.rated_torque / 1000 * motor_per_joint(j.transmission)
                         for j in config.joints])
-    applied = np.array([s.motor_torque for _, s in telemetry.truth[-10:]])  # joint side
+    # the last ten samples of the tracking (the shut-down after it ends at zero torque)
+    end = telemetry.states[-1][0]
+    tracked = [s for t, s in telemetry.truth if t <= end]
+    applied = np.array([s.motor_torque for s in tracked[-10:]])  # joint side
     np.testing.assert_allclose(applied / quantum, np.round(applied / quantum), atol=1e-6)
     assert round(applied[-1][0] / quantum[0]) == round(0.123 / quantum[0])
     counts = 2 * np.pi / np.array([j.transmission.counts_per_rev

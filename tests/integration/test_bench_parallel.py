@@ -9,7 +9,7 @@ import pytest
 from rcm_hil.recording.reader import read_run
 
 pytestmark = pytest.mark.timeout(600)
-RUNS, AT_ONCE, DURATION = 20, 2, 2
+RUNS, AT_ONCE, DURATION = 20, 2, 1  # the race is at the start: 1 s runs show it
 
 
 def test_twenty_lockstep_runs_two_at_a_time_are_each_complete(tmp_path):

@@ -1,15 +1,21 @@
 """Every option of every subcommand, given a bad value, and every bad input a user was seen to
 try: exit status 2, one line on stderr that names the value, no traceback, nothing started.
+Each case runs in a process of its own, forked from a server that has imported the command
+line once (multiprocessing's forkserver): the command's own code from `main(argv)` on, as the
+`rcm-hil` script runs it, without paying an interpreter's start-up and imports 141 times.
 
 The corpus is checked against the parsers themselves: an option added without a bad value
 here fails :func:`test_every_option_of_every_subcommand_has_a_bad_value`.
 """
 
 import argparse
+import multiprocessing
+import os
 import re
-import subprocess
 import sys
+import traceback
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
@@ -218,20 +224,55 @@ CASES = {f"{command} {' '.join(args)}": (command, args, expected)
          for (command, _), cases in CORPUS.items() for args, expected in cases}
 
 
-def run_case(directory: Path, command: str, args: list[str]) -> subprocess.CompletedProcess:
+@dataclass(frozen=True)
+class Result:
+    returncode: int | None
+    stdout: str
+    stderr: str
+
+
+def _command_line(argv: list[str], out: str, err: str) -> None:
+    """In the forked process: `rcm-hil argv` with stdout and stderr into files, its exit
+    status the process's; what escapes `main` is printed as the interpreter would."""
+    from rcm_hil.cli.main import main
+
+    for fd, path in ((1, out), (2, err)):
+        os.dup2(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC), fd)
+    try:
+        code = main(argv)
+    except SystemExit as stop:
+        code = stop.code if isinstance(stop.code, int) else 1
+    except BaseException:
+        traceback.print_exc()
+        code = 1
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+def run_case(forks, directory: Path, command: str, args: list[str]) -> Result:
     directory.mkdir()
     (directory / "columns.csv").write_text("t,q5,q6\n0,0,0\n1,0,0\n")
     fill = [arg.replace("{tmp}", str(directory)) for arg in [*BASE[command], *args]]
-    return subprocess.run([sys.executable, "-m", "rcm_hil.cli.main", command, *fill],
-                          capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL)
+    out, err = (directory.parent / f"{directory.name}.{name}" for name in ("out", "err"))
+    process = forks.Process(target=_command_line, args=([command, *fill], str(out), str(err)))
+    process.start()
+    process.join(60)  # a hang check
+    if process.exitcode is None:
+        process.kill()
+        process.join()
+    return Result(process.exitcode, out.read_text() if out.exists() else "",
+                  err.read_text() if err.exists() else "")
 
 
 @pytest.fixture(scope="module")
-def results(tmp_path_factory) -> dict[str, tuple[Path, subprocess.CompletedProcess]]:
-    """Every case run once, four at a time (each is an interpreter's start-up, mostly)."""
+def results(tmp_path_factory) -> dict[str, tuple[Path, Result]]:
+    """Every case run once, four at a time."""
     root = tmp_path_factory.mktemp("bad-input")
+    forks = multiprocessing.get_context("forkserver")
+    forks.set_forkserver_preload(["rcm_hil.cli.main"])
     with ThreadPoolExecutor(4) as pool:
-        futures = {name: (root / str(n), pool.submit(run_case, root / str(n), command, args))
+        futures = {name: (root / str(n), pool.submit(run_case, forks, root / str(n), command, args))
                    for n, (name, (command, args, _)) in enumerate(CASES.items())}
         return {name: (directory, future.result())
                 for name, (directory, future) in futures.items()}

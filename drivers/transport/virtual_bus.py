@@ -192,6 +192,10 @@ class VirtualCanBus(can.BusABC):
     :param allow_remote: accept Zenoh endpoints beyond loopback (remote benches).
     :param session: an open Zenoh session of this process to carry the bus (not closed by the
         bus).
+    :param wait_before_drop: s the Zenoh carrier waits for room on a full link before it drops
+        a burst (Zenoh's default 1 ms: a stalled member costs the others nothing); longer, a
+        busy machine delays the frames rather than losing them (with a session of the bus's
+        own).
 
     Every value may come as a string, as python-can's command-line tools pass them.
     """
@@ -205,11 +209,12 @@ class VirtualCanBus(can.BusABC):
                  faults: FaultPlan | str | None = None,
                  cycle_period: float | str | None = None, config_file: str | None = None,
                  allow_remote: bool | str = False, session: Any = None,
-                 **kwargs: Any) -> None:
+                 wait_before_drop: float | str | None = None, **kwargs: Any) -> None:
         self._check_generic_kwargs(kwargs)
         channel = str(channel)
         zenoh_arguments = [name for name, value in (
             ("endpoint", endpoint), ("config_file", config_file), ("session", session),
+            ("wait_before_drop", wait_before_drop),
             ("mode", None if mode == "auto" else mode)) if value is not None]
         carrier = carrier or ("zenoh" if zenoh_arguments else "local")
         if carrier not in CARRIERS:
@@ -255,7 +260,9 @@ class VirtualCanBus(can.BusABC):
             else:
                 self._carrier = self._open_zenoh(
                     channel, endpoint, mode, key_prefix, config_file,
-                    _as_bool("allow_remote", allow_remote), session)
+                    _as_bool("allow_remote", allow_remote), session,
+                    None if wait_before_drop is None
+                    else _as_positive("wait_before_drop", wait_before_drop, float))
                 self.mode = self._carrier.mode
         except OSError as exc:
             self._is_shutdown = True
@@ -269,7 +276,8 @@ class VirtualCanBus(can.BusABC):
 
     @staticmethod
     def _open_zenoh(channel: str, endpoint: str | None, mode: str, key_prefix: str,
-                    config_file: str | None, allow_remote: bool, session: Any) -> Any:
+                    config_file: str | None, allow_remote: bool, session: Any,
+                    wait_before_drop: float | None) -> Any:
         # Imported here: a local bus (every python-can tool's) does not load Zenoh at all.
         import zenoh
 
@@ -279,7 +287,7 @@ class VirtualCanBus(can.BusABC):
         try:
             return ZenohCarrier(channel, endpoint=endpoint, mode=mode, key_prefix=key_prefix,
                                 config_file=config_file, allow_remote=allow_remote,
-                                session=session)
+                                session=session, wait_before_drop=wait_before_drop)
         except (zenoh.ZError, ZenohOpenError) as exc:
             raise can.CanInitializationError(
                 f"rcm_virtual channel {channel!r} on Zenoh {endpoint or 'default'}: {exc}"

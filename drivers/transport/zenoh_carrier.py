@@ -44,7 +44,7 @@ class ZenohCarrier:
 
     def __init__(self, channel: str, *, endpoint: str | None, mode: str, key_prefix: str,
                  config_file: str | None, allow_remote: bool,
-                 session: zenoh.Session | None) -> None:
+                 session: zenoh.Session | None, wait_before_drop: float | None = None) -> None:
         if mode not in CARRIER_MODES:
             raise ValueError(f"mode: {mode!r} is not one of {CARRIER_MODES}")
         self.endpoint = endpoint or default_endpoint(channel)
@@ -52,7 +52,8 @@ class ZenohCarrier:
         self._inbox: Inbox[bytes] = Inbox()
         self._owns_session = session is None
         if session is None:
-            self._session, self.mode = self._open(mode, config_file, allow_remote)
+            self._session, self.mode = self._open(mode, config_file, allow_remote,
+                                                  wait_before_drop)
         else:
             self._session, self.mode = session, "shared session"
         try:
@@ -72,16 +73,18 @@ class ZenohCarrier:
             raise
         self.description = f"Zenoh {self.key} on {self.endpoint} as {self.mode}"
 
-    def _open(self, mode: str, config_file: str | None,
-              allow_remote: bool) -> tuple[zenoh.Session, str]:
+    def _open(self, mode: str, config_file: str | None, allow_remote: bool,
+              wait_before_drop: float | None) -> tuple[zenoh.Session, str]:
         """Open the session in the requested role; returns it and the role taken."""
         def as_client() -> zenoh.Session:
             return open_session(connect=[self.endpoint], mode="client",
-                                config_file=config_file, allow_remote=allow_remote)
+                                config_file=config_file, allow_remote=allow_remote,
+                                wait_before_drop=wait_before_drop)
 
         def as_router() -> zenoh.Session:
             return open_session(listen=[self.endpoint], mode="router",
-                                config_file=config_file, allow_remote=allow_remote)
+                                config_file=config_file, allow_remote=allow_remote,
+                                wait_before_drop=wait_before_drop)
 
         if mode == "client":
             return as_client(), "client"

@@ -24,6 +24,11 @@ _SAMPLES = 200  # points per segment at which the speed and acceleration limits 
 # two samples (a hair above them), and the joints follow the path with a small error, so that
 # the measured speed stays within the limit too.
 _MARGIN = 0.95
+# The path's acceleration is planned to this fraction of its limit: a joint held by static
+# friction lags the path, breaks away and catches up faster than the path accelerates (with
+# FSMCC 1.6 rad/s² above a path planned to 95 %), and its measured acceleration is what must
+# stay within the limit.
+_ACCELERATION_MARGIN = 0.6
 _LONGEST_S = 60.0  # an approach that would take longer is refused (limits far too tight)
 
 
@@ -71,10 +76,11 @@ def check_reachable(first: Setpoint, limits: ApproachLimits) -> None:
                 f"joint {name}: the trajectory starts at {abs(first.dq[j]):.4g} {unit}, not "
                 f"below the approach speed limit max_speed {limits.max_speed[j]:g} {unit} "
                 f"(with a 5 % margin): the approach must end at that speed")
-        if abs(first.ddq[j]) >= _MARGIN * limits.max_acceleration[j]:
+        if abs(first.ddq[j]) >= _ACCELERATION_MARGIN * limits.max_acceleration[j]:
             raise ApproachError(
                 f"joint {name}: the trajectory starts at {abs(first.ddq[j]):.4g} {unit}/s, not "
-                f"below max_acceleration {limits.max_acceleration[j]:g} {unit}/s")
+                f"below max_acceleration {limits.max_acceleration[j]:g} {unit}/s (with a "
+                f"{1 - _ACCELERATION_MARGIN:.0%} margin)")
 
 
 class Approach:
@@ -119,7 +125,7 @@ def plan_approach(q: Vec3, first: Setpoint, limits: ApproachLimits, period: floa
     limits."""
     check_reachable(first, limits)
     speed = tuple(limits.max_speed[j] * _MARGIN for j in range(3))
-    accel = tuple(limits.max_acceleration[j] * _MARGIN for j in range(3))
+    accel = tuple(limits.max_acceleration[j] * _ACCELERATION_MARGIN for j in range(3))
     # Lower bounds: the mean speed over the move, and the velocity change, within the limits.
     shortest = max(max(abs(first.q[j] - q[j]) / speed[j], abs(first.dq[j]) / accel[j])
                    for j in range(3))

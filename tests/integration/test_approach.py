@@ -62,13 +62,15 @@ def test_a_second_run_approaches_the_first_point_from_where_the_first_left_it(tm
     assert q_ref[0] == pytest.approx(q[0], abs=2e-3)
     assert q_ref[n] == pytest.approx(first_point, abs=1e-12)
     assert dq_ref[n - 1] == pytest.approx(dq_ref[n], abs=0.01)  # no velocity step (ramp-in)
-    # within the approach's speed and acceleration: the path's speed and acceleration, and the
-    # joints' measured speed (their measured acceleration overshoots the path's where they
-    # break away from static friction: not held to the limit here)
+    # within the approach's speed and acceleration: the path's, and the joints' measured
+    # speed and acceleration (the velocity's change over 10 ms: one cycle's is encoder noise)
+    window = 10
     for j in range(3):
         assert np.abs(dq_ref[:n, j]).max() <= limits.max_speed[j]
         assert np.abs(np.diff(dq_ref[:n + 1, j])).max() / PERIOD <= limits.max_acceleration[j]
         assert np.abs(dq[:n, j]).max() <= limits.max_speed[j]
+        measured = np.abs(dq[window:n, j] - dq[:n - window, j]) / (window * PERIOD)
+        assert measured.max() <= limits.max_acceleration[j], (j, measured.max())
     assert n * PERIOD < 1.0  # s: a short approach
     # the drives' position demand (RPDO2, 0x305 + …) follows the approach's path, so their
     # following-error check watches the path, not the trajectory

@@ -77,8 +77,13 @@ def test_extended_remote_and_error_frames_keep_their_flags(connected_pair) -> No
     assert err.is_error_frame and err.arbitration_id == CAN_ERR_BUSOFF
 
 
-def test_burst_and_single_frames_arrive_in_send_order(connected_pair) -> None:
-    sender, receiver = connected_pair()
+def test_burst_and_single_frames_arrive_in_send_order(make_bus, carrier_kwargs) -> None:
+    # Zenoh's carrier drops a burst that finds its link full for 1 ms (by design: a stalled
+    # member must not hold the others up); 54 sends in a row on a busy machine do find it
+    # so: here it waits for room instead, and the test is of order and completeness.
+    wait = {"wait_before_drop": "0.5"} if "endpoint" in carrier_kwargs else {}
+    sender, receiver = make_bus(**wait), make_bus(**wait)
+    assert sender.wait_for_receivers(5.0) and receiver.wait_for_receivers(5.0)
     sender.send_burst([std(0x080)] + [std(0x200 + n, bytes(4)) for n in (5, 6, 7)])
     for i in range(50):
         sender.send(std(0x300, i.to_bytes(1, "little")))
@@ -284,3 +289,11 @@ def test_shutdown_is_idempotent_and_final(make_bus) -> None:
     bus.shutdown()
     with pytest.raises(can.CanOperationError):
         bus.send(std(0x1))
+
+
+def test_wait_before_drop_is_for_the_zenoh_carrier_and_positive(make_local_bus,
+                                                                 make_zenoh_bus) -> None:
+    with pytest.raises(ValueError, match="wait_before_drop: only for carrier zenoh"):
+        make_local_bus(carrier="local", wait_before_drop="0.1")
+    with pytest.raises(ValueError, match="wait_before_drop"):
+        make_zenoh_bus(wait_before_drop="-1")

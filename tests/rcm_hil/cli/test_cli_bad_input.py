@@ -231,9 +231,11 @@ class Result:
     stderr: str
 
 
-def _command_line(argv: list[str], out: str, err: str) -> None:
+def _command_line(argv: list[str], out: str, err: str, status: str) -> None:
     """In the forked process: `rcm-hil argv` with stdout and stderr into files, its exit
-    status the process's; what escapes `main` is printed as the interpreter would."""
+    status the process's, also written to `status` (the forkserver's own report of it is
+    lost now and then on a busy machine: 255); what escapes `main` is printed as the
+    interpreter would."""
     from rcm_hil.cli.main import main
 
     for fd, path in ((1, out), (2, err)):
@@ -247,6 +249,7 @@ def _command_line(argv: list[str], out: str, err: str) -> None:
         code = 1
     sys.stdout.flush()
     sys.stderr.flush()
+    Path(status).write_text(str(code))
     os._exit(code)
 
 
@@ -254,15 +257,17 @@ def run_case(forks, directory: Path, command: str, args: list[str]) -> Result:
     directory.mkdir()
     (directory / "columns.csv").write_text("t,q5,q6\n0,0,0\n1,0,0\n")
     fill = [arg.replace("{tmp}", str(directory)) for arg in [*BASE[command], *args]]
-    out, err = (directory.parent / f"{directory.name}.{name}" for name in ("out", "err"))
-    process = forks.Process(target=_command_line, args=([command, *fill], str(out), str(err)))
+    out, err, status = (directory.parent / f"{directory.name}.{name}"
+                        for name in ("out", "err", "status"))
+    process = forks.Process(target=_command_line,
+                            args=([command, *fill], str(out), str(err), str(status)))
     process.start()
     process.join(60)  # a hang check
     if process.exitcode is None:
         process.kill()
         process.join()
-    return Result(process.exitcode, out.read_text() if out.exists() else "",
-                  err.read_text() if err.exists() else "")
+    return Result(int(status.read_text()) if status.exists() else process.exitcode,
+                  out.read_text() if out.exists() else "", err.read_text() if err.exists() else "")
 
 
 @pytest.fixture(scope="module")

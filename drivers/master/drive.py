@@ -36,21 +36,13 @@ from drivers.master.errors import BootError, SdoError, object_name
 from drivers.master.events import LeftOperation, NetworkEvent, PowerStateChanged
 from drivers.master.homing import write_reference
 from drivers.master.profile import DriveProfile
+from drivers.master.profile import field_doc as _doc
 from drivers.master.remap import PdoSetup, RemapMismatch, verify_pdo, write_pdo
 from drivers.master.sdo_client import SdoClient
 
 # PDO transmission type 1: RPDO applied at, TPDO sampled at, every SYNC (DESIGN §3).
 TRANSMISSION_EVERY_SYNC = 1
 _FAULT_RESET_BIT = int(Controlword.FAULT_RESET)
-
-
-def _doc(text: str, low: float | None = None, high: float | None = None) -> dict[str, object]:
-    meta: dict[str, object] = {"doc": text}
-    if low is not None:
-        meta["min"] = low
-    if high is not None:
-        meta["max"] = high
-    return meta
 
 
 @dataclass(frozen=True, slots=True)

@@ -18,7 +18,9 @@ from drivers.master.homing import HomingParams
 _BITS = (8, 16, 32)
 
 
-def _doc(text: str, low: float | None = None, high: float | None = None) -> dict[str, object]:
+def field_doc(text: str, low: float | None = None,
+              high: float | None = None) -> dict[str, object]:
+    """A configuration field's metadata: its doc and its range (rcm_hil.config reads them)."""
     meta: dict[str, object] = {"doc": text}
     if low is not None:
         meta["min"] = low
@@ -31,10 +33,10 @@ def _doc(text: str, low: float | None = None, high: float | None = None) -> dict
 class MappedObject:
     """One object a PDO carries: index, subindex, length and whether it is signed."""
 
-    index: int = field(metadata=_doc("object index (0x6064 …)", 0x1000, 0xFFFF))
-    bits: int = field(metadata=_doc("mapped length, bits: 8, 16 or 32"))
-    signed: bool = field(metadata=_doc("a signed integer (INTEGERn) rather than UNSIGNEDn"))
-    subindex: int = field(default=0, metadata=_doc("object subindex", 0, 255))
+    index: int = field(metadata=field_doc("object index (0x6064 …)", 0x1000, 0xFFFF))
+    bits: int = field(metadata=field_doc("mapped length, bits: 8, 16 or 32"))
+    signed: bool = field(metadata=field_doc("a signed integer (INTEGERn) rather than UNSIGNEDn"))
+    subindex: int = field(default=0, metadata=field_doc("object subindex", 0, 255))
 
     def __post_init__(self) -> None:
         if self.bits not in _BITS:
@@ -66,16 +68,16 @@ class PdoMapping:
 
     rpdo1: tuple[MappedObject, ...] = field(
         default=_mapped(od.RPDO1_MAPPING),
-        metadata=_doc("RPDO1, every SYNC: controlword 0x6040, target torque 0x6071"))
+        metadata=field_doc("RPDO1, every SYNC: controlword 0x6040, target torque 0x6071"))
     rpdo2: tuple[MappedObject, ...] = field(
         default=_mapped(od.RPDO2_MAPPING),
-        metadata=_doc("RPDO2, with a following-error window: target position 0x607A"))
+        metadata=field_doc("RPDO2, with a following-error window: target position 0x607A"))
     tpdo1: tuple[MappedObject, ...] = field(
         default=_mapped(od.TPDO1_MAPPING),
-        metadata=_doc("TPDO1, every SYNC: position actual 0x6064, velocity actual 0x606C"))
+        metadata=field_doc("TPDO1, every SYNC: position actual 0x6064, velocity actual 0x606C"))
     tpdo2: tuple[MappedObject, ...] = field(
         default=_mapped(od.TPDO2_MAPPING),
-        metadata=_doc("TPDO2, on change: statusword 0x6041, torque actual 0x6077"))
+        metadata=field_doc("TPDO2, on change: statusword 0x6041, torque actual 0x6077"))
 
     def __post_init__(self) -> None:
         for name, indices in PDO_ROLES.items():
@@ -102,11 +104,11 @@ class Units:
 
     counts_per_rev: int = field(
         default=4096,
-        metadata=_doc("position 0x6064 increments per motor revolution (after quadrature); "
+        metadata=field_doc("position 0x6064 increments per motor revolution (after quadrature); "
                       "joints[].transmission.counts_per_rev must agree", 1))
     velocity_unit_rpm: float = field(
         default=1.0,
-        metadata=_doc("motor rpm per unit of velocity 0x606C (EPOS4: 1 rpm); "
+        metadata=field_doc("motor rpm per unit of velocity 0x606C (EPOS4: 1 rpm); "
                       "joints[].transmission.velocity_unit_rpm must agree", 1e-12))
 
 
@@ -115,13 +117,13 @@ class HeartbeatOptions:
     """Heartbeats between master and drive (CiA 301 0x1016, 0x1017)."""
 
     producer_ms: int = field(
-        default=100, metadata=_doc("drive's heartbeat period written to 0x1017, ms", 1, 65535))
+        default=100, metadata=field_doc("drive's heartbeat period written to 0x1017, ms", 1, 65535))
     timeout_ms: int = field(
         default=300,
-        metadata=_doc("master declares the drive lost after this silence, ms", 1, 65535))
+        metadata=field_doc("master declares the drive lost after this silence, ms", 1, 65535))
     consumer_ms: int = field(
         default=300,
-        metadata=_doc("drive's timeout for the master's heartbeat, 0x1016:01, ms", 1, 65535))
+        metadata=field_doc("drive's timeout for the master's heartbeat, 0x1016:01, ms", 1, 65535))
 
     def __post_init__(self) -> None:
         if self.timeout_ms <= self.producer_ms:
@@ -135,7 +137,7 @@ class Quirks:
 
     reset_communication_before_fault_reset: tuple[int, ...] = field(
         default=(),
-        metadata=_doc("error codes 0x603F (EMCY) after which the drive takes a fault reset "
+        metadata=field_doc("error codes 0x603F (EMCY) after which the drive takes a fault reset "
                       "only after an NMT reset communication (EPOS4: 0x8120 CAN passive, 0x8130 "
                       "heartbeat), 1", 0, 0xFFFF))
 
@@ -145,33 +147,34 @@ class DriveProfile:
     """A drive model as the master boots it (the defaults: a generic CiA 402 servo drive)."""
 
     name: str = field(default="generic CiA 402 servo drive",
-                      metadata=_doc("what the profile describes, for messages"))
+                      metadata=field_doc("what the profile describes, for messages"))
     device_type: int = field(
         default=od.DEVICE_TYPE_SERVO,
-        metadata=_doc("expected 0x1000 device type (0x00020192: CiA 402 servo)", 0, 0xFFFFFFFF))
-    pdo: PdoMapping = field(default=PdoMapping(), metadata=_doc("the PDO mapping written"))
-    units: Units = field(default=Units(), metadata=_doc("position and velocity units"))
+        metadata=field_doc("expected 0x1000 device type (0x00020192: CiA 402 servo)", 0,
+                           0xFFFFFFFF))
+    pdo: PdoMapping = field(default=PdoMapping(), metadata=field_doc("the PDO mapping written"))
+    units: Units = field(default=Units(), metadata=field_doc("position and velocity units"))
     rated_torque_mnm: int = field(
         default=0,
-        metadata=_doc("motor rated torque 0x6076 the profile fixes, mN·m; 0: the joint's "
+        metadata=field_doc("motor rated torque 0x6076 the profile fixes, mN·m; 0: the joint's "
                       "transmission.rated_torque alone says (it is checked at boot either way)",
                       0, 0xFFFFFFFF))
     commissioning_torque_permille: int = field(
         default=100,
-        metadata=_doc("on hardware, 0x6072 max torque and the loop's clamp are at most this, "
+        metadata=field_doc("on hardware, 0x6072 max torque and the loop's clamp are at most this, "
                       "‰ of 0x6076, unless the joint is marked commissioned", 0, 65535))
     heartbeat: HeartbeatOptions = field(default=HeartbeatOptions(),
-                                        metadata=_doc("heartbeat times"))
+                                        metadata=field_doc("heartbeat times"))
     abort_connection_option: int = field(
         default=od.ABORT_QUICK_STOP,
-        metadata=_doc("0x6007 reaction to communication loss: 0 none, 1 fault, 2 disable "
+        metadata=field_doc("0x6007 reaction to communication loss: 0 none, 1 fault, 2 disable "
                       "voltage, 3 quick stop", -32768, 32767))
-    quirks: Quirks = field(default=Quirks(), metadata=_doc("vendor quirks"))
+    quirks: Quirks = field(default=Quirks(), metadata=field_doc("vendor quirks"))
     homing: HomingParams = field(default=HomingParams(),
-                                 metadata=_doc("how the joint is referenced before tracking"))
+                                 metadata=field_doc("how the joint is referenced before tracking"))
     brake: BrakeParams | None = field(
         default=BrakeParams(),
-        metadata=_doc("the motor's holding brake, as the drive handles it; null: none"))
+        metadata=field_doc("the motor's holding brake, as the drive handles it; null: none"))
 
     def resets_communication_before_fault_reset(self, error_code: int) -> bool:
         """Whether a fault of `error_code` (0x603F) needs NMT reset communication first."""

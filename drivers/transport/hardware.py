@@ -1,6 +1,6 @@
 """Which python-can interfaces reach hardware: every one but the bench's own virtual bus."""
 
-VIRTUAL_INTERFACE = "rcm_virtual"
+from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 
 
 def is_hardware(interface: str) -> bool:

@@ -16,6 +16,7 @@ from rcm_hil.config.errors import ConfigError
 from rcm_hil.recording.output import check_output
 from rcm_hil.recording.recorder import RecorderConfig, run_recorder
 from rcm_hil.recording.time_base import TimeBase
+from rcm_hil.telemetry.liveliness import SUPERVISOR_ROLE
 
 ORPHAN_WAIT_S = 5.0  # s for a killed supervisor's socket to close for good
 
@@ -66,7 +67,7 @@ def main(args: argparse.Namespace) -> int:
         args.out,
         mode="router" if args.listen else "client",
         config=config,
-        stop_when_lost=("supervisor",),
+        stop_when_lost=(SUPERVISOR_ROLE,),
         stop_at_end_of=("controller",),
         can_bus=(args.can_interface, args.can_channel) if args.can_interface else None,
         time_base=None if args.start_ns is None else TimeBase(args.start_ns, args.period),

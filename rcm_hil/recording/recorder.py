@@ -63,12 +63,15 @@ from rcm_hil.recording.topics import (
 )
 from rcm_hil.telemetry import keys
 from rcm_hil.telemetry.encoding import encode_event
-from rcm_hil.telemetry.liveliness import declare_alive, watch_alive
+from rcm_hil.telemetry.liveliness import (
+    CONTROLLER_ROLE,
+    RECORDER_ROLE,
+    declare_alive,
+    watch_alive,
+)
 from rcm_hil.telemetry.messages import Event
 from rcm_hil.telemetry.publisher import SAMPLE_END, SENT_AT
 
-RECORDER_ROLE = "recorder"
-_CONTROLLER = "controller"
 ORPHAN_GRACE_S = 1.0  # s to tell a dying supervisor from an ordinary stop
 # s the bus is still tapped once the controller is lost: the drives' reaction (their RPDO and
 # heartbeat timeouts, 100 and 300 ms by default, faults.md's first row) belongs in the file.
@@ -434,7 +437,7 @@ class Recorder:
         try:
             if self._failure is not None:
                 raise RecordingError(self.path, f"writing failed: {self._failure!r}")
-            if self._bench_run and _CONTROLLER not in self._ended:
+            if self._bench_run and CONTROLLER_ROLE not in self._ended:
                 self._record_missing_end(cause)
             stats = self.stats()
             self._writer.add_metadata(LOSS_METADATA, _as_metadata({
@@ -513,7 +516,7 @@ def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
             # signal can come while the dying supervisor's other threads still stand: wait a
             # moment for either before calling it an ordinary stop.
             deadline = time.monotonic() + ORPHAN_GRACE_S
-            while not (lost or recorder.ended(_CONTROLLER) or os.getppid() != parent) and \
+            while not (lost or recorder.ended(CONTROLLER_ROLE) or os.getppid() != parent) and \
                     time.monotonic() < deadline:
                 time.sleep(0.02)
             orphaned = os.getppid() != parent

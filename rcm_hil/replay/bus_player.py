@@ -37,17 +37,15 @@ from rcm_hil.replay.pacing import Pacer
 from rcm_hil.replay.source import Recorded
 from rcm_hil.replay.torque_limit import is_rpdo1, limit_torque
 
-_NS_PER_S = 1_000_000_000
 _WAIT_SLICE = 0.1  # s: the longest single receive while a cycle waits for its marker
 
 
 @dataclass(frozen=True, slots=True)
 class MasterBurst:
     """One burst the master sent: ``due`` ns after the first one (its send time in the original
-    run), its cycle's bench time ``t`` (s), its frames, and whether it is a control cycle."""
+    run), its frames, and whether it is a control cycle."""
 
     due: int
-    t: float
     frames: tuple[Frame, ...]
     cycle: bool
 
@@ -85,34 +83,37 @@ def master_frames(messages: Iterable[Recorded], start: float = 0.0,
     group: list[Frame] = []
     skipped = 0
     first = last_sent = None
-    t = 0.0
     for _, sent, frame in mine:
         if sent != last_sent and group:
-            bursts.append(_burst(last_sent - first, t, group))
+            bursts.append(_burst(last_sent - first, group))
             group = []
         if first is None:
             first = sent
-        last_sent, t = sent, frame["t"]
+        last_sent = sent
         if frame["extended"] or frame["remote"] or frame["error"]:
             skipped += 1
             continue
         group.append(Frame(frame["id"], bytes.fromhex(frame["data"])))
     if group:
-        bursts.append(_burst(last_sent - first, t, group))
+        bursts.append(_burst(last_sent - first, group))
     return MasterFrames(tuple(bursts), skipped)
+
+
+_MASTER_IDS = frozenset((NMT_COB_ID, SYNC_COB_ID, HEARTBEAT_BASE + MasterConfig().node))
+# The function codes (id & 0x780) of what a master sends to a node: RPDO1–4, SDO requests.
+# The drives' TPDOs sit between the RPDOs (0x281 TPDO2 …), so a range of ids would take them.
+_MASTER_TO_NODE = frozenset((*RPDO_BASES, SDO_REQUEST_BASE))
 
 
 def _sent_by_master(can_id: int) -> bool:
     """Whether a master sends on ``can_id`` (CiA 301's predefined connection set): NMT, SYNC,
-    RPDOs, SDO requests and its own heartbeat."""
-    return can_id in (NMT_COB_ID, SYNC_COB_ID, HEARTBEAT_BASE + MasterConfig().node) \
-        or RPDO_BASES[0] < can_id <= RPDO_BASES[-1] + 0x7F \
-        or SDO_REQUEST_BASE < can_id <= SDO_REQUEST_BASE + 0x7F
+    RPDOs, SDO requests and its own heartbeat (the default master node's)."""
+    return can_id in _MASTER_IDS or (can_id & 0x780 in _MASTER_TO_NODE and can_id & 0x7F != 0)
 
 
-def _burst(due: int, t: float, frames: list[Frame]) -> MasterBurst:
+def _burst(due: int, frames: list[Frame]) -> MasterBurst:
     cycle = any(f.can_id == SYNC_COB_ID or is_rpdo1(f) for f in frames)
-    return MasterBurst(due, t, tuple(frames), cycle)
+    return MasterBurst(due, tuple(frames), cycle)
 
 
 @dataclass(frozen=True, slots=True)

@@ -26,15 +26,16 @@ from rcm_hil.replay.schedule import Burst, Schedule, end_counts, sent_counts
 from rcm_hil.replay.source import Recording
 from rcm_hil.telemetry import keys
 from rcm_hil.telemetry.encoding import encode_run_end, encode_run_metadata
-from rcm_hil.telemetry.liveliness import declare_alive
+from rcm_hil.telemetry.liveliness import (
+    CONTROLLER_ROLE,
+    RECORDER_ROLE,
+    SUPERVISOR_ROLE,
+    declare_alive,
+)
 from rcm_hil.telemetry.publisher import SENT_AT
 
-SUPERVISOR_ROLE = "supervisor"
-RECORDER_ROLE = "recorder"
-CONTROLLER_ROLE = "controller"
 #: s a recorder has to write its file and leave after the controller's end-of-run record.
 RECORDER_FINISH_S = 10.0
-_NS_PER_S = 1_000_000_000
 
 
 def topic_key(run_id: str, topic: str) -> str:
@@ -57,7 +58,6 @@ class _Recorders:
     """Whether a recorder of the run is there, from its liveliness token."""
 
     def __init__(self, session: zenoh.Session, run_id: str) -> None:
-        self._present = False
         self._seen = False
         self._gone = threading.Event()
         self._subscriber = session.liveliness().declare_subscriber(
@@ -65,10 +65,9 @@ class _Recorders:
 
     def _on_sample(self, sample: zenoh.Sample) -> None:
         if sample.kind == zenoh.SampleKind.PUT:
-            self._present = self._seen = True
+            self._seen = True
             self._gone.clear()
         else:
-            self._present = False
             self._gone.set()
 
     def wait_gone(self, timeout: float) -> bool:
@@ -89,11 +88,14 @@ class ZenohReplay:
         self._recording = recording
         self._schedule = schedule
         self._publishers: dict[str, zenoh.Publisher] = {}
+        targets = []  # each send's publisher, built here, off the timed path of `play`
         for send in schedule.sends:
             key = keys.can_channel(run_id, send.channel) if isinstance(send, Burst) \
                 else topic_key(run_id, send.topic)
             if key not in self._publishers:
                 self._publishers[key] = _publisher(session, key)
+            targets.append(self._publishers[key])
+        self._targets = tuple(targets)
         self._metadata = _publisher(session, keys.run_metadata(run_id))
         self._recorders = _Recorders(session, run_id)
         self._token = declare_alive(session, run_id, SUPERVISOR_ROLE)
@@ -130,22 +132,20 @@ class ZenohReplay:
         time, and the pacer's clock when it went (ns, before the put: a put that blocked on a
         slow subscriber shows as the time from ``at`` to the call). Stops early when
         ``stopped()``. The number of sends made."""
-        run_id, publishers, made = self.run_id, self._publishers, 0
+        targets, made = self._targets, 0
         sends = self._schedule.sends
         first = sends[0].due if sends else 0
-        for send in sends:
+        for send, target in zip(sends, targets, strict=True):
             if made and send.due > first and sends[made - 1].due == first:
                 pacer = pacer.restart(first)
             at = pacer.wait(send.due)
             if stopped():
                 break
             if isinstance(send, Burst):
-                publishers[keys.can_channel(run_id, send.channel)].put(
-                    encode_records(send.sender, send.first_seq, time.time(), send.frames,
-                                   send.marker), attachment=SENT_AT.pack(time.time_ns()))
+                target.put(encode_records(send.sender, send.first_seq, time.time(), send.frames,
+                                          send.marker), attachment=SENT_AT.pack(time.time_ns()))
             else:
-                publishers[topic_key(run_id, send.topic)].put(
-                    send.payload, attachment=SENT_AT.pack(time.time_ns()))
+                target.put(send.payload, attachment=SENT_AT.pack(time.time_ns()))
             made += 1
             if on_send is not None:
                 on_send(send.due, at - pacer.at(send.due), at)

@@ -20,8 +20,8 @@ import zenoh
 from drivers.transport.zenoh_session import ZenohOpenError, open_session, socket_dir
 from rcm_hil.loop.safety import StopCause
 from rcm_hil.telemetry import keys
+from rcm_hil.telemetry.liveliness import SUPERVISOR_ROLE
 
-SUPERVISOR_ROLE = "supervisor"  # the run's own token (rcm_hil.supervisor.run)
 ROUTER_SOCKET = "zenoh.sock"  # in the run's directory
 _DETAIL_MAX = 200  # characters of a put's payload kept in the cause
 QUERY_TIMEOUT_S = 2.0  # a liveliness query on a local socket answers in milliseconds

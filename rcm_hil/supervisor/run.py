@@ -55,10 +55,10 @@ from rcm_hil.recording.output import check_output
 from rcm_hil.recording.reader import read_metadata
 from rcm_hil.recording.topics import FAULTS_METADATA, LOSS_METADATA, LOST_METADATA, frames_sent
 from rcm_hil.supervisor.bus_budget import check_bus_budget
-from rcm_hil.supervisor.operator_stop import SUPERVISOR_ROLE, listen_for_stop
+from rcm_hil.supervisor.operator_stop import listen_for_stop
 from rcm_hil.supervisor.process_faults import ProcessFaults
 from rcm_hil.supervisor.processes import Child, spawn_rcm_hil
-from rcm_hil.telemetry.liveliness import declare_alive, wait_alive, watch_alive
+from rcm_hil.telemetry.liveliness import SUPERVISOR_ROLE, declare_alive, wait_alive, watch_alive
 from rcm_hil.telemetry.messages import Event, fault_injected
 from rcm_hil.telemetry.publisher import TelemetryPublisher, telemetry_wait
 from rcm_hil.trajectories.approach import ApproachError, ApproachLimits, check_reachable

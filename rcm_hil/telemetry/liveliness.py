@@ -12,6 +12,12 @@ import zenoh
 
 from rcm_hil.telemetry import keys
 
+#: The roles of a run's processes, the last part of their tokens' keys (and of the end-of-run
+#: records: `run.end.<role>`).
+SUPERVISOR_ROLE = "supervisor"
+RECORDER_ROLE = "recorder"
+CONTROLLER_ROLE = "controller"
+
 
 def declare_alive(session: zenoh.Session, run_id: str, role: str) -> zenoh.LivelinessToken:
     """Declare ``role`` alive in run ``run_id`` for as long as the returned token is referenced.

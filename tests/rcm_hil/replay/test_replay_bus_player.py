@@ -47,6 +47,8 @@ def test_the_masters_frames_go_in_its_own_bursts_in_its_send_order():
 def test_on_a_real_bus_whose_tap_gives_every_frame_one_sender_the_cob_ids_tell_them():
     tapped = [frame(n, 0.0, 0, orjson.loads(r.data)["id"], orjson.loads(r.data)["data"],
                     sent=n) for n, r in enumerate(RECORDED)]
+    # a drive's TPDO2 (0x285) lies between the master's RPDO1 and RPDO2 ids: not the master's
+    tapped.append(frame(len(tapped), 0.001, 0, 0x285, "37020000", sent=len(tapped)))
     sent = [f for b in master_frames(tapped).bursts for f in b.frames]
     assert [f.can_id for f in sent] == [0x000, 0x605, 0x205, 0x080, 0x205, 0x080]
 

@@ -17,9 +17,8 @@ from pathlib import Path
 
 from drivers.master.errors import BootError, SdoError
 from rcm_hil.config.bench import BenchConfig
-from rcm_hil.config.errors import ConfigError
 from rcm_hil.controllers.registry import build_controller
-from rcm_hil.hardware.in_process import in_process_system
+from rcm_hil.hardware.in_process import check_in_process, in_process_system
 from rcm_hil.loop.control_loop import ControlLoop, LoopOutcome, StopSignal
 from rcm_hil.loop.pacer import LockstepPacer
 from rcm_hil.model.nominal import NominalModel
@@ -27,11 +26,9 @@ from rcm_hil.recording.direct_telemetry import DirectCanFrames, DirectTelemetry
 from rcm_hil.recording.output import check_output
 from rcm_hil.recording.recorder import Recorder, RecorderConfig
 from rcm_hil.recording.time_base import TimeBase
-from rcm_hil.supervisor.run import drive_loop, new_run_id, run_metadata
+from rcm_hil.supervisor.run import checked_trajectory, drive_loop, new_run_id, run_metadata
 from rcm_hil.telemetry.emulator_hooks import FaultEvents, TruthPublisher
 from rcm_hil.telemetry.messages import Event
-from rcm_hil.trajectories.envelope import check_envelope
-from rcm_hil.trajectories.registry import build_trajectory
 
 MODE = "in-process"
 CHANNEL = "in-process"  # the CAN channel name of its frames in the recording
@@ -54,16 +51,12 @@ def run_in_process(config: BenchConfig, mcap_path: Path, run_id: str | None = No
                    progress: Callable[[float], None] | None = None) -> InProcessReport:
     """Run ``config`` once in this process (lockstep only) into ``mcap_path``.
 
-    :raises ConfigError: a configuration the in-process hardware cannot run (realtime, bus or
-        process faults), a trajectory outside the envelope, an ``mcap_path`` that cannot be
-        written."""
-    if config.clock.mode != "lockstep":
-        raise ConfigError("configuration", "clock.mode", "in-process runs are lockstep runs "
-                          "(realtime needs the bench's processes)")
+    :raises ConfigError: a configuration the in-process hardware cannot run
+        (`check_in_process`), bad input of any run (`checked_trajectory`), an ``mcap_path``
+        that cannot be written."""
+    check_in_process(config)
     start_ns = time.time_ns()
-    trajectory = build_trajectory(config.trajectory)
-    check_envelope(trajectory, config.duration, config.envelope,
-                   (config.safety.q_min, config.safety.q_max))
+    trajectory = checked_trajectory(config)
     run_id = run_id or new_run_id(datetime.fromtimestamp(start_ns / 1e9, UTC))
     check_output(mcap_path, "--out")
     period = config.clock.period
@@ -72,12 +65,7 @@ def run_in_process(config: BenchConfig, mcap_path: Path, run_id: str | None = No
                         RecorderConfig(flush_interval=config.recording.flush_interval),
                         time_base=TimeBase(start_ns, period), metadata={"mode": MODE})
     frames = DirectCanFrames(recorder, run_id, CHANNEL)
-    try:
-        system, emulator = in_process_system(config, frames)
-    except ValueError as exc:
-        recorder.close()
-        mcap_path.unlink()
-        raise ConfigError("configuration", "faults", str(exc)) from None
+    system, emulator = in_process_system(config, frames)
     nodes = [j.drive.node for j in config.joints]
     telemetry = DirectTelemetry(recorder, run_id, nodes)  # the controller's, as in a run
     drives_telemetry = DirectTelemetry(recorder, run_id, ())  # the emulator's
@@ -105,7 +93,7 @@ def run_in_process(config: BenchConfig, mcap_path: Path, run_id: str | None = No
         system.close()
         drives_telemetry.publish_run_end(emulator.stats.syncs * period, "emulator",
                                          frames=frames.sent("drives"))
-        telemetry.publish_run_end(outcome.bench_time if outcome is not None else 0.0,
+        telemetry.publish_run_end(outcome.loop_time if outcome is not None else 0.0,
                                   "controller", frames=frames.sent("controller"))
         stats = recorder.close()
     return InProcessReport(run_id, mcap_path, outcome, failure, wall, pids, stats.lost)

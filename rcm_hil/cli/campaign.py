@@ -57,6 +57,8 @@ def main(args: argparse.Namespace) -> int:
     from rcm_hil.campaign.local import Interrupted, run_local
     from rcm_hil.campaign.report import campaign_table, comparison_report, results_json
     from rcm_hil.campaign.spec import load_campaign, plan_runs
+    from rcm_hil.hardware.in_process import check_in_process
+    from rcm_hil.supervisor.run import checked_trajectory
 
     if not args.file.is_file():
         raise ConfigError(str(args.file), "", "no such campaign file")
@@ -69,6 +71,10 @@ def main(args: argparse.Namespace) -> int:
             raise ConfigError("--cluster", "", "needs the Dask distributed package: pip "
                               "install 'rcm-hil[cluster]'") from None
     runs = plan_runs(load_campaign(args.file), args.file, args.duration)
+    for run in runs:  # bad input here, once, not in each worker after others have started
+        checked_trajectory(run.config)
+        if args.in_process:
+            check_in_process(run.config)
     out = _out_dir(args)
     where = f"the Dask cluster at {args.cluster}" if args.cluster else \
         f"{args.jobs} local worker process(es)"

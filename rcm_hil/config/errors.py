@@ -10,3 +10,8 @@ class ConfigError(ValueError):
         self.source = source
         self.key_path = key_path
         self.reason = reason
+
+    def __reduce__(self) -> tuple[type, tuple[str, str, str]]:
+        # by its arguments, so that it comes back from a worker process (a campaign's) as the
+        # bad input it is; as a ConfigError, whose arguments these are (a subclass's differ)
+        return ConfigError, (self.source, self.key_path, self.reason)

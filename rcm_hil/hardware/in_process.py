@@ -20,6 +20,7 @@ from drivers.transport.can_port import BusError, CycleMarker
 from drivers.transport.faults import InjectedFault
 from plant_emulator.runner import Emulator
 from rcm_hil.config.bench import BenchConfig
+from rcm_hil.config.errors import ConfigError
 from rcm_hil.hardware.cia402_system import Cia402System
 from rcm_hil.hardware.commissioning import drive_configs
 
@@ -121,21 +122,30 @@ class InProcessPort:
         """Nothing to release."""
 
 
+def check_in_process(config: BenchConfig) -> None:
+    """ConfigError unless the in-process hardware can run `config`: lockstep, the emulated
+    drives, no bus or process faults (they need a bus and processes)."""
+    if config.clock.mode != "lockstep":
+        raise ConfigError("configuration", "clock.mode", "in-process runs are lockstep runs "
+                          "(realtime needs the bench's processes)")
+    if not config.bus.emulate:
+        raise ConfigError("configuration", "bus.emulate",
+                          "false: the in-process hardware is the emulator's")
+    faults = config.faults
+    if len(faults.inject) > len(faults.drive_faults()):
+        raise ConfigError("configuration", "faults", "bus and process faults need the full "
+                          "bench (rcm-hil run); in process only drive faults apply")
+
+
 def in_process_system(config: BenchConfig,
                       tap: Tap | None = None) -> tuple[Cia402System, Emulator]:
     """The run's hardware in this process, lockstep: the configured emulated drives and plant
     (with the configuration's drive faults) behind the master `DriveNetwork` a bench run
     builds, under a `Cia402System`; ``tap`` sees every burst (`InProcessPort`).
 
-    :raises ValueError: a configuration with bus or process faults (they need a bus and
-        processes), or without emulated drives."""
-    if not config.bus.emulate:
-        raise ValueError("bus.emulate is false: the in-process hardware is the emulator's")
-    faults = config.faults
-    if len(faults.inject) > len(faults.drive_faults()):
-        raise ValueError("faults: bus and process faults need the full bench (rcm-hil run); "
-                         "in process only drive faults apply")
-    clock = config.clock
+    :raises ConfigError: what `check_in_process` refuses."""
+    check_in_process(config)
+    faults, clock = config.faults, config.clock
     port = InProcessPort(tap)
     emulator = Emulator(port.drives_port, config.emulator.drives, config.emulator.plant,
                         "lockstep", clock.period, faults.drive_faults())

@@ -81,6 +81,11 @@ class LoopOutcome:
     # Per joint, the cycles whose sample had the drive limiting its torque (statusword bit 11).
     torque_limited: tuple[int, int, int] = (0, 0, 0)
 
+    @property
+    def loop_time(self) -> float:
+        """Bench time the loop ran, s: the approach's and the tracking's."""
+        return self.bench_time + self.approach_time
+
 
 class StopSignal:
     """A latch another thread (process watcher, signal handler) sets to end the loop; the

@@ -8,3 +8,7 @@ class RecordingError(Exception):
         super().__init__(f"{path}: {reason}")
         self.path = path
         self.reason = reason
+
+    def __reduce__(self) -> tuple[type, tuple[str, str]]:
+        # by its arguments, so that it comes back whole from a worker process (a campaign's)
+        return type(self), (self.path, self.reason)

@@ -152,6 +152,16 @@ def check_approach(trajectory: Trajectory, limits: ApproachLimits) -> None:
         raise ConfigError("configuration", "approach", str(exc)) from None
 
 
+def checked_trajectory(config: BenchConfig) -> Trajectory:
+    """The configured trajectory (a CSV file is read once, here), checked against the envelope,
+    the safety limits and the approach's: bad input of any run, before anything starts."""
+    trajectory = build_trajectory(config.trajectory)
+    check_envelope(trajectory, config.duration, config.envelope,
+                   (config.safety.q_min, config.safety.q_max))
+    check_approach(trajectory, config.approach)
+    return trajectory
+
+
 def run_channel(config: BenchConfig, run_id: str) -> str:
     """The CAN channel of a run: on the virtual bus with the run's own emulator, a channel of
     the run's own (``<bus.channel>-<run id's random part>``), so that runs at the same time
@@ -439,7 +449,7 @@ def drive_loop(system: Cia402System, loop: ControlLoop, stop: StopSignal,
     else:
         system.shut_down(STOP_WAIT_S)
     # the stop's state changes, after the approach and the tracking
-    loop.record_network_log(outcome.bench_time + outcome.approach_time, system.take_log())
+    loop.record_network_log(outcome.loop_time, system.take_log())
     return outcome, failure
 
 
@@ -457,10 +467,7 @@ def run_bench(
     without ``allow_hardware``) raises before anything starts."""
     start_ns = time.time_ns()
     now = datetime.fromtimestamp(start_ns / 1e9, UTC)
-    trajectory = build_trajectory(config.trajectory)  # a CSV file is read once, here
-    check_envelope(trajectory, config.duration, config.envelope,
-                   (config.safety.q_min, config.safety.q_max))
-    check_approach(trajectory, config.approach)
+    trajectory = checked_trajectory(config)
     load = check_bus_budget(config)
     bus = config.bus
     if (problem := interface_problem(bus.interface)) is not None:
@@ -548,8 +555,7 @@ def run_bench(
         faults = injected(run.port) if config.faults.active and run.port is not None else None
         if system is not None:
             system.close()
-        run.stop_children(outcome.bench_time + outcome.approach_time
-                          if outcome is not None else 0.0, faults)
+        run.stop_children(outcome.loop_time if outcome is not None else 0.0, faults)
         for signum, handler in previous.items():
             signal.signal(signum, handler)
         bus_stats = getattr(run.port.bus, "stats", None) if run.port is not None else None

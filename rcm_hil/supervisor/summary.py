@@ -98,7 +98,7 @@ def format_summary(report: RunReport, config: BenchConfig) -> str:
     outcome = report.outcome
     if outcome is not None:
         loop_wall = outcome.wall_time
-        looped = outcome.bench_time + outcome.approach_time  # the loop's wall time ran both
+        looped = outcome.loop_time  # the loop's wall time ran both
         speed = looped / loop_wall if loop_wall > 0 else 0.0
         lines.append(
             f"  {outcome.cycles} cycles = {outcome.bench_time:.3f} s bench time in "

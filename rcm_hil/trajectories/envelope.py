@@ -42,6 +42,11 @@ class TrajectoryEnvelopeError(ValueError):
             f"at t = {time:.4f} s"
         )
 
+    def __reduce__(self) -> tuple[type, tuple[int, str, float, float, float, str]]:
+        # by its arguments, so that it comes back whole from a worker process (a campaign's)
+        return type(self), (self.joint, self.quantity, self.time, self.value, self.limit,
+                            self.unit)
+
 
 def check_envelope(trajectory: Trajectory, duration: float, limits: EnvelopeLimits,
                    position_range: tuple[Vec3, Vec3] | None = None) -> None:

@@ -83,3 +83,15 @@ def test_a_bad_campaign_file_is_one_line_naming_the_file_and_key_and_exit_2(
     assert lines[0].startswith(f"rcm-hil campaign: error: {path}"), lines[0]
     assert key in lines[0]
     assert not (tmp_path / "out").exists()  # refused before anything
+
+
+@pytest.mark.parametrize("mode", [[], ["--in-process"]])
+def test_a_trajectory_no_run_may_follow_is_one_line_and_exit_2_before_any_run(
+        tmp_path, capsys, mode):
+    path = write(tmp_path, trajectory="trajectory: {type: sinusoid, params: {amplitude: "
+                 "[0.3, 0.3, 0.015], frequency_hz: [2.0, 0.25, 0.25], offset: [0, 0, 0.1]}}")
+    assert main(["campaign", str(path), "--out", str(tmp_path / "out"), *mode]) == 2
+    lines = capsys.readouterr().err.splitlines()
+    assert lines == ["rcm-hil campaign: error: joint 5: rotary speed 3.76991 rad/s exceeds "
+                     "the limit 1.0472 rad/s at t = 0.0000 s"]
+    assert not (tmp_path / "out").exists()  # refused before anything

@@ -34,7 +34,7 @@ from drivers.codec.pdo import (
 from drivers.master.brake import brake_closed
 from drivers.master.errors import BootError, SdoError, object_name
 from drivers.master.events import LeftOperation, NetworkEvent, PowerStateChanged
-from drivers.master.homing import write_reference
+from drivers.master.homing import select_cst, write_reference
 from drivers.master.profile import DriveProfile
 from drivers.master.profile import field_doc as _doc
 from drivers.master.remap import PdoSetup, RemapMismatch, verify_pdo, write_pdo
@@ -189,7 +189,7 @@ class Cia402Drive:
         BootError naming the node and the object, what was expected and what was found."""
         cfg = self.config
         profile = cfg.profile
-        with self._naming_failures():
+        with self.naming_failures():
             device_type = sdo.read_u32(od.DEVICE_TYPE, 0)
             if device_type != profile.device_type:
                 raise BootError(
@@ -212,14 +212,7 @@ class Cia402Drive:
             for setup in self.pdo_setups():
                 write_pdo(sdo, setup)
                 verify_pdo(sdo, setup)
-            sdo.write_i8(od.MODES_OF_OPERATION, 0, od.MODE_CST)
-            # Read back: a drive that keeps another mode takes the torques for something else.
-            mode = sdo.read_i8(od.MODES_OF_OPERATION_DISPLAY, 0)
-            if mode != od.MODE_CST:
-                raise BootError(
-                    self.node, f"mode {mode}, expected {od.MODE_CST} (cyclic synchronous torque)",
-                    object_name(od.MODES_OF_OPERATION_DISPLAY, 0),
-                )
+            select_cst(sdo, self.node)
             sdo.write_u16(od.MAX_TORQUE, 0, cfg.max_torque_permille)
             limit = sdo.read_u16(od.MAX_TORQUE, 0)
             if limit != cfg.max_torque_permille:
@@ -251,11 +244,12 @@ class Cia402Drive:
 
     def read_statusword(self, sdo: SdoClient, now: float) -> list[NetworkEvent]:
         """Seed the power state from 0x6041 over SDO (the event-driven TPDO2 may be quiet)."""
-        with self._naming_failures():
+        with self.naming_failures():
             return self.on_statusword(sdo.read_u16(od.STATUSWORD, 0), now)
 
     @contextmanager
-    def _naming_failures(self) -> Iterator[None]:
+    def naming_failures(self) -> Iterator[None]:
+        """SDO failures and PDO mapping mismatches as a BootError naming this drive."""
         try:
             yield
         except SdoError as error:

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Literal
 
 from drivers.cia402 import objects as od
 from drivers.cia402.states import Statusword
-from drivers.master.errors import BootError, SdoError, object_name
+from drivers.master.errors import BootError, object_name
 from drivers.master.sdo_client import SdoClient
 
 if TYPE_CHECKING:  # the network imports this module
@@ -43,10 +43,21 @@ class HomingParams:
         return self.method != "absolute"
 
 
+def select_cst(sdo: SdoClient, node: int) -> None:
+    """0x6060 = 10 (cyclic synchronous torque), read back from 0x6061: a drive that keeps
+    another mode takes the torques for something else. Written at boot and again after homing;
+    BootError names the node, what was expected and what was found."""
+    sdo.write_i8(od.MODES_OF_OPERATION, 0, od.MODE_CST)
+    mode = sdo.read_i8(od.MODES_OF_OPERATION_DISPLAY, 0)
+    if mode != od.MODE_CST:
+        raise BootError(node, f"mode {mode}, expected {od.MODE_CST} (cyclic synchronous torque)",
+                        object_name(od.MODES_OF_OPERATION_DISPLAY, 0))
+
+
 def write_reference(sdo: SdoClient, params: HomingParams) -> None:
     """The boot's SDO part: 0x607C, and for homing mode 0x6098 and 0x6060 = 6."""
     sdo.write_i32(od.HOME_OFFSET, 0, params.offset_counts)
-    if params.method != "absolute":
+    if params.homing_mode:
         sdo.write_i8(od.HOMING_METHOD, 0, params.method)
         sdo.write_i8(od.MODES_OF_OPERATION, 0, od.MODE_HOMING)
 
@@ -75,7 +86,7 @@ def home_all(network: "DriveNetwork", wait: float) -> None:
         for _ in range(max(1, round(wait / network.period))):
             if all(_outcome(d) is not None for d in homing):
                 break
-            network.idle(1, wait)
+            network.idle(1)
         for drive in homing:
             outcome = _outcome(drive)
             if outcome is not True:
@@ -92,14 +103,5 @@ def home_all(network: "DriveNetwork", wait: float) -> None:
             drive.homing_start = False
     network.disable_all(wait)
     for drive in homing:
-        try:
-            sdo = network.sdo(drive)
-            sdo.write_i8(od.MODES_OF_OPERATION, 0, od.MODE_CST)
-            mode = sdo.read_i8(od.MODES_OF_OPERATION_DISPLAY, 0)
-        except SdoError as error:
-            raise BootError(drive.node, error.reason,
-                            object_name(error.index, error.subindex)) from error
-        if mode != od.MODE_CST:  # read back, as the boot does before homing
-            raise BootError(drive.node, f"mode {mode} after homing, expected {od.MODE_CST} "
-                            "(cyclic synchronous torque)",
-                            object_name(od.MODES_OF_OPERATION_DISPLAY, 0))
+        with drive.naming_failures():
+            select_cst(network.sdo(drive), drive.node)

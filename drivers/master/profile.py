@@ -93,10 +93,6 @@ class PdoMapping:
         """The PDO `name` (rpdo1 …) as codec entries."""
         return tuple(m.entry for m in getattr(self, name))
 
-    def all_objects(self) -> tuple[tuple[str, MappedObject], ...]:
-        """(PDO name, mapped object) of every PDO, RPDOs first."""
-        return tuple((name, m) for name in PDO_ROLES for m in getattr(self, name))
-
 
 @dataclass(frozen=True, slots=True)
 class Units:

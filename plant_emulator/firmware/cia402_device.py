@@ -304,8 +304,7 @@ class Cia402Device:
             if (not at_once and state not in _TORQUE_STATES and self.state in _TORQUE_STATES
                     and self.brake.engaging(now)):
                 if self._pending is None and self.state is PowerState.OPERATION_ENABLED:
-                    self._ramp_from = self.torque_permille  # kept until the brake holds
-                    self._ramp_start = self.brake.closes_at(now)
+                    self._start_ramp()  # the torque held now is kept until the brake holds
                 self._pending = state
                 self._publish()
                 return

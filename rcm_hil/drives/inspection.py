@@ -184,10 +184,11 @@ def error_meaning(code: Value | None) -> str | None:
 
 
 def _error_field(bus: DriveBus, node: int) -> Reading:
-    count = read(bus, node, 0x1003, 0, "u8")
+    count = read(bus, node, od.PREDEFINED_ERROR_FIELD, 0, "u8")
     if count.error is not None or not isinstance(count.value, int):
         return count
-    entries = [read(bus, node, 0x1003, sub, "u32") for sub in range(1, count.value + 1)]
+    entries = [read(bus, node, od.PREDEFINED_ERROR_FIELD, sub, "u32")
+               for sub in range(1, count.value + 1)]
     failed = next((e for e in entries if e.error is not None), None)
     return failed or Reading(tuple(e.value for e in entries))
 

@@ -24,12 +24,12 @@ _BY_CODE = {datatypes.UNSIGNED8: "u8", datatypes.INTEGER8: "i8", datatypes.UNSIG
             datatypes.VISIBLE_STRING: "str"}
 # Objects the commands read themselves (CiA 301/402), beyond what the profile's master uses.
 STANDARD_TYPES = {
-    (od.ERROR_REGISTER, 0): "u8", (0x1003, 0): "u8", (od.DEVICE_NAME, 0): "str",
+    (od.ERROR_REGISTER, 0): "u8", (od.PREDEFINED_ERROR_FIELD, 0): "u8", (od.DEVICE_NAME, 0): "str",
     (0x1009, 0): "str", (0x100A, 0): "str", (od.ERROR_CODE, 0): "u16",
     (od.CONTROLWORD, 0): "u16", (od.SUPPORTED_DRIVE_MODES, 0): "u32",
     (od.QUICK_STOP_OPTION, 0): "i16", (od.FAULT_REACTION_OPTION, 0): "i16",
     (od.TORQUE_OFFSET, 0): "i16", (od.TARGET_POSITION, 0): "i32",
-    **{(0x1003, sub): "u32" for sub in range(1, 255)},
+    **{(od.PREDEFINED_ERROR_FIELD, sub): "u32" for sub in range(1, 255)},
 }
 _ADDRESS = re.compile(r"^(?:0x)?([0-9a-fA-F]{1,4})(?:(?::|sub)(?:0x)?([0-9a-fA-F]{1,2}))?$")
 

@@ -105,6 +105,10 @@ def needs_of(profile: DriveProfile) -> list[Need]:
         Need(od.PRODUCER_HEARTBEAT, 0, _U16, "producer heartbeat time", write=True),
         Need(od.CONSUMER_HEARTBEAT, 1, _U32, "consumer heartbeat time", write=True),
         Need(od.ABORT_CONNECTION_OPTION, 0, _I16, "abort connection option code", write=True),
+        # the reference (drivers.master.homing.write_reference)
+        Need(od.HOME_OFFSET, 0, _I32, "home offset", write=True),
+        *((Need(od.HOMING_METHOD, 0, _I8, "homing method", write=True),)
+          if profile.homing.homing_mode else ()),
         Need(od.STATUSWORD, 0, _U16, "statusword"),
     ]
 

@@ -21,8 +21,6 @@ class DriveBus:
 
     def __init__(self, interface: str, channel: str, *, sdo_timeout: float = 0.5,
                  **kwargs: object) -> None:
-        self.interface = interface
-        self.channel = channel
         self.port: CanPort = open_port(interface, channel, **kwargs)
         self.nmt = NmtMaster(self.port)
         self.sdo_timeout = sdo_timeout

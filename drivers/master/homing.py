@@ -8,10 +8,10 @@ the drives are enabled, controlword bit 4 starts homing, the statusword reports 
 written back, before the bench enables them for tracking.
 """
 
-from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING
 
 from drivers.cia402 import objects as od
+from drivers.cia402.drive_options import HomingParams
 from drivers.cia402.states import Statusword
 from drivers.master.errors import BootError, object_name
 from drivers.master.sdo_client import SdoClient
@@ -19,28 +19,6 @@ from drivers.master.sdo_client import SdoClient
 if TYPE_CHECKING:  # the network imports this module
     from drivers.master.drive import Cia402Drive
     from drivers.master.network import DriveNetwork
-
-
-@dataclass(frozen=True, slots=True)
-class HomingParams:
-    """How a drive's position is referenced (a drive profile's `homing` section)."""
-
-    method: int | Literal["absolute"] = field(
-        default="absolute",
-        metadata={"doc": "`absolute`: an absolute encoder, referenced by the home offset alone; "
-                  "a number: the CiA 402 homing method 0x6098 (37: on the current position)",
-                  "min": -128, "max": 127},
-    )
-    offset_counts: int = field(
-        default=0,
-        metadata={"doc": "home offset 0x607C: the position the drive reports at home, "
-                  "increments", "min": -0x80000000, "max": 0x7FFFFFFF},
-    )
-
-    @property
-    def homing_mode(self) -> bool:
-        """Whether the drive is referenced in homing mode (a method number)."""
-        return self.method != "absolute"
 
 
 def select_cst(sdo: SdoClient, node: int) -> None:

@@ -11,9 +11,8 @@ handles the holding brake `brake` describes (drivers.master.brake). The values a
 from dataclasses import dataclass, field
 
 from drivers.cia402 import objects as od
+from drivers.cia402.drive_options import BrakeParams, HomingParams
 from drivers.codec.pdo import PdoEntry
-from drivers.master.brake import BrakeParams
-from drivers.master.homing import HomingParams
 
 _BITS = (8, 16, 32)
 

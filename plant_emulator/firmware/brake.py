@@ -7,7 +7,7 @@ The drive reports the brake as closed (statusword bit 14, manufacturer specific)
 it closed: from the end of the engage delay to the end of the release delay.
 """
 
-from plant_emulator.firmware.params import BrakeParams
+from drivers.cia402.drive_options import BrakeParams
 
 
 class HoldingBrake:

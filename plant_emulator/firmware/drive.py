@@ -78,7 +78,7 @@ class EmulatedDrive:
         self.following = FollowingErrorCheck(self.od)
         self.thermal = ThermalModel(params.thermal_time_constant_s, params.thermal_limit)
         self._last_sync: float | None = None
-        self._absolute = params.homing.method == "absolute"
+        self._absolute = not params.homing.homing_mode
         self._homed_shift: int | None = None  # counts added to the encoder's by homing
         self._sdo_cob_id = self.sdo.request_cob_id
         # rad/s → drive velocity units, N·m → ‰ and back, computed once.

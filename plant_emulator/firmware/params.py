@@ -7,7 +7,8 @@ the rated torques of docs/rcm_model.md.
 """
 
 from dataclasses import dataclass, field
-from typing import Literal
+
+from drivers.cia402.drive_options import BrakeParams, HomingParams
 
 
 def _doc(text: str, **limits: float) -> dict[str, object]:
@@ -34,44 +35,6 @@ class Identity:
     )
     serial: int = field(
         default=0, metadata=_doc("0x1018:4 serial number, 1", min=0, max=0xFFFFFFFF)
-    )
-
-
-@dataclass(frozen=True, slots=True)
-class BrakeParams:
-    """The motor's spring-applied holding brake as the drive handles it (EPOS4-like): released
-    on entering operation enabled, engaged on leaving it, with the brake's own delays. Field
-    names those of a drive profile's `brake` section."""
-
-    release_delay_ms: int = field(
-        default=0,
-        metadata=_doc("time the brake takes to open after enable; the drive applies torque "
-                      "only after it, ms", min=0, max=10_000),
-    )
-    engage_delay_ms: int = field(
-        default=20,
-        metadata=_doc("time the brake takes to close on leaving operation enabled; the drive "
-                      "keeps its torque until then and removes power after it, ms",
-                      min=0, max=10_000),
-    )
-
-
-@dataclass(frozen=True, slots=True)
-class HomingParams:
-    """How the drive's position is referenced. Field names those of a drive profile's
-    `homing` section."""
-
-    method: int | Literal["absolute"] = field(
-        default="absolute",
-        metadata=_doc("`absolute`: an absolute encoder, position actual = raw + home offset "
-                      "0x607C at all times; a number: an incremental encoder referenced by "
-                      "CiA 402 homing mode, the default of 0x6098 (37: on the current "
-                      "position)", min=-128, max=127),
-    )
-    offset_counts: int = field(
-        default=0,
-        metadata=_doc("default of 0x607C home offset, increments",
-                      min=-0x80000000, max=0x7FFFFFFF),
     )
 
 

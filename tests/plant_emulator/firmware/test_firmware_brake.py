@@ -11,10 +11,10 @@ from firmware_helpers import (
     write_u16,
 )
 
+from drivers.cia402.drive_options import BrakeParams
 from drivers.cia402.states import PowerState, decode_statusword
 from drivers.codec import sdo
 from drivers.codec.frame import Frame
-from plant_emulator.firmware.params import BrakeParams
 
 RELEASE, ENGAGE = 0.030, 0.020  # s
 BRAKE_CLOSED = 0x4000  # statusword bit 14

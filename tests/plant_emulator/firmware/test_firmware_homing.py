@@ -3,11 +3,11 @@ the encoder reports changes, never the plant."""
 
 from firmware_helpers import booted_drive, nmt, sdo_response, statusword
 
+from drivers.cia402.drive_options import HomingParams
 from drivers.codec import sdo
 from drivers.codec.frame import Frame
 from drivers.codec.nmt import NmtCommand
 from plant_emulator.firmware.drive import AxisSensors
-from plant_emulator.firmware.params import HomingParams
 
 
 def _sample(counts: int) -> AxisSensors:

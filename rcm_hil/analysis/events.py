@@ -9,14 +9,11 @@ import numpy as np
 
 from rcm_hil.analysis.metric_table import Metric
 from rcm_hil.recording.loader import RunData, TopicArrays
-from rcm_hil.recording.topics import FAULTS_METADATA
-from rcm_hil.telemetry.messages import LOG_LEVELS
+from rcm_hil.recording.topics import EVENTS_TOPIC, FAULTS_METADATA
+from rcm_hil.telemetry.messages import LOG_LEVELS, PROTECTIVE_STOP
 
-EVENTS_TOPIC = "/events"
 _DRIVE_STATUS = re.compile(r"/drives/(\d+)/status")
 _LEVEL_NAMES = {number: name for name, number in LOG_LEVELS.items()}
-#: The name of the control loop's event when it stops the drives (rcm_hil.loop.control_loop).
-PROTECTIVE_STOP = "protective stop"
 
 
 @dataclass(frozen=True, slots=True)

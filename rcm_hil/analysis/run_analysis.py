@@ -19,20 +19,14 @@ from rcm_hil.analysis.metric_table import (
     per_joint,
 )
 from rcm_hil.analysis.metrics import max_abs, rms, tracking_metrics
-from rcm_hil.analysis.series import (
-    CONTROLLER_TOPIC,
-    ControlSeries,
-    control_period,
-    control_series,
-    truth_at,
-)
+from rcm_hil.analysis.series import ControlSeries, control_period, control_series, truth_at
 from rcm_hil.analysis.timing import timing_metrics
 from rcm_hil.analysis.tip import tip_error_mm, tip_metrics
 from rcm_hil.controllers.fsmcc import COMPENSATED_JOINTS
 from rcm_hil.model.params import ModelParams
 from rcm_hil.recording.errors import RecordingError
 from rcm_hil.recording.loader import RunData
-from rcm_hil.recording.topics import CAN_TOPIC, RUN_METADATA
+from rcm_hil.recording.topics import CAN_TOPIC, CONTROLLER_TOPIC, RUN_METADATA
 
 
 @dataclass(frozen=True, slots=True)

@@ -7,10 +7,8 @@ import numpy as np
 
 from rcm_hil.recording.errors import RecordingError
 from rcm_hil.recording.loader import RunData, TopicArrays
-from rcm_hil.recording.topics import RECORDER_METADATA
+from rcm_hil.recording.topics import CONTROLLER_TOPIC, RECORDER_METADATA, TRUTH_TOPIC
 
-CONTROLLER_TOPIC = "/controller/state"
-TRUTH_TOPIC = "/plant/truth"
 _VECTORS = ("q", "q_ref", "dq", "dq_ref", "tau")
 
 

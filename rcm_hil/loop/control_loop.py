@@ -36,7 +36,14 @@ from rcm_hil.loop.safety import (
     stop_cause_of,
 )
 from rcm_hil.loop.stats import CycleStats, CycleSummary
-from rcm_hil.telemetry.messages import ControllerState, DriveStatus, Emcy, Event, fault_injected
+from rcm_hil.telemetry.messages import (
+    PROTECTIVE_STOP,
+    ControllerState,
+    DriveStatus,
+    Emcy,
+    Event,
+    fault_injected,
+)
 from rcm_hil.telemetry.publisher import TelemetryPublisher
 from rcm_hil.trajectories.approach import (
     Approach,
@@ -234,7 +241,7 @@ class ControlLoop:
         if isinstance(plan, StopCause):
             cause, plan = plan, None
             stopped_at = max(system.cycles - 1, 0) * period
-            self._event(stopped_at, "error", "protective stop", str(cause))
+            self._event(stopped_at, "error", PROTECTIVE_STOP, str(cause))
         approach_cycles = plan.cycles if plan is not None else 0
         approach_speed = [0.0, 0.0, 0.0]
         k = -approach_cycles
@@ -314,7 +321,7 @@ class ControlLoop:
             k += 1
             cause = cause or stop.cause
             if cause is not None:
-                self._event(t, "error", "protective stop", str(cause))
+                self._event(t, "error", PROTECTIVE_STOP, str(cause))
                 stopped_at = t
                 break
             tau = command

@@ -6,6 +6,9 @@ from typing import Literal
 from rcm_hil.recording.schemas import CAN_FRAME, CONTROLLER_STATE, DRIVE_STATUS, LOG, PLANT_TRUTH
 
 CAN_TOPIC = "/can/frames"
+CONTROLLER_TOPIC = "/controller/state"
+TRUTH_TOPIC = "/plant/truth"
+EVENTS_TOPIC = "/events"
 
 
 def can_stream(channel: str, sender: int) -> str:
@@ -55,9 +58,9 @@ class Route:
 
 
 _FIXED: dict[str, Route] = {
-    "controller/state": Route("json", "/controller/state", CONTROLLER_STATE["title"]),
-    "plant/truth": Route("json", "/plant/truth", PLANT_TRUTH["title"]),
-    "events": Route("json", "/events", LOG["title"]),
+    "controller/state": Route("json", CONTROLLER_TOPIC, CONTROLLER_STATE["title"]),
+    "plant/truth": Route("json", TRUTH_TOPIC, PLANT_TRUTH["title"]),
+    "events": Route("json", EVENTS_TOPIC, LOG["title"]),
     "run/metadata": Route("metadata", "/run/metadata", None),
     "stop": Route("ignore", "", None),  # the run records the stop it causes in /events
 }

@@ -22,7 +22,7 @@ from rcm_hil.loop.safety import StopCause
 from rcm_hil.telemetry import keys
 from rcm_hil.telemetry.liveliness import SUPERVISOR_ROLE
 
-ROUTER_SOCKET = "zenoh.sock"  # in the run's directory
+ROUTER_SOCKET = "zenoh.sock"  # in the run's directory: the run's router listens there
 _DETAIL_MAX = 200  # characters of a put's payload kept in the cause
 QUERY_TIMEOUT_S = 2.0  # a liveliness query on a local socket answers in milliseconds
 RESEND_S = 0.25  # the stop is put again until the run is gone: a put is not acknowledged

@@ -55,7 +55,7 @@ from rcm_hil.recording.output import check_output
 from rcm_hil.recording.reader import read_metadata
 from rcm_hil.recording.topics import FAULTS_METADATA, LOSS_METADATA, LOST_METADATA, frames_sent
 from rcm_hil.supervisor.bus_budget import check_bus_budget
-from rcm_hil.supervisor.operator_stop import listen_for_stop
+from rcm_hil.supervisor.operator_stop import ROUTER_SOCKET, listen_for_stop
 from rcm_hil.supervisor.process_faults import ProcessFaults
 from rcm_hil.supervisor.processes import Child, spawn_rcm_hil
 from rcm_hil.telemetry.liveliness import SUPERVISOR_ROLE, declare_alive, wait_alive, watch_alive
@@ -238,7 +238,7 @@ class _Run:
         self.channel = run_channel(config, run_id)
         self.master_lock: MasterLock | None = None
         self.run_dir = socket_dir() / run_id
-        self.endpoint = f"unixsock-stream/{self.run_dir / 'zenoh.sock'}"
+        self.endpoint = f"unixsock-stream/{self.run_dir / ROUTER_SOCKET}"
         self.children: dict[str, Child] = {}
         self.stop = StopSignal()
         self.session = None

@@ -88,6 +88,11 @@ class Event:
             raise ValueError(f"event level {self.level!r}: one of {tuple(LOG_LEVELS)}")
 
 
+PROTECTIVE_STOP = "protective stop"
+"""The name of the ``/events`` record with which the control loop latches a protective stop
+(the analysis times the reaction by it)."""
+
+
 def fault_injected(what: str, t: float) -> Event:
     """The ``/events`` record of an injected fault as it fires: what and where, at bench time
     ``t`` (s)."""

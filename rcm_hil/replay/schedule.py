@@ -26,16 +26,19 @@ from dataclasses import dataclass
 import orjson
 
 from drivers.transport.burst_codec import FLAG_ERROR, FLAG_EXTENDED, FLAG_REMOTE
-from rcm_hil.recording.topics import CAN_TOPIC, can_stream
+from rcm_hil.recording.topics import (
+    CAN_TOPIC,
+    CONTROLLER_TOPIC,
+    EVENTS_TOPIC,
+    TRUTH_TOPIC,
+    can_stream,
+)
 from rcm_hil.replay.source import Recorded
-from rcm_hil.telemetry.publisher import BATCH_INTERVAL, SAMPLE_END
+from rcm_hil.telemetry.publisher import BATCH_INTERVAL, SAMPLE_END, batch_deadline
 
 _NS_PER_S = 1_000_000_000
 #: The topics the publisher batches (one producer each, every cycle).
-BATCHED_TOPICS = frozenset(("/controller/state", "/plant/truth"))
-_EVENTS = "/events"
-# As the publisher's: bench times are multiples of the period computed in floating point.
-_SPAN_TOLERANCE = 1e-9  # s
+BATCHED_TOPICS = frozenset((CONTROLLER_TOPIC, TRUTH_TOPIC))
 
 FrameRecord = tuple[int, int, int, bytes]  # arbitration id, flags, dlc, data (8 bytes)
 
@@ -143,7 +146,7 @@ class _Batch:
     def add(self, t: float, data: bytes, interval: float, next_seq: int | None) -> bool:
         """Append a sample at bench time ``t`` (s); whether the batch is now due."""
         if not self.samples:
-            self.deadline = t + interval - _SPAN_TOLERANCE
+            self.deadline = batch_deadline(t, interval)
         self.samples.append(data)
         if next_seq is not None:
             self.next_seq = max(self.next_seq or 0, next_seq)
@@ -204,7 +207,7 @@ def build_schedule(messages: Iterable[Recorded], start_ns: int, *, period: float
             if batch.add(t, message.data, batch_interval, next_seq):
                 sends.append(Put(due, topic, batch.take(), batch.next_seq))
             continue
-        payload = live_event(message.data) if topic == _EVENTS else message.data
+        payload = live_event(message.data) if topic == EVENTS_TOPIC else message.data
         sends.append(Put(due, topic, payload, next_seq))
     close_burst()
     # what is pending goes out at the end, as the publisher flushes before its end of run

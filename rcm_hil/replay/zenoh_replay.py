@@ -32,7 +32,7 @@ from rcm_hil.telemetry.liveliness import (
     SUPERVISOR_ROLE,
     declare_alive,
 )
-from rcm_hil.telemetry.publisher import SENT_AT
+from rcm_hil.telemetry.publisher import SENT_AT, wait_matched
 
 #: s a recorder has to write its file and leave after the controller's end-of-run record.
 RECORDER_FINISH_S = 10.0
@@ -110,14 +110,11 @@ class ZenohReplay:
         :raises ReplayError: some still have none after ``timeout`` s.
         """
         publishers = list(self._publishers.values()) or [self._metadata]
-        deadline = time.monotonic() + timeout
-        while (missing := [str(p.key_expr) for p in publishers
-                           if not p.matching_status.matching]):
-            if time.monotonic() > deadline:
-                raise ReplayError(f"nobody subscribed to {', '.join(missing)} within "
-                                  f"{timeout:g} s (start `rcm-hil record --run-id "
-                                  f"{self.run_id}` or a live tool on the endpoint first)")
-            time.sleep(0.005)
+        missing = wait_matched({str(p.key_expr): p for p in publishers}, timeout)
+        if missing:
+            raise ReplayError(f"nobody subscribed to {', '.join(missing)} within {timeout:g} s "
+                              f"(start `rcm-hil record --run-id {self.run_id}` or a live tool "
+                              f"on the endpoint first)")
 
     def publish_metadata(self) -> None:
         """The run's metadata as its supervisor published it (its UTC start among it)."""

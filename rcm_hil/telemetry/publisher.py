@@ -47,6 +47,22 @@ SENT_AT = struct.Struct("<q")
 # that spans exactly the interval could be judged a rounding error short of it.
 _SPAN_TOLERANCE = 1e-9  # s
 
+
+def wait_matched(publishers: Mapping[str, zenoh.Publisher], timeout: float) -> list[str]:
+    """Wait until each of ``publishers`` (name → publisher) has a subscriber that Zenoh routes
+    to; the names of those still without one after ``timeout`` s (a hang check)."""
+    deadline = time.monotonic() + timeout
+    while (missing := [name for name, p in publishers.items()
+                       if not p.matching_status.matching]) and time.monotonic() < deadline:
+        time.sleep(0.005)
+    return missing
+
+
+def batch_deadline(t: float, interval: float) -> float:
+    """The bench time (s) at which a batch whose first sample is at ``t`` (s) goes out, for a
+    batch spanning ``interval`` (s): what a replay of a recording must follow too."""
+    return t + interval - _SPAN_TOLERANCE
+
 Encode = Callable[[int, float, object], bytes]
 
 #: s a telemetry put waits for a full link in a lockstep run before it drops. A starved
@@ -93,9 +109,8 @@ class _Topic:
         self._publisher.undeclare()
 
     @property
-    def matched(self) -> bool:
-        """Whether a subscriber of the topic is known to Zenoh's routing."""
-        return self._publisher.matching_status.matching
+    def publisher(self) -> zenoh.Publisher:
+        return self._publisher
 
 
 class _BatchedTopic(_Topic):
@@ -125,7 +140,7 @@ class _BatchedTopic(_Topic):
             self.sent = seq + 1
             pending = self._pending
             if not pending:
-                self._deadline = t + self._interval - _SPAN_TOLERANCE
+                self._deadline = batch_deadline(t, self._interval)
             pending.append((seq, t, value))
             if t >= self._deadline:
                 self._send()
@@ -192,11 +207,7 @@ class TelemetryPublisher:
         routes to: a live token says a process is there, this says its subscription arrived,
         so that nothing published next is lost to start-up. The topics still without one
         after ``timeout`` s (a hang check)."""
-        deadline = time.monotonic() + timeout
-        while (missing := [t.topic for t in self._topics if not t.matched]) and \
-                time.monotonic() < deadline:
-            time.sleep(0.005)
-        return missing
+        return wait_matched({t.topic: t.publisher for t in self._topics}, timeout)
 
     def publish_controller_state(self, t: float, state: ControllerState) -> int:
         return self._controller_state.add(t, state)

@@ -102,50 +102,80 @@ def ms(d: Distribution) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--duration", type=float, default=60.0,
-                        help="bench s of the realtime run and its lockstep reference")
-    parser.add_argument("--lockstep-duration", type=float, default=10.0,
-                        help="bench s of each of the three lockstep speed runs")
-    parser.add_argument("--bare-duration", type=float, default=10.0,
-                        help="s of each bare sleep-until-deadline phase (>= 10 for the record)")
+    parser.add_argument(
+        "--duration",
+        type=float,
+        default=60.0,
+        help="bench s of the realtime run and its lockstep reference",
+    )
+    parser.add_argument(
+        "--lockstep-duration",
+        type=float,
+        default=10.0,
+        help="bench s of each of the three lockstep speed runs",
+    )
+    parser.add_argument(
+        "--bare-duration",
+        type=float,
+        default=10.0,
+        help="s of each bare sleep-until-deadline phase (>= 10 for the record)",
+    )
     args = parser.parse_args()
     verdicts = Verdicts()
     with tempfile.TemporaryDirectory(prefix="rcm-bench-") as folder:
         out = Path(folder)
 
         lockstep_config = bench_config("lockstep", args.lockstep_duration)
-        lockstep = [bench_run(lockstep_config, out / f"lockstep{i}.mcap",
-                              f"lockstep run {i + 1}/{LOCKSTEP_RUNS}, {args.lockstep_duration:g} s")
-                    for i in range(LOCKSTEP_RUNS)]
+        lockstep = [
+            bench_run(
+                lockstep_config,
+                out / f"lockstep{i}.mcap",
+                f"lockstep run {i + 1}/{LOCKSTEP_RUNS}, {args.lockstep_duration:g} s",
+            )
+            for i in range(LOCKSTEP_RUNS)
+        ]
         for i, report in enumerate(lockstep):
-            print(f"  run {i + 1}: {report.outcome.bench_time:.1f} s bench in "
-                  f"{report.outcome.wall_time:.2f} s loop wall = {loop_speed(report.outcome):.2f}x"
-                  f" (whole run with start-up {report.wall_time:.2f} s)")
+            print(
+                f"  run {i + 1}: {report.outcome.bench_time:.1f} s bench in "
+                f"{report.outcome.wall_time:.2f} s loop wall = {loop_speed(report.outcome):.2f}x"
+                f" (whole run with start-up {report.wall_time:.2f} s)"
+            )
 
         realtime_config = bench_config("realtime", args.duration)
         period = realtime_config.clock.period
         print(f"bare loop before, {args.bare_duration:g} s ...", flush=True)
         bare_before = bare_loop_period_errors(period, args.bare_duration)
-        realtime = bench_run(realtime_config, out / "realtime.mcap",
-                             f"realtime run, {args.duration:g} s")
+        realtime = bench_run(
+            realtime_config, out / "realtime.mcap", f"realtime run, {args.duration:g} s"
+        )
         print(f"bare loop after, {args.bare_duration:g} s ...", flush=True)
         bare_after = bare_loop_period_errors(period, args.bare_duration)
         if args.duration == args.lockstep_duration:
             reference = lockstep[0]  # lockstep is deterministic: any of the three
         else:
-            reference = bench_run(bench_config("lockstep", args.duration),
-                                  out / "reference.mcap",
-                                  f"lockstep reference, {args.duration:g} s")
+            reference = bench_run(
+                bench_config("lockstep", args.duration),
+                out / "reference.mcap",
+                f"lockstep reference, {args.duration:g} s",
+            )
 
     runs = [*lockstep, realtime] + ([] if reference is lockstep[0] else [reference])
     print()
     print(f"  {'figure':<46}{'value':>12}   {'target':<16}verdict")
     completed = sum(r.failure is None for r in runs)
-    verdicts.check("runs that completed (no stop, no failure)", f"{completed}/{len(runs)}",
-                   completed == len(runs), "all")
+    verdicts.check(
+        "runs that completed (no stop, no failure)",
+        f"{completed}/{len(runs)}",
+        completed == len(runs),
+        "all",
+    )
     speed = statistics.median(loop_speed(r.outcome) for r in lockstep)
-    verdicts.check(f"lockstep speed factor, median of {LOCKSTEP_RUNS}", f"{speed:.2f}x",
-                   speed >= 4.0, ">= 4 (goal 8)")
+    verdicts.check(
+        f"lockstep speed factor, median of {LOCKSTEP_RUNS}",
+        f"{speed:.2f}x",
+        speed >= 4.0,
+        ">= 4 (goal 8)",
+    )
 
     rt, timing = realtime.outcome, realtime.outcome.timing
     print(f"  realtime run: {rt.cycles} of {round(args.duration / period)} cycles")
@@ -156,37 +186,49 @@ def main() -> None:
     verdicts.check("late cycles", f"{late:.2f} %", late <= 1.0, "<= 1 %")
     samples = cycles * len(realtime_config.joints)
     missing = 100.0 * timing.missing_samples / samples
-    verdicts.check(f"TPDO samples late or missing ({timing.late_samples} came late)",
-                   f"{missing:.2f} %", missing <= 0.5, "<= 0.5 %")
+    verdicts.check(
+        f"TPDO samples late or missing ({timing.late_samples} came late)",
+        f"{missing:.2f} %",
+        missing <= 0.5,
+        "<= 0.5 %",
+    )
     print(f"  SYNC period error, bench      : {ms(timing.period_error)}")
     print(f"  SYNC period error, bare before: {ms(bare_before)}")
     print(f"  SYNC period error, bare after : {ms(bare_after)}")
     bare_p99 = max(bare_before.p99, bare_after.p99)
     jitter = timing.period_error.p99 / max(bare_p99, 1e-9)
-    verdicts.check("SYNC period error p99 / bare p99 (larger bare)", f"{jitter:.2f}",
-                   jitter <= 1.5, "<= 1.5")
+    verdicts.check(
+        "SYNC period error p99 / bare p99 (larger bare)", f"{jitter:.2f}", jitter <= 1.5, "<= 1.5"
+    )
     for j in TRACKED_JOINTS:
         rms_rt, rms_ls = rt.errors[j].rms, reference.outcome.errors[j].rms
         name = realtime_config.joints[j].name
         print(f"  {name} RMS error: realtime {rms_rt:.3e} rad, lockstep {rms_ls:.3e} rad")
         rms_ratio = rms_rt / max(rms_ls, 1e-12)
-        verdicts.check(f"{name} RMS error realtime / lockstep", f"{rms_ratio:.2f}",
-                       rms_ratio <= 1.5, "<= 1.5")
+        verdicts.check(
+            f"{name} RMS error realtime / lockstep", f"{rms_ratio:.2f}", rms_ratio <= 1.5, "<= 1.5"
+        )
 
     cpu = realtime.cpu_seconds
     per_cycle = {role: cpu[role] / cycles * 1e6 for role in ROLES}
     for role, us in per_cycle.items():
         print(f"  CPU per cycle, {role:<10}: {us:8.1f} µs  ({cpu[role]:.2f} s over the run)")
     cores = sum(per_cycle.values()) * 1e-6 / period
-    verdicts.check("CPU of all processes, cores at the run's period", f"{cores:.2f}",
-                   cores <= 1.0, "<= 1 core")
+    verdicts.check(
+        "CPU of all processes, cores at the run's period", f"{cores:.2f}", cores <= 1.0, "<= 1 core"
+    )
     recorder_cores = cpu["recorder"] / realtime.wall_time
-    verdicts.check("recorder CPU / run wall time", f"{recorder_cores:.2f}",
-                   recorder_cores <= 0.25, "<= 0.25 core")
+    verdicts.check(
+        "recorder CPU / run wall time",
+        f"{recorder_cores:.2f}",
+        recorder_cores <= 0.25,
+        "<= 0.25 core",
+    )
 
     lost = [r.recording.get("lost", "no summary") for r in runs]
-    verdicts.check("recorder lost messages, every run", ",".join(lost),
-                   all(n == "0" for n in lost), "0")
+    verdicts.check(
+        "recorder lost messages, every run", ",".join(lost), all(n == "0" for n in lost), "0"
+    )
     print(f"\n{verdicts.passed} of {verdicts.total} targets met")
 
 

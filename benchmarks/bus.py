@@ -75,6 +75,7 @@ PHASES = {
 
 # -- children ---------------------------------------------------------------------------------
 
+
 def pong(fd: int) -> None:
     """Child of (a): echo every datagram until the parent closes its end."""
     with socket.socket(fileno=fd) as sock:
@@ -92,8 +93,7 @@ def open_bus(phase: str, directory: Path) -> can.BusABC:
     # The directory is the channel: one per phase, so that (b)'s and (c)'s frames never meet.
     channel = f"phase-{phase}"
     spin = {"spin": 0.0} if phase == "e" else {}
-    return can.Bus(interface=INTERFACE, channel=channel, directory=str(directory / channel),
-                   **spin)
+    return can.Bus(interface=INTERFACE, channel=channel, directory=str(directory / channel), **spin)
 
 
 def respond(phase: str, directory: Path) -> None:
@@ -121,6 +121,7 @@ def respond(phase: str, directory: Path) -> None:
 
 # -- this process's side ----------------------------------------------------------------------
 
+
 def stop_child(child: subprocess.Popen) -> None:
     if child.poll() is None:
         child.terminate()
@@ -135,8 +136,9 @@ def start_baseline(stack: contextlib.ExitStack) -> Callable[[], None]:
     """Phase (a): the pong child on the other end of a socket pair; its cycle."""
     ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
     with theirs:
-        child = subprocess.Popen([sys.executable, __file__, "--pong", str(theirs.fileno())],
-                                 pass_fds=[theirs.fileno()])
+        child = subprocess.Popen(
+            [sys.executable, __file__, "--pong", str(theirs.fileno())], pass_fds=[theirs.fileno()]
+        )
     stack.callback(stop_child, child)
     stack.enter_context(ours)  # closed first: the child's receive returns b"", it exits
     send, recv, size = ours.send, ours.recv, len(PAYLOAD)
@@ -153,12 +155,14 @@ def start_baseline(stack: contextlib.ExitStack) -> Callable[[], None]:
     return cycle
 
 
-def start_bus_phase(stack: contextlib.ExitStack, phase: str,
-                    directory: Path) -> Callable[[], None]:
+def start_bus_phase(stack: contextlib.ExitStack, phase: str, directory: Path) -> Callable[[], None]:
     """Phases (b) to (d): this process's bus, the responder child; its cycle."""
     bus = stack.enter_context(open_bus(phase, directory))
-    child = subprocess.Popen([sys.executable, __file__, "--respond", phase, str(directory)],
-                             stdout=subprocess.PIPE, text=True)
+    child = subprocess.Popen(
+        [sys.executable, __file__, "--respond", phase, str(directory)],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     stack.callback(child.stdout.close)
     stack.callback(stop_child, child)  # before this bus closes (the Zenoh listener is ours)
     if child.stdout.readline().strip() != "ready":
@@ -179,6 +183,7 @@ def cst_cycle(bus: can.BusABC, phase: str) -> Callable[..., None]:
         return RuntimeError(f"the responder of phase ({phase}) stopped answering")
 
     if phase in RAW_PHASES:
+
         def raw_cycle(timeout: float = REPLY_TIMEOUT) -> None:
             bus.send_frames(REQUEST_FRAMES)
             received = 0
@@ -220,8 +225,10 @@ def cycles_per_second(cycle: Callable[[], None], seconds: float) -> float:
 
 def main(rounds: int, phase_seconds: float) -> None:
     rates: dict[str, list[float]] = {phase: [] for phase in PHASES}
-    with tempfile.TemporaryDirectory(prefix="rcm-bench-bus-", dir="/tmp") as folder, \
-            contextlib.ExitStack() as stack:
+    with (
+        tempfile.TemporaryDirectory(prefix="rcm-bench-bus-", dir="/tmp") as folder,
+        contextlib.ExitStack() as stack,
+    ):
         directory = Path(folder)
         cycles = {"a": start_baseline(stack)}
         for phase in list(PHASES)[1:]:
@@ -235,19 +242,24 @@ def main(rounds: int, phase_seconds: float) -> None:
     for phase, label in PHASES.items():
         ratio = statistics.median(r / a for r, a in zip(rates[phase], baseline, strict=True))
         rounds_text = " ".join(f"{r:.0f}" for r in rates[phase])
-        print(f"({phase}) {label:<38}{statistics.median(rates[phase]):>10.0f}{ratio:>8.3f}   "
-              f"{rounds_text}")
+        print(
+            f"({phase}) {label:<38}{statistics.median(rates[phase]):>10.0f}{ratio:>8.3f}   "
+            f"{rounds_text}"
+        )
         if phase == "b":
             verdict = "PASS" if ratio >= TARGET else "MISS"
-            print(f"    acceptance: (b) / (a) >= {TARGET}: {ratio:.3f} {verdict} (the baseline "
-                  f"blocks at once; (b) spins up to {DEFAULT_SPIN * 1e6:.0f} µs first, (e) not)")
+            print(
+                f"    acceptance: (b) / (a) >= {TARGET}: {ratio:.3f} {verdict} (the baseline "
+                f"blocks at once; (b) spins up to {DEFAULT_SPIN * 1e6:.0f} µs first, (e) not)"
+            )
 
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=5, help="interleaved rounds")
-    parser.add_argument("--phase-seconds", type=float, default=1.0,
-                        help="s each phase runs per round")
+    parser.add_argument(
+        "--phase-seconds", type=float, default=1.0, help="s each phase runs per round"
+    )
     parser.add_argument("--pong", type=int, metavar="FD", help=argparse.SUPPRESS)
     parser.add_argument("--respond", nargs=2, metavar=("PHASE", "DIR"), help=argparse.SUPPRESS)
     args = parser.parse_args()

@@ -14,9 +14,12 @@ import time
 from pathlib import Path
 
 PAPER = Path(__file__).resolve().parents[1] / "configs" / "campaigns" / "paper.yaml"
-WAYS = {"full bench, 1 job": ["--jobs", "1"], "full bench, 2 jobs": ["--jobs", "2"],
-        "in process, 1 job": ["--in-process", "--jobs", "1"],
-        "in process, 2 jobs": ["--in-process", "--jobs", "2"]}
+WAYS = {
+    "full bench, 1 job": ["--jobs", "1"],
+    "full bench, 2 jobs": ["--jobs", "2"],
+    "in process, 1 job": ["--in-process", "--jobs", "1"],
+    "in process, 2 jobs": ["--in-process", "--jobs", "2"],
+}
 
 
 def main() -> None:
@@ -30,9 +33,22 @@ def main() -> None:
         for name, options in WAYS.items():
             out = Path(folder) / name.replace(" ", "_").replace(",", "")
             start = time.monotonic()
-            done = subprocess.run([sys.executable, "-m", "rcm_hil.cli.main", "campaign",
-                                   str(PAPER), "--out", str(out), *options, *extra],
-                                  capture_output=True, text=True, stdin=subprocess.DEVNULL)
+            done = subprocess.run(
+                [
+                    sys.executable,
+                    "-m",
+                    "rcm_hil.cli.main",
+                    "campaign",
+                    str(PAPER),
+                    "--out",
+                    str(out),
+                    *options,
+                    *extra,
+                ],
+                capture_output=True,
+                text=True,
+                stdin=subprocess.DEVNULL,
+            )
             walls[name] = time.monotonic() - start
             if done.returncode != 0:
                 sys.exit(f"{name}: exit {done.returncode}\n{done.stdout}{done.stderr}")
@@ -40,8 +56,10 @@ def main() -> None:
     baseline = walls["full bench, 1 job"]
     for name, wall in walls.items():
         same = "same table" if tables[name] == tables["full bench, 1 job"] else "TABLE DIFFERS"
-        print(f"{name:<20} {wall:7.1f} s wall   {baseline / wall:5.2f}× the full bench's "
-              f"1 job   {same}")
+        print(
+            f"{name:<20} {wall:7.1f} s wall   {baseline / wall:5.2f}× the full bench's "
+            f"1 job   {same}"
+        )
     speed_up = walls["in process, 1 job"] / walls["in process, 2 jobs"]
     print(f"in process: --jobs 2 is {speed_up:.2f}× --jobs 1")
     print()

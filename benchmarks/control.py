@@ -60,8 +60,9 @@ def main() -> None:
     for name, params_type in CONTROLLER_TYPES.items():
         before = update_us(build_controller(params_type(), generic), 300)
         after = update_us(build_controller(params_type(), model), 5000)
-        print(f"  {name:<6} update            {before:8.1f} | {after:8.1f} | "
-              f"{before / after:5.1f}×")
+        print(
+            f"  {name:<6} update            {before:8.1f} | {after:8.1f} | {before / after:5.1f}×"
+        )
     dq_r, ddq_r = (0.25, 0.21, 0.012), (-0.4, 0.3, 0.01)
     rows = [
         ("model  M, C, G", lambda m: m.dynamics(meas.q, meas.dq)),
@@ -73,8 +74,10 @@ def main() -> None:
         print(f"  {label:<25} {before:8.1f} | {after:8.1f} | {before / after:5.1f}×")
     plant = default_plant_params()
     plant_state = initial_state(plant)
-    print(f"  plant  step (10 sub)      "
-          f"{per_call_us(lambda: step(plant_state, (0.01, 0.01, 0.001), 1e-3, plant), 500):8.1f}")
+    print(
+        f"  plant  step (10 sub)      "
+        f"{per_call_us(lambda: step(plant_state, (0.01, 0.01, 0.001), 1e-3, plant), 500):8.1f}"
+    )
 
     m, c, g = model.dynamics(meas.q, meas.dq)
     v = (0.1, -0.2, 0.3)
@@ -84,8 +87,7 @@ def main() -> None:
 
     def law_plain() -> tuple[float, ...]:
         tau = add(add(matvec(m, v), matvec(c, v)), g)
-        return tuple(tau[i] - 20.0 * v[i] - 1.5 * max(-1.0, min(1.0, v[i] / 0.1))
-                     for i in range(3))
+        return tuple(tau[i] - 20.0 * v[i] - 1.5 * max(-1.0, min(1.0, v[i] / 0.1)) for i in range(3))
 
     def law_numpy() -> np.ndarray:
         return m_np @ v_np + c_np @ v_np + g_np - 20.0 * v_np - 1.5 * np.clip(v_np / 0.1, -1, 1)
@@ -98,12 +100,10 @@ def main() -> None:
         ("matvec 3×3", lambda: matvec(m, v), lambda: m_np @ v_np),
         ("matmul 3×3", lambda: matmul(m, c), lambda: m_np @ c_np),
         ("cross", lambda: cross(v, g), lambda: np.cross(v_np, g_np)),
-        ("fuzzy basis (5)", lambda: fuzzy_basis(0.2, p.centres, p.width),
-         lambda: basis_numpy(0.2)),
+        ("fuzzy basis (5)", lambda: fuzzy_basis(0.2, p.centres, p.width), lambda: basis_numpy(0.2)),
         ("SMC law given M,C,G", law_plain, law_numpy),
         # the hot path holds tuples: a numpy matmul there pays for the conversions too
-        ("matmul from tuples", lambda: matmul(m, c),
-         lambda: (np.array(m) @ np.array(c)).tolist()),
+        ("matmul from tuples", lambda: matmul(m, c), lambda: (np.array(m) @ np.array(c)).tolist()),
         ("tuple → array → tuple", lambda: tuple(v), lambda: tuple(np.array(v).tolist())),
     ]
     print("building blocks, µs per call: plain | numpy | numpy/plain")
@@ -114,9 +114,11 @@ def main() -> None:
         if b < a:
             numpy_wins.append(label)
     if numpy_wins:
-        print(f"verdict: numpy is faster only for {', '.join(numpy_wins)}; everything else on "
-              "the 3-joint hot path is faster in plain floats (ratio > 1: numpy slower); "
-              "matrices arrive as tuples, so the conversion row is the one that counts.")
+        print(
+            f"verdict: numpy is faster only for {', '.join(numpy_wins)}; everything else on "
+            "the 3-joint hot path is faster in plain floats (ratio > 1: numpy slower); "
+            "matrices arrive as tuples, so the conversion row is the one that counts."
+        )
     else:
         print("verdict: plain floats are faster for every 3-joint kernel measured.")
     assert math.isfinite(law_plain()[0])

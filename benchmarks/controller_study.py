@@ -36,11 +36,19 @@ VARIANTS: dict[str, ControllerParams] = {
     "fsmcc W sat Δ=0.1": FsmccParams(robust="sat"),
     "fsmcc W sat Δ=0.01": FsmccParams(robust="sat", robust_boundary_layer=(0.01,) * 3),
 }
-COLUMNS = (("rms_error", "rms e", "9.2e"), ("max_error", "max e", "9.2e"),
-           ("rms_velocity_error", "rms ė", "9.2e"), ("chattering", "TV/s", "9.1f"),
-           ("hp_torque_rms", "hp rms", "8.3f"), ("peak_torque", "peak τ", "8.2f"))
-HEADER = f"{'scenario':<12} {'controller':<22} {'j':>1} " + " ".join(
-    f"{head:>{int(fmt.split('.')[0])}}" for _, head, fmt in COLUMNS) + " clamped"
+COLUMNS = (
+    ("rms_error", "rms e", "9.2e"),
+    ("max_error", "max e", "9.2e"),
+    ("rms_velocity_error", "rms ė", "9.2e"),
+    ("chattering", "TV/s", "9.1f"),
+    ("hp_torque_rms", "hp rms", "8.3f"),
+    ("peak_torque", "peak τ", "8.2f"),
+)
+HEADER = (
+    f"{'scenario':<12} {'controller':<22} {'j':>1} "
+    + " ".join(f"{head:>{int(fmt.split('.')[0])}}" for _, head, fmt in COLUMNS)
+    + " clamped"
+)
 
 
 def plans() -> list[RunPlan]:
@@ -49,15 +57,22 @@ def plans() -> list[RunPlan]:
     nominal = runs[0]
     for label, params in VARIANTS.items():
         index = len(runs)
-        runs.append(RunPlan(index, label, nominal.condition, nominal.seed, dataclasses.replace(
-            nominal.config, controller=params), f"{index:02d}_variant.mcap"))
+        runs.append(
+            RunPlan(
+                index,
+                label,
+                nominal.condition,
+                nominal.seed,
+                dataclasses.replace(nominal.config, controller=params),
+                f"{index:02d}_variant.mcap",
+            )
+        )
     return runs
 
 
 def print_rows(result: RunResult) -> None:
     for j, joint in enumerate(("j5", "j6", "j7")):
-        cells = " ".join(f"{result.value(f'{family}.{joint}'):{fmt}}"
-                         for family, _, fmt in COLUMNS)
+        cells = " ".join(f"{result.value(f'{family}.{joint}'):{fmt}}" for family, _, fmt in COLUMNS)
         clamped = f" {result.value('clamped_cycles'):7.0f}" if j == 0 else ""
         print(f"{result.condition:<12} {result.controller:<22} {5 + j:>1} {cells}{clamped}")
 
@@ -73,9 +88,11 @@ def main() -> None:
     failed = [r for r in results if r.failure is not None]
     for r in failed:
         print(f"FAILED: {r.condition} {r.controller}: {r.failure}")
-    print("units: e rad (5, 6) / m (7); ė rad/s / m/s; TV/s N·m/s / N/s (chattering index: "
-          "total variation of τ per second); hp rms = RMS of τ above 20 Hz; τ N·m / N; "
-          "clamped: cycles whose command was clamped to safety.tau_max")
+    print(
+        "units: e rad (5, 6) / m (7); ė rad/s / m/s; TV/s N·m/s / N/s (chattering index: "
+        "total variation of τ per second); hp rms = RMS of τ above 20 Hz; τ N·m / N; "
+        "clamped: cycles whose command was clamped to safety.tau_max"
+    )
     print(HEADER)
     paper = len(runs) - len(VARIANTS)
     for result in results[:paper]:
@@ -85,8 +102,10 @@ def main() -> None:
     print(HEADER)
     for result in results[paper:]:
         print_rows(result)
-    print(f"\n{len(runs)} runs of {DURATION:g} s in {time.perf_counter() - started:.0f} s "
-          f"({args.jobs} worker processes)")
+    print(
+        f"\n{len(runs)} runs of {DURATION:g} s in {time.perf_counter() - started:.0f} s "
+        f"({args.jobs} worker processes)"
+    )
 
 
 if __name__ == "__main__":

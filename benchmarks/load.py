@@ -50,17 +50,39 @@ def child(path: str, how: str) -> None:
 
 
 def measure(path: Path, how: str) -> dict:
-    result = subprocess.run([sys.executable, __file__, CHILD_FLAG, how, str(path)],
-                            capture_output=True, text=True, check=True, timeout=600)
+    result = subprocess.run(
+        [sys.executable, __file__, CHILD_FLAG, how, str(path)],
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=600,
+    )
     return json.loads(result.stdout)
 
 
 def record(directory: Path, seconds: float) -> Path:
     out = directory / "load.mcap"
     print(f"recording {seconds:g} s of lockstep bench time …", flush=True)
-    subprocess.run([sys.executable, "-m", "rcm_hil.cli.main", "run", "--bus", "virtual",
-                    "--clock", "lockstep", "--duration", f"{seconds:g}", "--out", str(out)],
-                   check=True, capture_output=True, cwd=ROOT, timeout=1200)
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "rcm_hil.cli.main",
+            "run",
+            "--bus",
+            "virtual",
+            "--clock",
+            "lockstep",
+            "--duration",
+            f"{seconds:g}",
+            "--out",
+            str(out),
+        ],
+        check=True,
+        capture_output=True,
+        cwd=ROOT,
+        timeout=1200,
+    )
     return out
 
 
@@ -79,23 +101,34 @@ def main() -> None:
         rates: dict[str, list[float]] = {"bare": [], "loader": []}
         ratios = []
         for n in range(args.rounds):
-            found = {how: measure(path, how) for how in (("bare", "loader") if n % 2 == 0
-                                                          else ("loader", "bare"))}
+            found = {
+                how: measure(path, how)
+                for how in (("bare", "loader") if n % 2 == 0 else ("loader", "bare"))
+            }
             assert found["bare"]["messages"] == found["loader"]["messages"], found
             for how, result in found.items():
                 rates[how].append(result["messages"] / result["seconds"])
             ratios.append(rates["loader"][-1] / rates["bare"][-1])
-            print(f"round {n + 1}: {found['bare']['messages']} messages on {TOPIC}: bare "
-                  f"{rates['bare'][-1]:,.0f}/s, loader {rates['loader'][-1]:,.0f}/s, ratio "
-                  f"{ratios[-1]:.2f}", flush=True)
+            print(
+                f"round {n + 1}: {found['bare']['messages']} messages on {TOPIC}: bare "
+                f"{rates['bare'][-1]:,.0f}/s, loader {rates['loader'][-1]:,.0f}/s, ratio "
+                f"{ratios[-1]:.2f}",
+                flush=True,
+            )
         ratio = statistics.median(ratios)
-        print(f"median: bare mcap iteration {statistics.median(rates['bare']):,.0f} messages/s, "
-              f"loader into arrays {statistics.median(rates['loader']):,.0f} messages/s")
-        print(f"ratio loader / bare: {ratio:.2f} (target >= {TARGET}: "
-              f"{'met' if ratio >= TARGET else 'NOT MET'})")
+        print(
+            f"median: bare mcap iteration {statistics.median(rates['bare']):,.0f} messages/s, "
+            f"loader into arrays {statistics.median(rates['loader']):,.0f} messages/s"
+        )
+        print(
+            f"ratio loader / bare: {ratio:.2f} (target >= {TARGET}: "
+            f"{'met' if ratio >= TARGET else 'NOT MET'})"
+        )
         whole = measure(path, "whole")
-        print(f"whole file, every topic into arrays: {whole['messages']:,} messages in "
-              f"{whole['seconds']:.2f} s")
+        print(
+            f"whole file, every topic into arrays: {whole['messages']:,} messages in "
+            f"{whole['seconds']:.2f} s"
+        )
     finally:
         shutil.rmtree(directory, ignore_errors=True)
 

@@ -54,16 +54,21 @@ CHANNEL = "bench"
 PERIOD = 0.001  # s
 TARGET = 0.25  # cores
 V = (0.123456789, -0.987654321, 0.0421)
-STATE = ControllerState(V, V, V, V, V, V, V, V, V, ((0.1,) * 7,) * 2, 0.001, 0.00021, 0.000047,
-                        False)
+STATE = ControllerState(
+    V, V, V, V, V, V, V, V, V, ((0.1,) * 7,) * 2, 0.001, 0.00021, 0.000047, False
+)
 TRUTH = PlantTruth(V, V, V, V)
 SYNC_RPDOS = [can.Message(arbitration_id=0x080, is_extended_id=False, dlc=0)] + [
     can.Message(arbitration_id=0x200 + node, is_extended_id=False, data=b"\x0f\x00\x10\x00")
-    for node in (5, 6, 7)]
-TPDO1 = [can.Message(arbitration_id=0x180 + node, is_extended_id=False, data=bytes(8))
-         for node in (5, 6, 7)]
-TPDO2 = [can.Message(arbitration_id=0x280 + node, is_extended_id=False, data=bytes(6))
-         for node in (5, 6)]
+    for node in (5, 6, 7)
+]
+TPDO1 = [
+    can.Message(arbitration_id=0x180 + node, is_extended_id=False, data=bytes(8))
+    for node in (5, 6, 7)
+]
+TPDO2 = [
+    can.Message(arbitration_id=0x280 + node, is_extended_id=False, data=bytes(6)) for node in (5, 6)
+]
 BURSTS = (SYNC_RPDOS, TPDO1, TPDO2)  # one cycle's, in send order
 MESSAGES_PER_CYCLE = 2 + sum(len(frames) for frames in BURSTS)
 INTERFACE = "rcm_virtual"
@@ -83,21 +88,39 @@ def recorder_child(endpoint: str, run_id: str, path: str, bus_directory: str) ->
     session = open_session(connect=[endpoint], mode="client")
     recorder = Recorder(session, run_id, path)
     key = keys.can_channel(run_id, CHANNEL)
-    tap = None if not bus_directory else BusTap.open(
-        INTERFACE, CHANNEL, lambda payload: recorder.ingest(key, payload),
-        directory=bus_directory)
+    tap = (
+        None
+        if not bus_directory
+        else BusTap.open(
+            INTERFACE,
+            CHANNEL,
+            lambda payload: recorder.ingest(key, payload),
+            directory=bus_directory,
+        )
+    )
     token = declare_alive(session, run_id, "recorder")  # subscribed and joined: ready
     sys.stdin.readline()  # go
     wall0, cpu0 = time.perf_counter(), time.process_time()
     expected = int(sys.stdin.readline().split()[1])  # end <count>
     deadline = time.monotonic() + DRAIN_TIMEOUT
-    while (recorder.stats().messages + recorder.stats().lost < expected
-           and time.monotonic() < deadline):
+    while (
+        recorder.stats().messages + recorder.stats().lost < expected and time.monotonic() < deadline
+    ):
         time.sleep(0.01)
     wall1, cpu1 = time.perf_counter(), time.process_time()
     stats = recorder.stats()
-    print(json.dumps({"cpu": cpu1 - cpu0, "wall": wall1 - wall0, "messages": stats.messages,
-                      "lost": stats.lost, "overflow": stats.queue_overflow}), flush=True)
+    print(
+        json.dumps(
+            {
+                "cpu": cpu1 - cpu0,
+                "wall": wall1 - wall0,
+                "messages": stats.messages,
+                "lost": stats.lost,
+                "overflow": stats.queue_overflow,
+            }
+        ),
+        flush=True,
+    )
     sys.stdin.readline()  # quit: until then it subscribes, for the warm publish figures
     token.undeclare()
     if tap is not None:
@@ -106,8 +129,9 @@ def recorder_child(endpoint: str, run_id: str, path: str, bus_directory: str) ->
     session.close()
 
 
-def send_cycles(publisher: TelemetryPublisher, send_burst: Callable[[list[can.Message]], None],
-                cycles: int) -> float:
+def send_cycles(
+    publisher: TelemetryPublisher, send_burst: Callable[[list[can.Message]], None], cycles: int
+) -> float:
     """``cycles`` cycles at 1 kHz of wall time (sleeping to each deadline; late cycles catch
     up), bench time ``k × PERIOD``; returns the mean wall time of a ``publish_*`` call, µs."""
     start = time.perf_counter()
@@ -126,15 +150,27 @@ def send_cycles(publisher: TelemetryPublisher, send_burst: Callable[[list[can.Me
     return publishing / (2 * cycles) * 1e6
 
 
-def record_round(router, endpoint: str, run_dir: Path, run_id: str, path: str,
-                 cycles: int) -> tuple[float, dict, dict[str, float]]:
+def record_round(
+    router, endpoint: str, run_dir: Path, run_id: str, path: str, cycles: int
+) -> tuple[float, dict, dict[str, float]]:
     """One recorder process fed through ``path`` (one of :data:`PATHS`): the publish cost per
     sample on the 1 kHz path (µs), the recorder's figures, then the warm publish cost per
     sample of each path (µs) while it still subscribes."""
     bus_directory = str(run_dir / f"{run_id}.can") if path == "batched" else ""
     child = subprocess.Popen(
-        [sys.executable, __file__, CHILD_FLAG, endpoint, run_id, str(run_dir / f"{run_id}.mcap"),
-         bus_directory], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        [
+            sys.executable,
+            __file__,
+            CHILD_FLAG,
+            endpoint,
+            run_id,
+            str(run_dir / f"{run_id}.mcap"),
+            bus_directory,
+        ],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     bus = None
     try:
         wait_alive(router, run_id, ["recorder"], timeout=READY_TIMEOUT)
@@ -151,6 +187,7 @@ def record_round(router, endpoint: str, run_dir: Path, run_id: str, path: str,
                 nonlocal sent
                 put(encode_burst(SENDER, sent, time.time(), frames))
                 sent += len(frames)
+
         child.stdin.write("go\n")
         child.stdin.flush()
         publish_us = send_cycles(publisher, send_burst, cycles)
@@ -165,7 +202,8 @@ def record_round(router, endpoint: str, run_dir: Path, run_id: str, path: str,
             warm_publisher = TelemetryPublisher(router, run_id, nodes=(), batch_interval=interval)
             warm[name] = per_call_us(
                 lambda i, p=warm_publisher: p.publish_controller_state(i * PERIOD, STATE),
-                WARM_SAMPLES)
+                WARM_SAMPLES,
+            )
             warm_publisher.close()
         child.stdin.write("quit\n")
         child.stdin.flush()
@@ -204,11 +242,26 @@ def bare_writer_core(cycles: int) -> float:
 
 def json_encode(seq: int, t: float, state: ControllerState) -> bytes:
     """The standard library's equivalent of encoding.encode_controller_state."""
-    return json.dumps({
-        "seq": seq, "t": t, "q_ref": state.q_ref, "dq_ref": state.dq_ref, "q": state.q,
-        "dq": state.dq, "e": state.e, "s": state.s, "tau": state.tau, "f_hat": state.f_hat,
-        "theta": state.theta, "period": state.period, "latency": state.latency,
-        "compute": state.compute, "late": state.late}, separators=(",", ":")).encode()
+    return json.dumps(
+        {
+            "seq": seq,
+            "t": t,
+            "q_ref": state.q_ref,
+            "dq_ref": state.dq_ref,
+            "q": state.q,
+            "dq": state.dq,
+            "e": state.e,
+            "s": state.s,
+            "tau": state.tau,
+            "f_hat": state.f_hat,
+            "theta": state.theta,
+            "period": state.period,
+            "latency": state.latency,
+            "compute": state.compute,
+            "late": state.late,
+        },
+        separators=(",", ":"),
+    ).encode()
 
 
 def per_call_us(function, count: int) -> float:
@@ -230,12 +283,13 @@ def main() -> None:
     cycles = round(args.seconds / PERIOD)
 
     size = len(encoding.encode_controller_state(0, 0.0, STATE))
-    orjson_us = per_call_us(lambda i: encoding.encode_controller_state(i, i * 1e-3, STATE),
-                            50_000)
+    orjson_us = per_call_us(lambda i: encoding.encode_controller_state(i, i * 1e-3, STATE), 50_000)
     json_us = per_call_us(lambda i: json_encode(i, i * 1e-3, STATE), 50_000)
     print(f"/controller/state message: {size} B")
-    print(f"encode   orjson {orjson_us:6.2f} us   json {json_us:6.2f} us   "
-          f"ratio json/orjson {json_us / orjson_us:5.1f}")
+    print(
+        f"encode   orjson {orjson_us:6.2f} us   json {json_us:6.2f} us   "
+        f"ratio json/orjson {json_us / orjson_us:5.1f}"
+    )
 
     run_dir = Path(tempfile.mkdtemp(dir="/tmp", prefix="rcm-bench-"))
     endpoint = f"unixsock-stream/{run_dir}/zenoh.sock"
@@ -246,17 +300,21 @@ def main() -> None:
     try:
         for n in range(args.rounds):
             for path in PATHS:
-                publish_us, figures, warm_us = record_round(router, endpoint, run_dir,
-                                                            f"r{n}-{path}", path, cycles)
+                publish_us, figures, warm_us = record_round(
+                    router, endpoint, run_dir, f"r{n}-{path}", path, cycles
+                )
                 core = figures["cpu"] / figures["wall"]
                 publish[path].append(publish_us)
                 for name, value in warm_us.items():
                     warm[name].append(value)
                 cores[path].append(core)
-                print(f"round {n} {path:11s}: publish {publish_us:5.2f} us/sample, recorder "
-                      f"{core:5.3f} core ({figures['cpu']:.2f} s CPU over {figures['wall']:.2f} s)"
-                      f", {figures['messages']} of {cycles * MESSAGES_PER_CYCLE} messages, "
-                      f"lost {figures['lost']}, overflow {figures['overflow']}", flush=True)
+                print(
+                    f"round {n} {path:11s}: publish {publish_us:5.2f} us/sample, recorder "
+                    f"{core:5.3f} core ({figures['cpu']:.2f} s CPU over {figures['wall']:.2f} s)"
+                    f", {figures['messages']} of {cycles * MESSAGES_PER_CYCLE} messages, "
+                    f"lost {figures['lost']}, overflow {figures['overflow']}",
+                    flush=True,
+                )
             cores["bare mcap Writer"].append(bare_writer_core(cycles))
     finally:
         router.close()
@@ -266,20 +324,26 @@ def main() -> None:
         return statistics.median(values[key])
 
     for label, values in (("on the 1 kHz path", publish), ("warm, back to back", warm)):
-        print(f"(a) publish per sample, {label}: batched ({BATCH_INTERVAL * 1e3:g} ms) "
-              f"{median(values, 'batched'):5.2f} us, one put per sample "
-              f"{median(values, 'per-message'):5.2f} us, ratio "
-              f"{ratio(values, 'batched', 'per-message'):4.2f}")
+        print(
+            f"(a) publish per sample, {label}: batched ({BATCH_INTERVAL * 1e3:g} ms) "
+            f"{median(values, 'batched'):5.2f} us, one put per sample "
+            f"{median(values, 'per-message'):5.2f} us, ratio "
+            f"{ratio(values, 'batched', 'per-message'):4.2f}"
+        )
     print(f"    (encoding alone, warm: {orjson_us:.2f} us)")
     batched = median(cores, "batched")
     verdict = "met" if batched <= TARGET else "MISSED"
-    print(f"(b) recorder at 1 kHz ({MESSAGES_PER_CYCLE} messages per cycle), median of "
-          f"{args.rounds}: batched + tap {batched:5.3f} core, per-message "
-          f"{median(cores, 'per-message'):5.3f} core, ratio "
-          f"{ratio(cores, 'batched', 'per-message'):4.2f}; target ≤ {TARGET} core: {verdict}")
-    print(f"(c) bare mcap Writer, same messages: {median(cores, 'bare mcap Writer'):5.3f} core; "
-          f"the batched recorder process is {ratio(cores, 'batched', 'bare mcap Writer'):4.2f}× "
-          f"that")
+    print(
+        f"(b) recorder at 1 kHz ({MESSAGES_PER_CYCLE} messages per cycle), median of "
+        f"{args.rounds}: batched + tap {batched:5.3f} core, per-message "
+        f"{median(cores, 'per-message'):5.3f} core, ratio "
+        f"{ratio(cores, 'batched', 'per-message'):4.2f}; target ≤ {TARGET} core: {verdict}"
+    )
+    print(
+        f"(c) bare mcap Writer, same messages: {median(cores, 'bare mcap Writer'):5.3f} core; "
+        f"the batched recorder process is {ratio(cores, 'batched', 'bare mcap Writer'):4.2f}× "
+        f"that"
+    )
 
 
 if __name__ == "__main__":

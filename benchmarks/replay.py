@@ -86,9 +86,26 @@ def pacer_for(path: str) -> Callable[[], object]:
 def record_run(directory: Path) -> Path:
     out = directory / "replay.mcap"
     print("recording 2 s of lockstep bench time …", flush=True)
-    subprocess.run([sys.executable, "-m", "rcm_hil.cli.main", "run", "--bus", "virtual",
-                    "--clock", "lockstep", "--duration", "2", "--out", str(out)],
-                   check=True, capture_output=True, cwd=ROOT, timeout=600)
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "rcm_hil.cli.main",
+            "run",
+            "--bus",
+            "virtual",
+            "--clock",
+            "lockstep",
+            "--duration",
+            "2",
+            "--out",
+            str(out),
+        ],
+        check=True,
+        capture_output=True,
+        cwd=ROOT,
+        timeout=600,
+    )
     return out
 
 
@@ -96,18 +113,35 @@ def with_gaps(recording: Recording) -> list:
     def in_gap(bench: float) -> bool:
         return any(low <= bench < high for low, high in GAPS)
 
-    return [m for m in recording.messages
-            if not in_gap((m.log_time - recording.start_ns) / _NS_PER_S)]
+    return [
+        m for m in recording.messages if not in_gap((m.log_time - recording.start_ns) / _NS_PER_S)
+    ]
 
 
-def replay_round(recording: Recording, messages: list, path: str, directory: Path,
-                 name: str) -> tuple[np.ndarray, str]:
+def replay_round(
+    recording: Recording, messages: list, path: str, directory: Path, name: str
+) -> tuple[np.ndarray, str]:
     """One replay to a fresh recorder: every send's drift (ns), and the recorder's last line."""
     endpoint = f"unixsock-stream/{directory}/{name}.sock"
     recorder = subprocess.Popen(
-        [sys.executable, "-m", "rcm_hil.cli.main", "record", "--listen", "--endpoint",
-         endpoint, "--run-id", recording.run_id, "--out", str(directory / f"{name}.mcap")],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, stdin=subprocess.DEVNULL)
+        [
+            sys.executable,
+            "-m",
+            "rcm_hil.cli.main",
+            "record",
+            "--listen",
+            "--endpoint",
+            endpoint,
+            "--run-id",
+            recording.run_id,
+            "--out",
+            str(directory / f"{name}.mcap"),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        stdin=subprocess.DEVNULL,
+    )
     try:
         deadline = time.monotonic() + 20
         while not endpoint_is_live(endpoint):
@@ -122,8 +156,11 @@ def replay_round(recording: Recording, messages: list, path: str, directory: Pat
             replay.wait_subscribed(20.0)
             replay.publish_metadata()
             pacer = pacer_for(path)()
-            replay.play(pacer, lambda: False, lambda due, late, at: drifts.append(
-                (due, late, time.monotonic_ns() - at)))
+            replay.play(
+                pacer,
+                lambda: False,
+                lambda due, late, at: drifts.append((due, late, time.monotonic_ns() - at)),
+            )
             replay.publish_ends(schedule.duration / _NS_PER_S)
             replay.close()
         finally:
@@ -150,14 +187,16 @@ def main() -> None:
         recording = read_recording(args.mcap or record_run(directory))
         messages = with_gaps(recording)
         gaps = ", ".join(f"{low:g}–{high:g} s" for low, high in GAPS)
-        print(f"{recording.path}: {len(messages)} of {len(recording.messages)} messages kept "
-              f"(gaps {gaps})", flush=True)
+        print(
+            f"{recording.path}: {len(messages)} of {len(recording.messages)} messages kept "
+            f"(gaps {gaps})",
+            flush=True,
+        )
         for n in range(args.rounds):
             # each path first in turn: the first replay after the previous round's recorder
             # (still writing its file) measured worse whichever path it was
-            for path in PATHS[n % len(PATHS):] + PATHS[:n % len(PATHS)]:
-                drift, recorded = replay_round(recording, messages, path, directory,
-                                               f"r{n}-{path}")
+            for path in PATHS[n % len(PATHS) :] + PATHS[: n % len(PATHS)]:
+                drift, recorded = replay_round(recording, messages, path, directory, f"r{n}-{path}")
                 instant = drift[:, 0] == drift[0, 0]
                 ms = drift[~instant, 1] / 1e6
                 p50[path].append(float(np.percentile(ms, 50)))
@@ -166,28 +205,36 @@ def main() -> None:
                 boot[path].append(float(drift[instant, 1].max() / 1e6))
                 puts = drift[:, 2]
                 blocked[path].append(float(puts[puts > BLOCKED_NS].sum() / 1e6))
-                print(f"round {n} {path:10s}: first instant {int(instant.sum())} sends out in "
-                      f"{boot[path][-1]:6.2f} ms; then {len(ms)} sends, drift p50 "
-                      f"{p50[path][-1]:7.3f} ms, p99 {p99[path][-1]:7.3f} ms, max "
-                      f"{worst[path][-1]:7.3f} ms; puts blocked {blocked[path][-1]:6.1f} ms; "
-                      f"{recorded}", flush=True)
+                print(
+                    f"round {n} {path:10s}: first instant {int(instant.sum())} sends out in "
+                    f"{boot[path][-1]:6.2f} ms; then {len(ms)} sends, drift p50 "
+                    f"{p50[path][-1]:7.3f} ms, p99 {p99[path][-1]:7.3f} ms, max "
+                    f"{worst[path][-1]:7.3f} ms; puts blocked {blocked[path][-1]:6.1f} ms; "
+                    f"{recorded}",
+                    flush=True,
+                )
     finally:
         shutil.rmtree(directory, ignore_errors=True)
     median = statistics.median
-    print(f"\n{'pacing':<12}{'p50 ms':>9}{'p99 ms':>9}{'max ms':>9}{'boot ms':>9}"
-          f"{'blocked ms':>12}   (medians of {args.rounds} rounds)")
+    print(
+        f"\n{'pacing':<12}{'p50 ms':>9}{'p99 ms':>9}{'max ms':>9}{'boot ms':>9}"
+        f"{'blocked ms':>12}   (medians of {args.rounds} rounds)"
+    )
     for path in PATHS:
-        print(f"{path:<12}{median(p50[path]):>9.3f}{median(p99[path]):>9.3f}"
-              f"{median(worst[path]):>9.3f}{median(boot[path]):>9.2f}"
-              f"{median(blocked[path]):>12.1f}")
+        print(
+            f"{path:<12}{median(p50[path]):>9.3f}{median(p99[path]):>9.3f}"
+            f"{median(worst[path]):>9.3f}{median(boot[path]):>9.2f}"
+            f"{median(blocked[path]):>12.1f}"
+        )
     for baseline in PATHS[1:]:
         ratio = median(a / b for a, b in zip(p99["precise"], p99[baseline], strict=True))
         print(f"ratio p99 precise / {baseline}: {ratio:.3f}")
-    print(f"load average (1 min) at the end: {os.getloadavg()[0]:.1f} on {os.cpu_count()} "
-          f"cores (the machine is shared: a stall of the replay's process is a late send)")
+    print(
+        f"load average (1 min) at the end: {os.getloadavg()[0]:.1f} on {os.cpu_count()} "
+        f"cores (the machine is shared: a stall of the replay's process is a late send)"
+    )
     verdict = "met" if median(p99["precise"]) <= TARGET_P99_MS else "MISSED"
-    print(f"target: precise p99 ≤ {TARGET_P99_MS:g} ms: {median(p99['precise']):.3f} ms "
-          f"{verdict}")
+    print(f"target: precise p99 ≤ {TARGET_P99_MS:g} ms: {median(p99['precise']):.3f} ms {verdict}")
 
 
 if __name__ == "__main__":

@@ -39,13 +39,26 @@ DRIVE_IDS = [0x180 + n for n in NODES]  # TPDO1 per drive
 
 
 def run(out: Path, minutes: float, *inject: str) -> tuple[str, float, int]:
-    args = ["run", "--bus", "virtual", "--clock", "lockstep", "--duration", str(minutes * 60),
-            "--out", str(out)]
+    args = [
+        "run",
+        "--bus",
+        "virtual",
+        "--clock",
+        "lockstep",
+        "--duration",
+        str(minutes * 60),
+        "--out",
+        str(out),
+    ]
     for spec in inject:
         args += ["--inject", spec]
     start = time.monotonic()
-    result = subprocess.run([sys.executable, "-m", "rcm_hil.cli.main", *args],
-                            capture_output=True, text=True, timeout=minutes * 60 * 10 + 120)
+    result = subprocess.run(
+        [sys.executable, "-m", "rcm_hil.cli.main", *args],
+        capture_output=True,
+        text=True,
+        timeout=minutes * 60 * 10 + 120,
+    )
     return result.stdout, time.monotonic() - start, result.returncode
 
 
@@ -65,8 +78,9 @@ def recorded_drops(path: Path) -> collections.Counter:
     """(direction, COB-ID) → drops in the run's `/events`."""
     drops: collections.Counter = collections.Counter()
     for event in read_run(path).channels.get("/events", []):
-        what = re.fullmatch(r"drop of frame 0x(\w+), (.+) at bench time [0-9.]+ s",
-                            event["message"])
+        what = re.fullmatch(
+            r"drop of frame 0x(\w+), (.+) at bench time [0-9.]+ s", event["message"]
+        )
         if event["name"] == "fault injected" and what:
             drops[what[2], int(what[1], 16)] += 1
     return drops
@@ -95,37 +109,49 @@ def main() -> None:
         clean, clean_wall, clean_rc = run(base / "clean.mcap", args.minutes)
         soak, soak_wall, soak_rc = run(base / "soak.mcap", args.minutes, FAULTS)
         half = args.minutes * 30
-        silent, _, silent_rc = run(base / "silent.mcap", args.minutes, FAULTS,
-                                   f"silent:node=6,at={half}")
+        silent, _, silent_rc = run(
+            base / "silent.mcap", args.minutes, FAULTS, f"silent:node=6,at={half}"
+        )
         print(f"clean: {verdict(clean)} (exit {clean_rc}, {clean_wall:.0f} s wall)")
         print(f"soak:  {verdict(soak)} (exit {soak_rc}, {soak_wall:.0f} s wall)")
         for joint in (5, 6):
             ratio = rms(soak)[joint] / rms(clean)[joint]
-            print(f"  RMS joint {joint}: soak {rms(soak)[joint]:.3e}, clean "
-                  f"{rms(clean)[joint]:.3e}, ratio {ratio:.2f} (target <= 2): "
-                  f"{'PASS' if ratio <= 2 else 'MISS'}")
+            print(
+                f"  RMS joint {joint}: soak {rms(soak)[joint]:.3e}, clean "
+                f"{rms(clean)[joint]:.3e}, ratio {ratio:.2f} (target <= 2): "
+                f"{'PASS' if ratio <= 2 else 'MISS'}"
+            )
         counts = injected(soak)
         drops = recorded_drops(base / "soak.mcap")
         missing = missing_per_id(base / "soak.mcap", PERIOD)
-        for direction, ids in (("controller → drives", MASTER_IDS),
-                               ("drives → controller", DRIVE_IDS)):
+        for direction, ids in (
+            ("controller → drives", MASTER_IDS),
+            ("drives → controller", DRIVE_IDS),
+        ):
             recorded = sum(n for (side, _), n in drops.items() if side == direction)
-            print(f"  {direction}: summary {counts.get(direction)}, /events {recorded}: "
-                  f"{'EQUAL' if counts.get(direction) == recorded else 'DIFFER'}")
+            print(
+                f"  {direction}: summary {counts.get(direction)}, /events {recorded}: "
+                f"{'EQUAL' if counts.get(direction) == recorded else 'DIFFER'}"
+            )
             for can_id in ids:
                 got = drops[direction, can_id]
-                print(f"    0x{can_id:03X}: missing in /can/frames {missing[can_id]}, dropped "
-                      f"{got}: {'EQUAL' if missing[can_id] == got else 'DIFFER'}")
-            others = sorted((i, n) for (side, i), n in drops.items()
-                            if side == direction and i not in ids)
+                print(
+                    f"    0x{can_id:03X}: missing in /can/frames {missing[can_id]}, dropped "
+                    f"{got}: {'EQUAL' if missing[can_id] == got else 'DIFFER'}"
+                )
+            others = sorted(
+                (i, n) for (side, i), n in drops.items() if side == direction and i not in ids
+            )
             print("    event-driven: " + ", ".join(f"0x{i:03X} {n}" for i, n in others))
         print(f"silent node 6 at {half:g} s: {verdict(silent)} (exit {silent_rc})")
         match = re.search(r"PROTECTIVE STOP at ([0-9.]+) s", silent)
         if match:
             after = float(match[1]) - half
-            print(f"  stop {after * 1000:.0f} ms of bench time after the silence (budget "
-                  f"{HEARTBEAT_BUDGET * 1000:.0f} ms): "
-                  f"{'PASS' if after <= HEARTBEAT_BUDGET and 'node 6' in silent else 'MISS'}")
+            print(
+                f"  stop {after * 1000:.0f} ms of bench time after the silence (budget "
+                f"{HEARTBEAT_BUDGET * 1000:.0f} ms): "
+                f"{'PASS' if after <= HEARTBEAT_BUDGET and 'node 6' in silent else 'MISS'}"
+            )
 
 
 if __name__ == "__main__":

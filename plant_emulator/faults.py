@@ -31,8 +31,18 @@ from typing import Literal, get_args
 from drivers.transport.faults import split_rule
 from plant_emulator.params import PlantParams
 
-DriveFaultKind = Literal["silent", "reboot", "emcy", "sync_lost", "locked", "encoder_frozen",
-                         "encoder_spike", "dead", "sdo_silent", "torque_limit"]
+DriveFaultKind = Literal[
+    "silent",
+    "reboot",
+    "emcy",
+    "sync_lost",
+    "locked",
+    "encoder_frozen",
+    "encoder_spike",
+    "dead",
+    "sdo_silent",
+    "torque_limit",
+]
 DRIVE_FAULT_KINDS: tuple[str, ...] = get_args(DriveFaultKind)
 _LASTING = ("silent", "sync_lost", "encoder_frozen")
 FROM_POWER_ON = ("dead", "sdo_silent")
@@ -61,20 +71,28 @@ class DriveFault:
         if not self.at >= 0.0:
             raise ValueError(f"{self.kind}: at={self.at} s must be ≥ 0")
         if self.kind in FROM_POWER_ON and self.at:
-            raise ValueError(f"{self.kind}: at={self.at}: it holds from power-on, before bench "
-                             f"time 0")
+            raise ValueError(
+                f"{self.kind}: at={self.at}: it holds from power-on, before bench time 0"
+            )
         if self.duration is not None and (self.kind not in _LASTING or not self.duration > 0):
-            raise ValueError(f"{self.kind}: duration={self.duration} needs a kind that lasts "
-                             f"({', '.join(_LASTING)}) and a value above 0 s")
+            raise ValueError(
+                f"{self.kind}: duration={self.duration} needs a kind that lasts "
+                f"({', '.join(_LASTING)}) and a value above 0 s"
+            )
         if not 0x1000 <= self.code <= 0xFFFF:
             raise ValueError(f"{self.kind}: code 0x{self.code:X} is not an EMCY error code")
         if (self.kind == "encoder_spike") != (self.counts != 0):
-            raise ValueError(f"{self.kind}: counts={self.counts} needs kind encoder_spike, "
-                             f"which needs counts other than 0")
+            raise ValueError(
+                f"{self.kind}: counts={self.counts} needs kind encoder_spike, "
+                f"which needs counts other than 0"
+            )
         if (self.kind == "torque_limit") != (self.permille is not None) or not (
-                self.permille is None or 0 <= self.permille <= 0xFFFF):
-            raise ValueError(f"{self.kind}: permille={self.permille} needs kind torque_limit, "
-                             f"which needs a permille of 0..65535 (0x6072 is u16)")
+            self.permille is None or 0 <= self.permille <= 0xFFFF
+        ):
+            raise ValueError(
+                f"{self.kind}: permille={self.permille} needs kind torque_limit, "
+                f"which needs a permille of 0..65535 (0x6072 is u16)"
+            )
 
     def active(self, t: float) -> bool:
         """Whether a lasting fault holds at bench time ``t`` (s)."""
@@ -93,9 +111,14 @@ class DriveFault:
             raise ValueError(f"fault {text!r}: {exc}") from None
 
 
-_PARSERS = {"node": lambda v: int(v, 0), "at": float, "duration": float,
-            "code": lambda v: int(v, 0), "counts": lambda v: int(v, 0),
-            "permille": lambda v: int(v, 0)}
+_PARSERS = {
+    "node": lambda v: int(v, 0),
+    "at": float,
+    "duration": float,
+    "code": lambda v: int(v, 0),
+    "counts": lambda v: int(v, 0),
+    "permille": lambda v: int(v, 0),
+}
 
 
 def obstacle(params: PlantParams, joint: int, q: float, dq: float) -> PlantParams:

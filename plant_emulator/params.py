@@ -28,8 +28,10 @@ class LinkParams:
     mass: float = field(metadata=_doc("link mass, kg", min=0.0))
     com: Vec3 = field(metadata=_doc("centre of mass in frame i, m"))
     inertia: Vec3 = field(
-        metadata=_doc("principal moments (Ixx, Iyy, Izz) about the centre of mass along the axes"
-                      " of frame i, kg·m²")
+        metadata=_doc(
+            "principal moments (Ixx, Iyy, Izz) about the centre of mass along the axes"
+            " of frame i, kg·m²"
+        )
     )
 
     def __post_init__(self) -> None:
@@ -50,16 +52,20 @@ class MotorParams:
     rotor_inertia: float = field(metadata=_doc("rotor inertia J_m, kg·m²", min=0.0))
     viscous: float = field(metadata=_doc("rotor viscous friction B_m, N·m·s/rad", min=0.0))
     current_time_constant: float = field(
-        metadata=_doc("first-order lag of the current (torque) loop, s; 0 = ideal",
-                      min=0.0, max=0.1)
+        metadata=_doc(
+            "first-order lag of the current (torque) loop, s; 0 = ideal", min=0.0, max=0.1
+        )
     )
     peak_torque: float = field(
         metadata=_doc("peak motor torque the current loop can produce, N·m", min=1e-9)
     )
     brake_holding_torque: float = field(
         default=0.0,
-        metadata=_doc("static torque the motor's spring-applied holding brake holds once its "
-                      "drive has closed it, motor N·m; 0 = no brake", min=0.0),
+        metadata=_doc(
+            "static torque the motor's spring-applied holding brake holds once its "
+            "drive has closed it, motor N·m; 0 = no brake",
+            min=0.0,
+        ),
     )
 
 
@@ -69,20 +75,24 @@ class ReducerParams:
 
     ratio: float = field(metadata=_doc("reduction ratio η, motor rad per output rad", min=1.0))
     efficiency: float = field(
-        metadata=_doc("mechanical efficiency when the motor drives the load, 1 = lossless",
-                      min=0.01, max=1.0)
+        metadata=_doc(
+            "mechanical efficiency when the motor drives the load, 1 = lossless", min=0.01, max=1.0
+        )
     )
     lead: float = field(
-        metadata=_doc("joint travel per reducer output revolution, m; 0 for a rotary joint",
-                      min=0.0)
+        metadata=_doc(
+            "joint travel per reducer output revolution, m; 0 for a rotary joint", min=0.0
+        )
     )
     stiffness: float = field(
-        metadata=_doc("torsional stiffness at the output, N·m/rad (N/m for joint 7); 0 = rigid",
-                      min=0.0)
+        metadata=_doc(
+            "torsional stiffness at the output, N·m/rad (N/m for joint 7); 0 = rigid", min=0.0
+        )
     )
     backlash: float = field(
-        metadata=_doc("total play at the output, rad (m for joint 7); only with stiffness > 0",
-                      min=0.0)
+        metadata=_doc(
+            "total play at the output, rad (m for joint 7); only with stiffness > 0", min=0.0
+        )
     )
 
     def __post_init__(self) -> None:
@@ -184,15 +194,16 @@ class PlantParams:
     )
     d5: float = field(metadata=_doc("DH offset d of joint 5 (Table I), m", min=0.0))
     gravity: Vec3 = field(metadata=_doc("gravity acceleration in the base frame, m/s²"))
-    joints: tuple[JointParams, JointParams, JointParams] = field(
-        metadata=_doc("joints 5, 6, 7")
-    )
+    joints: tuple[JointParams, JointParams, JointParams] = field(metadata=_doc("joints 5, 6, 7"))
     substeps: int = field(
         metadata=_doc("fixed integration sub-steps per control period, 1", min=1, max=1000)
     )
     velocity_filter_time_constant: float = field(
-        metadata=_doc("first-order filter on the drive's measured motor velocity, s; 0 = off",
-                      min=0.0, max=1.0)
+        metadata=_doc(
+            "first-order filter on the drive's measured motor velocity, s; 0 = off",
+            min=0.0,
+            max=1.0,
+        )
     )
     q0: Vec3 = field(metadata=_doc("initial joint position, rad, rad, m"))
 
@@ -215,8 +226,16 @@ PAPER_GRAVITY: Vec3 = (-9.8 * math.cos(math.pi / 6.0), 0.0, 4.9)
 """The paper's "gravity vector" [−cos(π/6), 0, sin(π/6)]·9.8 m/s² in the base frame (§IV.A)."""
 
 
-def _drive(ratio: float, rotor_inertia: float, rated_torque: float, torque_constant: float,
-           lead: float, friction: FrictionParams, q_min: float, q_max: float) -> JointParams:
+def _drive(
+    ratio: float,
+    rotor_inertia: float,
+    rated_torque: float,
+    torque_constant: float,
+    lead: float,
+    friction: FrictionParams,
+    q_min: float,
+    q_max: float,
+) -> JointParams:
     """A joint with the defaults shared by the three drives (see configs/plant/rcm_paper.yaml)."""
     return JointParams(
         motor=MotorParams(
@@ -227,8 +246,7 @@ def _drive(ratio: float, rotor_inertia: float, rated_torque: float, torque_const
             peak_torque=2.5 * rated_torque,
             brake_holding_torque=2.0 * rated_torque,
         ),
-        reducer=ReducerParams(ratio=ratio, efficiency=1.0, lead=lead, stiffness=0.0,
-                              backlash=0.0),
+        reducer=ReducerParams(ratio=ratio, efficiency=1.0, lead=lead, stiffness=0.0, backlash=0.0),
         friction=friction,
         encoder=EncoderParams(counts_per_rev=4096),
         q_min=q_min,
@@ -250,15 +268,36 @@ def default_plant_params() -> PlantParams:
         d5=0.9715,
         gravity=PAPER_GRAVITY,
         joints=(
-            _drive(350.0, 7.87e-6, 0.2, 0.05, 0.0,
-                   CoulombViscousFriction(coulomb=6.0, viscous=15.0),
-                   -math.pi / 2.0, math.pi / 2.0),
-            _drive(370.0, 3.33e-6, 0.2, 0.05, 0.0,
-                   CoulombViscousFriction(coulomb=6.0, viscous=15.0),
-                   -math.pi / 3.0, math.pi / 3.0),
-            _drive(132.0, 1.38e-6, 0.05, 0.025, 0.1,
-                   CoulombViscousFriction(coulomb=0.5, viscous=2.0),
-                   0.0, 0.25),
+            _drive(
+                350.0,
+                7.87e-6,
+                0.2,
+                0.05,
+                0.0,
+                CoulombViscousFriction(coulomb=6.0, viscous=15.0),
+                -math.pi / 2.0,
+                math.pi / 2.0,
+            ),
+            _drive(
+                370.0,
+                3.33e-6,
+                0.2,
+                0.05,
+                0.0,
+                CoulombViscousFriction(coulomb=6.0, viscous=15.0),
+                -math.pi / 3.0,
+                math.pi / 3.0,
+            ),
+            _drive(
+                132.0,
+                1.38e-6,
+                0.05,
+                0.025,
+                0.1,
+                CoulombViscousFriction(coulomb=0.5, viscous=2.0),
+                0.0,
+                0.25,
+            ),
         ),
         substeps=10,
         velocity_filter_time_constant=1.0e-3,

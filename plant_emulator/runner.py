@@ -79,8 +79,15 @@ class StopFlag:
 class Emulator:
     """Three emulated drives and the plant on one CAN port."""
 
-    def __init__(self, port: CanPort, drives: Sequence[DriveParams], plant: PlantParams,
-                 clock: ClockMode, period: float, faults: Sequence[DriveFault] = ()) -> None:
+    def __init__(
+        self,
+        port: CanPort,
+        drives: Sequence[DriveParams],
+        plant: PlantParams,
+        clock: ClockMode,
+        period: float,
+        faults: Sequence[DriveFault] = (),
+    ) -> None:
         """`drives`: one per joint in joint order 5, 6, 7; `period`: SYNC period, s; `faults`:
         drive faults to inject (:mod:`plant_emulator.faults`), at the bench time of a cycle."""
         if len(drives) != 3:
@@ -94,8 +101,10 @@ class Emulator:
         self._by_node = {d.node: d for d in self.drives}
         unknown = sorted({f.node for f in faults} - set(self._by_node))
         if unknown:
-            raise ValueError(f"drive faults for node(s) {unknown}: the emulated drives are "
-                             f"nodes {sorted(self._by_node)}")
+            raise ValueError(
+                f"drive faults for node(s) {unknown}: the emulated drives are "
+                f"nodes {sorted(self._by_node)}"
+            )
         self._faults = tuple(faults)
         self._fired: set[int] = set()  # indices of the faults that have started
         # From power-on (plant_emulator.faults.FROM_POWER_ON): nodes that never send, nodes
@@ -130,8 +139,14 @@ class Emulator:
 
     @property
     def stats(self) -> EmulatorStats:
-        return EmulatorStats(self._syncs, self._frames_in, self._frames_out, self._bus_errors,
-                             self._handler_errors, self._lost_syncs)
+        return EmulatorStats(
+            self._syncs,
+            self._frames_in,
+            self._frames_out,
+            self._bus_errors,
+            self._handler_errors,
+            self._lost_syncs,
+        )
 
     @property
     def sampled_at(self) -> float:
@@ -209,8 +224,11 @@ class Emulator:
         (zero once they stop) instead of freezing where the last SYNC left it."""
         held, self._held = self._held, []
         self._send(held + [f for drive in self.drives for f in drive.poll(now)])
-        if self.clock == "realtime" and self._last_sync is not None \
-                and now - self._last_sync > COAST_AFTER_PERIODS * self.period:
+        if (
+            self.clock == "realtime"
+            and self._last_sync is not None
+            and now - self._last_sync > COAST_AFTER_PERIODS * self.period
+        ):
             self.advance(min(now - self._last_sync, MAX_CATCH_UP_PERIODS * self.period), now)
             self._last_sync = now
 
@@ -234,8 +252,12 @@ class Emulator:
             sensors = self._faulty(sensors)
         if seen:
             deaf = self._deaf
-            out += [f for drive, s in zip(self.drives, sensors, strict=True)
-                    if drive.node not in deaf for f in drive.on_sync(now, s)]
+            out += [
+                f
+                for drive, s in zip(self.drives, sensors, strict=True)
+                if drive.node not in deaf
+                for f in drive.on_sync(now, s)
+            ]
         else:
             self._lost_syncs += 1
         self._syncs += 1
@@ -248,8 +270,9 @@ class Emulator:
             self.on_poll(self.bench_time)
         else:
             last, self._last_sync = self._last_sync, now
-            dt = self.period if last is None else min(now - last,
-                                                      MAX_CATCH_UP_PERIODS * self.period)
+            dt = (
+                self.period if last is None else min(now - last, MAX_CATCH_UP_PERIODS * self.period)
+            )
         self.advance(dt, now)
 
     def _inject(self, now: float) -> list[Frame]:
@@ -272,17 +295,20 @@ class Emulator:
                 drive.od.set(MAX_TORQUE, 0, fault.permille)
             elif fault.kind == "locked":
                 joint = self.drives.index(drive)
-                self.plant_params = obstacle(self.plant_params, joint, self.state.q[joint],
-                                             self.state.dq[joint])
+                self.plant_params = obstacle(
+                    self.plant_params, joint, self.state.q[joint], self.state.dq[joint]
+                )
             if self.on_fault is not None:
                 self.on_fault(fault, t)
         self._spikes = spikes
         frozen = {f.node for f in self._faults if f.kind == "encoder_frozen" and f.active(t)}
         self._frozen = {node: self._frozen.get(node) or self._stuck(node) for node in frozen}
-        self._silent = self._dead | frozenset(f.node for f in self._faults
-                                              if f.kind == "silent" and f.active(t))
-        self._deaf = frozenset(f.node for f in self._faults
-                               if f.kind == "sync_lost" and f.active(t))
+        self._silent = self._dead | frozenset(
+            f.node for f in self._faults if f.kind == "silent" and f.active(t)
+        )
+        self._deaf = frozenset(
+            f.node for f in self._faults if f.kind == "sync_lost" and f.active(t)
+        )
         return out
 
     def _stuck(self, node: int) -> AxisSensors:
@@ -299,8 +325,9 @@ class Emulator:
                 sample = AxisSensors(frozen.encoder_counts, 0.0, sample.motor_torque)
             spike = self._spikes.get(drive.node)
             if spike:
-                sample = AxisSensors(sample.encoder_counts + spike, sample.motor_velocity,
-                                     sample.motor_torque)
+                sample = AxisSensors(
+                    sample.encoder_counts + spike, sample.motor_velocity, sample.motor_torque
+                )
             out.append(sample)
         return tuple(out)
 
@@ -338,9 +365,11 @@ class Emulator:
         if self._silent:  # a silent node's frames never reach the wire
             frames = [f for f in frames if f.can_id & 0x7F not in self._silent]
         if self._sdo_mute:  # nor the SDO answers of a node whose SDO server hangs
-            frames = [f for f in frames
-                      if f.can_id & 0x780 != SDO_RESPONSE_BASE or f.can_id & 0x7F not in
-                      self._sdo_mute]
+            frames = [
+                f
+                for f in frames
+                if f.can_id & 0x780 != SDO_RESPONSE_BASE or f.can_id & 0x7F not in self._sdo_mute
+            ]
         if marker is None:
             if not frames:
                 return
@@ -358,10 +387,17 @@ def _parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--interface", default="rcm_virtual", help="python-can interface")
     parser.add_argument("--channel", default="bench", help="CAN channel")
-    parser.add_argument("--endpoint", help="carry the virtual bus on Zenoh at this endpoint, "
-                        "e.g. unixsock-stream/PATH (default: the local carrier)")
-    parser.add_argument("--mode", choices=("router", "client", "auto"), default="auto",
-                        help="Zenoh role with --endpoint (router listens)")
+    parser.add_argument(
+        "--endpoint",
+        help="carry the virtual bus on Zenoh at this endpoint, "
+        "e.g. unixsock-stream/PATH (default: the local carrier)",
+    )
+    parser.add_argument(
+        "--mode",
+        choices=("router", "client", "auto"),
+        default="auto",
+        help="Zenoh role with --endpoint (router listens)",
+    )
     parser.add_argument("--clock", choices=("lockstep", "realtime"), default="lockstep")
     parser.add_argument("--period", type=float, default=0.001, help="SYNC period, s")
     return parser
@@ -378,8 +414,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda *_: stop.set())
     try:
-        emulator = Emulator(port, default_drive_params(), default_plant_params(), args.clock,
-                            args.period)
+        emulator = Emulator(
+            port, default_drive_params(), default_plant_params(), args.clock, args.period
+        )
         print(f"emulator ready on {args.interface} {args.channel!r}", flush=True)
         emulator.run(stop)
     finally:

@@ -13,15 +13,22 @@ class BrakeParams:
 
     release_delay_ms: int = field(
         default=0,
-        metadata={"doc": "time the brake takes to open after enable: the drive applies torque, "
-                  "and tracking starts, only once it has, ms", "min": 0, "max": 10_000},
+        metadata={
+            "doc": "time the brake takes to open after enable: the drive applies torque, "
+            "and tracking starts, only once it has, ms",
+            "min": 0,
+            "max": 10_000,
+        },
     )
     engage_delay_ms: int = field(
         default=20,
-        metadata={"doc": "time the brake takes to close on leaving operation enabled: the drive "
-                  "keeps its torque until then and removes power after it, and a protective "
-                  "stop waits at least this long before it disables the drive, ms", "min": 0,
-                  "max": 10_000},
+        metadata={
+            "doc": "time the brake takes to close on leaving operation enabled: the drive "
+            "keeps its torque until then and removes power after it, and a protective "
+            "stop waits at least this long before it disables the drive, ms",
+            "min": 0,
+            "max": 10_000,
+        },
     )
 
 
@@ -31,15 +38,21 @@ class HomingParams:
 
     method: int | Literal["absolute"] = field(
         default="absolute",
-        metadata={"doc": "`absolute`: an absolute encoder, position actual = raw + home offset "
-                  "0x607C at all times; a number: an incremental encoder referenced by CiA 402 "
-                  "homing mode with this method 0x6098 (37: on the current position)",
-                  "min": -128, "max": 127},
+        metadata={
+            "doc": "`absolute`: an absolute encoder, position actual = raw + home offset "
+            "0x607C at all times; a number: an incremental encoder referenced by CiA 402 "
+            "homing mode with this method 0x6098 (37: on the current position)",
+            "min": -128,
+            "max": 127,
+        },
     )
     offset_counts: int = field(
         default=0,
-        metadata={"doc": "home offset 0x607C: the position the drive reports at home, "
-                  "increments", "min": -0x80000000, "max": 0x7FFFFFFF},
+        metadata={
+            "doc": "home offset 0x607C: the position the drive reports at home, increments",
+            "min": -0x80000000,
+            "max": 0x7FFFFFFF,
+        },
     )
 
     @property

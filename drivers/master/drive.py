@@ -52,34 +52,48 @@ class DriveConfig:
     node: int = field(metadata=_doc("CANopen node id", 1, 127))
     profile: DriveProfile = field(
         default=DriveProfile(),
-        metadata=_doc("the drive model's profile: mapping, heartbeats, 0x6007, quirks "
-                      "(configs/drives/profiles/)"),
+        metadata=_doc(
+            "the drive model's profile: mapping, heartbeats, 0x6007, quirks "
+            "(configs/drives/profiles/)"
+        ),
     )
     rated_torque_mnm: int = field(
         default=0,
-        metadata=_doc("expected 0x6076 motor rated torque, the unit of every torque on the wire, "
-                      "mN·m; read and checked at boot; 0 = not checked", 0, 0xFFFFFFFF),
+        metadata=_doc(
+            "expected 0x6076 motor rated torque, the unit of every torque on the wire, "
+            "mN·m; read and checked at boot; 0 = not checked",
+            0,
+            0xFFFFFFFF,
+        ),
     )
     max_torque_permille: int = field(
         default=1000, metadata=_doc("0x6072 max torque, ‰ of rated torque 0x6076", 0, 65535)
     )
     following_error_window: int | None = field(
         default=None,
-        metadata=_doc("0x6065 following error window, encoder counts; given, the position "
-                      "demand goes to the drive in RPDO2 and it faults (EMCY 0x8611) past the "
-                      "window; None: neither (the bench sets it from joints[].following_error)",
-                      1, 0xFFFFFFFE),
+        metadata=_doc(
+            "0x6065 following error window, encoder counts; given, the position "
+            "demand goes to the drive in RPDO2 and it faults (EMCY 0x8611) past the "
+            "window; None: neither (the bench sets it from joints[].following_error)",
+            1,
+            0xFFFFFFFE,
+        ),
     )
     position_window: tuple[int, int] | None = field(
         default=None,
-        metadata=_doc("where the position actual 0x6064 must be before the drive is enabled, "
-                      "(lowest, highest) increments; None: not checked (the bench sets it from "
-                      "safety.q_min/q_max on hardware)"),
+        metadata=_doc(
+            "where the position actual 0x6064 must be before the drive is enabled, "
+            "(lowest, highest) increments; None: not checked (the bench sets it from "
+            "safety.q_min/q_max on hardware)"
+        ),
     )
     following_error_timeout_ms: int = field(
         default=50,
-        metadata=_doc("0x6066 following error time out: how long the error may exceed the "
-                      "window, ms", 0, 65535),
+        metadata=_doc(
+            "0x6066 following error time out: how long the error may exceed the window, ms",
+            0,
+            65535,
+        ),
     )
     tpdo2_event_timer_ms: int = field(
         default=50, metadata=_doc("TPDO2 (statusword, torque) event timer, ms", 0, 65535)
@@ -156,9 +170,18 @@ class Cia402Drive:
         """RPDO1, TPDO1 and TPDO2 as DESIGN §3 maps them; RPDO2 (the position demand) with a
         following-error window."""
         cfg = self.config
-        demand = () if cfg.following_error_window is None else (
-            PdoSetup(RPDO_COMM + 1, RPDO_MAP + 1, self.rpdo2_cob_id, self.rpdo2.entries,
-                     TRANSMISSION_EVERY_SYNC),
+        demand = (
+            ()
+            if cfg.following_error_window is None
+            else (
+                PdoSetup(
+                    RPDO_COMM + 1,
+                    RPDO_MAP + 1,
+                    self.rpdo2_cob_id,
+                    self.rpdo2.entries,
+                    TRANSMISSION_EVERY_SYNC,
+                ),
+            )
         )
         return (
             PdoSetup(

@@ -143,6 +143,11 @@ class FaultInjected:
 
 
 NetworkEvent = (
-    HeartbeatEvent | EmcyReceived | BusErrorSeen | PowerStateChanged | LeftOperation | BadFrame
+    HeartbeatEvent
+    | EmcyReceived
+    | BusErrorSeen
+    | PowerStateChanged
+    | LeftOperation
+    | BadFrame
     | FaultInjected
 )

@@ -28,8 +28,11 @@ def select_cst(sdo: SdoClient, node: int) -> None:
     sdo.write_i8(od.MODES_OF_OPERATION, 0, od.MODE_CST)
     mode = sdo.read_i8(od.MODES_OF_OPERATION_DISPLAY, 0)
     if mode != od.MODE_CST:
-        raise BootError(node, f"mode {mode}, expected {od.MODE_CST} (cyclic synchronous torque)",
-                        object_name(od.MODES_OF_OPERATION_DISPLAY, 0))
+        raise BootError(
+            node,
+            f"mode {mode}, expected {od.MODE_CST} (cyclic synchronous torque)",
+            object_name(od.MODES_OF_OPERATION_DISPLAY, 0),
+        )
 
 
 def write_reference(sdo: SdoClient, params: HomingParams) -> None:
@@ -70,9 +73,11 @@ def home_all(network: "DriveNetwork", wait: float) -> None:
             if outcome is not True:
                 why = "homing error" if outcome is False else f"not attained within {wait:g} s"
                 method = drive.config.profile.homing.method
-                raise BootError(drive.node, f"{why} (method {method}), "
-                                f"statusword 0x{drive.statusword or 0:04X}",
-                                object_name(od.HOMING_METHOD, 0))
+                raise BootError(
+                    drive.node,
+                    f"{why} (method {method}), statusword 0x{drive.statusword or 0:04X}",
+                    object_name(od.HOMING_METHOD, 0),
+                )
     except BootError:
         network.disable_all(wait)
         raise

@@ -285,8 +285,9 @@ class DriveNetwork:
         slot = self._index % POSITION_DEMAND_EVERY
         if slot < len(nodes) and nodes[slot].drive.config.following_error_window is not None:
             node = nodes[slot]
-            frames.append(node.drive.position_demand(
-                node.position if demands is None else demands[slot]))
+            frames.append(
+                node.drive.position_demand(node.position if demands is None else demands[slot])
+            )
         if self.bench_time and self._index % self._beat_every == 0:
             frames.insert(0, self.heartbeat.frame)
             self.heartbeat.sent += 1
@@ -499,11 +500,13 @@ class DriveNetwork:
         stop active too). Whether all confirmed."""
         for drive in self.drives:
             drive.request_quick_stop()
-        engage = max((d.config.profile.brake.engage_delay_ms for d in self.drives
-                       if d.config.profile.brake),
-                     default=0)
-        return self._settle(wait, lambda d: d.braked,
-                            math.ceil(engage / 1000.0 / self.period - 1e-9))
+        engage = max(
+            (d.config.profile.brake.engage_delay_ms for d in self.drives if d.config.profile.brake),
+            default=0,
+        )
+        return self._settle(
+            wait, lambda d: d.braked, math.ceil(engage / 1000.0 / self.period - 1e-9)
+        )
 
     def disable_all(self, wait: float = 0.0) -> bool:
         """Request disable voltage on every drive; with `wait` > 0 (s), cycle at zero torque
@@ -512,8 +515,9 @@ class DriveNetwork:
             drive.request_disable()
         return self._settle(wait)
 
-    def _settle(self, wait: float, done: Callable[[Cia402Drive], bool] | None = None,
-                min_cycles: int = 0) -> bool:
+    def _settle(
+        self, wait: float, done: Callable[[Cia402Drive], bool] | None = None, min_cycles: int = 0
+    ) -> bool:
         """Cycle at zero torque until every drive is `done` (default: out of operation enabled
         and quick stop active) after at least `min_cycles`, or `wait` s have passed: of bench
         time with `bench_time` (lockstep: a stop takes the same cycles however slow the
@@ -525,8 +529,9 @@ class DriveNetwork:
         cycles = 0
         most = math.ceil(wait / self.period - 1e-9)
         while cycles < min_cycles or not all(
-                d.state not in powered if done is None else done(d) for d in self.drives):
-            if (cycles >= most if self.bench_time else time.monotonic() - start >= wait):
+            d.state not in powered if done is None else done(d) for d in self.drives
+        ):
+            if cycles >= most if self.bench_time else time.monotonic() - start >= wait:
                 return False
             self.log.extend(self.cycle(zero).events)
             cycles += 1
@@ -545,7 +550,8 @@ class DriveNetwork:
             self.log.extend(result.events)
             results.append(result)
             if len(result.missing) == len(self.drives) or (
-                    not self.bench_time and time.monotonic() - start >= wait):
+                not self.bench_time and time.monotonic() - start >= wait
+            ):
                 break
             self._pace(start, n)
         return results

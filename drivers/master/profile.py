@@ -17,8 +17,7 @@ from drivers.codec.pdo import PdoEntry
 _BITS = (8, 16, 32)
 
 
-def field_doc(text: str, low: float | None = None,
-              high: float | None = None) -> dict[str, object]:
+def field_doc(text: str, low: float | None = None, high: float | None = None) -> dict[str, object]:
     """A configuration field's metadata: its doc and its range (rcm_hil.config reads them)."""
     meta: dict[str, object] = {"doc": text}
     if low is not None:
@@ -67,16 +66,20 @@ class PdoMapping:
 
     rpdo1: tuple[MappedObject, ...] = field(
         default=_mapped(od.RPDO1_MAPPING),
-        metadata=field_doc("RPDO1, every SYNC: controlword 0x6040, target torque 0x6071"))
+        metadata=field_doc("RPDO1, every SYNC: controlword 0x6040, target torque 0x6071"),
+    )
     rpdo2: tuple[MappedObject, ...] = field(
         default=_mapped(od.RPDO2_MAPPING),
-        metadata=field_doc("RPDO2, with a following-error window: target position 0x607A"))
+        metadata=field_doc("RPDO2, with a following-error window: target position 0x607A"),
+    )
     tpdo1: tuple[MappedObject, ...] = field(
         default=_mapped(od.TPDO1_MAPPING),
-        metadata=field_doc("TPDO1, every SYNC: position actual 0x6064, velocity actual 0x606C"))
+        metadata=field_doc("TPDO1, every SYNC: position actual 0x6064, velocity actual 0x606C"),
+    )
     tpdo2: tuple[MappedObject, ...] = field(
         default=_mapped(od.TPDO2_MAPPING),
-        metadata=field_doc("TPDO2, on change: statusword 0x6041, torque actual 0x6077"))
+        metadata=field_doc("TPDO2, on change: statusword 0x6041, torque actual 0x6077"),
+    )
 
     def __post_init__(self) -> None:
         for name, indices in PDO_ROLES.items():
@@ -99,12 +102,20 @@ class Units:
 
     counts_per_rev: int = field(
         default=4096,
-        metadata=field_doc("position 0x6064 increments per motor revolution (after quadrature); "
-                      "joints[].transmission.counts_per_rev must agree", 1))
+        metadata=field_doc(
+            "position 0x6064 increments per motor revolution (after quadrature); "
+            "joints[].transmission.counts_per_rev must agree",
+            1,
+        ),
+    )
     velocity_unit_rpm: float = field(
         default=1.0,
-        metadata=field_doc("motor rpm per unit of velocity 0x606C (EPOS4: 1 rpm); "
-                      "joints[].transmission.velocity_unit_rpm must agree", 1e-12))
+        metadata=field_doc(
+            "motor rpm per unit of velocity 0x606C (EPOS4: 1 rpm); "
+            "joints[].transmission.velocity_unit_rpm must agree",
+            1e-12,
+        ),
+    )
 
 
 @dataclass(frozen=True, slots=True)
@@ -112,18 +123,23 @@ class HeartbeatOptions:
     """Heartbeats between master and drive (CiA 301 0x1016, 0x1017)."""
 
     producer_ms: int = field(
-        default=100, metadata=field_doc("drive's heartbeat period written to 0x1017, ms", 1, 65535))
+        default=100, metadata=field_doc("drive's heartbeat period written to 0x1017, ms", 1, 65535)
+    )
     timeout_ms: int = field(
         default=300,
-        metadata=field_doc("master declares the drive lost after this silence, ms", 1, 65535))
+        metadata=field_doc("master declares the drive lost after this silence, ms", 1, 65535),
+    )
     consumer_ms: int = field(
         default=300,
-        metadata=field_doc("drive's timeout for the master's heartbeat, 0x1016:01, ms", 1, 65535))
+        metadata=field_doc("drive's timeout for the master's heartbeat, 0x1016:01, ms", 1, 65535),
+    )
 
     def __post_init__(self) -> None:
         if self.timeout_ms <= self.producer_ms:
-            raise ValueError(f"heartbeat timeout {self.timeout_ms} ms must exceed the producer "
-                             f"period {self.producer_ms} ms")
+            raise ValueError(
+                f"heartbeat timeout {self.timeout_ms} ms must exceed the producer "
+                f"period {self.producer_ms} ms"
+            )
 
 
 @dataclass(frozen=True, slots=True)
@@ -132,44 +148,70 @@ class Quirks:
 
     reset_communication_before_fault_reset: tuple[int, ...] = field(
         default=(),
-        metadata=field_doc("error codes 0x603F (EMCY) after which the drive takes a fault reset "
-                      "only after an NMT reset communication (EPOS4: 0x8120 CAN passive, 0x8130 "
-                      "heartbeat), 1", 0, 0xFFFF))
+        metadata=field_doc(
+            "error codes 0x603F (EMCY) after which the drive takes a fault reset "
+            "only after an NMT reset communication (EPOS4: 0x8120 CAN passive, 0x8130 "
+            "heartbeat), 1",
+            0,
+            0xFFFF,
+        ),
+    )
 
 
 @dataclass(frozen=True, slots=True)
 class DriveProfile:
     """A drive model as the master boots it (the defaults: a generic CiA 402 servo drive)."""
 
-    name: str = field(default="generic CiA 402 servo drive",
-                      metadata=field_doc("what the profile describes, for messages"))
+    name: str = field(
+        default="generic CiA 402 servo drive",
+        metadata=field_doc("what the profile describes, for messages"),
+    )
     device_type: int = field(
         default=od.DEVICE_TYPE_SERVO,
-        metadata=field_doc("expected 0x1000 device type (0x00020192: CiA 402 servo)", 0,
-                           0xFFFFFFFF))
+        metadata=field_doc(
+            "expected 0x1000 device type (0x00020192: CiA 402 servo)", 0, 0xFFFFFFFF
+        ),
+    )
     pdo: PdoMapping = field(default=PdoMapping(), metadata=field_doc("the PDO mapping written"))
     units: Units = field(default=Units(), metadata=field_doc("position and velocity units"))
     rated_torque_mnm: int = field(
         default=0,
-        metadata=field_doc("motor rated torque 0x6076 the profile fixes, mN·m; 0: the joint's "
-                      "transmission.rated_torque alone says (it is checked at boot either way)",
-                      0, 0xFFFFFFFF))
+        metadata=field_doc(
+            "motor rated torque 0x6076 the profile fixes, mN·m; 0: the joint's "
+            "transmission.rated_torque alone says (it is checked at boot either way)",
+            0,
+            0xFFFFFFFF,
+        ),
+    )
     commissioning_torque_permille: int = field(
         default=100,
-        metadata=field_doc("on hardware, 0x6072 max torque and the loop's clamp are at most this, "
-                      "‰ of 0x6076, unless the joint is marked commissioned", 0, 65535))
-    heartbeat: HeartbeatOptions = field(default=HeartbeatOptions(),
-                                        metadata=field_doc("heartbeat times"))
+        metadata=field_doc(
+            "on hardware, 0x6072 max torque and the loop's clamp are at most this, "
+            "‰ of 0x6076, unless the joint is marked commissioned",
+            0,
+            65535,
+        ),
+    )
+    heartbeat: HeartbeatOptions = field(
+        default=HeartbeatOptions(), metadata=field_doc("heartbeat times")
+    )
     abort_connection_option: int = field(
         default=od.ABORT_QUICK_STOP,
-        metadata=field_doc("0x6007 reaction to communication loss: 0 none, 1 fault, 2 disable "
-                      "voltage, 3 quick stop", -32768, 32767))
+        metadata=field_doc(
+            "0x6007 reaction to communication loss: 0 none, 1 fault, 2 disable "
+            "voltage, 3 quick stop",
+            -32768,
+            32767,
+        ),
+    )
     quirks: Quirks = field(default=Quirks(), metadata=field_doc("vendor quirks"))
-    homing: HomingParams = field(default=HomingParams(),
-                                 metadata=field_doc("how the joint is referenced before tracking"))
+    homing: HomingParams = field(
+        default=HomingParams(), metadata=field_doc("how the joint is referenced before tracking")
+    )
     brake: BrakeParams | None = field(
         default=BrakeParams(),
-        metadata=field_doc("the motor's holding brake, as the drive handles it; null: none"))
+        metadata=field_doc("the motor's holding brake, as the drive handles it; null: none"),
+    )
 
     def resets_communication_before_fault_reset(self, error_code: int) -> bool:
         """Whether a fault of `error_code` (0x603F) needs NMT reset communication first."""

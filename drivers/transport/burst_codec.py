@@ -65,8 +65,9 @@ def check_frame(msg: can.Message) -> None:
     if msg.is_fd:
         raise ValueError("CAN FD frames are not supported: the virtual bus is classical CAN")
     if len(msg.data) > 8 or not 0 <= msg.dlc <= 8:
-        raise ValueError(f"classical CAN carries 0..8 data bytes, got dlc {msg.dlc}, "
-                         f"{len(msg.data)} bytes")
+        raise ValueError(
+            f"classical CAN carries 0..8 data bytes, got dlc {msg.dlc}, {len(msg.data)} bytes"
+        )
     # An error frame's "id" is its error class (SocketCAN CAN_ERR_MASK), not a wire id.
     wide = msg.is_extended_id or msg.is_error_frame
     limit = _MAX_EXTENDED_ID if wide else _MAX_STANDARD_ID
@@ -75,8 +76,9 @@ def check_frame(msg: can.Message) -> None:
         raise ValueError(f"arbitration id 0x{msg.arbitration_id:X} does not fit a {kind} id")
 
 
-def encode_burst(sender: int, first_seq: int, sender_time: float,
-                 frames: Sequence[can.Message], marker: int = 0) -> bytes:
+def encode_burst(
+    sender: int, first_seq: int, sender_time: float, frames: Sequence[can.Message], marker: int = 0
+) -> bytes:
     """Encode ``frames`` (already checked with :func:`check_frame`) as one payload.
 
     :param sender: sender id (u64).
@@ -84,15 +86,33 @@ def encode_burst(sender: int, first_seq: int, sender_time: float,
     :param sender_time: send time, s since the epoch.
     :param marker: cycle marker (u32), 0 for none.
     """
-    return _pack(sender, first_seq, sender_time, marker, len(frames), (
-        (msg.arbitration_id,
-         (FLAG_EXTENDED if msg.is_extended_id else 0) | (FLAG_REMOTE if msg.is_remote_frame
-                                                         else 0)
-         | (FLAG_ERROR if msg.is_error_frame else 0), msg.dlc, msg.data) for msg in frames))
+    return _pack(
+        sender,
+        first_seq,
+        sender_time,
+        marker,
+        len(frames),
+        (
+            (
+                msg.arbitration_id,
+                (FLAG_EXTENDED if msg.is_extended_id else 0)
+                | (FLAG_REMOTE if msg.is_remote_frame else 0)
+                | (FLAG_ERROR if msg.is_error_frame else 0),
+                msg.dlc,
+                msg.data,
+            )
+            for msg in frames
+        ),
+    )
 
 
-def encode_data_frames(sender: int, first_seq: int, sender_time: float,
-                       frames: Sequence[tuple[int, bytes]], marker: int = 0) -> bytes:
+def encode_data_frames(
+    sender: int,
+    first_seq: int,
+    sender_time: float,
+    frames: Sequence[tuple[int, bytes]],
+    marker: int = 0,
+) -> bytes:
     """Encode 11-bit data frames ``(can_id, data)`` as one payload, without `can.Message`
     objects: the bench's own hot path. The caller checks ids (0..0x7FF) and lengths (0..8).
 
@@ -101,12 +121,23 @@ def encode_data_frames(sender: int, first_seq: int, sender_time: float,
     :param sender_time: send time, s since the epoch.
     :param marker: cycle marker (u32), 0 for none.
     """
-    return _pack(sender, first_seq, sender_time, marker, len(frames),
-                 ((can_id, 0, len(data), data) for can_id, data in frames))
+    return _pack(
+        sender,
+        first_seq,
+        sender_time,
+        marker,
+        len(frames),
+        ((can_id, 0, len(data), data) for can_id, data in frames),
+    )
 
 
-def encode_records(sender: int, first_seq: int, sender_time: float,
-                   records: Sequence[tuple[int, int, int, bytes]], marker: int = 0) -> bytes:
+def encode_records(
+    sender: int,
+    first_seq: int,
+    sender_time: float,
+    records: Sequence[tuple[int, int, int, bytes]],
+    marker: int = 0,
+) -> bytes:
     """Encode frame records ``(arbitration_id, flags, dlc, data)`` as one payload: frames as
     :func:`iter_frames` gives them back (a recording's, error and remote frames included),
     without `can.Message` objects. The caller checks ids, flags and lengths.
@@ -119,8 +150,14 @@ def encode_records(sender: int, first_seq: int, sender_time: float,
     return _pack(sender, first_seq, sender_time, marker, len(records), records)
 
 
-def _pack(sender: int, first_seq: int, sender_time: float, marker: int, count: int,
-          records: Iterable[tuple[int, int, int, bytes]]) -> bytes:
+def _pack(
+    sender: int,
+    first_seq: int,
+    sender_time: float,
+    marker: int,
+    count: int,
+    records: Iterable[tuple[int, int, int, bytes]],
+) -> bytes:
     """The payload of ``count`` frame records ``(id, flags, dlc, data)`` behind its header."""
     if count > MAX_FRAMES_PER_BURST:
         raise ValueError(f"a burst holds at most {MAX_FRAMES_PER_BURST} frames, got {count}")
@@ -142,14 +179,18 @@ def decode_header(payload: bytes) -> BurstHeader:
     try:
         magic, version, count, sender, first_seq, sender_time, marker = _unpack_header(payload)
     except struct.error:
-        raise BurstDecodeError(f"payload of {len(payload)} bytes is shorter than a "
-                               f"header") from None
+        raise BurstDecodeError(
+            f"payload of {len(payload)} bytes is shorter than a header"
+        ) from None
     if magic != MAGIC or version != VERSION:
-        raise BurstDecodeError(f"not a version-{VERSION} burst (magic 0x{magic:02X}, "
-                               f"version {version})")
+        raise BurstDecodeError(
+            f"not a version-{VERSION} burst (magic 0x{magic:02X}, version {version})"
+        )
     if len(payload) != HEADER.size + FRAME.size * count:
-        raise BurstDecodeError(f"{count} frames need {HEADER.size + FRAME.size * count} bytes, "
-                               f"payload has {len(payload)}")
+        raise BurstDecodeError(
+            f"{count} frames need {HEADER.size + FRAME.size * count} bytes, "
+            f"payload has {len(payload)}"
+        )
     return BurstHeader(sender, first_seq, count, sender_time, marker)
 
 
@@ -167,7 +208,7 @@ def iter_frames(payload: bytes) -> Iterator[tuple[int, int, int, bytes]]:
     Yields ``(arbitration_id, flags, dlc, data8)``; ``data8`` is zero padded to 8 bytes, the
     frame's data is ``data8[:dlc]`` unless the frame is a remote frame (no data).
     """
-    return FRAME.iter_unpack(memoryview(payload)[HEADER.size:])
+    return FRAME.iter_unpack(memoryview(payload)[HEADER.size :])
 
 
 def decode_burst(payload: bytes) -> tuple[BurstHeader, list[can.Message]]:

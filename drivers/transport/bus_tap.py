@@ -46,13 +46,15 @@ class BusTap:
         self._seq = 0
         self._stop = threading.Event()
         self._pump = self._pump_payload if hasattr(bus, "recv_payload") else self._pump_frame
-        self._thread = threading.Thread(target=self._run, name=f"bus-tap-{bus.channel_info}",
-                                        daemon=True)
+        self._thread = threading.Thread(
+            target=self._run, name=f"bus-tap-{bus.channel_info}", daemon=True
+        )
         self._thread.start()
 
     @classmethod
-    def open(cls, interface: str, channel: str, on_payload: Callable[[bytes], None],
-             **kwargs: object) -> "BusTap":
+    def open(
+        cls, interface: str, channel: str, on_payload: Callable[[bytes], None], **kwargs: object
+    ) -> "BusTap":
         """Join ``can.Bus(interface=interface, channel=channel, **kwargs)`` and tap it: once
         this returns, every frame sent on the bus reaches ``on_payload``."""
         return cls(can.Bus(interface=interface, channel=channel, **kwargs), on_payload)
@@ -81,8 +83,7 @@ class BusTap:
         if msg.is_fd:
             self.skipped += 1
         else:
-            self._on_payload(burst_codec.encode_burst(TAP_SENDER, self._seq, msg.timestamp,
-                                                      [msg]))
+            self._on_payload(burst_codec.encode_burst(TAP_SENDER, self._seq, msg.timestamp, [msg]))
             self._seq += 1
         return True
 

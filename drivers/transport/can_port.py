@@ -110,14 +110,16 @@ class CanPort:
                 self._send_frames(frames, marker)
             else:
                 for f in frames:
-                    self.bus.send(can.Message(arbitration_id=f.can_id, data=f.data,
-                                              is_extended_id=False))
+                    self.bus.send(
+                        can.Message(arbitration_id=f.can_id, data=f.data, is_extended_id=False)
+                    )
         except can.CanOperationError as refused:
             self.send_failures += 1
             if not self._failing:
                 self._failing = True
-                self._pending.append(BusError(BusErrorKind.SEND_FAILED, 0, time.time(),
-                                              str(refused)))
+                self._pending.append(
+                    BusError(BusErrorKind.SEND_FAILED, 0, time.time(), str(refused))
+                )
             return
         self._failing = False
 
@@ -128,7 +130,9 @@ class CanPort:
         self.stop_periodic()
         self._periodic = self.bus.send_periodic(
             can.Message(arbitration_id=frame.can_id, data=frame.data, is_extended_id=False),
-            period, store_task=False)
+            period,
+            store_task=False,
+        )
 
     def stop_periodic(self) -> None:
         """Stop the periodic sending (idempotent)."""
@@ -185,9 +189,16 @@ class CanPort:
             elif flags & FLAG_MARKER:
                 pending.append(CycleMarker(arbitration_id))
             elif flags & FLAG_ERROR:
-                pending.append(classify_error_frame(can.Message(
-                    arbitration_id=arbitration_id, is_error_frame=True, data=data,
-                    timestamp=time.time())))
+                pending.append(
+                    classify_error_frame(
+                        can.Message(
+                            arbitration_id=arbitration_id,
+                            is_error_frame=True,
+                            data=data,
+                            timestamp=time.time(),
+                        )
+                    )
+                )
             else:
                 self.ignored += 1
 
@@ -243,13 +254,17 @@ def channel_problem(interface: str, channel: str) -> str | None:
             socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW).close()
         except (AttributeError, OSError) as exc:
             reason = getattr(exc, "strerror", None) or "no AF_CAN"
-            return (f"socketcan channel {channel!r}: this machine's kernel has no SocketCAN "
-                    f"support ({reason})")
+            return (
+                f"socketcan channel {channel!r}: this machine's kernel has no SocketCAN "
+                f"support ({reason})"
+            )
         try:
             socket.if_nametoindex(channel)
         except OSError:
-            return (f"socketcan channel {channel!r}: no such network interface here (a virtual "
-                    f"one: ip link add dev {channel} type vcan && ip link set up {channel})")
+            return (
+                f"socketcan channel {channel!r}: no such network interface here (a virtual "
+                f"one: ip link add dev {channel} type vcan && ip link set up {channel})"
+            )
     return None
 
 

@@ -42,8 +42,7 @@ from typing import Literal, get_args
 
 import can
 
-FaultKind = Literal["drop", "delay", "duplicate", "corrupt", "truncate", "error_frame",
-                    "bus_off"]
+FaultKind = Literal["drop", "delay", "duplicate", "corrupt", "truncate", "error_frame", "bus_off"]
 FAULT_KINDS: tuple[str, ...] = get_args(FaultKind)
 
 # Error classes and details of Linux <linux/can/error.h>, which python-can's SocketCAN
@@ -65,23 +64,38 @@ class FaultRule:
     """One kind of fault, the frames it hits and when."""
 
     kind: FaultKind = field(metadata={"doc": "what happens to a hit frame"})
-    probability: float = field(default=1.0, metadata={
-        "min": 0.0, "max": 1.0, "doc": "chance that a frame the schedule selects is hit"})
-    ids: tuple[int, ...] = field(default=(), metadata={
-        "doc": "arbitration ids the rule applies to; empty: every frame"})
-    after: int = field(default=0, metadata={
-        "min": 0, "doc": "frames the rule lets through before it may fire"})
-    every: int = field(default=1, metadata={
-        "min": 1, "doc": "then only every n-th frame is a candidate"})
-    count: int | None = field(default=None, metadata={
-        "min": 0, "doc": "at most this many hits; None: unlimited"})
-    delay: float = field(default=0.0, metadata={
-        "min": 0.0, "doc": "kind delay: how late the frame arrives, s"})
-    bit: int | None = field(default=None, metadata={
-        "min": 0, "max": 63, "doc": "kind corrupt: data bit to flip (bit 0 = LSB of byte 0); "
-                                    "None: a random bit of the frame's data"})
-    length: int | None = field(default=None, metadata={
-        "min": 0, "max": 7, "doc": "kind truncate: data bytes left; None: one fewer"})
+    probability: float = field(
+        default=1.0,
+        metadata={"min": 0.0, "max": 1.0, "doc": "chance that a frame the schedule selects is hit"},
+    )
+    ids: tuple[int, ...] = field(
+        default=(), metadata={"doc": "arbitration ids the rule applies to; empty: every frame"}
+    )
+    after: int = field(
+        default=0, metadata={"min": 0, "doc": "frames the rule lets through before it may fire"}
+    )
+    every: int = field(
+        default=1, metadata={"min": 1, "doc": "then only every n-th frame is a candidate"}
+    )
+    count: int | None = field(
+        default=None, metadata={"min": 0, "doc": "at most this many hits; None: unlimited"}
+    )
+    delay: float = field(
+        default=0.0, metadata={"min": 0.0, "doc": "kind delay: how late the frame arrives, s"}
+    )
+    bit: int | None = field(
+        default=None,
+        metadata={
+            "min": 0,
+            "max": 63,
+            "doc": "kind corrupt: data bit to flip (bit 0 = LSB of byte 0); "
+            "None: a random bit of the frame's data",
+        },
+    )
+    length: int | None = field(
+        default=None,
+        metadata={"min": 0, "max": 7, "doc": "kind truncate: data bytes left; None: one fewer"},
+    )
 
     def __post_init__(self) -> None:
         if self.kind not in FAULT_KINDS:
@@ -91,13 +105,14 @@ class FaultRule:
         if self.after < 0 or self.every < 1 or (self.count is not None and self.count < 0):
             raise FaultPlanError(f"{self.kind}: need after >= 0, every >= 1, count >= 0")
         if (self.kind == "delay") != (self.delay > 0.0):
-            raise FaultPlanError(f"{self.kind}: a positive delay (s) is required for kind "
-                                 f"delay and meaningless otherwise, got {self.delay}")
+            raise FaultPlanError(
+                f"{self.kind}: a positive delay (s) is required for kind "
+                f"delay and meaningless otherwise, got {self.delay}"
+            )
         if self.bit is not None and (self.kind != "corrupt" or not 0 <= self.bit <= 63):
             raise FaultPlanError(f"{self.kind}: bit {self.bit} needs kind corrupt and 0..63")
         if self.length is not None and (self.kind != "truncate" or not 0 <= self.length <= 7):
-            raise FaultPlanError(f"{self.kind}: length {self.length} needs kind truncate and "
-                                 f"0..7")
+            raise FaultPlanError(f"{self.kind}: length {self.length} needs kind truncate and 0..7")
 
 
 @dataclass(frozen=True, slots=True)
@@ -190,8 +205,15 @@ class FaultCounts:
     @property
     def total(self) -> int:
         """All injected faults."""
-        return (self.drop + self.delay + self.duplicate + self.corrupt + self.truncate
-                + self.error_frame + self.bus_off)
+        return (
+            self.drop
+            + self.delay
+            + self.duplicate
+            + self.corrupt
+            + self.truncate
+            + self.error_frame
+            + self.bus_off
+        )
 
 
 @dataclass(frozen=True, slots=True)
@@ -220,8 +242,13 @@ class Verdict:
 
 def error_frame(error_class: int, data: bytes = bytes(CAN_ERR_DLC)) -> can.Message:
     """A python-can error frame of the given SocketCAN error class (``CAN_ERR_*``)."""
-    return can.Message(arbitration_id=error_class, is_error_frame=True, is_extended_id=False,
-                       dlc=CAN_ERR_DLC, data=data)
+    return can.Message(
+        arbitration_id=error_class,
+        is_error_frame=True,
+        is_extended_id=False,
+        dlc=CAN_ERR_DLC,
+        data=data,
+    )
 
 
 def _stuff_error_frame() -> can.Message:
@@ -233,8 +260,9 @@ def _stuff_error_frame() -> can.Message:
 def _flip_bit(msg: can.Message, bit: int) -> can.Message:
     data = bytearray(msg.data)
     data[bit // 8] ^= 1 << (bit % 8)
-    return can.Message(arbitration_id=msg.arbitration_id, is_extended_id=msg.is_extended_id,
-                       dlc=msg.dlc, data=data)
+    return can.Message(
+        arbitration_id=msg.arbitration_id, is_extended_id=msg.is_extended_id, dlc=msg.dlc, data=data
+    )
 
 
 class FaultInjector:
@@ -311,14 +339,23 @@ class FaultInjector:
             bits = 8 * len(msg.data)
             bit = rule.bit if rule.bit is not None else self._rng(index, msg).randrange(bits)
             if bit >= bits:
-                raise FaultPlanError(f"corrupt: bit {bit} beyond the {bits} data bits of "
-                                     f"frame 0x{msg.arbitration_id:X}")
+                raise FaultPlanError(
+                    f"corrupt: bit {bit} beyond the {bits} data bits of "
+                    f"frame 0x{msg.arbitration_id:X}"
+                )
             return Verdict(now=(_flip_bit(msg, bit),))
         if kind == "truncate":
             length = len(msg.data) - 1 if rule.length is None else rule.length
-            return Verdict(now=(can.Message(arbitration_id=msg.arbitration_id,
-                                            is_extended_id=msg.is_extended_id, dlc=length,
-                                            data=msg.data[:length]),))
+            return Verdict(
+                now=(
+                    can.Message(
+                        arbitration_id=msg.arbitration_id,
+                        is_extended_id=msg.is_extended_id,
+                        dlc=length,
+                        data=msg.data[:length],
+                    ),
+                )
+            )
         if kind == "error_frame":
             return Verdict(now=(_stuff_error_frame(), msg))
         return Verdict(now=(), bus_off=True)

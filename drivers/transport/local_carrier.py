@@ -75,8 +75,10 @@ def channel_problem(channel: str) -> str | None:
     # A member's socket: <pid, at most 7 digits>-<member id, 16 hex digits>.sock
     longest = socket_dir() / "can" / channel / f"{'9' * 7}-{'f' * 16}{_SOCKET_SUFFIX}"
     if len(os.fsencode(longest)) > _MAX_UNIX_PATH:
-        return (f"channel {channel!r}: too long, its members' socket paths ({longest}) would "
-                f"exceed {_MAX_UNIX_PATH} bytes")
+        return (
+            f"channel {channel!r}: too long, its members' socket paths ({longest}) would "
+            f"exceed {_MAX_UNIX_PATH} bytes"
+        )
     return None
 
 
@@ -107,8 +109,10 @@ def _channel_lock(directory: Path, channel: str):
                     break
                 except BlockingIOError:
                     if time.monotonic() > deadline:
-                        raise ChannelError(f"channel {channel!r}: another member held its join "
-                                           f"lock for more than {LOCK_TIMEOUT:g} s") from None
+                        raise ChannelError(
+                            f"channel {channel!r}: another member held its join "
+                            f"lock for more than {LOCK_TIMEOUT:g} s"
+                        ) from None
                     time.sleep(0.002)
             try:  # still the channel's lock file, not one a leaving member just removed?
                 current = os.stat(directory / _JOIN_LOCK).st_ino == os.fstat(lock.fileno()).st_ino
@@ -201,15 +205,22 @@ class LocalCarrier:
 
     max_payload = MAX_PAYLOAD
 
-    def __init__(self, channel: str, *, directory: str | os.PathLike[str] | None = None,
-                 send_timeout: float = DEFAULT_SEND_TIMEOUT,
-                 spin: float = DEFAULT_SPIN) -> None:
+    def __init__(
+        self,
+        channel: str,
+        *,
+        directory: str | os.PathLike[str] | None = None,
+        send_timeout: float = DEFAULT_SEND_TIMEOUT,
+        spin: float = DEFAULT_SPIN,
+    ) -> None:
         self.directory = private_dir(Path(directory)) if directory else channel_dir(channel)
         self.member = int.from_bytes(os.urandom(8), "little") or 1
         self.path = self.directory / f"{os.getpid()}-{self.member:016x}{_SOCKET_SUFFIX}"
         if len(os.fsencode(self.path)) > _MAX_UNIX_PATH:
-            raise ChannelError(f"channel {channel!r}: socket path {self.path} is longer than "
-                               f"{_MAX_UNIX_PATH} bytes")
+            raise ChannelError(
+                f"channel {channel!r}: socket path {self.path} is longer than "
+                f"{_MAX_UNIX_PATH} bytes"
+            )
         if not 0.0 < send_timeout < 60.0:
             raise ValueError(f"send_timeout: {send_timeout} s is not in (0, 60)")
         self.send_timeout = send_timeout
@@ -236,14 +247,18 @@ class LocalCarrier:
             with _channel_lock(self.directory, channel):
                 self._listener.bind(str(self.path))
                 self._listener.listen(128)
-                pending = [conn for other in sorted(self.directory.glob(f"*{_SOCKET_SUFFIX}"))
-                           if other != self.path and (conn := self._connect(other)) is not None]
+                pending = [
+                    conn
+                    for other in sorted(self.directory.glob(f"*{_SOCKET_SUFFIX}"))
+                    if other != self.path and (conn := self._connect(other)) is not None
+                ]
                 self._confirm(pending)
         except BaseException:
             self._release()
             raise
-        self._acceptor = threading.Thread(target=self._accept_loop, daemon=True,
-                                          name=f"rcm_virtual-{channel}-accept")
+        self._acceptor = threading.Thread(
+            target=self._accept_loop, daemon=True, name=f"rcm_virtual-{channel}-accept"
+        )
         self._acceptor.start()
 
     # -- joining ---------------------------------------------------------------------------
@@ -266,8 +281,9 @@ class LocalCarrier:
             return None
         except OSError as exc:  # gone meanwhile, or its backlog full for CONFIRM_TIMEOUT
             conn.close()
-            LOG.warning("%s: could not connect to member %s (%s)", self.description,
-                        other.name, exc)
+            LOG.warning(
+                "%s: could not connect to member %s (%s)", self.description, other.name, exc
+            )
             return None
         return conn, other
 
@@ -291,8 +307,13 @@ class LocalCarrier:
             # Connected, but it does not answer: a stopped process. Its connection stays, as a
             # stalled member's; it takes us in when it runs again (its confirmation then
             # arrives among the payloads and is passed over).
-            LOG.warning("%s: member %s did not confirm the connection within %g s; counted "
-                        "stalled until it reads", self.description, other.name, CONFIRM_TIMEOUT)
+            LOG.warning(
+                "%s: member %s did not confirm the connection within %g s; counted "
+                "stalled until it reads",
+                self.description,
+                other.name,
+                CONFIRM_TIMEOUT,
+            )
             pid = int(other.name.partition("-")[0]) if other.name[0].isdigit() else 0
             with self._lock:
                 self._add(conn, 0, pid).stalled = True
@@ -384,18 +405,25 @@ class LocalCarrier:
                     if not peer.stalled:
                         peer.stalled = True
                         peer.dropped_before = peer.dropped - frames
-                        LOG.warning("%s: member pid %d has not read for %g s; dropping what is "
-                                    "sent to it until it reads", self.description, peer.pid,
-                                    self.send_timeout)
+                        LOG.warning(
+                            "%s: member pid %d has not read for %g s; dropping what is "
+                            "sent to it until it reads",
+                            self.description,
+                            peer.pid,
+                            self.send_timeout,
+                        )
                 except OSError:  # it left or died
                     self._remove(peer)
                 else:
                     if peer.stalled:
                         peer.stalled = False
                         if peer.dropped > peer.dropped_before:
-                            LOG.warning("%s: member pid %d reads again after %d frames dropped",
-                                        self.description, peer.pid,
-                                        peer.dropped - peer.dropped_before)
+                            LOG.warning(
+                                "%s: member pid %d reads again after %d frames dropped",
+                                self.description,
+                                peer.pid,
+                                peer.dropped - peer.dropped_before,
+                            )
 
     def wake(self) -> None:
         """Make a reader waiting in :meth:`recv` return ``b""`` (the bus has something of its
@@ -469,8 +497,9 @@ class LocalCarrier:
             while not (events := poll(0)) and time.perf_counter() < spin_end:
                 pass
             if not events:
-                events = poll(timeout if timeout < 0.0 else
-                              max(0.0, timeout - (time.perf_counter() - start)))
+                events = poll(
+                    timeout if timeout < 0.0 else max(0.0, timeout - (time.perf_counter() - start))
+                )
         if events:
             waited = time.perf_counter() - start
             self._mean_wait += (waited - self._mean_wait) * _WAIT_SMOOTHING
@@ -509,8 +538,10 @@ class LocalCarrier:
             for peer in self._send_list:
                 self._remove(peer)
         # Wake the acceptor with a connection of our own; it sees _closed and ends.
-        with socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET) as waker, \
-                contextlib.suppress(OSError):
+        with (
+            socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET) as waker,
+            contextlib.suppress(OSError),
+        ):
             waker.settimeout(0.5)
             waker.connect(str(self.path))
         self._acceptor.join(1.0)
@@ -536,8 +567,7 @@ class MasterLock:
     """
 
     def __init__(self, channel: str, *, directory: str | os.PathLike[str] | None = None) -> None:
-        self._folder = folder = private_dir(Path(directory)) if directory else \
-            channel_dir(channel)
+        self._folder = folder = private_dir(Path(directory)) if directory else channel_dir(channel)
         self._channel = channel
         with _channel_lock(folder, channel):
             self._file = open(folder / _MASTER_LOCK, "a+")  # noqa: SIM115 - until close()
@@ -547,8 +577,10 @@ class MasterLock:
                 self._file.seek(0)
                 holder = self._file.read().strip() or "another process"
                 self._file.close()
-                raise ChannelError(f"channel {channel!r} already has a master ({holder}); "
-                                   f"give this run another channel") from None
+                raise ChannelError(
+                    f"channel {channel!r} already has a master ({holder}); "
+                    f"give this run another channel"
+                ) from None
         self._file.truncate(0)
         self._file.write(f"pid {os.getpid()}")
         self._file.flush()

@@ -21,8 +21,9 @@ def private_dir(path: Path) -> Path:
     path.mkdir(mode=0o700, parents=True, exist_ok=True)
     info = path.lstat()
     if info.st_uid != os.getuid() or path.is_symlink():
-        raise RuntimeDirError(f"socket directory {path}: owned by uid {info.st_uid} or a "
-                              f"symlink, refusing to use it")
+        raise RuntimeDirError(
+            f"socket directory {path}: owned by uid {info.st_uid} or a symlink, refusing to use it"
+        )
     if info.st_mode & 0o077:
         path.chmod(0o700)
     return path
@@ -36,5 +37,6 @@ def socket_dir() -> Path:
     :raises RuntimeDirError: see :func:`private_dir`.
     """
     runtime = os.environ.get("XDG_RUNTIME_DIR")
-    return private_dir(Path(runtime) / "rcm-hil" if runtime else
-                       Path(f"/tmp/rcm-hil-{os.getuid()}"))
+    return private_dir(
+        Path(runtime) / "rcm-hil" if runtime else Path(f"/tmp/rcm-hil-{os.getuid()}")
+    )

@@ -65,8 +65,10 @@ _GENERIC_KWARGS = frozenset({"fd", "data_bitrate", "timing", "single_handle"})
 _MAX_STANDARD_ID = 0x7FF
 
 # Wire bits per (extended, remote, dlc), worst-case stuffing, so the send path only indexes.
-_BITS = [[[frame_bits(dlc, extended=ext, remote=rtr) for dlc in range(9)]
-          for rtr in (False, True)] for ext in (False, True)]
+_BITS = [
+    [[frame_bits(dlc, extended=ext, remote=rtr) for dlc in range(9)] for rtr in (False, True)]
+    for ext in (False, True)
+]
 _DATA_BITS = _BITS[False][False]
 
 RawFrame = tuple[int, int, bytes]
@@ -153,15 +155,20 @@ def _payload_bits(payload: bytes, count: int) -> int:
     for index in range(count):
         base = HEADER.size + index * FRAME.size
         flags, dlc = payload[base + 4], payload[base + 5]
-        bits += ERROR_FRAME_BITS if flags & FLAG_ERROR else \
-            _BITS[flags & FLAG_EXTENDED][bool(flags & FLAG_REMOTE)][min(dlc, 8)]
+        bits += (
+            ERROR_FRAME_BITS
+            if flags & FLAG_ERROR
+            else _BITS[flags & FLAG_EXTENDED][bool(flags & FLAG_REMOTE)][min(dlc, 8)]
+        )
     return bits
 
 
 def _flags(msg: can.Message) -> int:
-    return ((FLAG_EXTENDED if msg.is_extended_id else 0)
-            | (FLAG_REMOTE if msg.is_remote_frame else 0)
-            | (FLAG_ERROR if msg.is_error_frame else 0))
+    return (
+        (FLAG_EXTENDED if msg.is_extended_id else 0)
+        | (FLAG_REMOTE if msg.is_remote_frame else 0)
+        | (FLAG_ERROR if msg.is_error_frame else 0)
+    )
 
 
 class VirtualCanBus(can.BusABC):
@@ -200,22 +207,41 @@ class VirtualCanBus(can.BusABC):
     Every value may come as a string, as python-can's command-line tools pass them.
     """
 
-    def __init__(self, channel: str = "bench", can_filters: can.typechecking.CanFilters |
-                 None = None, *, carrier: str | None = None, directory: str | None = None,
-                 send_timeout: float | str = DEFAULT_SEND_TIMEOUT,
-                 spin: float | str = DEFAULT_SPIN, endpoint: str | None = None,
-                 mode: str = "auto", key_prefix: str = "rcm/local",
-                 bitrate: int | str = 1_000_000, receive_own_messages: bool | str = False,
-                 faults: FaultPlan | str | None = None,
-                 cycle_period: float | str | None = None, config_file: str | None = None,
-                 allow_remote: bool | str = False, session: Any = None,
-                 wait_before_drop: float | str | None = None, **kwargs: Any) -> None:
+    def __init__(
+        self,
+        channel: str = "bench",
+        can_filters: can.typechecking.CanFilters | None = None,
+        *,
+        carrier: str | None = None,
+        directory: str | None = None,
+        send_timeout: float | str = DEFAULT_SEND_TIMEOUT,
+        spin: float | str = DEFAULT_SPIN,
+        endpoint: str | None = None,
+        mode: str = "auto",
+        key_prefix: str = "rcm/local",
+        bitrate: int | str = 1_000_000,
+        receive_own_messages: bool | str = False,
+        faults: FaultPlan | str | None = None,
+        cycle_period: float | str | None = None,
+        config_file: str | None = None,
+        allow_remote: bool | str = False,
+        session: Any = None,
+        wait_before_drop: float | str | None = None,
+        **kwargs: Any,
+    ) -> None:
         self._check_generic_kwargs(kwargs)
         channel = str(channel)
-        zenoh_arguments = [name for name, value in (
-            ("endpoint", endpoint), ("config_file", config_file), ("session", session),
-            ("wait_before_drop", wait_before_drop),
-            ("mode", None if mode == "auto" else mode)) if value is not None]
+        zenoh_arguments = [
+            name
+            for name, value in (
+                ("endpoint", endpoint),
+                ("config_file", config_file),
+                ("session", session),
+                ("wait_before_drop", wait_before_drop),
+                ("mode", None if mode == "auto" else mode),
+            )
+            if value is not None
+        ]
         carrier = carrier or ("zenoh" if zenoh_arguments else "local")
         if carrier not in CARRIERS:
             raise ValueError(f"carrier: {carrier!r} is not one of {CARRIERS}")
@@ -237,13 +263,15 @@ class VirtualCanBus(can.BusABC):
         self._injector: FaultInjector | None = None
         self.faults = parse_faults(faults)
         self._delay_line: DelayLine[tuple[float, can.Message]] = DelayLine(
-            self._transmit_delayed, name=f"rcm_virtual-{channel}-delay")
+            self._transmit_delayed, name=f"rcm_virtual-{channel}-delay"
+        )
         # Delayed frames in bench time: (due marker, put order, frame).
         self._due: list[tuple[int, int, can.Message]] = []
         self._due_order = itertools.count()
         self._marker = 0  # the newest cycle marker this bus sent
-        self.cycle_period = None if cycle_period is None else _as_positive(
-            "cycle_period", cycle_period, float)
+        self.cycle_period = (
+            None if cycle_period is None else _as_positive("cycle_period", cycle_period, float)
+        )
         self._sent = self._bits = 0
         self._received = self._filtered = self._drops = self._reorders = 0
         self._undecodable = 0
@@ -253,16 +281,25 @@ class VirtualCanBus(can.BusABC):
         try:
             if carrier == "local":
                 self._carrier: Any = LocalCarrier(
-                    channel, directory=directory,
+                    channel,
+                    directory=directory,
                     send_timeout=_as_positive("send_timeout", send_timeout, float),
-                    spin=_as_float("spin", spin))
+                    spin=_as_float("spin", spin),
+                )
                 self.mode = "local"
             else:
                 self._carrier = self._open_zenoh(
-                    channel, endpoint, mode, key_prefix, config_file,
-                    _as_bool("allow_remote", allow_remote), session,
-                    None if wait_before_drop is None
-                    else _as_positive("wait_before_drop", wait_before_drop, float))
+                    channel,
+                    endpoint,
+                    mode,
+                    key_prefix,
+                    config_file,
+                    _as_bool("allow_remote", allow_remote),
+                    session,
+                    None
+                    if wait_before_drop is None
+                    else _as_positive("wait_before_drop", wait_before_drop, float),
+                )
                 self.mode = self._carrier.mode
         except OSError as exc:
             self._is_shutdown = True
@@ -275,9 +312,16 @@ class VirtualCanBus(can.BusABC):
         self.channel_info = f"rcm_virtual {channel!r}, {self._carrier.description}"
 
     @staticmethod
-    def _open_zenoh(channel: str, endpoint: str | None, mode: str, key_prefix: str,
-                    config_file: str | None, allow_remote: bool, session: Any,
-                    wait_before_drop: float | None) -> Any:
+    def _open_zenoh(
+        channel: str,
+        endpoint: str | None,
+        mode: str,
+        key_prefix: str,
+        config_file: str | None,
+        allow_remote: bool,
+        session: Any,
+        wait_before_drop: float | None,
+    ) -> Any:
         # Imported here: a local bus (every python-can tool's) does not load Zenoh at all.
         import zenoh
 
@@ -285,9 +329,16 @@ class VirtualCanBus(can.BusABC):
         from drivers.transport.zenoh_session import ZenohOpenError
 
         try:
-            return ZenohCarrier(channel, endpoint=endpoint, mode=mode, key_prefix=key_prefix,
-                                config_file=config_file, allow_remote=allow_remote,
-                                session=session, wait_before_drop=wait_before_drop)
+            return ZenohCarrier(
+                channel,
+                endpoint=endpoint,
+                mode=mode,
+                key_prefix=key_prefix,
+                config_file=config_file,
+                allow_remote=allow_remote,
+                session=session,
+                wait_before_drop=wait_before_drop,
+            )
         except (zenoh.ZError, ZenohOpenError) as exc:
             raise can.CanInitializationError(
                 f"rcm_virtual channel {channel!r} on Zenoh {endpoint or 'default'}: {exc}"
@@ -343,9 +394,14 @@ class VirtualCanBus(can.BusABC):
     def _apply_filters(self, filters: can.typechecking.CanFilters | None) -> None:
         # Filtering on arrival spares the Message objects of frames nobody asked for, as a
         # controller's acceptance filter does.
-        self._filters_compiled = None if not filters else tuple(
-            (f["can_id"] & f["can_mask"], f["can_mask"], f.get("extended"))  # type: ignore[misc]
-            for f in filters)
+        self._filters_compiled = (
+            None
+            if not filters
+            else tuple(
+                (f["can_id"] & f["can_mask"], f["can_mask"], f.get("extended"))  # type: ignore[misc]
+                for f in filters
+            )
+        )
 
     def _accepts(self, arbitration_id: int, flags: int) -> bool:
         filters = self._filters_compiled
@@ -424,45 +480,62 @@ class VirtualCanBus(can.BusABC):
         :raises ValueError: an id beyond 11 bits or more than 8 data bytes (nothing is sent).
         :raises can.CanOperationError: the bus is off.
         """
-        if self._injector is not None or self.receive_own_messages \
-                or len(frames) > self._max_frames:
-            self.send_burst([can.Message(arbitration_id=can_id, data=data, is_extended_id=False)
-                             for can_id, data in frames], marker)
+        if (
+            self._injector is not None
+            or self.receive_own_messages
+            or len(frames) > self._max_frames
+        ):
+            self.send_burst(
+                [
+                    can.Message(arbitration_id=can_id, data=data, is_extended_id=False)
+                    for can_id, data in frames
+                ],
+                marker,
+            )
             return
         self._check_open()
         bits = 0
         for can_id, data in frames:
             if not 0 <= can_id <= _MAX_STANDARD_ID or len(data) > 8:
-                raise ValueError(f"frame 0x{can_id:X}#{bytes(data).hex()}: not an 11-bit "
-                                 f"classical CAN data frame")
+                raise ValueError(
+                    f"frame 0x{can_id:X}#{bytes(data).hex()}: not an 11-bit "
+                    f"classical CAN data frame"
+                )
             bits += _DATA_BITS[len(data)]
         with self._send_lock:
             self._check_bus_on()
             seq = self._next_seq
-            self._carrier.send(burst_codec.encode_data_frames(
-                self.sender_id, seq, time.time(), frames, marker), len(frames))
+            self._carrier.send(
+                burst_codec.encode_data_frames(self.sender_id, seq, time.time(), frames, marker),
+                len(frames),
+            )
             self._next_seq = seq + len(frames)
             self._sent += len(frames)
             self._bits += bits
 
     def _check_bus_on(self) -> None:
         if self._bus_off:
-            raise can.CanOperationError(f"{self.channel_info}: bus-off, restart with "
-                                        f"bus.state = can.BusState.ACTIVE")
+            raise can.CanOperationError(
+                f"{self.channel_info}: bus-off, restart with bus.state = can.BusState.ACTIVE"
+            )
 
-    def _transmit(self, frames: Sequence[can.Message], sender_time: float,
-                  marker: int = 0) -> None:
+    def _transmit(self, frames: Sequence[can.Message], sender_time: float, marker: int = 0) -> None:
         """Put frames on the wire, ``marker`` with the last part (alone when there are no
         frames); the caller holds the send lock."""
         if not frames and marker:
-            self._carrier.send(burst_codec.encode_burst(self.sender_id, self._next_seq,
-                                                        sender_time, (), marker), 0)
+            self._carrier.send(
+                burst_codec.encode_burst(self.sender_id, self._next_seq, sender_time, (), marker), 0
+            )
         for start in range(0, len(frames), self._max_frames):
-            part = frames[start:start + self._max_frames]
+            part = frames[start : start + self._max_frames]
             seq = self._next_seq
             last = start + self._max_frames >= len(frames)
-            self._carrier.send(burst_codec.encode_burst(self.sender_id, seq, sender_time, part,
-                                                        marker if last else 0), len(part))
+            self._carrier.send(
+                burst_codec.encode_burst(
+                    self.sender_id, seq, sender_time, part, marker if last else 0
+                ),
+                len(part),
+            )
             self._next_seq = seq + len(part)
             self._sent += len(part)
             bits = 0
@@ -485,14 +558,19 @@ class VirtualCanBus(can.BusABC):
             if not self._bus_off and not self._is_shutdown:
                 self._transmit((msg,), sender_time)
 
-    def _deliver_own(self, msg: can.Message, is_rx: bool, sender_time: float,
-                     seq: int) -> None:
+    def _deliver_own(self, msg: can.Message, is_rx: bool, sender_time: float, seq: int) -> None:
         """Queue a frame of this bus for its own reader, and wake the reader."""
         copy = ReceivedMessage(
-            timestamp=time.time(), arbitration_id=msg.arbitration_id,
-            is_extended_id=msg.is_extended_id, is_remote_frame=msg.is_remote_frame,
-            is_error_frame=msg.is_error_frame, dlc=msg.dlc, data=msg.data,
-            channel=self._channel, is_rx=is_rx)
+            timestamp=time.time(),
+            arbitration_id=msg.arbitration_id,
+            is_extended_id=msg.is_extended_id,
+            is_remote_frame=msg.is_remote_frame,
+            is_error_frame=msg.is_error_frame,
+            dlc=msg.dlc,
+            data=msg.data,
+            channel=self._channel,
+            is_rx=is_rx,
+        )
         copy.sender, copy.sender_timestamp, copy.sequence = self.sender_id, sender_time, seq
         self._own.append(copy)
         self._carrier.wake()
@@ -517,8 +595,9 @@ class VirtualCanBus(can.BusABC):
             if new_state == can.BusState.ACTIVE:
                 if self._bus_off:
                     self._bus_off = False
-                    self._deliver_own(error_frame(CAN_ERR_RESTARTED), True, time.time(),
-                                      self._next_seq)
+                    self._deliver_own(
+                        error_frame(CAN_ERR_RESTARTED), True, time.time(), self._next_seq
+                    )
             elif new_state == can.BusState.ERROR:
                 if not self._bus_off:
                     self._enter_bus_off()
@@ -564,8 +643,12 @@ class VirtualCanBus(can.BusABC):
             elif first_seq > expected:
                 self._drops += first_seq - expected
                 self._expected_seq[sender] = first_seq + count
-                LOG.warning("%s: %d frames of sender %016x lost (not read in time)",
-                            self.channel_info, first_seq - expected, sender)
+                LOG.warning(
+                    "%s: %d frames of sender %016x lost (not read in time)",
+                    self.channel_info,
+                    first_seq - expected,
+                    sender,
+                )
             else:
                 self._reorders += 1
                 self._expected_seq[sender] = max(expected, first_seq + count)
@@ -584,8 +667,10 @@ class VirtualCanBus(can.BusABC):
         if isinstance(item, ReceivedMessage):
             return [(item.arbitration_id, _flags(item), bytes(item.data))]
         header, payload = item
-        frames = [(arbitration_id, flags, b"" if flags & FLAG_REMOTE else data8[:dlc])
-                  for arbitration_id, flags, dlc, data8 in burst_codec.iter_frames(payload)]
+        frames = [
+            (arbitration_id, flags, b"" if flags & FLAG_REMOTE else data8[:dlc])
+            for arbitration_id, flags, dlc, data8 in burst_codec.iter_frames(payload)
+        ]
         if self._filters_compiled is not None:
             accepts = self._accepts
             kept = [f for f in frames if accepts(f[0], f[1])]
@@ -631,16 +716,22 @@ class VirtualCanBus(can.BusABC):
         channel, pending, accepts = self._channel, self._pending, self._accepts
         filtered = 0
         for index, (arbitration_id, flags, dlc, data8) in enumerate(
-                burst_codec.iter_frames(payload)):
+            burst_codec.iter_frames(payload)
+        ):
             if not accepts(arbitration_id, flags):
                 filtered += 1
                 continue
             msg = ReceivedMessage(
-                timestamp=arrival, arbitration_id=arbitration_id,
+                timestamp=arrival,
+                arbitration_id=arbitration_id,
                 is_extended_id=bool(flags & FLAG_EXTENDED),
                 is_remote_frame=bool(flags & FLAG_REMOTE),
-                is_error_frame=bool(flags & FLAG_ERROR), dlc=dlc,
-                data=b"" if flags & FLAG_REMOTE else data8[:dlc], channel=channel, is_rx=True)
+                is_error_frame=bool(flags & FLAG_ERROR),
+                dlc=dlc,
+                data=b"" if flags & FLAG_REMOTE else data8[:dlc],
+                channel=channel,
+                is_rx=True,
+            )
             msg.sender, msg.sender_timestamp = header.sender, header.sender_time
             msg.sequence = header.first_seq + index
             pending.append(msg)
@@ -660,13 +751,25 @@ class VirtualCanBus(can.BusABC):
         with self._recv_lock:
             received, filtered = self._received, self._filtered
             drops, reorders, undecodable = self._drops, self._reorders, self._undecodable
-        faults = FaultCounts(**{name: getattr(base, name) + getattr(injected, name)
-                                for name in FaultCounts.__slots__})
-        return BusStats(frames_sent=sent, frames_received=received, frames_filtered=filtered,
-                        bits_sent=bits, busy_time=bits / self.bitrate, drops_seen=drops,
-                        reorders_seen=reorders, undecodable=undecodable,
-                        frames_undelivered=self._carrier.dropped,
-                        bits_received=self._bits_received, faults=faults)
+        faults = FaultCounts(
+            **{
+                name: getattr(base, name) + getattr(injected, name)
+                for name in FaultCounts.__slots__
+            }
+        )
+        return BusStats(
+            frames_sent=sent,
+            frames_received=received,
+            frames_filtered=filtered,
+            bits_sent=bits,
+            busy_time=bits / self.bitrate,
+            drops_seen=drops,
+            reorders_seen=reorders,
+            undecodable=undecodable,
+            frames_undelivered=self._carrier.dropped,
+            bits_received=self._bits_received,
+            faults=faults,
+        )
 
     def wait_for_receivers(self, timeout: float) -> bool:
         """Wait until another bus is on the channel, so that frames sent next reach it;

@@ -48,8 +48,9 @@ class FrameShape:
             raise ValueError(f"dlc {self.dlc} outside 0..{MAX_CLASSICAL_DLC} (classical CAN)")
 
 
-def frame_bits(dlc: int, *, extended: bool = False, remote: bool = False,
-               worst_case_stuffing: bool = True) -> int:
+def frame_bits(
+    dlc: int, *, extended: bool = False, remote: bool = False, worst_case_stuffing: bool = True
+) -> int:
     """Bits a classical CAN data or remote frame occupies on the wire, interframe space included.
 
     :param dlc: data length code, bytes (0..8).
@@ -74,8 +75,12 @@ def frame_bits(dlc: int, *, extended: bool = False, remote: bool = False,
 
 def shape_bits(shape: FrameShape, *, worst_case_stuffing: bool = True) -> int:
     """:func:`frame_bits` of a :class:`FrameShape`, in bits."""
-    return frame_bits(shape.dlc, extended=shape.extended, remote=shape.remote,
-                      worst_case_stuffing=worst_case_stuffing)
+    return frame_bits(
+        shape.dlc,
+        extended=shape.extended,
+        remote=shape.remote,
+        worst_case_stuffing=worst_case_stuffing,
+    )
 
 
 def wire_time(bits: int, bitrate: float) -> float:
@@ -85,8 +90,14 @@ def wire_time(bits: int, bitrate: float) -> float:
     return bits / bitrate
 
 
-def bus_load(frames_per_cycle: Sequence[FrameShape], bitrate: float, period: float, *,
-             max_load: float = 1.0, worst_case_stuffing: bool = True) -> float:
+def bus_load(
+    frames_per_cycle: Sequence[FrameShape],
+    bitrate: float,
+    period: float,
+    *,
+    max_load: float = 1.0,
+    worst_case_stuffing: bool = True,
+) -> float:
     """Fraction of each cycle the bus is busy with the given frames (0..``max_load``).
 
     :param frames_per_cycle: every frame sent once per cycle, by any node.

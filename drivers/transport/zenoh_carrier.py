@@ -42,9 +42,18 @@ class ZenohCarrier:
     max_payload = 1 << 20  # B: Zenoh fragments large payloads itself
     dropped = 0  # Zenoh drops on its own; receivers see gaps in the sequence numbers
 
-    def __init__(self, channel: str, *, endpoint: str | None, mode: str, key_prefix: str,
-                 config_file: str | None, allow_remote: bool,
-                 session: zenoh.Session | None, wait_before_drop: float | None = None) -> None:
+    def __init__(
+        self,
+        channel: str,
+        *,
+        endpoint: str | None,
+        mode: str,
+        key_prefix: str,
+        config_file: str | None,
+        allow_remote: bool,
+        session: zenoh.Session | None,
+        wait_before_drop: float | None = None,
+    ) -> None:
         if mode not in CARRIER_MODES:
             raise ValueError(f"mode: {mode!r} is not one of {CARRIER_MODES}")
         self.endpoint = endpoint or default_endpoint(channel)
@@ -52,8 +61,7 @@ class ZenohCarrier:
         self._inbox: Inbox[bytes] = Inbox()
         self._owns_session = session is None
         if session is None:
-            self._session, self.mode = self._open(mode, config_file, allow_remote,
-                                                  wait_before_drop)
+            self._session, self.mode = self._open(mode, config_file, allow_remote, wait_before_drop)
         else:
             self._session, self.mode = session, "shared session"
         try:
@@ -61,30 +69,45 @@ class ZenohCarrier:
             # frames, which it sees as sequence gaps, not stall the sender's control loop (with
             # BLOCK it froze the bench for Zenoh's 5 s wait before closing the link).
             self._publisher = self._session.declare_publisher(
-                self.key, congestion_control=zenoh.CongestionControl.DROP,
-                reliability=zenoh.Reliability.RELIABLE, express=True,
-                allowed_destination=zenoh.Locality.REMOTE)
+                self.key,
+                congestion_control=zenoh.CongestionControl.DROP,
+                reliability=zenoh.Reliability.RELIABLE,
+                express=True,
+                allowed_destination=zenoh.Locality.REMOTE,
+            )
             self._subscriber = self._session.declare_subscriber(
-                self.key, lambda sample: self._inbox.put(sample.payload.to_bytes()),
-                allowed_origin=zenoh.Locality.REMOTE)
+                self.key,
+                lambda sample: self._inbox.put(sample.payload.to_bytes()),
+                allowed_origin=zenoh.Locality.REMOTE,
+            )
         except BaseException:
             if self._owns_session:
                 self._session.close()
             raise
         self.description = f"Zenoh {self.key} on {self.endpoint} as {self.mode}"
 
-    def _open(self, mode: str, config_file: str | None, allow_remote: bool,
-              wait_before_drop: float | None) -> tuple[zenoh.Session, str]:
+    def _open(
+        self, mode: str, config_file: str | None, allow_remote: bool, wait_before_drop: float | None
+    ) -> tuple[zenoh.Session, str]:
         """Open the session in the requested role; returns it and the role taken."""
+
         def as_client() -> zenoh.Session:
-            return open_session(connect=[self.endpoint], mode="client",
-                                config_file=config_file, allow_remote=allow_remote,
-                                wait_before_drop=wait_before_drop)
+            return open_session(
+                connect=[self.endpoint],
+                mode="client",
+                config_file=config_file,
+                allow_remote=allow_remote,
+                wait_before_drop=wait_before_drop,
+            )
 
         def as_router() -> zenoh.Session:
-            return open_session(listen=[self.endpoint], mode="router",
-                                config_file=config_file, allow_remote=allow_remote,
-                                wait_before_drop=wait_before_drop)
+            return open_session(
+                listen=[self.endpoint],
+                mode="router",
+                config_file=config_file,
+                allow_remote=allow_remote,
+                wait_before_drop=wait_before_drop,
+            )
 
         if mode == "client":
             return as_client(), "client"

@@ -76,7 +76,7 @@ def unix_socket_path(endpoint: str) -> str | None:
 
 def _host_of(address: str) -> str:
     if address.startswith("["):
-        return address[1:address.find("]")]
+        return address[1 : address.find("]")]
     return address.rpartition(":")[0]
 
 
@@ -167,8 +167,9 @@ def effective_config_problems(config: zenoh.Config) -> list[str]:
     return problems
 
 
-def _insert_endpoints(config: zenoh.Config, key: str, endpoints: Sequence[str],
-                      allow_remote: bool) -> None:
+def _insert_endpoints(
+    config: zenoh.Config, key: str, endpoints: Sequence[str], allow_remote: bool
+) -> None:
     problems = [f"{key}: {p}" for p in map(endpoint_problem, endpoints) if p]
     if problems and not allow_remote:
         raise ZenohConfigError("refusing Zenoh configuration: " + "; ".join(problems))
@@ -178,10 +179,15 @@ def _insert_endpoints(config: zenoh.Config, key: str, endpoints: Sequence[str],
         raise ZenohConfigError(f"{key}: {exc}") from None
 
 
-def build_config(*, connect: Sequence[str] = (), listen: Sequence[str] = (),
-                 mode: ZenohMode = "peer", config_file: str | os.PathLike[str] | None = None,
-                 allow_remote: bool = False,
-                 wait_before_drop: float | None = None) -> zenoh.Config:
+def build_config(
+    *,
+    connect: Sequence[str] = (),
+    listen: Sequence[str] = (),
+    mode: ZenohMode = "peer",
+    config_file: str | os.PathLike[str] | None = None,
+    allow_remote: bool = False,
+    wait_before_drop: float | None = None,
+) -> zenoh.Config:
     """The configuration :func:`open_session` opens; see there for the arguments.
 
     :raises ZenohConfigError: for a configuration that breaks the policy.
@@ -200,8 +206,10 @@ def build_config(*, connect: Sequence[str] = (), listen: Sequence[str] = (),
     for key in ("scouting/multicast/enabled", "scouting/gossip/enabled"):
         if _read(config, key) is None:
             config.insert_json5(key, "false")
-    if _read(config, "scouting/multicast/enabled") is False and \
-            _read(config, "scouting/delay") is None:
+    if (
+        _read(config, "scouting/multicast/enabled") is False
+        and _read(config, "scouting/delay") is None
+    ):
         # Zenoh otherwise waits 500 ms at open for scouting replies that cannot come.
         config.insert_json5("scouting/delay", "0")
     if wait_before_drop is not None:
@@ -214,15 +222,23 @@ def build_config(*, connect: Sequence[str] = (), listen: Sequence[str] = (),
     problems = effective_config_problems(config)
     if problems and not allow_remote:
         source = f" (from {config_file})" if config_file else ""
-        raise ZenohConfigError(f"refusing Zenoh configuration{source}: " + "; ".join(problems)
-                               + ". Pass allow_remote=True to opt into a remote bench.")
+        raise ZenohConfigError(
+            f"refusing Zenoh configuration{source}: "
+            + "; ".join(problems)
+            + ". Pass allow_remote=True to opt into a remote bench."
+        )
     return config
 
 
-def open_session(*, connect: Sequence[str] = (), listen: Sequence[str] = (),
-                 mode: ZenohMode = "peer", config_file: str | os.PathLike[str] | None = None,
-                 allow_remote: bool = False,
-                 wait_before_drop: float | None = None) -> zenoh.Session:
+def open_session(
+    *,
+    connect: Sequence[str] = (),
+    listen: Sequence[str] = (),
+    mode: ZenohMode = "peer",
+    config_file: str | os.PathLike[str] | None = None,
+    allow_remote: bool = False,
+    wait_before_drop: float | None = None,
+) -> zenoh.Session:
     """Open a Zenoh session under the bench's network policy.
 
     :param connect: endpoints to connect to (``unixsock-stream/<path>``, ``tcp/127.0.0.1:<p>``).
@@ -238,8 +254,14 @@ def open_session(*, connect: Sequence[str] = (), listen: Sequence[str] = (),
     :raises ZenohOpenError: when Zenoh cannot open, e.g. a live process holds a listen socket
         or nothing listens on the client's connect endpoints.
     """
-    config = build_config(connect=connect, listen=listen, mode=mode, config_file=config_file,
-                          allow_remote=allow_remote, wait_before_drop=wait_before_drop)
+    config = build_config(
+        connect=connect,
+        listen=listen,
+        mode=mode,
+        config_file=config_file,
+        allow_remote=allow_remote,
+        wait_before_drop=wait_before_drop,
+    )
     for endpoint in _endpoint_lists(_read(config, "listen/endpoints")):
         _remove_stale_socket(endpoint)
     try:
@@ -247,6 +269,8 @@ def open_session(*, connect: Sequence[str] = (), listen: Sequence[str] = (),
     except zenoh.ZError as exc:
         # Zenoh's message ends in the Rust source location it was raised at: not for a user.
         reason = str(exc).partition("  at /")[0].strip().rstrip("!")
-        where = ", ".join([*(f"connect to {e}" for e in connect),
-                           *(f"listen on {e}" for e in listen)]) or "as configured"
+        where = (
+            ", ".join([*(f"connect to {e}" for e in connect), *(f"listen on {e}" for e in listen)])
+            or "as configured"
+        )
         raise ZenohOpenError(f"cannot open a Zenoh session ({where}): {reason}") from None

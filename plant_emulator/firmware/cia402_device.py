@@ -40,7 +40,9 @@ from plant_emulator.firmware.params import DriveParams
 CONNECTION_LOST = 0x8100  # EMCY code of a fault by 0x6007 = 1 after an NMT stop or reset
 _FAULT_RESET_BIT = 0x0080
 _TARGET_TORQUE, _TORQUE_OFFSET, _MAX_TORQUE = (
-    (obj.TARGET_TORQUE, 0), (obj.TORQUE_OFFSET, 0), (obj.MAX_TORQUE, 0)
+    (obj.TARGET_TORQUE, 0),
+    (obj.TORQUE_OFFSET, 0),
+    (obj.MAX_TORQUE, 0),
 )
 
 
@@ -88,12 +90,12 @@ _TRANSITIONS: dict[tuple[PowerState, Command], PowerState] = {
     (_S.OPERATION_ENABLED, _C.QUICK_STOP): _S.QUICK_STOP_ACTIVE,  # 11
     (_S.QUICK_STOP_ACTIVE, _C.DISABLE_VOLTAGE): _S.SWITCH_ON_DISABLED,  # 12
 }
-_POWERED = frozenset({
-    _S.SWITCHED_ON, _S.OPERATION_ENABLED, _S.QUICK_STOP_ACTIVE, _S.FAULT_REACTION_ACTIVE
-})
-_ACTIVE = frozenset({
-    _S.READY_TO_SWITCH_ON, _S.SWITCHED_ON, _S.OPERATION_ENABLED, _S.QUICK_STOP_ACTIVE
-})
+_POWERED = frozenset(
+    {_S.SWITCHED_ON, _S.OPERATION_ENABLED, _S.QUICK_STOP_ACTIVE, _S.FAULT_REACTION_ACTIVE}
+)
+_ACTIVE = frozenset(
+    {_S.READY_TO_SWITCH_ON, _S.SWITCHED_ON, _S.OPERATION_ENABLED, _S.QUICK_STOP_ACTIVE}
+)
 _RAMPING = frozenset({_S.QUICK_STOP_ACTIVE, _S.FAULT_REACTION_ACTIVE})
 _TORQUE_STATES = _RAMPING | {_S.OPERATION_ENABLED}
 _HOMING_METHODS = frozenset({obj.HOMING_ON_POSITION, obj.HOMING_ON_POSITION_OLD})
@@ -169,8 +171,11 @@ class Cia402Device:
         limited = False
         if self._pending is not None or self.state in _RAMPING:
             demand = self._ramp_value(now)
-        elif (self.state is PowerState.OPERATION_ENABLED and self._follows_command()
-              and not self.brake.releasing(now)):
+        elif (
+            self.state is PowerState.OPERATION_ENABLED
+            and self._follows_command()
+            and not self.brake.releasing(now)
+        ):
             values = self._od.values
             demand = float(values[_TARGET_TORQUE] + values[_TORQUE_OFFSET])
             limit = float(values[_MAX_TORQUE])
@@ -301,8 +306,12 @@ class Cia402Device:
             self.brake.release(now)
         else:
             self.brake.engage(now)
-            if (not at_once and state not in _TORQUE_STATES and self.state in _TORQUE_STATES
-                    and self.brake.engaging(now)):
+            if (
+                not at_once
+                and state not in _TORQUE_STATES
+                and self.state in _TORQUE_STATES
+                and self.brake.engaging(now)
+            ):
                 if self._pending is None and self.state is PowerState.OPERATION_ENABLED:
                     self._start_ramp()  # the torque held now is kept until the brake holds
                 self._pending = state

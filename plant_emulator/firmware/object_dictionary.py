@@ -151,8 +151,9 @@ class ObjectDictionary:
         """The device's own update of a value: no access, range or guard check."""
         self.values[(index, subindex)] = value
 
-    def watch(self, index: int, guard: Guard | None = None,
-              observer: Observer | None = None) -> None:
+    def watch(
+        self, index: int, guard: Guard | None = None, observer: Observer | None = None
+    ) -> None:
         """Register a guard (may refuse) and/or an observer (is told) for writes to `index`."""
         if guard is not None:
             self._guards.setdefault(index, []).append(guard)

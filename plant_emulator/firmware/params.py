@@ -22,8 +22,9 @@ class Identity:
 
     vendor_id: int = field(
         default=0x00000000,
-        metadata=_doc("0x1018:1 vendor id, 1; 0 = none assigned by CiA (an emulator)",
-                      min=0, max=0xFFFFFFFF),
+        metadata=_doc(
+            "0x1018:1 vendor id, 1; 0 = none assigned by CiA (an emulator)", min=0, max=0xFFFFFFFF
+        ),
     )
     product_code: int = field(
         default=0x52434D07,  # "RCM", 0x07: a made-up code that no real product carries
@@ -44,8 +45,9 @@ class DriveParams:
 
     node: int = field(metadata=_doc("CANopen node id, 1", min=1, max=127))
     rated_torque_mnm: int = field(
-        metadata=_doc("0x6076 motor rated torque: the 1000 ‰ of torque values, mN·m",
-                      min=1, max=0xFFFFFFFF)
+        metadata=_doc(
+            "0x6076 motor rated torque: the 1000 ‰ of torque values, mN·m", min=1, max=0xFFFFFFFF
+        )
     )
     name: str = field(
         default="RCM-HIL emulated CiA 402 servo drive",
@@ -58,52 +60,70 @@ class DriveParams:
     )
     velocity_unit_rpm: float = field(
         default=1.0,
-        metadata=_doc("one unit of 0x606C velocity actual, motor rpm (EPOS4: 1 rpm)",
-                      min=1e-9),
+        metadata=_doc("one unit of 0x606C velocity actual, motor rpm (EPOS4: 1 rpm)", min=1e-9),
     )
     producer_heartbeat_ms: int = field(
         default=0, metadata=_doc("0x1017 default heartbeat period, ms; 0 = off", min=0, max=0xFFFF)
     )
     abort_connection_option: int = field(
         default=3,
-        metadata=_doc("0x6007 default reaction to communication loss: 0 none, 1 fault, "
-                      "2 disable voltage, 3 quick stop", min=0, max=3),
+        metadata=_doc(
+            "0x6007 default reaction to communication loss: 0 none, 1 fault, "
+            "2 disable voltage, 3 quick stop",
+            min=0,
+            max=3,
+        ),
     )
     quick_stop_option: int = field(
         default=6,
-        metadata=_doc("0x605A default: 0 disable drive, 1–4 ramp then switch on disabled, "
-                      "5–8 ramp and stay in quick stop active", min=0, max=8),
+        metadata=_doc(
+            "0x605A default: 0 disable drive, 1–4 ramp then switch on disabled, "
+            "5–8 ramp and stay in quick stop active",
+            min=0,
+            max=8,
+        ),
     )
     fault_reaction_option: int = field(
         default=2,
-        metadata=_doc("0x605E default: 0 torque off at once, 1–4 ramp the torque to zero",
-                      min=0, max=4),
+        metadata=_doc(
+            "0x605E default: 0 torque off at once, 1–4 ramp the torque to zero", min=0, max=4
+        ),
     )
     stop_torque_slope_permille_per_s: float = field(
         default=100_000.0,
-        metadata=_doc("slope at which quick stop and fault reaction ramp the torque to zero, "
-                      "‰ of 0x6076 per s", min=1.0),
+        metadata=_doc(
+            "slope at which quick stop and fault reaction ramp the torque to zero, "
+            "‰ of 0x6076 per s",
+            min=1.0,
+        ),
     )
     rpdo_timeout_ms: int = field(
         default=100,
-        metadata=_doc("default RPDO deadline (0x1400+n:5) while operation is enabled, ms; "
-                      "0 = not monitored", min=0, max=0xFFFF),
+        metadata=_doc(
+            "default RPDO deadline (0x1400+n:5) while operation is enabled, ms; 0 = not monitored",
+            min=0,
+            max=0xFFFF,
+        ),
     )
     thermal_time_constant_s: float = field(
         default=20.0,
-        metadata=_doc("the motor winding's thermal time constant of the drive's I²t model, s",
-                      min=1e-3),
+        metadata=_doc(
+            "the motor winding's thermal time constant of the drive's I²t model, s", min=1e-3
+        ),
     )
     thermal_limit: float = field(
         default=1.0,
-        metadata=_doc("I²t load at which the drive faults with EMCY 0x4210 (over-temperature), "
-                      "in units of the load the rated torque held forever gives, 1",
-                      min=1e-3),
+        metadata=_doc(
+            "I²t load at which the drive faults with EMCY 0x4210 (over-temperature), "
+            "in units of the load the rated torque held forever gives, 1",
+            min=1e-3,
+        ),
     )
     brake: BrakeParams | None = field(
         default=BrakeParams(),
-        metadata=_doc("the motor's holding brake; null: none (the plant's brake torque then "
-                      "never acts)"),
+        metadata=_doc(
+            "the motor's holding brake; null: none (the plant's brake torque then never acts)"
+        ),
     )
     homing: HomingParams = field(
         default=HomingParams(), metadata=_doc("encoder kind and homing defaults")
@@ -113,10 +133,22 @@ class DriveParams:
 def default_drive_params() -> tuple[DriveParams, DriveParams, DriveParams]:
     """The bench's drives of joints 5, 6, 7 (docs/rcm_model.md: 200, 200, 50 mN·m rated)."""
     return (
-        DriveParams(node=5, rated_torque_mnm=200, name="RCM-HIL emulated CiA 402 drive, joint 5",
-                    identity=Identity(serial=5)),
-        DriveParams(node=6, rated_torque_mnm=200, name="RCM-HIL emulated CiA 402 drive, joint 6",
-                    identity=Identity(serial=6)),
-        DriveParams(node=7, rated_torque_mnm=50, name="RCM-HIL emulated CiA 402 drive, joint 7",
-                    identity=Identity(serial=7)),
+        DriveParams(
+            node=5,
+            rated_torque_mnm=200,
+            name="RCM-HIL emulated CiA 402 drive, joint 5",
+            identity=Identity(serial=5),
+        ),
+        DriveParams(
+            node=6,
+            rated_torque_mnm=200,
+            name="RCM-HIL emulated CiA 402 drive, joint 6",
+            identity=Identity(serial=6),
+        ),
+        DriveParams(
+            node=7,
+            rated_torque_mnm=50,
+            name="RCM-HIL emulated CiA 402 drive, joint 7",
+            identity=Identity(serial=7),
+        ),
     )

@@ -32,12 +32,18 @@ EMCY_PDO_TOO_LONG = 0x8220
 EMCY_RPDO_TIMEOUT = 0x8250
 
 _VALID_TYPES = frozenset(range(241)) | {
-    pdo.TRANSMISSION_EVENT_MANUFACTURER, pdo.TRANSMISSION_EVENT_PROFILE
+    pdo.TRANSMISSION_EVENT_MANUFACTURER,
+    pdo.TRANSMISSION_EVENT_PROFILE,
 }
 # COB-IDs CiA 301 §7.3.5 reserves (NMT, SYNC/EMCY, TIME, SDO, heartbeat, LSS).
 _RESTRICTED_IDS = (
-    (0x000, 0x07F), (0x101, 0x180), (0x581, 0x5FF), (0x601, 0x67F), (0x6E0, 0x6FF),
-    (0x701, 0x77F), (0x780, 0x7FF),
+    (0x000, 0x07F),
+    (0x101, 0x180),
+    (0x581, 0x5FF),
+    (0x601, 0x67F),
+    (0x6E0, 0x6FF),
+    (0x701, 0x77F),
+    (0x780, 0x7FF),
 )
 
 
@@ -230,8 +236,11 @@ class Tpdo(_Channel):
             return None  # a change waits for the inhibit time: the next check sends it
         frame = self.frame()
         timer = self.event_timer_s
-        if (frame.data != self.last_data or self.requested
-                or (timer and now >= self.last_sent + timer)):
+        if (
+            frame.data != self.last_data
+            or self.requested
+            or (timer and now >= self.last_sent + timer)
+        ):
             return self.sent(frame, now)
         return None
 

@@ -17,8 +17,9 @@ class ThermalModel:
 
     def __init__(self, time_constant_s: float, limit: float) -> None:
         if not time_constant_s > 0.0 or not limit > 0.0:
-            raise ValueError(f"thermal time constant {time_constant_s} s and limit {limit} "
-                             f"must be above 0")
+            raise ValueError(
+                f"thermal time constant {time_constant_s} s and limit {limit} must be above 0"
+            )
         self.time_constant_s = time_constant_s
         self.limit = limit
         self.load = 0.0  # a motor at ambient temperature

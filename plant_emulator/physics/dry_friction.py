@@ -16,9 +16,24 @@ _MAX_SWEEPS = 60
 _TOLERANCE = 1e-14
 
 
-def solve_velocity(a00: float, a01: float, a02: float, a11: float, a12: float, a22: float,
-                   b0: float, b1: float, b2: float, dry0: float, dry1: float, dry2: float,
-                   h: float, v0: float, v1: float, v2: float) -> tuple[float, ...]:
+def solve_velocity(
+    a00: float,
+    a01: float,
+    a02: float,
+    a11: float,
+    a12: float,
+    a22: float,
+    b0: float,
+    b1: float,
+    b2: float,
+    dry0: float,
+    dry1: float,
+    dry2: float,
+    h: float,
+    v0: float,
+    v1: float,
+    v2: float,
+) -> tuple[float, ...]:
     """Velocity after the step and the dry friction force that acted, (v⁺0, v⁺1, v⁺2, f0, f1, f2).
 
     a..: the upper triangle of the symmetric A; b.: the momentum; dry.: the dry levels F_i;

@@ -100,7 +100,12 @@ def initial_state(params: PlantParams, q0: Vec3 | None = None) -> PlantState:
         if not joint.q_min <= q[index] <= joint.q_max:
             raise ValueError(f"q0[{index}] = {q[index]} lies outside the end stops")
     return PlantState(
-        t=0.0, q=q, dq=ZERO, motor_torque=ZERO, bristle=ZERO, friction=ZERO,
+        t=0.0,
+        q=q,
+        dq=ZERO,
+        motor_torque=ZERO,
+        bristle=ZERO,
+        friction=ZERO,
         encoder_counts=_encoder_counts(q, params, _ratios(params)),
         measured_motor_velocity=ZERO,
     )
@@ -109,8 +114,14 @@ def initial_state(params: PlantParams, q0: Vec3 | None = None) -> PlantState:
 NO_BRAKES = (False, False, False)
 
 
-def step(state: PlantState, motor_torque_cmd: Vec3, dt: float, params: PlantParams,
-         tau_ext: Vec3 = ZERO, brakes: tuple[bool, bool, bool] = NO_BRAKES) -> PlantState:
+def step(
+    state: PlantState,
+    motor_torque_cmd: Vec3,
+    dt: float,
+    params: PlantParams,
+    tau_ext: Vec3 = ZERO,
+    brakes: tuple[bool, bool, bool] = NO_BRAKES,
+) -> PlantState:
     """Advance the plant by one control period dt (s) under a constant torque set-point.
 
     motor_torque_cmd: the drive's current-loop set-point, motor N·m (saturated here at the motor's
@@ -181,7 +192,8 @@ def step(state: PlantState, motor_torque_cmd: Vec3, dt: float, params: PlantPara
             drive7 = drive7 / j7.efficiency if mean7 * v7 < 0.0 else drive7 * j7.efficiency
 
         h00, h01, h02, h11, h12, h22, bias5, bias6, bias7 = dynamics_terms_flat(
-            rb, q5, q6, q7, v5, v6, v7)
+            rb, q5, q6, q7, v5, v6, v7
+        )
         explicit5 = 0.0 if lugre5 is None else friction.lugre_bristle_explicit(lugre5, v5, z5)
         explicit6 = 0.0 if lugre6 is None else friction.lugre_bristle_explicit(lugre6, v6, z6)
         explicit7 = 0.0 if lugre7 is None else friction.lugre_bristle_explicit(lugre7, v7, z7)
@@ -195,14 +207,28 @@ def step(state: PlantState, motor_torque_cmd: Vec3, dt: float, params: PlantPara
         # A·v⁺ = b − h·f_dry with A = H + diag(N²J_m + h·damping), b the momentum (H + N²J_m)·v
         # plus h times the explicit forces.
         new5, new6, new7, dry_force5, dry_force6, dry_force7 = solve_velocity(
-            h00 + diag5, h01, h02, h11 + diag6, h12, h22 + diag7,
-            (h00 * v5 + h01 * v6 + h02 * v7) + rotor5 * v5
+            h00 + diag5,
+            h01,
+            h02,
+            h11 + diag6,
+            h12,
+            h22 + diag7,
+            (h00 * v5 + h01 * v6 + h02 * v7)
+            + rotor5 * v5
             + h * (drive5 - bias5 - ext5 - explicit5),
-            (h01 * v5 + h11 * v6 + h12 * v7) + rotor6 * v6
+            (h01 * v5 + h11 * v6 + h12 * v7)
+            + rotor6 * v6
             + h * (drive6 - bias6 - ext6 - explicit6),
-            (h02 * v5 + h12 * v6 + h22 * v7) + rotor7 * v7
+            (h02 * v5 + h12 * v6 + h22 * v7)
+            + rotor7 * v7
             + h * (drive7 - bias7 - ext7 - explicit7),
-            dry5, dry6, dry7, h, v5, v6, v7,
+            dry5,
+            dry6,
+            dry7,
+            h,
+            v5,
+            v6,
+            v7,
         )
         friction5 = explicit5 + j5.friction_damping * new5 + dry_force5
         friction6 = explicit6 + j6.friction_damping * new6 + dry_force6
@@ -245,8 +271,13 @@ def step(state: PlantState, motor_torque_cmd: Vec3, dt: float, params: PlantPara
         sensors.measured_velocity(estimate[2], counts[2], before[2], joints[2].encoder, dt, lag),
     )
     return PlantState(
-        t=state.t + dt, q=q, dq=(v5, v6, v7), motor_torque=(torque5, torque6, torque7),
-        bristle=(z5, z6, z7), friction=(friction5, friction6, friction7), encoder_counts=counts,
+        t=state.t + dt,
+        q=q,
+        dq=(v5, v6, v7),
+        motor_torque=(torque5, torque6, torque7),
+        bristle=(z5, z6, z7),
+        friction=(friction5, friction6, friction7),
+        encoder_counts=counts,
         measured_motor_velocity=velocity,
     )
 
@@ -263,8 +294,9 @@ def sense(state: PlantState, params: PlantParams) -> Sensors:
 
 def truth(state: PlantState) -> Truth:
     """The true joint state and forces for telemetry."""
-    return Truth(t=state.t, q=state.q, dq=state.dq, friction=state.friction,
-                 motor_torque=state.motor_torque)
+    return Truth(
+        t=state.t, q=state.q, dq=state.dq, friction=state.friction, motor_torque=state.motor_torque
+    )
 
 
 def mechanical_energy(state: PlantState, params: PlantParams) -> float:
@@ -274,6 +306,8 @@ def mechanical_energy(state: PlantState, params: PlantParams) -> float:
         0.5 * ratios[i] ** 2 * params.joints[i].motor.rotor_inertia * state.dq[i] ** 2
         for i in range(3)
     )
-    return (rigid_body.kinetic_energy(state.q, state.dq, params) + rotors
-            + rigid_body.potential_energy(state.q, params))
-
+    return (
+        rigid_body.kinetic_energy(state.q, state.dq, params)
+        + rotors
+        + rigid_body.potential_energy(state.q, params)
+    )

@@ -11,8 +11,9 @@ since the meshing losses now help the motor hold. Either way the reducer never c
 from plant_emulator.params import ReducerParams
 
 
-def joint_torque(motor_torque: float, joint_velocity: float, ratio: float,
-                 reducer: ReducerParams) -> float:
+def joint_torque(
+    motor_torque: float, joint_velocity: float, ratio: float, reducer: ReducerParams
+) -> float:
     """Joint-side torque (N·m or N) produced by a motor torque (N·m) at a joint velocity."""
     ideal = ratio * motor_torque
     if reducer.efficiency == 1.0:

@@ -96,15 +96,32 @@ def rigid_body_constants(p: RigidBodyParams) -> RigidBodyConstants:
     az = link2.inertia[2] + link3.inertia[2]
     gx, gy, gz = p.gravity
     return RigidBodyConstants(
-        m2=m2, m3=m3, x2=x2, z2=z2, x3=x3, z3=z3,
-        y2_sq=y2 * y2, y3_sq=y3 * y3, x3_sq=x3 * x3,
+        m2=m2,
+        m3=m3,
+        x2=x2,
+        z2=z2,
+        x3=x3,
+        z3=z3,
+        y2_sq=y2 * y2,
+        y3_sq=y3 * y3,
+        x3_sq=x3 * x3,
         h00_link1=m1 * (x1 * x1 + z1 * z1) + link1.inertia[1],
         h11_link2=m2 * (x2 * x2 + z2 * z2) + link2.inertia[1],
         ay3=link3.inertia[1],
-        m2y2=m2 * y2, m3y3=m3 * y3, neg_m3=-m3, neg_m3y3=-m3 * y3, two_m3=2.0 * m3,
-        h12=-m3 * x3, ax=ax, az=az, ax_minus_az=ax - az,
-        gx=gx, gy=gy, gz=gz,
-        moment1_x=m1 * x1, moment_b=m1 * z1 + m2 * y2 + m3 * y3,
+        m2y2=m2 * y2,
+        m3y3=m3 * y3,
+        neg_m3=-m3,
+        neg_m3y3=-m3 * y3,
+        two_m3=2.0 * m3,
+        h12=-m3 * x3,
+        ax=ax,
+        az=az,
+        ax_minus_az=ax - az,
+        gx=gx,
+        gy=gy,
+        gz=gz,
+        moment1_x=m1 * x1,
+        moment_b=m1 * z1 + m2 * y2 + m3 * y3,
     )
 
 
@@ -119,8 +136,13 @@ def _inertia_and_partials(q: Vec3, k: RigidBodyConstants) -> tuple[Mat3, Mat3, M
     u3 = c * k.x3 + s * big_z
     w3 = -s * k.x3 + c * big_z
 
-    h00 = (k.h00_link1 + m2 * (k.y2_sq + u2 * u2) + m3 * (k.y3_sq + u3 * u3)
-           + k.ax * s * s + k.az * c * c)
+    h00 = (
+        k.h00_link1
+        + m2 * (k.y2_sq + u2 * u2)
+        + m3 * (k.y3_sq + u3 * u3)
+        + k.ax * s * s
+        + k.az * c * c
+    )
     h01 = -(k.m2y2 * w2 + k.m3y3 * w3)
     h02 = k.neg_m3y3 * s
     h11 = k.h11_link2 + m3 * (k.x3_sq + big_z * big_z) + k.ay3
@@ -224,12 +246,14 @@ def dynamics_terms(q: Vec3, dq: Vec3, p: RigidBodyParams) -> tuple[Mat3, Vec3]:
     Units as inertia_matrix and gravity_vector.
     """
     h00, h01, h02, h11, h12, h22, b5, b6, b7 = dynamics_terms_flat(
-        rigid_body_constants(p), q[0], q[1], q[2], dq[0], dq[1], dq[2])
+        rigid_body_constants(p), q[0], q[1], q[2], dq[0], dq[1], dq[2]
+    )
     return ((h00, h01, h02), (h01, h11, h12), (h02, h12, h22)), (b5, b6, b7)
 
 
-def dynamics_terms_flat(k: RigidBodyConstants, q5: float, q6: float, q7: float,
-                        v5: float, v6: float, v7: float) -> tuple[float, ...]:
+def dynamics_terms_flat(
+    k: RigidBodyConstants, q5: float, q6: float, q7: float, v5: float, v6: float, v7: float
+) -> tuple[float, ...]:
     """dynamics_terms on scalars, for the integrator's sub-step loop.
 
     Returns (H00, H01, H02, H11, H12, H22, bias5, bias6, bias7). It repeats the expressions of
@@ -245,8 +269,13 @@ def dynamics_terms_flat(k: RigidBodyConstants, q5: float, q6: float, q7: float,
     w2 = -s1 * x2 + c1 * z2
     u3 = c1 * x3 + s1 * big_z
     w3 = -s1 * x3 + c1 * big_z
-    h00 = (k.h00_link1 + m2 * (k.y2_sq + u2 * u2) + m3 * (k.y3_sq + u3 * u3)
-           + k.ax * s1 * s1 + k.az * c1 * c1)
+    h00 = (
+        k.h00_link1
+        + m2 * (k.y2_sq + u2 * u2)
+        + m3 * (k.y3_sq + u3 * u3)
+        + k.ax * s1 * s1
+        + k.az * c1 * c1
+    )
     h01 = -(k.m2y2 * w2 + k.m3y3 * w3)
     h02 = k.neg_m3y3 * s1
     h11 = k.h11_link2 + m3 * (k.x3_sq + big_z * big_z) + k.ay3
@@ -272,9 +301,16 @@ def dynamics_terms_flat(k: RigidBodyConstants, q5: float, q6: float, q7: float,
     gx, gy, gz = k.gx, k.gy, k.gz
     horizontal = gx * c0 + gy * s0
     return (
-        h00, h01, h02, h11, k.h12, m3,
+        h00,
+        h01,
+        h02,
+        h11,
+        k.h12,
+        m3,
         v6 * d6v0 + v7 * d7v0 + (gx * (s0 * a + c0 * b) - gy * (c0 * a - s0 * b)),
-        v6 * d6v1 + v7 * d7v1 - 0.5 * (v5 * d6v0 + v6 * d6v1 + v7 * d6v2)
+        v6 * d6v1
+        + v7 * d7v1
+        - 0.5 * (v5 * d6v0 + v6 * d6v1 + v7 * d6v2)
         + (-w * horizontal + gz * a_distal),
         v6 * d6v2 - 0.5 * (v5 * d7v0 + v6 * d7v1) + k.neg_m3 * (s1 * horizontal + gz * c1),
     )

@@ -29,8 +29,14 @@ def encoder_count(angle: float, encoder: EncoderParams) -> int:
     return math.floor(angle * encoder.counts_per_rev / (2.0 * math.pi))
 
 
-def measured_velocity(previous_estimate: float, count_now: int, count_before: int,
-                      encoder: EncoderParams, period: float, filter_time_constant: float) -> float:
+def measured_velocity(
+    previous_estimate: float,
+    count_now: int,
+    count_before: int,
+    encoder: EncoderParams,
+    period: float,
+    filter_time_constant: float,
+) -> float:
     """The drive's velocity estimate, motor rad/s, after one sampling period (s)."""
     raw = (count_now - count_before) * 2.0 * math.pi / (encoder.counts_per_rev * period)
     if filter_time_constant == 0.0:

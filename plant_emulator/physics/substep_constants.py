@@ -67,8 +67,8 @@ class SubstepConstants:
 def _joint(joint: JointParams, h: float) -> JointSubstep:
     ratio = motor_to_joint_ratio(joint)
     model = joint.friction
-    rotor_inertia = ratio ** 2 * joint.motor.rotor_inertia
-    damping = ratio ** 2 * joint.motor.viscous + friction.implicit_damping(model)
+    rotor_inertia = ratio**2 * joint.motor.rotor_inertia
+    damping = ratio**2 * joint.motor.viscous + friction.implicit_damping(model)
     return JointSubstep(
         ratio=ratio,
         current_loop=motor.current_loop_step(joint.motor, h),
@@ -88,8 +88,9 @@ def _joint(joint: JointParams, h: float) -> JointSubstep:
 def _build(params: PlantParams, dt: float) -> SubstepConstants:
     h = dt / params.substeps
     j5, j6, j7 = (_joint(joint, h) for joint in params.joints)
-    return SubstepConstants(h=h, substeps=params.substeps,
-                            rigid_body=rigid_body_constants(params), joints=(j5, j6, j7))
+    return SubstepConstants(
+        h=h, substeps=params.substeps, rigid_body=rigid_body_constants(params), joints=(j5, j6, j7)
+    )
 
 
 # Keyed by the parameter object's identity: hashing the nested dataclasses would cost more than

@@ -31,9 +31,13 @@ def run_events(run: RunData) -> tuple[RunEvent, ...]:
     events: list[RunEvent] = []
     if EVENTS_TOPIC in run:
         log = run[EVENTS_TOPIC]
-        for t, level, name, message in zip(_field(log, "t", np.nan), _field(log, "level", 0),
-                                           _field(log, "name", ""), _field(log, "message", ""),
-                                           strict=True):
+        for t, level, name, message in zip(
+            _field(log, "t", np.nan),
+            _field(log, "level", 0),
+            _field(log, "name", ""),
+            _field(log, "message", ""),
+            strict=True,
+        ):
             events.append(RunEvent(float(t), _level_name(level), str(name), str(message)))
     for topic, table in run.topics.items():
         match = _DRIVE_STATUS.fullmatch(topic)
@@ -58,16 +62,25 @@ def _field(table: TopicArrays, name: str, missing: object) -> np.ndarray | list:
 def _drive_changes(source: str, status: TopicArrays) -> list[RunEvent]:
     changes = []
     state = emcy = None
-    for t, now, fault in zip(_field(status, "t", np.nan), _field(status, "state", ""),
-                             _field(status, "emcy", None), strict=True):
+    for t, now, fault in zip(
+        _field(status, "t", np.nan),
+        _field(status, "state", ""),
+        _field(status, "emcy", None),
+        strict=True,
+    ):
         if now != state:
             changes.append(RunEvent(float(t), "info", source, f"state: {now}"))
             state = now
         fault = fault if isinstance(fault, dict) else None  # NaN: a column of nulls
         if fault is not None and fault != emcy:
-            changes.append(RunEvent(float(t), "error", source,
-                                    f"EMCY 0x{int(fault.get('code', 0)):04X}: "
-                                    f"{fault.get('text', '')}"))
+            changes.append(
+                RunEvent(
+                    float(t),
+                    "error",
+                    source,
+                    f"EMCY 0x{int(fault.get('code', 0)):04X}: {fault.get('text', '')}",
+                )
+            )
         emcy = fault
     return changes
 
@@ -75,22 +88,34 @@ def _drive_changes(source: str, status: TopicArrays) -> list[RunEvent]:
 def faults_injected(metadata: Mapping[str, Mapping[str, str]]) -> dict[str, dict[str, int]]:
     """Side (``controller``, ``emulator``) → fault kind → how many its bus injected."""
     prefix = f"{FAULTS_METADATA}."
-    return {name[len(prefix):]: {kind: int(n) for kind, n in counts.items() if n.isdigit()}
-            for name, counts in metadata.items() if name.startswith(prefix)}
+    return {
+        name[len(prefix) :]: {kind: int(n) for kind, n in counts.items() if n.isdigit()}
+        for name, counts in metadata.items()
+        if name.startswith(prefix)
+    }
 
 
 def event_metrics(events: tuple[RunEvent, ...]) -> list[Metric]:
     """Counts of events by weight, and when the run was stopped, if it was."""
     levels = [event.level for event in events]
     metrics = [
-        Metric("events", "events", "events (log, drive states, EMCYs)", "events",
-               float(len(events))),
+        Metric(
+            "events", "events", "events (log, drive states, EMCYs)", "events", float(len(events))
+        ),
         Metric("warnings", "events", "warnings", "events", float(levels.count("warning"))),
-        Metric("errors", "events", "errors and fatal events", "events",
-               float(levels.count("error") + levels.count("fatal"))),
+        Metric(
+            "errors",
+            "events",
+            "errors and fatal events",
+            "events",
+            float(levels.count("error") + levels.count("fatal")),
+        ),
     ]
     stops = [event.t for event in events if event.source == PROTECTIVE_STOP]
     if stops:
-        metrics.append(Metric("protective_stop_time", "events",
-                              "bench time of the protective stop", "s", stops[0]))
+        metrics.append(
+            Metric(
+                "protective_stop_time", "events", "bench time of the protective stop", "s", stops[0]
+            )
+        )
     return metrics

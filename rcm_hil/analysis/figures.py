@@ -37,7 +37,8 @@ def _label(analysis: RunAnalysis) -> str:
 def _tracking(analysis: RunAnalysis, joint: int) -> bytes:
     series, colour = analysis.series.control, controller_colour(analysis.info.controller)
     figure, (position, velocity) = stacked(
-        2, f"{JOINT_NAMES[joint]}: position and velocity tracking — {analysis.info.title}")
+        2, f"{JOINT_NAMES[joint]}: position and velocity tracking — {analysis.info.title}"
+    )
     position.plot(series.t, series.q_ref[:, joint], color=REFERENCE, label="reference")
     position.plot(series.t, series.q[:, joint], color=colour, label=_label(analysis))
     position.set_ylabel(f"q{joint + 5} ({POSITION[joint]})")
@@ -69,8 +70,14 @@ def _torque(analysis: RunAnalysis) -> bytes:
     for joint, ax in enumerate(axes):
         ax.plot(series.t, series.tau[:, joint], color=colour, linewidth=0.6, label="command")
         if actual is not None:
-            ax.plot(series.t, actual[:, joint], color=TRUTH, linewidth=0.6, linestyle="--",
-                    label="torque actual 0x6077")
+            ax.plot(
+                series.t,
+                actual[:, joint],
+                color=TRUTH,
+                linewidth=0.6,
+                linestyle="--",
+                label="torque actual 0x6077",
+            )
             ax.legend(loc="upper right", fontsize="small")
         ax.set_ylabel(f"τ{joint + 5} ({TORQUE[joint]})")
     mark_skip(axes, analysis.series.skip)
@@ -80,9 +87,10 @@ def _torque(analysis: RunAnalysis) -> bytes:
 def _adaptive(analysis: RunAnalysis) -> bytes:
     series = analysis.series.control
     colour = controller_colour(analysis.info.controller)
-    figure, axes = stacked(2 * len(COMPENSATED_JOINTS),
-                           f"adaptive fuzzy parameters θ and friction estimate F̂ — "
-                           f"{analysis.info.title}")
+    figure, axes = stacked(
+        2 * len(COMPENSATED_JOINTS),
+        f"adaptive fuzzy parameters θ and friction estimate F̂ — {analysis.info.title}",
+    )
     for row, joint in enumerate(COMPENSATED_JOINTS):
         theta_ax, friction_ax = axes[2 * row], axes[2 * row + 1]
         if series.theta is not None:
@@ -91,8 +99,12 @@ def _adaptive(analysis: RunAnalysis) -> bytes:
             theta_ax.legend(loc="upper right", ncols=series.theta.shape[2], fontsize="small")
         theta_ax.set_ylabel(f"θ, joint {joint + 5}")
         if analysis.series.friction is not None:
-            friction_ax.plot(series.t, analysis.series.friction[:, joint], color=TRUTH,
-                             label="true friction F (plant)")
+            friction_ax.plot(
+                series.t,
+                analysis.series.friction[:, joint],
+                color=TRUTH,
+                label="true friction F (plant)",
+            )
         if series.f_hat is not None:
             friction_ax.plot(series.t, series.f_hat[:, joint], color=colour, label="estimate F̂")
         friction_ax.set_ylabel(f"F{joint + 5} ({TORQUE[joint]})")
@@ -103,14 +115,17 @@ def _adaptive(analysis: RunAnalysis) -> bytes:
 
 def _timing(analysis: RunAnalysis) -> bytes:
     series = analysis.series.control
-    figure, axes = stacked(3, f"cycle timing — {analysis.info.title}", row_height_in=2.0,
-                           over_time=False)
+    figure, axes = stacked(
+        3, f"cycle timing — {analysis.info.title}", row_height_in=2.0, over_time=False
+    )
     axes[0].axvline(analysis.series.period * _MS, color=REFERENCE, label="control period")
     axes[0].legend(loc="upper right")
     # the first cycle has no previous one: its period is 0 by definition
-    for ax, values, name in ((axes[0], series.period[1:], "cycle period (wall clock)"),
-                             (axes[1], series.latency, "latency SYNC → last TPDO"),
-                             (axes[2], series.compute, "compute time")):
+    for ax, values, name in (
+        (axes[0], series.period[1:], "cycle period (wall clock)"),
+        (axes[1], series.latency, "latency SYNC → last TPDO"),
+        (axes[2], series.compute, "compute time"),
+    ):
         finite = values[np.isfinite(values)] * _MS
         if len(finite):
             ax.hist(finite, bins=100, color=controller_colour(analysis.info.controller))

@@ -33,22 +33,30 @@ figcaption { color: #555; font-size: 0.9em; }
 
 
 def _page(title: str, body: Iterable[str]) -> str:
-    return (f'<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
-            f"<title>{escape(title)}</title>\n<style>{_STYLE}</style>\n</head>\n<body>\n"
-            f"<h1>{escape(title)}</h1>\n" + "\n".join(body) + "\n</body>\n</html>\n")
+    return (
+        f'<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
+        f"<title>{escape(title)}</title>\n<style>{_STYLE}</style>\n</head>\n<body>\n"
+        f"<h1>{escape(title)}</h1>\n" + "\n".join(body) + "\n</body>\n</html>\n"
+    )
 
 
 def _run_facts(info: RunInfo) -> str:
     dirty = " (working tree dirty)" if info.git_dirty else ""
-    facts = [("file", info.path), ("run", info.run_id or "unknown"),
-             ("controller", info.controller or "unknown"),
-             ("trajectory", info.trajectory or "unknown"), ("clock", info.clock or "unknown"),
-             ("git commit", f"{info.git_commit or 'unknown'}{dirty}"),
-             ("metrics from bench time", f"{info.skip:g} s (tracking, tip, friction)")]
+    facts = [
+        ("file", info.path),
+        ("run", info.run_id or "unknown"),
+        ("controller", info.controller or "unknown"),
+        ("trajectory", info.trajectory or "unknown"),
+        ("clock", info.clock or "unknown"),
+        ("git commit", f"{info.git_commit or 'unknown'}{dirty}"),
+        ("metrics from bench time", f"{info.skip:g} s (tracking, tip, friction)"),
+    ]
     items = "".join(f"<tr><th>{escape(k)}</th><td>{escape(v)}</td></tr>" for k, v in facts)
-    status = ("<p>Recording complete.</p>" if info.complete else
-              '<p class="warn">Recording incomplete: these figures are of what the file '
-              "holds.</p>")
+    status = (
+        "<p>Recording complete.</p>"
+        if info.complete
+        else '<p class="warn">Recording incomplete: these figures are of what the file holds.</p>'
+    )
     loss = "".join(f"<li>{escape(line)}</li>" for line in info.loss)
     return f"<table>{items}</table>\n{status}" + (f"<ul>{loss}</ul>" if loss else "")
 
@@ -56,8 +64,10 @@ def _run_facts(info: RunInfo) -> str:
 def _number(metric: Metric | None, extra: str = "") -> str:
     if metric is None:
         return '<td class="number">–</td>'
-    return (f'<td class="number" data-metric="{escape(metric.key)}"{extra}>'
-            f"{escape(format_value(metric.value))}</td>")
+    return (
+        f'<td class="number" data-metric="{escape(metric.key)}"{extra}>'
+        f"{escape(format_value(metric.value))}</td>"
+    )
 
 
 def _metric_tables(metrics: Iterable[Metric]) -> list[str]:
@@ -68,33 +78,54 @@ def _metric_tables(metrics: Iterable[Metric]) -> list[str]:
     for section, members in by_section.items():
         table_rows = rows(members)
         joints = any(row.per_joint for row in table_rows)
-        head = (["metric", *JOINT_NAMES, "unit"] if joints else ["metric", "value", "unit"])
+        head = ["metric", *JOINT_NAMES, "unit"] if joints else ["metric", "value", "unit"]
         body = []
         for row in table_rows:
-            cells = (row.metrics if row.per_joint or not joints
-                     else (*row.metrics, None, None))
-            body.append(f"<tr><th>{escape(row.label)}</th>"
-                        + "".join(_number(m) for m in cells)
-                        + f"<td>{escape(row.unit)}</td></tr>")
-        out.append(f"<h3>{escape(SECTIONS.get(section, section))}</h3>\n<table>"
-                   "<tr>" + "".join(f"<th>{escape(h)}</th>" for h in head) + "</tr>"
-                   + "".join(body) + "</table>")
+            cells = row.metrics if row.per_joint or not joints else (*row.metrics, None, None)
+            body.append(
+                f"<tr><th>{escape(row.label)}</th>"
+                + "".join(_number(m) for m in cells)
+                + f"<td>{escape(row.unit)}</td></tr>"
+            )
+        out.append(
+            f"<h3>{escape(SECTIONS.get(section, section))}</h3>\n<table>"
+            "<tr>"
+            + "".join(f"<th>{escape(h)}</th>" for h in head)
+            + "</tr>"
+            + "".join(body)
+            + "</table>"
+        )
     return out
 
 
 def _events(events: tuple[RunEvent, ...], injected: Mapping[str, Mapping[str, int]]) -> str:
-    lines = [f"<tr><td>{e.t:.3f}</td><td>{escape(e.level)}</td><td>{escape(e.source)}</td>"
-             f"<td>{escape(e.message)}</td></tr>" for e in events[:MAX_EVENTS]]
-    more = (f"<p>… and {len(events) - MAX_EVENTS} more (analyze --json lists them all).</p>"
-            if len(events) > MAX_EVENTS else "")
-    table = ("<table><tr><th>bench time (s)</th><th>level</th><th>source</th>"
-             "<th>message</th></tr>" + "".join(lines) + "</table>" if lines
-             else "<p>No events.</p>")
-    faults = "".join(f"<tr><th>{escape(side)}</th><td>{escape(kind)}</td>"
-                     f'<td class="number">{count}</td></tr>'
-                     for side, kinds in injected.items() for kind, count in kinds.items())
-    faults_table = ("<h3>Faults injected</h3><table><tr><th>side</th><th>kind</th>"
-                    f"<th>count</th></tr>{faults}</table>" if faults else "")
+    lines = [
+        f"<tr><td>{e.t:.3f}</td><td>{escape(e.level)}</td><td>{escape(e.source)}</td>"
+        f"<td>{escape(e.message)}</td></tr>"
+        for e in events[:MAX_EVENTS]
+    ]
+    more = (
+        f"<p>… and {len(events) - MAX_EVENTS} more (analyze --json lists them all).</p>"
+        if len(events) > MAX_EVENTS
+        else ""
+    )
+    table = (
+        "<table><tr><th>bench time (s)</th><th>level</th><th>source</th>"
+        "<th>message</th></tr>" + "".join(lines) + "</table>"
+        if lines
+        else "<p>No events.</p>"
+    )
+    faults = "".join(
+        f'<tr><th>{escape(side)}</th><td>{escape(kind)}</td><td class="number">{count}</td></tr>'
+        for side, kinds in injected.items()
+        for kind, count in kinds.items()
+    )
+    faults_table = (
+        "<h3>Faults injected</h3><table><tr><th>side</th><th>kind</th>"
+        f"<th>count</th></tr>{faults}</table>"
+        if faults
+        else ""
+    )
     return f"<h2>Events</h2>\n{table}{more}\n{faults_table}"
 
 
@@ -102,18 +133,26 @@ def _figures(figures: Mapping[str, bytes]) -> str:
     return "<h2>Figures</h2>\n" + "\n".join(
         f'<figure><img alt="{escape(name)}" src="data:image/png;base64,'
         f'{base64.b64encode(data).decode("ascii")}"><figcaption>{escape(name)}</figcaption>'
-        f"</figure>" for name, data in figures.items())
+        f"</figure>"
+        for name, data in figures.items()
+    )
 
 
 def run_page(analysis: RunAnalysis, figures: Mapping[str, bytes]) -> str:
     """The report of one run: facts, metric tables, events, figures."""
-    return _page(f"rcm-hil run report: {analysis.info.title}", [
-        _run_facts(analysis.info), "<h2>Metrics</h2>", *_metric_tables(analysis.metrics),
-        _events(analysis.events, analysis.faults_injected), _figures(figures)])
+    return _page(
+        f"rcm-hil run report: {analysis.info.title}",
+        [
+            _run_facts(analysis.info),
+            "<h2>Metrics</h2>",
+            *_metric_tables(analysis.metrics),
+            _events(analysis.events, analysis.faults_injected),
+            _figures(figures),
+        ],
+    )
 
 
-def compare_page(comparison: Comparison, names: list[str],
-                 figures: Mapping[str, bytes]) -> str:
+def compare_page(comparison: Comparison, names: list[str], figures: Mapping[str, bytes]) -> str:
     """The comparison of runs: who they are, every metric side by side with its ratio to the
     first run, the overlay figures."""
     runs = comparison.runs
@@ -123,9 +162,11 @@ def compare_page(comparison: Comparison, names: list[str],
         f"<td>{escape(r.info.git_commit or 'unknown')}"
         f"{' (dirty)' if r.info.git_dirty else ''}</td>"
         f"<td>{'complete' if r.info.complete else 'INCOMPLETE'}</td></tr>"
-        for i, (r, name) in enumerate(zip(runs, names, strict=True)))
-    head = "".join(f"<th>{escape(name)}</th>" + ("<th>ratio</th>" if i else "")
-                   for i, name in enumerate(names))
+        for i, (r, name) in enumerate(zip(runs, names, strict=True))
+    )
+    head = "".join(
+        f"<th>{escape(name)}</th>" + ("<th>ratio</th>" if i else "") for i, name in enumerate(names)
+    )
     body = []
     for metric in comparison.metrics:
         cells = []
@@ -134,16 +175,26 @@ def compare_page(comparison: Comparison, names: list[str],
             cells.append(_number(mine, f' data-run="{i}"'))
             if i:
                 value = comparison.ratio(i, metric.key)
-                cells.append('<td class="number">–</td>' if value is None else
-                             f'<td class="number" data-metric="{escape(metric.key)}" '
-                             f'data-run="{i}" data-ratio="1">{escape(format_value(value))}</td>')
+                cells.append(
+                    '<td class="number">–</td>'
+                    if value is None
+                    else f'<td class="number" data-metric="{escape(metric.key)}" '
+                    f'data-run="{i}" data-ratio="1">{escape(format_value(value))}</td>'
+                )
         joint = f", {JOINT_NAMES[metric.joint]}" if metric.joint is not None else ""
-        body.append(f"<tr><th>{escape(metric.label + joint)}</th>{''.join(cells)}"
-                    f"<td>{escape(metric.unit)}</td></tr>")
-    return _page(f"rcm-hil comparison of {len(runs)} runs", [
-        "<table><tr><th>#</th><th>run</th><th>file</th><th>controller</th><th>git commit</th>"
-        f"<th>recording</th></tr>{who}</table>",
-        "<p>Ratios are to the first run.</p>",
-        f"<h2>Metrics</h2>\n<table><tr><th>metric</th>{head}<th>unit</th></tr>"
-        + "".join(body) + "</table>",
-        _figures(figures)])
+        body.append(
+            f"<tr><th>{escape(metric.label + joint)}</th>{''.join(cells)}"
+            f"<td>{escape(metric.unit)}</td></tr>"
+        )
+    return _page(
+        f"rcm-hil comparison of {len(runs)} runs",
+        [
+            "<table><tr><th>#</th><th>run</th><th>file</th><th>controller</th><th>git commit</th>"
+            f"<th>recording</th></tr>{who}</table>",
+            "<p>Ratios are to the first run.</p>",
+            f"<h2>Metrics</h2>\n<table><tr><th>metric</th>{head}<th>unit</th></tr>"
+            + "".join(body)
+            + "</table>",
+            _figures(figures),
+        ],
+    )

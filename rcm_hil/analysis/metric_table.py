@@ -52,11 +52,19 @@ class Metric:
         return JOINT_KEYS.index(suffix) if suffix in JOINT_KEYS else None
 
 
-def per_joint(section: str, family: str, label: str, units: Sequence[str],
-              values: np.ndarray, joints: Iterable[int] = (0, 1, 2)) -> list[Metric]:
+def per_joint(
+    section: str,
+    family: str,
+    label: str,
+    units: Sequence[str],
+    values: np.ndarray,
+    joints: Iterable[int] = (0, 1, 2),
+) -> list[Metric]:
     """One metric per joint index in ``joints``: ``values[i]`` in ``units[i]``."""
-    return [Metric(f"{family}.{JOINT_KEYS[i]}", section, label, units[i], float(values[i]))
-            for i in joints]
+    return [
+        Metric(f"{family}.{JOINT_KEYS[i]}", section, label, units[i], float(values[i]))
+        for i in joints
+    ]
 
 
 @dataclass(frozen=True, slots=True)

@@ -55,8 +55,13 @@ class TrackingMetrics:
 
 
 def tracking_metrics(
-    q: np.ndarray, q_ref: np.ndarray, dq: np.ndarray, dq_ref: np.ndarray, tau: np.ndarray,
-    dt: float, skip: float = 0.0,
+    q: np.ndarray,
+    q_ref: np.ndarray,
+    dq: np.ndarray,
+    dq_ref: np.ndarray,
+    tau: np.ndarray,
+    dt: float,
+    skip: float = 0.0,
 ) -> TrackingMetrics:
     """Metrics of a run sampled every dt (s), ignoring the first `skip` seconds."""
     k0 = round(skip / dt)

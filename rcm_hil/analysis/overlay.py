@@ -25,14 +25,19 @@ def _styles(runs: Sequence[RunAnalysis]) -> list[dict]:
     styles = []
     for run in runs:
         controller = run.info.controller
-        styles.append({"color": controller_colour(controller),
-                       "linestyle": LINE_STYLES[seen.get(controller, 0) % len(LINE_STYLES)]})
+        styles.append(
+            {
+                "color": controller_colour(controller),
+                "linestyle": LINE_STYLES[seen.get(controller, 0) % len(LINE_STYLES)],
+            }
+        )
         seen[controller] = seen.get(controller, 0) + 1
     return styles
 
 
-def _each(ax: Axes, runs: Sequence[RunAnalysis], names: Sequence[str], values,
-          linewidth: float = 1.2) -> None:
+def _each(
+    ax: Axes, runs: Sequence[RunAnalysis], names: Sequence[str], values, linewidth: float = 1.2
+) -> None:
     """Plot ``values(run)`` of every run against its bench time."""
     for run, name, style in zip(runs, names, _styles(runs), strict=True):
         controller = run.info.controller
@@ -42,14 +47,15 @@ def _each(ax: Axes, runs: Sequence[RunAnalysis], names: Sequence[str], values,
 
 def _tracking(runs: Sequence[RunAnalysis], names: Sequence[str], joint: int) -> bytes:
     figure, (position, velocity) = stacked(
-        2, f"{JOINT_NAMES[joint]}: position and velocity tracking, {len(runs)} runs")
+        2, f"{JOINT_NAMES[joint]}: position and velocity tracking, {len(runs)} runs"
+    )
     first = runs[0].series.control
-    position.plot(first.t, first.q_ref[:, joint], color=REFERENCE, label="reference",
-                  linewidth=2.0)
+    position.plot(first.t, first.q_ref[:, joint], color=REFERENCE, label="reference", linewidth=2.0)
     _each(position, runs, names, lambda run: run.series.control.q[:, joint])
     position.set_ylabel(f"q{joint + 5} ({POSITION[joint]})")
-    velocity.plot(first.t, first.dq_ref[:, joint], color=REFERENCE, label="reference",
-                  linewidth=2.0)
+    velocity.plot(
+        first.t, first.dq_ref[:, joint], color=REFERENCE, label="reference", linewidth=2.0
+    )
     _each(velocity, runs, names, lambda run: run.series.control.dq[:, joint])
     velocity.set_ylabel(f"q̇{joint + 5} ({VELOCITY[joint]})")
     position.legend(loc="upper right", fontsize="small")
@@ -59,8 +65,12 @@ def _tracking(runs: Sequence[RunAnalysis], names: Sequence[str], joint: int) -> 
 def _error(runs: Sequence[RunAnalysis], names: Sequence[str]) -> bytes:
     figure, axes = stacked(4, f"tracking error q − q_ref and tip error, {len(runs)} runs")
     for joint, ax in enumerate(axes[:3]):
-        _each(ax, runs, names,
-              lambda run, j=joint: run.series.control.q[:, j] - run.series.control.q_ref[:, j])
+        _each(
+            ax,
+            runs,
+            names,
+            lambda run, j=joint: run.series.control.q[:, j] - run.series.control.q_ref[:, j],
+        )
         ax.set_ylabel(f"e{joint + 5} ({POSITION[joint]})")
     _each(axes[3], runs, names, lambda run: run.series.tip_error_mm)
     axes[3].set_ylabel("tip error (mm)")

@@ -26,8 +26,9 @@ def controller_colour(controller: str | None) -> str:
     return _CONTROLLERS.get(controller or "", _OTHER)
 
 
-def stacked(rows: int, title: str, row_height_in: float = 2.3,
-            over_time: bool = True) -> tuple[Figure, list[Axes]]:
+def stacked(
+    rows: int, title: str, row_height_in: float = 2.3, over_time: bool = True
+) -> tuple[Figure, list[Axes]]:
     """A figure of ``rows`` axes above each other, sharing the bench-time axis when
     ``over_time``."""
     figure = Figure(figsize=(WIDTH_IN, 0.6 + row_height_in * rows), dpi=DPI, layout="constrained")

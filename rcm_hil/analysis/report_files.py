@@ -15,8 +15,13 @@ def check_report_dir(directory: Path, option: str = "--report") -> None:
         raise ConfigError(option, "", f"{directory} is not a directory")
 
 
-def write_report(directory: Path, page_name: str, page: str, figures: Mapping[str, bytes],
-                 option: str = "--report") -> Path:
+def write_report(
+    directory: Path,
+    page_name: str,
+    page: str,
+    figures: Mapping[str, bytes],
+    option: str = "--report",
+) -> Path:
     """Write ``page`` (HTML) as ``directory/page_name`` and each figure as its own PNG beside
     it (the page embeds them too); creates ``directory``. Returns the page's path.
 
@@ -29,6 +34,7 @@ def write_report(directory: Path, page_name: str, page: str, figures: Mapping[st
         path = directory / page_name
         path.write_text(page, encoding="utf-8")
     except OSError as exc:
-        raise ConfigError(option, "", f"{directory}: cannot write there: "
-                          f"{exc.strerror or exc}") from None
+        raise ConfigError(
+            option, "", f"{directory}: cannot write there: {exc.strerror or exc}"
+        ) from None
     return path

@@ -84,16 +84,25 @@ class RunAnalysis:
         info = self.info
         return {
             "file": info.path,
-            "run": {"run_id": info.run_id, "controller": info.controller,
-                    "trajectory": info.trajectory, "clock": info.clock,
-                    "git_commit": info.git_commit, "git_dirty": info.git_dirty,
-                    "skip_s": info.skip},
+            "run": {
+                "run_id": info.run_id,
+                "controller": info.controller,
+                "trajectory": info.trajectory,
+                "clock": info.clock,
+                "git_commit": info.git_commit,
+                "git_dirty": info.git_dirty,
+                "skip_s": info.skip,
+            },
             "complete": info.complete,
             "loss": list(info.loss),
-            "metrics": {m.key: {"value": m.value, "unit": m.unit, "label": m.label,
-                                "section": m.section} for m in self.metrics},
-            "events": [{"t": e.t, "level": e.level, "source": e.source, "message": e.message}
-                       for e in self.events],
+            "metrics": {
+                m.key: {"value": m.value, "unit": m.unit, "label": m.label, "section": m.section}
+                for m in self.metrics
+            },
+            "events": [
+                {"t": e.t, "level": e.level, "source": e.source, "message": e.message}
+                for e in self.events
+            ],
             "faults_injected": {side: dict(kinds) for side, kinds in self.faults_injected.items()},
         }
 
@@ -112,13 +121,15 @@ def analyze_run(run: RunData, skip: float = 0.0) -> RunAnalysis:
     after = (control.t >= skip) & ~control.approach
     kept = control.select(after)
     if len(kept) < 2:
-        raise RecordingError(run.path, f"--skip {skip:g} s leaves {len(kept)} control cycles "
-                             f"(they end at bench time {control.t[-1]:.3f} s)")
+        raise RecordingError(
+            run.path,
+            f"--skip {skip:g} s leaves {len(kept)} control cycles "
+            f"(they end at bench time {control.t[-1]:.3f} s)",
+        )
     if not kept.t[-1] > kept.t[0]:
         raise RecordingError(run.path, f"the bench time of {CONTROLLER_TOPIC} does not advance")
     tip = tip_error_mm(control.q, control.q_ref, _d5(config))
-    friction = (truth_at(run, control.t, period, "friction")
-                if control.f_hat is not None else None)
+    friction = truth_at(run, control.t, period, "friction") if control.f_hat is not None else None
     metrics = _tracking(kept)
     metrics += tip_metrics(tip[after])
     if friction is not None:
@@ -135,8 +146,13 @@ def analyze_run(run: RunData, skip: float = 0.0) -> RunAnalysis:
         metrics += can_metrics(run[CAN_TOPIC], period, bitrate, lost_frames, injected)
     events = run_events(run)
     metrics += event_metrics(events)
-    return RunAnalysis(_info(run, skip), tuple(metrics), events, injected,
-                       RunSeries(control, tip, friction, period, skip))
+    return RunAnalysis(
+        _info(run, skip),
+        tuple(metrics),
+        events,
+        injected,
+        RunSeries(control, tip, friction, period, skip),
+    )
 
 
 def _tracking(series: ControlSeries) -> list[Metric]:
@@ -146,12 +162,19 @@ def _tracking(series: ControlSeries) -> list[Metric]:
     return [
         *per_joint("tracking", "rms_error", "RMS position error", POSITION, m.rms_error),
         *per_joint("tracking", "max_error", "max position error", POSITION, m.max_error),
-        *per_joint("tracking", "rms_velocity_error", "RMS velocity error", VELOCITY,
-                   m.rms_velocity_error),
-        *per_joint("effort", "chattering", "chattering (total variation of τ per s)",
-                   TORQUE_RATE, m.chattering),
-        *per_joint("effort", "hp_torque_rms", "RMS of τ above 20 Hz", TORQUE,
-                   m.high_pass_torque_rms),
+        *per_joint(
+            "tracking", "rms_velocity_error", "RMS velocity error", VELOCITY, m.rms_velocity_error
+        ),
+        *per_joint(
+            "effort",
+            "chattering",
+            "chattering (total variation of τ per s)",
+            TORQUE_RATE,
+            m.chattering,
+        ),
+        *per_joint(
+            "effort", "hp_torque_rms", "RMS of τ above 20 Hz", TORQUE, m.high_pass_torque_rms
+        ),
         *per_joint("effort", "rms_torque", "RMS torque", TORQUE, m.rms_torque),
         *per_joint("effort", "peak_torque", "peak torque", TORQUE, m.peak_torque),
         *_actual_torque(series),
@@ -164,10 +187,10 @@ def _actual_torque(series: ControlSeries) -> list[Metric]:
         return []
     actual = series.tau_actual
     return [
-        *per_joint("effort", "rms_torque_actual", "RMS torque actual (drive)", TORQUE,
-                   rms(actual)),
-        *per_joint("effort", "peak_torque_actual", "peak torque actual (drive)", TORQUE,
-                   max_abs(actual)),
+        *per_joint("effort", "rms_torque_actual", "RMS torque actual (drive)", TORQUE, rms(actual)),
+        *per_joint(
+            "effort", "peak_torque_actual", "peak torque actual (drive)", TORQUE, max_abs(actual)
+        ),
     ]
 
 
@@ -185,9 +208,14 @@ def _info(run: RunData, skip: float) -> RunInfo:
         return value.get("type") if isinstance(value, dict) else None
 
     return RunInfo(
-        path=run.path, run_id=meta.get("run_id"), controller=component("controller"),
-        trajectory=component("trajectory"), clock=meta.get("clock"),
+        path=run.path,
+        run_id=meta.get("run_id"),
+        controller=component("controller"),
+        trajectory=component("trajectory"),
+        clock=meta.get("clock"),
         git_commit=meta.get("git_commit"),
         git_dirty={"true": True, "false": False}.get(meta.get("git_dirty", "")),
-        complete=run.complete, loss=tuple(run.describe_loss()), skip=skip,
+        complete=run.complete,
+        loss=tuple(run.describe_loss()),
+        skip=skip,
     )

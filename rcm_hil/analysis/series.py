@@ -45,8 +45,13 @@ class ControlSeries:
 
     def select(self, rows: np.ndarray) -> "ControlSeries":
         """The cycles ``rows`` (a boolean mask or indices) selects."""
-        return replace(self, **{f.name: None if getattr(self, f.name) is None
-                                else getattr(self, f.name)[rows] for f in fields(self)})
+        return replace(
+            self,
+            **{
+                f.name: None if getattr(self, f.name) is None else getattr(self, f.name)[rows]
+                for f in fields(self)
+            },
+        )
 
 
 def control_series(run: RunData) -> ControlSeries:
@@ -56,24 +61,32 @@ def control_series(run: RunData) -> ControlSeries:
         analysis needs (not a bench controller's state).
     """
     if CONTROLLER_TOPIC not in run or len(run[CONTROLLER_TOPIC]) == 0:
-        raise RecordingError(run.path, f"no {CONTROLLER_TOPIC} messages: no control cycle "
-                             f"to analyse")
+        raise RecordingError(
+            run.path, f"no {CONTROLLER_TOPIC} messages: no control cycle to analyse"
+        )
     state = run[CONTROLLER_TOPIC]
     for name in ("t", *_VECTORS):
         values = state.fields.get(name)
         shape = (len(state),) if name == "t" else (len(state), 3)
         if values is None or values.dtype.kind != "f" or values.shape != shape:
-            raise RecordingError(run.path, f"{CONTROLLER_TOPIC} has no numeric field {name!r}"
-                                 f"{'' if name == 't' else ' of 3-vectors'}")
+            raise RecordingError(
+                run.path,
+                f"{CONTROLLER_TOPIC} has no numeric field {name!r}"
+                f"{'' if name == 't' else ' of 3-vectors'}",
+            )
     late, approach = state.fields.get("late"), state.fields.get("approach")
     series = ControlSeries(
-        t=state["t"], **{name: state[name] for name in _VECTORS},
-        tau_actual=_optional(state, "tau_actual", 2), f_hat=_optional(state, "f_hat", 2),
+        t=state["t"],
+        **{name: state[name] for name in _VECTORS},
+        tau_actual=_optional(state, "tau_actual", 2),
+        f_hat=_optional(state, "f_hat", 2),
         theta=_optional(state, "theta", 3),
-        period=_scalars(state, "period"), latency=_scalars(state, "latency"),
+        period=_scalars(state, "period"),
+        latency=_scalars(state, "latency"),
         compute=_scalars(state, "compute"),
         late=late if late is not None and late.dtype == bool else np.zeros(len(state), bool),
-        approach=approach if approach is not None and approach.dtype == bool
+        approach=approach
+        if approach is not None and approach.dtype == bool
         else np.zeros(len(state), bool),
     )
     # the recorder writes in bench order; another writer's file might not be
@@ -103,8 +116,10 @@ def control_period(run: RunData, t: np.ndarray) -> float:
     """The run's control period (s): its configuration's, else the recorder's, else the median
     step of ``t`` (bench times, s)."""
     clock = run.config.get("clock")
-    candidates = [clock.get("period") if isinstance(clock, dict) else None,
-                  run.metadata.get(RECORDER_METADATA, {}).get("period_s")]
+    candidates = [
+        clock.get("period") if isinstance(clock, dict) else None,
+        run.metadata.get(RECORDER_METADATA, {}).get("period_s"),
+    ]
     for candidate in candidates:
         try:
             period = float(candidate)
@@ -128,8 +143,10 @@ def truth_at(run: RunData, t: np.ndarray, period: float, name: str) -> np.ndarra
     if values.dtype.kind != "f" or values.ndim != 2 or "t" not in truth:
         return None
     out = np.full((len(t), values.shape[1]), np.nan)
-    _, at, there = np.intersect1d(np.rint(t / period).astype(np.int64),
-                                  np.rint(truth["t"] / period).astype(np.int64),
-                                  return_indices=True)
+    _, at, there = np.intersect1d(
+        np.rint(t / period).astype(np.int64),
+        np.rint(truth["t"] / period).astype(np.int64),
+        return_indices=True,
+    )
     out[at] = values[there]
     return out

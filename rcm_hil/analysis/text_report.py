@@ -12,10 +12,13 @@ _LABEL, _CELL = 44, 12
 def describe_run(info: RunInfo) -> list[str]:
     """The lines that say which run a report is of, and what of it is missing."""
     dirty = " (dirty)" if info.git_dirty else ""
-    lines = [f"{info.path}: {info.title}, {info.clock or 'unknown'} clock, "
-             f"git {info.git_commit or 'unknown'}{dirty}",
-             "  recording complete" if info.complete else
-             "  RECOVERED PREFIX: the metrics are of what the file holds"]
+    lines = [
+        f"{info.path}: {info.title}, {info.clock or 'unknown'} clock, "
+        f"git {info.git_commit or 'unknown'}{dirty}",
+        "  recording complete"
+        if info.complete
+        else "  RECOVERED PREFIX: the metrics are of what the file holds",
+    ]
     lines += [f"  loss: {line}" for line in info.loss]
     return lines
 
@@ -25,8 +28,7 @@ def analysis_text(analysis: RunAnalysis) -> str:
     lines = describe_run(analysis.info)
     approach = int(analysis.series.control.approach.sum())
     left_out = f", without the approach's {approach} cycles" if approach else ""
-    lines.append(f"  tracking, tip and friction from bench time {analysis.info.skip:g} s"
-                 f"{left_out}")
+    lines.append(f"  tracking, tip and friction from bench time {analysis.info.skip:g} s{left_out}")
     section = None
     for metric in analysis.metrics:
         if metric.section == section:
@@ -36,17 +38,25 @@ def analysis_text(analysis: RunAnalysis) -> str:
         table = rows(members)
         joints = any(row.per_joint for row in table)
         lines.append("")
-        lines.append(f"{SECTIONS.get(section, section):<{_LABEL + 2}}"
-                     + ("".join(f"{name:>{_CELL}}" for name in JOINT_NAMES) if joints else ""))
+        lines.append(
+            f"{SECTIONS.get(section, section):<{_LABEL + 2}}"
+            + ("".join(f"{name:>{_CELL}}" for name in JOINT_NAMES) if joints else "")
+        )
         for row in table:
-            cells = "".join(f"{'–' if m is None else format_value(m.value):>{_CELL}}"
-                            for m in row.metrics)
+            cells = "".join(
+                f"{'–' if m is None else format_value(m.value):>{_CELL}}" for m in row.metrics
+            )
             lines.append(f"  {row.label:<{_LABEL}}{cells}  {row.unit}")
     events = analysis.events
     lines.append("")
-    lines.append(f"events: {len(events)}" + "".join(
-        f"\n  {e.t:9.3f} s  {e.level:<7} {e.source}: {e.message}"
-        for e in events if e.level not in ("debug", "info")))
+    lines.append(
+        f"events: {len(events)}"
+        + "".join(
+            f"\n  {e.t:9.3f} s  {e.level:<7} {e.source}: {e.message}"
+            for e in events
+            if e.level not in ("debug", "info")
+        )
+    )
     for side, kinds in analysis.faults_injected.items():
         said = ", ".join(f"{kind} {n}" for kind, n in kinds.items() if n) or "none"
         lines.append(f"faults injected by the {side}: {said}")
@@ -57,10 +67,12 @@ def comparison_text(comparison: Comparison, names: Sequence[str]) -> str:
     """Every metric of the runs side by side, with the ratio of each to the first run."""
     lines = []
     for run, name in zip(comparison.runs, names, strict=True):
-        lines += [f"[{name}] {line}" if not j else line
-                  for j, line in enumerate(describe_run(run.info))]
+        lines += [
+            f"[{name}] {line}" if not j else line for j, line in enumerate(describe_run(run.info))
+        ]
     head = f"{'metric':<28}" + "".join(
-        f"{name:>{_CELL}}" + (f"{'ratio':>8}" if i else "") for i, name in enumerate(names))
+        f"{name:>{_CELL}}" + (f"{'ratio':>8}" if i else "") for i, name in enumerate(names)
+    )
     lines += ["", head + "  unit"]
     for metric in comparison.metrics:
         cells = []

@@ -13,8 +13,10 @@ def _distribution(name: str, label: str, values: np.ndarray) -> list[Metric]:
     values = values[np.isfinite(values)]
     if not len(values):
         return []
-    return [Metric(f"{name}_{tag}", "timing", f"{label}, {tag}", "s",
-                   float(np.percentile(values, q))) for tag, q in _QUANTILES]
+    return [
+        Metric(f"{name}_{tag}", "timing", f"{label}, {tag}", "s", float(np.percentile(values, q)))
+        for tag, q in _QUANTILES
+    ]
 
 
 def timing_metrics(series: ControlSeries, period: float, missing_states: int) -> list[Metric]:
@@ -29,10 +31,25 @@ def timing_metrics(series: ControlSeries, period: float, missing_states: int) ->
         *_distribution("period", "cycle period (wall clock)", series.period[1:]),
         *_distribution("latency", "latency SYNC → last TPDO", series.latency),
         *_distribution("compute", "control law compute time", series.compute),
-        Metric("late_cycles", "timing", "late cycles (deadline missed)", "cycles",
-               float(np.count_nonzero(series.late))),
-        Metric("missing_tpdo_samples", "timing", "cycles with a TPDO missing at the deadline",
-               "cycles", float(np.count_nonzero(np.isnan(series.latency)))),
-        Metric("missing_state_messages", "timing", "control cycles missing from the recording",
-               "cycles", float(missing_states)),
+        Metric(
+            "late_cycles",
+            "timing",
+            "late cycles (deadline missed)",
+            "cycles",
+            float(np.count_nonzero(series.late)),
+        ),
+        Metric(
+            "missing_tpdo_samples",
+            "timing",
+            "cycles with a TPDO missing at the deadline",
+            "cycles",
+            float(np.count_nonzero(np.isnan(series.latency))),
+        ),
+        Metric(
+            "missing_state_messages",
+            "timing",
+            "control cycles missing from the recording",
+            "cycles",
+            float(missing_states),
+        ),
     ]

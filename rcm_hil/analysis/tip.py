@@ -20,7 +20,7 @@ def tip_error_mm(q: np.ndarray, q_ref: np.ndarray, d5: float) -> np.ndarray:
 
 def tip_metrics(error_mm: np.ndarray) -> list[Metric]:
     """RMS and largest tip error over the samples given (mm)."""
-    return [Metric("tip_rms_error", "tip", "RMS tip position error", "mm",
-                   float(rms(error_mm))),
-            Metric("tip_max_error", "tip", "max tip position error", "mm",
-                   float(np.max(error_mm)))]
+    return [
+        Metric("tip_rms_error", "tip", "RMS tip position error", "mm", float(rms(error_mm))),
+        Metric("tip_max_error", "tip", "max tip position error", "mm", float(np.max(error_mm))),
+    ]

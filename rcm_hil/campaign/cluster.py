@@ -20,13 +20,16 @@ CONNECT_TIMEOUT_S = 10.0  # for the scheduler to answer the client
 def address_problem(address: str) -> str | None:
     """Why ``address`` cannot be a Dask scheduler's (e.g. ``tcp://127.0.0.1:8786``), or None."""
     if _ADDRESS.fullmatch(address) is None:
-        return f"{address!r} is not a scheduler address (SCHEME://HOST:PORT, e.g. " \
-               f"tcp://127.0.0.1:8786)"
+        return (
+            f"{address!r} is not a scheduler address (SCHEME://HOST:PORT, e.g. "
+            f"tcp://127.0.0.1:8786)"
+        )
     return None
 
 
-def run_cluster(runs: Sequence[RunPlan], out_dir: str, in_process: bool, address: str,
-                on_done: OnDone) -> list[RunResult]:
+def run_cluster(
+    runs: Sequence[RunPlan], out_dir: str, in_process: bool, address: str, on_done: OnDone
+) -> list[RunResult]:
     """The runs on the workers of the Dask scheduler at ``address`` (e.g.
     ``tcp://127.0.0.1:8786``); the results in run order. Each task is one run, not retried
     elsewhere (``retries=0``), and not cached (``pure=False``: the same plan twice is two runs).
@@ -39,11 +42,13 @@ def run_cluster(runs: Sequence[RunPlan], out_dir: str, in_process: bool, address
     try:
         client = Client(address, timeout=CONNECT_TIMEOUT_S)
     except OSError as exc:  # nobody answers there (distributed's TimeoutError is an OSError)
-        raise ConnectionError(f"no Dask scheduler answers at {address} within "
-                              f"{CONNECT_TIMEOUT_S:g} s ({exc})") from None
+        raise ConnectionError(
+            f"no Dask scheduler answers at {address} within {CONNECT_TIMEOUT_S:g} s ({exc})"
+        ) from None
     with client:
-        futures = [client.submit(execute, run, out_dir, in_process, pure=False, retries=0)
-                   for run in runs]
+        futures = [
+            client.submit(execute, run, out_dir, in_process, pure=False, retries=0) for run in runs
+        ]
         results = []
         try:
             for future in completed(futures):

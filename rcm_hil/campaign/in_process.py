@@ -47,8 +47,12 @@ class InProcessReport:
     lost: int  # messages the recording lost (0: complete)
 
 
-def run_in_process(config: BenchConfig, mcap_path: Path, run_id: str | None = None,
-                   progress: Callable[[float], None] | None = None) -> InProcessReport:
+def run_in_process(
+    config: BenchConfig,
+    mcap_path: Path,
+    run_id: str | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> InProcessReport:
     """Run ``config`` once in this process (lockstep only) into ``mcap_path``.
 
     :raises ConfigError: a configuration the in-process hardware cannot run
@@ -61,9 +65,14 @@ def run_in_process(config: BenchConfig, mcap_path: Path, run_id: str | None = No
     check_output(mcap_path, "--out")
     period = config.clock.period
     pids = {"controller": os.getpid(), "emulator": os.getpid()}
-    recorder = Recorder(None, run_id, mcap_path,
-                        RecorderConfig(flush_interval=config.recording.flush_interval),
-                        time_base=TimeBase(start_ns, period), metadata={"mode": MODE})
+    recorder = Recorder(
+        None,
+        run_id,
+        mcap_path,
+        RecorderConfig(flush_interval=config.recording.flush_interval),
+        time_base=TimeBase(start_ns, period),
+        metadata={"mode": MODE},
+    )
     frames = DirectCanFrames(recorder, run_id, CHANNEL)
     system, emulator = in_process_system(config, frames)
     nodes = [j.drive.node for j in config.joints]
@@ -71,29 +80,45 @@ def run_in_process(config: BenchConfig, mcap_path: Path, run_id: str | None = No
     drives_telemetry = DirectTelemetry(recorder, run_id, ())  # the emulator's
     emulator.on_sampled = TruthPublisher(emulator, drives_telemetry)
     emulator.on_fault = FaultEvents(drives_telemetry)
-    telemetry.publish_run_metadata(0.0, run_metadata(config, run_id, start_ns, pids)
-                                   | {"mode": MODE})
+    telemetry.publish_run_metadata(
+        0.0, run_metadata(config, run_id, start_ns, pids) | {"mode": MODE}
+    )
     start = time.monotonic()
     outcome: LoopOutcome | None = None
     failure: str | None = None
     try:
         system.boot()
-        loop = ControlLoop(system, build_controller(config.controller, NominalModel(config.model)),
-                           trajectory, config.safety, LockstepPacer(), period, config.duration,
-                           telemetry, progress, approach=config.approach)
+        loop = ControlLoop(
+            system,
+            build_controller(config.controller, NominalModel(config.model)),
+            trajectory,
+            config.safety,
+            LockstepPacer(),
+            period,
+            config.duration,
+            telemetry,
+            progress,
+            approach=config.approach,
+        )
         outcome, failure = drive_loop(
-            system, loop, StopSignal(),
-            lambda level, name, message, t: telemetry.publish_event(t, Event(level, name,
-                                                                              message)))
+            system,
+            loop,
+            StopSignal(),
+            lambda level, name, message, t: telemetry.publish_event(t, Event(level, name, message)),
+        )
     except (BootError, SdoError) as exc:  # no drive is left enabled (DriveNetwork.boot)
         failure = str(exc)
         telemetry.publish_event(0.0, Event("error", "run failed", failure))
     finally:
         wall = time.monotonic() - start
         system.close()
-        drives_telemetry.publish_run_end(emulator.stats.syncs * period, "emulator",
-                                         frames=frames.sent("drives"))
-        telemetry.publish_run_end(outcome.loop_time if outcome is not None else 0.0,
-                                  "controller", frames=frames.sent("controller"))
+        drives_telemetry.publish_run_end(
+            emulator.stats.syncs * period, "emulator", frames=frames.sent("drives")
+        )
+        telemetry.publish_run_end(
+            outcome.loop_time if outcome is not None else 0.0,
+            "controller",
+            frames=frames.sent("controller"),
+        )
         stats = recorder.close()
     return InProcessReport(run_id, mcap_path, outcome, failure, wall, pids, stats.lost)

@@ -30,8 +30,9 @@ def _ignore_interrupt() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def run_local(runs: Sequence[RunPlan], out_dir: str, in_process: bool, jobs: int,
-              on_done: OnDone) -> list[RunResult]:
+def run_local(
+    runs: Sequence[RunPlan], out_dir: str, in_process: bool, jobs: int, on_done: OnDone
+) -> list[RunResult]:
     """The runs in ``jobs`` worker processes of this machine; the results in run order.
 
     Workers are spawned, not forked: a fork would inherit this process's threads and Zenoh
@@ -42,8 +43,9 @@ def run_local(runs: Sequence[RunPlan], out_dir: str, in_process: bool, jobs: int
     context = multiprocessing.get_context("spawn")
     workers = min(jobs, len(runs))
     results: list[RunResult] = []
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context,
-                             initializer=_ignore_interrupt) as pool:
+    with ProcessPoolExecutor(
+        max_workers=workers, mp_context=context, initializer=_ignore_interrupt
+    ) as pool:
         waiting: Iterator[RunPlan] = iter(runs)
         running: set[Future[RunResult]] = set()
 

@@ -13,10 +13,12 @@ from rcm_hil.campaign.runner import CLAMPED, RunResult
 
 #: (metric family, column head) of the table, per joint where the family has joints.
 COLUMNS = (("rms_error", "RMS e"), ("chattering", "TV/s τ"), ("peak_torque", "peak τ"))
-_UNITS = ("RMS e: rad (j5, j6), m (j7); TV/s τ: total variation of the torque command per "
-          "second, N·m/s (j5, j6), N/s (j7); peak τ: N·m (j5, j6), N (j7); clamped: cycles "
-          "whose command was clamped to safety.tau_max; RMS e ratio: to the first controller's "
-          "under the same condition (j5, j6)")
+_UNITS = (
+    "RMS e: rad (j5, j6), m (j7); TV/s τ: total variation of the torque command per "
+    "second, N·m/s (j5, j6), N/s (j7); peak τ: N·m (j5, j6), N (j7); clamped: cycles "
+    "whose command was clamped to safety.tau_max; RMS e ratio: to the first controller's "
+    "under the same condition (j5, j6)"
+)
 
 
 def _cell(value: float | None) -> str:
@@ -36,8 +38,9 @@ def campaign_table(results: Sequence[RunResult]) -> str:
     for r in results:
         reference = first[r.condition]
         cells = [r.condition, r.controller, str(r.seed)]
-        cells += [_cell(r.value(f"{family}.{joint}")) for family, _ in COLUMNS
-                  for joint in JOINT_KEYS]
+        cells += [
+            _cell(r.value(f"{family}.{joint}")) for family, _ in COLUMNS for joint in JOINT_KEYS
+        ]
         cells.append(_cell(r.value(CLAMPED)))
         for joint in JOINT_KEYS[:2]:
             key = f"rms_error.{joint}"
@@ -46,20 +49,37 @@ def campaign_table(results: Sequence[RunResult]) -> str:
         cells.append("ok" if r.failure is None else f"FAILED: {r.failure}")
         rows.append(cells)
     widths = [max(len(row[i]) for row in [heads, *rows]) for i in range(len(heads))]
-    lines = ["  ".join(c.ljust(w) if i < 2 or i == len(heads) - 1 else c.rjust(w)
-                       for i, (c, w) in enumerate(zip(row, widths, strict=True))).rstrip()
-             for row in [heads, *rows]]
+    lines = [
+        "  ".join(
+            c.ljust(w) if i < 2 or i == len(heads) - 1 else c.rjust(w)
+            for i, (c, w) in enumerate(zip(row, widths, strict=True))
+        ).rstrip()
+        for row in [heads, *rows]
+    ]
     return "\n".join([*lines, "", _UNITS])
 
 
 def results_json(results: Sequence[RunResult]) -> str:
     """Every run's identity, where it ran and all its metrics, as JSON (``results.json``)."""
-    return json.dumps([{
-        "index": r.index, "controller": r.controller, "condition": r.condition,
-        "seed": r.seed, "run_id": r.run_id, "mcap": r.mcap_path, "host": r.host, "pid": r.pid,
-        "failure": r.failure, "wall_time_s": r.wall_time,
-        "metrics": {m.key: {"value": m.value, "unit": m.unit} for m in r.metrics},
-    } for r in results], indent=1)
+    return json.dumps(
+        [
+            {
+                "index": r.index,
+                "controller": r.controller,
+                "condition": r.condition,
+                "seed": r.seed,
+                "run_id": r.run_id,
+                "mcap": r.mcap_path,
+                "host": r.host,
+                "pid": r.pid,
+                "failure": r.failure,
+                "wall_time_s": r.wall_time,
+                "metrics": {m.key: {"value": m.value, "unit": m.unit} for m in r.metrics},
+            }
+            for r in results
+        ],
+        indent=1,
+    )
 
 
 def comparison_report(results: Sequence[RunResult]) -> str | None:
@@ -70,5 +90,6 @@ def comparison_report(results: Sequence[RunResult]) -> str | None:
     analysed = [r for r in results if r.analysis is not None]
     if len(analysed) < 2:
         return None
-    return comparison_text(compare([r.analysis for r in analysed]),
-                           [f"{r.index}:{r.controller}" for r in analysed])
+    return comparison_text(
+        compare([r.analysis for r in analysed]), [f"{r.index}:{r.controller}" for r in analysed]
+    )

@@ -45,14 +45,15 @@ class RunResult:
 
 def _incomplete(report: RunReport) -> str:
     """What a full-bench run's recording lacks, in words."""
-    parts = [f"{n} messages missing on {topic}"
-             for topic, n in report.recording_missing.items()]
+    parts = [f"{n} messages missing on {topic}" for topic, n in report.recording_missing.items()]
     if report.recording_cut:
         parts.append("the file has no recorder's report (cut)")
     if (ended := report.recording_ended_early) is not None:
         parts.append(f"the recorder ended it at bench time {ended:.3f} s")
-    parts += [f"the {role}'s Zenoh link was lost at bench time {at:.3f} s"
-              for role, at in report.links_lost.items()]
+    parts += [
+        f"the {role}'s Zenoh link was lost at bench time {at:.3f} s"
+        for role, at in report.links_lost.items()
+    ]
     return "; ".join(parts) or "see rcm-hil info"
 
 
@@ -80,8 +81,23 @@ def execute(plan: RunPlan, out_dir: str, in_process: bool) -> RunResult:
         except RecordingError as exc:
             failure = failure or str(exc)
         else:
-            metrics = (*analysis.metrics,
-                       Metric(CLAMPED, "effort", "cycles with a clamped command", "",
-                              float(outcome.clamped)))
-    return RunResult(plan.index, plan.controller, plan.condition, plan.seed, run_id, str(mcap),
-                     socket.gethostname(), os.getpid(), failure, wall, metrics, analysis)
+            metrics = (
+                *analysis.metrics,
+                Metric(
+                    CLAMPED, "effort", "cycles with a clamped command", "", float(outcome.clamped)
+                ),
+            )
+    return RunResult(
+        plan.index,
+        plan.controller,
+        plan.condition,
+        plan.seed,
+        run_id,
+        str(mcap),
+        socket.gethostname(),
+        os.getpid(),
+        failure,
+        wall,
+        metrics,
+        analysis,
+    )

@@ -27,33 +27,51 @@ class Condition:
     """One plant condition every controller is run under."""
 
     name: str = field(metadata={"doc": "the condition's name in the report (nominal, …)"})
-    plant_inertia_scale: float = field(default=1.0, metadata={
-        "doc": "factor on every link mass and link inertia tensor of the emulated plant (its "
-               "truth; the controller's nominal model keeps its own): 1.2 = the plant 20 % "
-               "heavier than the controller believes. Motor rotor inertias are not scaled",
-        "min": 0.01, "max": 100.0})
-    friction_scale: float = field(default=1.0, metadata={
-        "doc": "factor on the emulated plant's joint friction on every joint (Coulomb, "
-               "breakaway and viscous levels), which the controllers are not told",
-        "min": 0.0, "max": 100.0})
+    plant_inertia_scale: float = field(
+        default=1.0,
+        metadata={
+            "doc": "factor on every link mass and link inertia tensor of the emulated plant (its "
+            "truth; the controller's nominal model keeps its own): 1.2 = the plant 20 % "
+            "heavier than the controller believes. Motor rotor inertias are not scaled",
+            "min": 0.01,
+            "max": 100.0,
+        },
+    )
+    friction_scale: float = field(
+        default=1.0,
+        metadata={
+            "doc": "factor on the emulated plant's joint friction on every joint (Coulomb, "
+            "breakaway and viscous levels), which the controllers are not told",
+            "min": 0.0,
+            "max": 100.0,
+        },
+    )
 
     def plant(self, plant: PlantParams) -> PlantParams:
         """``plant`` under this condition."""
         k = self.plant_inertia_scale
         links: tuple[LinkParams, LinkParams, LinkParams] = tuple(  # type: ignore[assignment]
-            dataclasses.replace(link, mass=k * link.mass,
-                                inertia=tuple(k * i for i in link.inertia))
-            for link in plant.links)
+            dataclasses.replace(
+                link, mass=k * link.mass, inertia=tuple(k * i for i in link.inertia)
+            )
+            for link in plant.links
+        )
         joints: tuple[JointParams, JointParams, JointParams] = tuple(  # type: ignore[assignment]
             dataclasses.replace(joint, friction=self._friction(joint.friction))
-            for joint in plant.joints)
+            for joint in plant.joints
+        )
         return dataclasses.replace(plant, links=links, joints=joints)
 
     def _friction(self, friction: object) -> object:
         names = {f.name for f in dataclasses.fields(friction)}  # type: ignore[arg-type]
-        return dataclasses.replace(friction, **{  # type: ignore[type-var]
-            level: self.friction_scale * getattr(friction, level)
-            for level in _FRICTION_LEVELS if level in names})
+        return dataclasses.replace(
+            friction,
+            **{  # type: ignore[type-var]
+                level: self.friction_scale * getattr(friction, level)
+                for level in _FRICTION_LEVELS
+                if level in names
+            },
+        )
 
 
 @dataclass(frozen=True, slots=True)
@@ -62,17 +80,30 @@ class CampaignSpec:
 
     duration: float = field(metadata={"doc": "bench time of every run, s", "min": 1e-3})
     trajectory: TrajectoryParams = field(metadata={"doc": "the reference motion of every run"})
-    controllers: tuple[ControllerParams, ...] = field(metadata={
-        "doc": "the controllers compared, each a component {type, params} or {include: "
-               "file}; one of each type"})
-    conditions: tuple[Condition, ...] = field(metadata={
-        "doc": "the plant conditions every controller is run under"})
-    bench: str = field(default="../bench.yaml", metadata={
-        "doc": "the bench configuration every run starts from, relative to this file; its "
-               "clock is set to lockstep"})
-    seed: int = field(default=0, metadata={
-        "doc": "seed of the first run; run i (controllers within conditions, in file order) "
-               "gets seed + i, as its faults.seed", "min": 0})
+    controllers: tuple[ControllerParams, ...] = field(
+        metadata={
+            "doc": "the controllers compared, each a component {type, params} or {include: "
+            "file}; one of each type"
+        }
+    )
+    conditions: tuple[Condition, ...] = field(
+        metadata={"doc": "the plant conditions every controller is run under"}
+    )
+    bench: str = field(
+        default="../bench.yaml",
+        metadata={
+            "doc": "the bench configuration every run starts from, relative to this file; its "
+            "clock is set to lockstep"
+        },
+    )
+    seed: int = field(
+        default=0,
+        metadata={
+            "doc": "seed of the first run; run i (controllers within conditions, in file order) "
+            "gets seed + i, as its faults.seed",
+            "min": 0,
+        },
+    )
 
     def __post_init__(self) -> None:
         if not self.controllers:
@@ -109,8 +140,7 @@ def load_campaign(path: Path) -> CampaignSpec:
     return from_data(CampaignSpec, data, str(path), include=include_relative)
 
 
-def plan_runs(spec: CampaignSpec, path: Path,
-              duration: float | None = None) -> tuple[RunPlan, ...]:
+def plan_runs(spec: CampaignSpec, path: Path, duration: float | None = None) -> tuple[RunPlan, ...]:
     """Every run of ``spec`` (read from ``path``, which its ``bench`` is relative to), in order:
     conditions in file order, each with every controller; ``duration`` (s) overrides the
     spec's."""
@@ -127,12 +157,23 @@ def plan_runs(spec: CampaignSpec, path: Path,
             seed = spec.seed + index
             try:
                 config = dataclasses.replace(
-                    base, controller=controller, trajectory=spec.trajectory,
+                    base,
+                    controller=controller,
+                    trajectory=spec.trajectory,
                     emulator=dataclasses.replace(base.emulator, plant=plant),
-                    faults=dataclasses.replace(base.faults, seed=seed))
+                    faults=dataclasses.replace(base.faults, seed=seed),
+                )
             except ValueError as exc:
                 raise ConfigError(str(path), f"conditions[{condition.name}]", str(exc)) from None
             slug = condition.name.replace(" ", "-").replace("/", "-")
-            runs.append(RunPlan(index, controller.TYPE, condition.name, seed, config,
-                                f"{index:02d}_{slug}_{controller.TYPE}_seed{seed}.mcap"))
+            runs.append(
+                RunPlan(
+                    index,
+                    controller.TYPE,
+                    condition.name,
+                    seed,
+                    config,
+                    f"{index:02d}_{slug}_{controller.TYPE}_seed{seed}.mcap",
+                )
+            )
     return tuple(runs)

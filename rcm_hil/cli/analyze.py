@@ -21,12 +21,21 @@ def seconds(text: str) -> float:
 
 def add_report_arguments(parser: argparse.ArgumentParser) -> None:
     """``--report DIR`` and ``--skip S``, which analyze and compare share."""
-    parser.add_argument("--report", type=Path, metavar="DIR",
-                        help="write the PNG figures and a self-contained HTML page into DIR")
-    parser.add_argument("--skip", type=seconds, default=0.0, metavar="S",
-                        help="leave the cycles before bench time S (s) out of the tracking, "
-                             "tip and friction metrics (the start-up transient); timing, CAN "
-                             "and events count the whole run")
+    parser.add_argument(
+        "--report",
+        type=Path,
+        metavar="DIR",
+        help="write the PNG figures and a self-contained HTML page into DIR",
+    )
+    parser.add_argument(
+        "--skip",
+        type=seconds,
+        default=0.0,
+        metavar="S",
+        help="leave the cycles before bench time S (s) out of the tracking, "
+        "tip and friction metrics (the start-up transient); timing, CAN "
+        "and events count the whole run",
+    )
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -53,8 +62,9 @@ def main(args: argparse.Namespace) -> int:
     analysis = analyze_run(load_run(args.log), args.skip)
     if args.json:
         # orjson writes NaN as null: the output stays JSON
-        sys.stdout.write(orjson.dumps(analysis.to_json(), option=orjson.OPT_INDENT_2).decode()
-                         + "\n")
+        sys.stdout.write(
+            orjson.dumps(analysis.to_json(), option=orjson.OPT_INDENT_2).decode() + "\n"
+        )
     else:
         print(analysis_text(analysis))
     if args.report is not None:
@@ -64,6 +74,8 @@ def main(args: argparse.Namespace) -> int:
         page = write_report(args.report, REPORT_PAGE, run_page(analysis, figures), figures)
         print(f"report: {page}", file=sys.stderr if args.json else sys.stdout)
     if not analysis.info.complete:
-        print(f"rcm-hil analyze: {args.log}: recovered prefix, the run is not all there",
-              file=sys.stderr)
+        print(
+            f"rcm-hil analyze: {args.log}: recovered prefix, the run is not all there",
+            file=sys.stderr,
+        )
     return 0

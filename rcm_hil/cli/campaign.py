@@ -19,22 +19,41 @@ DEFAULT_OUT = Path("logs")
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser("campaign", help="a campaign of lockstep runs and their comparison")
-    parser.add_argument("file", type=Path, metavar="FILE",
-                        help="campaign file, e.g. configs/campaigns/paper.yaml")
-    parser.add_argument("--jobs", type=positive(int), default=os.cpu_count() or 1, metavar="N",
-                        help="runs at the same time, each in its own worker process (default: "
-                             "the machine's CPU count)")
-    parser.add_argument("--in-process", action="store_true",
-                        help="each run in its worker process: the same control loop, master, "
-                             "drive firmware and plant without processes, Zenoh or bus")
-    parser.add_argument("--cluster", metavar="ADDRESS",
-                        help="send the runs to the Dask distributed scheduler at ADDRESS "
-                             "(e.g. tcp://127.0.0.1:8786; needs the 'cluster' extra)")
-    parser.add_argument("--out", type=Path, metavar="DIR",
-                        help="folder of the runs' MCAP files and the report (default: "
-                             "logs/campaign-<UTC stamp>)")
-    parser.add_argument("--duration", type=positive(float), metavar="S",
-                        help="bench time of every run, s (default: the file's)")
+    parser.add_argument(
+        "file", type=Path, metavar="FILE", help="campaign file, e.g. configs/campaigns/paper.yaml"
+    )
+    parser.add_argument(
+        "--jobs",
+        type=positive(int),
+        default=os.cpu_count() or 1,
+        metavar="N",
+        help="runs at the same time, each in its own worker process (default: "
+        "the machine's CPU count)",
+    )
+    parser.add_argument(
+        "--in-process",
+        action="store_true",
+        help="each run in its worker process: the same control loop, master, "
+        "drive firmware and plant without processes, Zenoh or bus",
+    )
+    parser.add_argument(
+        "--cluster",
+        metavar="ADDRESS",
+        help="send the runs to the Dask distributed scheduler at ADDRESS "
+        "(e.g. tcp://127.0.0.1:8786; needs the 'cluster' extra)",
+    )
+    parser.add_argument(
+        "--out",
+        type=Path,
+        metavar="DIR",
+        help="folder of the runs' MCAP files and the report (default: logs/campaign-<UTC stamp>)",
+    )
+    parser.add_argument(
+        "--duration",
+        type=positive(float),
+        metavar="S",
+        help="bench time of every run, s (default: the file's)",
+    )
     parser.set_defaults(handler=main)
 
 
@@ -68,34 +87,48 @@ def main(args: argparse.Namespace) -> int:
         try:
             import distributed  # noqa: F401 - only to tell the user what is missing
         except ImportError:
-            raise ConfigError("--cluster", "", "needs the Dask distributed package: pip "
-                              "install 'rcm-hil[cluster]'") from None
+            raise ConfigError(
+                "--cluster",
+                "",
+                "needs the Dask distributed package: pip install 'rcm-hil[cluster]'",
+            ) from None
     runs = plan_runs(load_campaign(args.file), args.file, args.duration)
     for run in runs:  # bad input here, once, not in each worker after others have started
         checked_trajectory(run.config)
         if args.in_process:
             check_in_process(run.config)
     out = _out_dir(args)
-    where = f"the Dask cluster at {args.cluster}" if args.cluster else \
-        f"{args.jobs} local worker process(es)"
+    where = (
+        f"the Dask cluster at {args.cluster}"
+        if args.cluster
+        else f"{args.jobs} local worker process(es)"
+    )
     mode = "in process" if args.in_process else "over the full bench"
-    print(f"campaign {args.file}: {len(runs)} lockstep runs of "
-          f"{runs[0].config.duration:g} s {mode} on {where}; recording to {out}/", flush=True)
+    print(
+        f"campaign {args.file}: {len(runs)} lockstep runs of "
+        f"{runs[0].config.duration:g} s {mode} on {where}; recording to {out}/",
+        flush=True,
+    )
     start = time.monotonic()
     interrupted = False
-    with Progress("[progress.description]{task.description}", BarColumn(),
-                  MofNCompleteColumn(), TimeElapsedColumn(), transient=True,
-                  disable=not sys.stderr.isatty()) as progress:
+    with Progress(
+        "[progress.description]{task.description}",
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        transient=True,
+        disable=not sys.stderr.isatty(),
+    ) as progress:
         task = progress.add_task("runs", total=len(runs))
 
         def done(result) -> None:
-            progress.update(task, advance=1,
-                            description=f"{result.condition} / {result.controller}")
+            progress.update(
+                task, advance=1, description=f"{result.condition} / {result.controller}"
+            )
 
         if args.cluster is not None:
             try:
-                results = run_cluster(runs, str(out.resolve()), args.in_process, args.cluster,
-                                      done)
+                results = run_cluster(runs, str(out.resolve()), args.in_process, args.cluster, done)
             except ConnectionError as exc:
                 raise ConfigError("--cluster", "", str(exc)) from None
             except Interrupted as stopped:
@@ -115,7 +148,9 @@ def main(args: argparse.Namespace) -> int:
     print(table)
     if interrupted:
         print(f"\nSTOPPED by Ctrl-C: {len(results)} of {len(runs)} runs done")
-    print(f"\n{len(results) - len(failed)} of {len(results)} runs completed in {wall:.1f} s "
-          f"wall time; report: {out / 'report.txt'}, every metric: {out / 'results.json'} "
-          f"and side by side: {out / 'comparison.txt'}")
+    print(
+        f"\n{len(results) - len(failed)} of {len(results)} runs completed in {wall:.1f} s "
+        f"wall time; report: {out / 'report.txt'}, every metric: {out / 'results.json'} "
+        f"and side by side: {out / 'comparison.txt'}"
+    )
     return 1 if failed or interrupted else 0

@@ -12,11 +12,18 @@ from rcm_hil.telemetry import keys
 
 def add_config_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "-c", "--config", type=Path, default=DEFAULT_CONFIG,
+        "-c",
+        "--config",
+        type=Path,
+        default=DEFAULT_CONFIG,
         help="bench configuration (default: configs/bench.yaml)",
     )
     parser.add_argument(
-        "--set", dest="overrides", action="append", default=[], metavar="KEY.PATH=VALUE",
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY.PATH=VALUE",
         help="override one configuration value (YAML syntax), e.g. clock.period=0.002",
     )
 
@@ -36,12 +43,14 @@ def load_config(args: argparse.Namespace, extra: list[str] | None = None) -> Ben
 
 def positive(kind: type[int] | type[float]) -> Callable[[str], int | float]:
     """An argparse type: a finite number of ``kind`` above 0 (argparse names the option)."""
+
     def parse(text: str) -> int | float:
         try:
             value = kind(text)
         except ValueError:
             raise argparse.ArgumentTypeError(
-                f"{text!r} is not {'an integer' if kind is int else 'a number'}") from None
+                f"{text!r} is not {'an integer' if kind is int else 'a number'}"
+            ) from None
         if not (math.isfinite(value) and value > 0):
             raise argparse.ArgumentTypeError(f"{text!r} must be a finite number above 0")
         return value

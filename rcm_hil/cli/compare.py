@@ -29,17 +29,31 @@ def limit(text: str) -> tuple[str, float]:
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser("compare", help="recorded runs side by side; a regression gate")
-    parser.add_argument("logs", nargs="+", type=Path, metavar="LOG",
-                        help="MCAP recordings of bench runs; the first is the reference "
-                             "unless --baseline names one")
-    parser.add_argument("--baseline", type=Path, metavar="GOLDEN.mcap",
-                        help="the reference run every LOG is held to")
-    parser.add_argument("--max-ratio", action="append", type=limit, default=[],
-                        metavar="METRIC=R",
-                        help="exit 1 when a run's METRIC is above R times the reference's "
-                             "(or the run lacks it, or its recording is incomplete); METRIC is "
-                             "a key (rms_error.j5) or a family (rms_error: every joint); "
-                             "repeatable")
+    parser.add_argument(
+        "logs",
+        nargs="+",
+        type=Path,
+        metavar="LOG",
+        help="MCAP recordings of bench runs; the first is the reference "
+        "unless --baseline names one",
+    )
+    parser.add_argument(
+        "--baseline",
+        type=Path,
+        metavar="GOLDEN.mcap",
+        help="the reference run every LOG is held to",
+    )
+    parser.add_argument(
+        "--max-ratio",
+        action="append",
+        type=limit,
+        default=[],
+        metavar="METRIC=R",
+        help="exit 1 when a run's METRIC is above R times the reference's "
+        "(or the run lacks it, or its recording is incomplete); METRIC is "
+        "a key (rms_error.j5) or a family (rms_error: every joint); "
+        "repeatable",
+    )
     add_report_arguments(parser)
     parser.set_defaults(handler=main)
 
@@ -47,8 +61,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def _names(paths: list[Path]) -> list[str]:
     """Each run's short name: its file's stem, numbered where two are alike."""
     stems = [path.stem for path in paths]
-    return [stem if stems.count(stem) == 1 else f"{i + 1}:{stem}"
-            for i, stem in enumerate(stems)]
+    return [stem if stems.count(stem) == 1 else f"{i + 1}:{stem}" for i, stem in enumerate(stems)]
 
 
 def main(args: argparse.Namespace) -> int:
@@ -62,8 +75,9 @@ def main(args: argparse.Namespace) -> int:
 
     paths = [*([args.baseline] if args.baseline is not None else []), *args.logs]
     if len(paths) < 2:
-        raise ConfigError("LOG", "", "compare needs two runs or more (LOG LOG…, or "
-                          "--baseline GOLDEN.mcap LOG)")
+        raise ConfigError(
+            "LOG", "", "compare needs two runs or more (LOG LOG…, or --baseline GOLDEN.mcap LOG)"
+        )
     if args.report is not None:
         check_report_dir(args.report)
     comparison = compare([analyze_run(load_run(path), args.skip) for path in paths])
@@ -71,24 +85,34 @@ def main(args: argparse.Namespace) -> int:
     unknown = [name for name in limits if not gated_keys(comparison, name)]
     if unknown:
         families = ", ".join(dict.fromkeys(m.family for m in comparison.metrics))
-        raise ConfigError("--max-ratio", "", f"no metric {', '.join(map(repr, unknown))} in "
-                          f"these runs (metrics: {families})")
+        raise ConfigError(
+            "--max-ratio",
+            "",
+            f"no metric {', '.join(map(repr, unknown))} in these runs (metrics: {families})",
+        )
     names = _names(paths)
     print(comparison_text(comparison, names))
     if args.report is not None:
         from rcm_hil.analysis.overlay import overlay_figures  # matplotlib, for figures only
 
         figures = overlay_figures(comparison.runs, names)
-        page = write_report(args.report, REPORT_PAGE, compare_page(comparison, names, figures),
-                            figures)
+        page = write_report(
+            args.report, REPORT_PAGE, compare_page(comparison, names, figures), figures
+        )
         print(f"report: {page}")
     if not limits:
         return 0
     failures = [r.describe() for r in regressions(comparison, limits)]
-    failures += [f"{run.info.path}: recording incomplete, the gate cannot vouch for it"
-                 for run in comparison.runs if not run.info.complete]
+    failures += [
+        f"{run.info.path}: recording incomplete, the gate cannot vouch for it"
+        for run in comparison.runs
+        if not run.info.complete
+    ]
     for failure in failures:
         print(f"WORSE: {failure}")
-    print(f"gate: {len(failures)} failure(s) against {paths[0]}" if failures
-          else f"gate: every limited metric within its limit against {paths[0]}")
+    print(
+        f"gate: {len(failures)} failure(s) against {paths[0]}"
+        if failures
+        else f"gate: every limited metric within its limit against {paths[0]}"
+    )
     return EXIT_WORSE if failures else 0

@@ -42,21 +42,32 @@ def _node(text: str) -> int:
 
 def _bus_arguments(parser: argparse.ArgumentParser, writes: bool) -> None:
     add_config_arguments(parser)
-    parser.add_argument("--bus", default=VIRTUAL,
-                        help="python-can interface (socketcan, pcan, …); 'virtual' (default): "
-                             "the bench's virtual bus, rcm_virtual")
+    parser.add_argument(
+        "--bus",
+        default=VIRTUAL,
+        help="python-can interface (socketcan, pcan, …); 'virtual' (default): "
+        "the bench's virtual bus, rcm_virtual",
+    )
     parser.add_argument("--channel", help="CAN channel (default: the configuration's bus)")
     parser.add_argument("--bitrate", type=int, help="bit/s (default: the configuration's)")
-    parser.add_argument("--sdo-timeout", type=float, default=0.5, metavar="S",
-                        help="wait for each SDO answer, s")
-    parser.add_argument("--profile", type=Path, metavar="PROFILE",
-                        help="drive profile (a file or a name in configs/drives/profiles: "
-                             "emulated, cia402, maxon_epos4); default: the joint's of that node "
-                             "in the configuration, else the generic CiA 402 one")
+    parser.add_argument(
+        "--sdo-timeout", type=float, default=0.5, metavar="S", help="wait for each SDO answer, s"
+    )
+    parser.add_argument(
+        "--profile",
+        type=Path,
+        metavar="PROFILE",
+        help="drive profile (a file or a name in configs/drives/profiles: "
+        "emulated, cia402, maxon_epos4); default: the joint's of that node "
+        "in the configuration, else the generic CiA 402 one",
+    )
     parser.add_argument("--json", action="store_true", help="print JSON")
     if writes:
-        parser.add_argument("--allow-hardware", action="store_true",
-                            help="needed on any interface but the bench's virtual bus")
+        parser.add_argument(
+            "--allow-hardware",
+            action="store_true",
+            help="needed on any interface but the bench's virtual bus",
+        )
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -65,17 +76,33 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
     scan = commands.add_parser("scan", help="the nodes that answer, their device type and NMT")
     _bus_arguments(scan, writes=False)
-    scan.add_argument("--wait", type=float, default=0.5, metavar="S",
-                      help="how long to wait for answers and heartbeats, s")
+    scan.add_argument(
+        "--wait",
+        type=float,
+        default=0.5,
+        metavar="S",
+        help="how long to wait for answers and heartbeats, s",
+    )
     scan.set_defaults(handler=_scan)
 
     status = commands.add_parser(
-        "status", help="NMT and CiA 402 state, mode, errors (0x1001, 0x1003, 0x603F), identity")
+        "status", help="NMT and CiA 402 state, mode, errors (0x1001, 0x1003, 0x603F), identity"
+    )
     _bus_arguments(status, writes=False)
-    status.add_argument("nodes", nargs="*", type=_node, metavar="NODE",
-                        help="node ids (default: every node that answers a scan)")
-    status.add_argument("--wait", type=float, default=0.5, metavar="S",
-                        help="listen for heartbeats (the NMT state) this long first, s")
+    status.add_argument(
+        "nodes",
+        nargs="*",
+        type=_node,
+        metavar="NODE",
+        help="node ids (default: every node that answers a scan)",
+    )
+    status.add_argument(
+        "--wait",
+        type=float,
+        default=0.5,
+        metavar="S",
+        help="listen for heartbeats (the NMT state) this long first, s",
+    )
     status.set_defaults(handler=_status)
 
     identify = commands.add_parser("identify", help="identity 0x1018, name, versions")
@@ -99,22 +126,33 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     write.set_defaults(handler=_sdo_write)
 
     reset = commands.add_parser(
-        "fault-reset", help="a rising edge of controlword bit 7 (nothing else changes)")
+        "fault-reset", help="a rising edge of controlword bit 7 (nothing else changes)"
+    )
     _bus_arguments(reset, writes=True)
     reset.add_argument("nodes", nargs="+", type=_node, metavar="NODE")
-    reset.add_argument("--wait", type=float, default=1.0, metavar="S",
-                       help="wait this long for the drive to leave fault, s")
+    reset.add_argument(
+        "--wait",
+        type=float,
+        default=1.0,
+        metavar="S",
+        help="wait this long for the drive to leave fault, s",
+    )
     reset.set_defaults(handler=_fault_reset)
 
     nmt = commands.add_parser("nmt", help="an NMT command to nodes (never broadcast)")
     _bus_arguments(nmt, writes=True)
-    nmt.add_argument("nmt_command", choices=tuple(maintenance.NMT_COMMANDS), metavar="COMMAND",
-                     help=", ".join(maintenance.NMT_COMMANDS))
+    nmt.add_argument(
+        "nmt_command",
+        choices=tuple(maintenance.NMT_COMMANDS),
+        metavar="COMMAND",
+        help=", ".join(maintenance.NMT_COMMANDS),
+    )
     nmt.add_argument("nodes", nargs="+", type=_node, metavar="NODE")
     nmt.set_defaults(handler=_nmt)
 
-    check = commands.add_parser("check-profile",
-                                help="check a drive profile against a drive's EDS file")
+    check = commands.add_parser(
+        "check-profile", help="check a drive profile against a drive's EDS file"
+    )
     check.add_argument("profile", type=Path, metavar="PROFILE")
     check.add_argument("eds", type=Path, metavar="EDS")
     check.add_argument("--json", action="store_true", help="print JSON")
@@ -138,8 +176,12 @@ class _Context:
             raise ConfigError("--channel", "", problem)
         self.writes = getattr(args, "allow_hardware", None) is not None
         if self.writes:
-            refuse_hardware(self.interface, self.channel, args.allow_hardware,
-                            f"write to the drives on it (rcm-hil drives {args.drives_command})")
+            refuse_hardware(
+                self.interface,
+                self.channel,
+                args.allow_hardware,
+                f"write to the drives on it (rcm-hil drives {args.drives_command})",
+            )
         self.json = args.json
         self.sdo_timeout = args.sdo_timeout
         self._profile = load_drive_profile(args.profile) if args.profile else None
@@ -159,12 +201,16 @@ class _Context:
             try:
                 lock = MasterLock(self.channel)
             except ChannelError as held:
-                raise ConfigError("--channel", "", f"{str(held).partition(';')[0]}: rcm-hil "
-                                  f"drives writes only where no run commands the drives"
-                                  ) from None
+                raise ConfigError(
+                    "--channel",
+                    "",
+                    f"{str(held).partition(';')[0]}: rcm-hil "
+                    f"drives writes only where no run commands the drives",
+                ) from None
         try:
-            with DriveBus(self.interface, self.channel, sdo_timeout=self.sdo_timeout,
-                          bitrate=self.bitrate) as bus:
+            with DriveBus(
+                self.interface, self.channel, sdo_timeout=self.sdo_timeout, bitrate=self.bitrate
+            ) as bus:
                 yield bus
         finally:
             if lock is not None:
@@ -191,15 +237,21 @@ def _scan(args: argparse.Namespace) -> int:
     with context.bus() as bus:
         found = inspection.scan(bus, wait=args.wait)
     where = f"{context.interface} {context.channel!r}"
+
     def plain(f: inspection.Found) -> str:
         vendor, product, revision, serial = (_reading(r, "u32") for r in f.identity)
-        return (f"node {f.node}: device type 0x{f.device_type:08X}, NMT "
-                f"{f.nmt or 'not heard (heartbeat off): pre-operational or operational'}, "
-                f"{f.state or 'state unknown'}; vendor {vendor}, product {product}, "
-                f"revision {revision}, serial {serial}")
+        return (
+            f"node {f.node}: device type 0x{f.device_type:08X}, NMT "
+            f"{f.nmt or 'not heard (heartbeat off): pre-operational or operational'}, "
+            f"{f.state or 'state unknown'}; vendor {vendor}, product {product}, "
+            f"revision {revision}, serial {serial}"
+        )
 
-    _print(context.json, [f.to_json() for f in found],
-           lambda: [*(plain(f) for f in found), f"{len(found)} node(s) answered on {where}"])
+    _print(
+        context.json,
+        [f.to_json() for f in found],
+        lambda: [*(plain(f) for f in found), f"{len(found)} node(s) answered on {where}"],
+    )
     return EXIT_OK if found else EXIT_FAILED
 
 
@@ -219,8 +271,10 @@ def _status_lines(s: inspection.Status) -> list[str]:
     if s.errors.error is not None:
         errors = f"not read: {s.errors.error}"
     else:
-        errors = ", ".join(f"0x{e:08X} ({inspection.error_meaning(e & 0xFFFF)})"
-                           for e in s.errors.value) or "empty"
+        errors = (
+            ", ".join(f"0x{e:08X} ({inspection.error_meaning(e & 0xFFFF)})" for e in s.errors.value)
+            or "empty"
+        )
     ident = s.identity
     lines = [
         f"node {s.node}: {name}",
@@ -248,8 +302,11 @@ def _status(args: argparse.Namespace) -> int:
         else:
             nodes = [f.node for f in inspection.scan(bus, wait=args.wait)]
         states = [inspection.status(bus, node) for node in nodes]
-    _print(context.json, [s.to_json() for s in states],
-           lambda: [line for s in states for line in _status_lines(s)] or ["no node answered"])
+    _print(
+        context.json,
+        [s.to_json() for s in states],
+        lambda: [line for s in states for line in _status_lines(s)] or ["no node answered"],
+    )
     return EXIT_OK if states and all(s.statusword.error is None for s in states) else EXIT_FAILED
 
 
@@ -257,17 +314,22 @@ def _identify(args: argparse.Namespace) -> int:
     context = _Context(args)
     with context.bus() as bus:
         ident = inspection.identify(bus, args.node)
-    _print(context.json, ident.to_json(), lambda: [
-        f"node {ident.node}",
-        f"  device type:      {_reading(ident.device_type, 'u32')}",
-        f"  name 0x1008:      {_reading(ident.name)}",
-        f"  hardware 0x1009:  {_reading(ident.hardware_version)}",
-        f"  software 0x100A:  {_reading(ident.software_version)}",
-        f"  vendor id:        {_reading(ident.vendor_id, 'u32')}"
-        f"{' ' + ident.vendor if ident.vendor else ''}",
-        f"  product code:     {_reading(ident.product_code, 'u32')}",
-        f"  revision:         {_reading(ident.revision, 'u32')}",
-        f"  serial:           {_reading(ident.serial, 'u32')}"])
+    _print(
+        context.json,
+        ident.to_json(),
+        lambda: [
+            f"node {ident.node}",
+            f"  device type:      {_reading(ident.device_type, 'u32')}",
+            f"  name 0x1008:      {_reading(ident.name)}",
+            f"  hardware 0x1009:  {_reading(ident.hardware_version)}",
+            f"  software 0x100A:  {_reading(ident.software_version)}",
+            f"  vendor id:        {_reading(ident.vendor_id, 'u32')}"
+            f"{' ' + ident.vendor if ident.vendor else ''}",
+            f"  product code:     {_reading(ident.product_code, 'u32')}",
+            f"  revision:         {_reading(ident.revision, 'u32')}",
+            f"  serial:           {_reading(ident.serial, 'u32')}",
+        ],
+    )
     return EXIT_OK if ident.device_type.error is None else EXIT_FAILED
 
 
@@ -289,9 +351,16 @@ def _sdo_read(args: argparse.Namespace) -> int:
     except ValueError as bad:
         return _failed(f"node {args.node}: SDO {address}: {bad}")
     shown = kind or "bytes"
-    _print(context.json, {"node": args.node, "object": str(address), "type": shown,
-                          "value": value.hex() if isinstance(value, bytes) else value},
-           lambda: [f"node {args.node} {address} {shown} = {show(value, kind)}"])
+    _print(
+        context.json,
+        {
+            "node": args.node,
+            "object": str(address),
+            "type": shown,
+            "value": value.hex() if isinstance(value, bytes) else value,
+        },
+        lambda: [f"node {args.node} {address} {shown} = {show(value, kind)}"],
+    )
     return EXIT_OK
 
 
@@ -303,8 +372,11 @@ def _sdo_write(args: argparse.Namespace) -> int:
     address = parse_address(args.object)
     kind = _kind(args, context, address)
     if kind is None:
-        raise ConfigError("--type", "", f"{address} has no type in profile "
-                          f"{context.profile(args.node).name!r}: give --type")
+        raise ConfigError(
+            "--type",
+            "",
+            f"{address} has no type in profile {context.profile(args.node).name!r}: give --type",
+        )
     data = encode(args.value, kind)
     with context.bus() as bus:
         try:
@@ -312,9 +384,16 @@ def _sdo_write(args: argparse.Namespace) -> int:
         except SdoError as failed:
             return _failed(str(failed))
     value = decode(data, kind)
-    _print(context.json, {"node": args.node, "object": str(address), "type": kind,
-                          "value": value.hex() if isinstance(value, bytes) else value},
-           lambda: [f"node {args.node} {address} {kind} := {show(value, kind)}"])
+    _print(
+        context.json,
+        {
+            "node": args.node,
+            "object": str(address),
+            "type": kind,
+            "value": value.hex() if isinstance(value, bytes) else value,
+        },
+        lambda: [f"node {args.node} {address} {kind} := {show(value, kind)}"],
+    )
     return EXIT_OK
 
 
@@ -324,8 +403,7 @@ def _fault_reset(args: argparse.Namespace) -> int:
     with context.bus() as bus:
         for node in args.nodes:
             try:
-                results.append(maintenance.fault_reset(bus, node, context.profile(node),
-                                                       args.wait))
+                results.append(maintenance.fault_reset(bus, node, context.profile(node), args.wait))
             except SdoError as failed:
                 return _failed(str(failed))
 
@@ -333,11 +411,14 @@ def _fault_reset(args: argparse.Namespace) -> int:
         if not r.controlwords:
             return f"node {r.node}: not in fault ({r.before}): nothing sent"
         words = " → ".join(f"0x{w:04X}" for w in r.controlwords)
-        first = "NMT reset communication (the profile's quirk), then " \
-            if r.reset_communication else ""
-        return (f"node {r.node}: {r.before} (error 0x{r.error_code:04X} "
-                f"{inspection.error_meaning(r.error_code)}): {first}controlword {words}: "
-                f"now {r.after}")
+        first = (
+            "NMT reset communication (the profile's quirk), then " if r.reset_communication else ""
+        )
+        return (
+            f"node {r.node}: {r.before} (error 0x{r.error_code:04X} "
+            f"{inspection.error_meaning(r.error_code)}): {first}controlword {words}: "
+            f"now {r.after}"
+        )
 
     _print(context.json, [r.to_json() for r in results], lambda: [plain(r) for r in results])
     failed = [r for r in results if r.controlwords and not r.cleared]
@@ -350,9 +431,15 @@ def _nmt(args: argparse.Namespace) -> int:
         results = [maintenance.nmt(bus, args.nmt_command, node) for node in args.nodes]
 
     def plain(r: maintenance.NmtResult) -> str:
-        booted = "" if r.booted is None else ("; boot-up seen" if r.booted else
-                                              "; no boot-up within "
-                                              f"{maintenance.BOOT_TIMEOUT_S:g} s")
+        booted = (
+            ""
+            if r.booted is None
+            else (
+                "; boot-up seen"
+                if r.booted
+                else f"; no boot-up within {maintenance.BOOT_TIMEOUT_S:g} s"
+            )
+        )
         return f"node {r.node}: NMT {r.command} sent{booted}"
 
     _print(context.json, [r.to_json() for r in results], lambda: [plain(r) for r in results])
@@ -371,9 +458,13 @@ def _check_profile(args: argparse.Namespace) -> int:
     except Exception as exc:  # canopen's parser raises what configparser and int() raise
         raise ConfigError(str(args.eds), "", f"not an EDS canopen can read: {exc}") from None
     mismatches = check_profile(profile, eds)
-    _print(args.json, {"profile": profile.name, "eds": str(args.eds),
-                       "mismatches": [str(m) for m in mismatches]},
-           lambda: [*(f"mismatch: {m}" for m in mismatches),
-                    f"profile {profile.name!r} {'does not fit' if mismatches else 'fits'} "
-                    f"{args.eds}" + (f": {len(mismatches)} mismatch(es)" if mismatches else "")])
+    _print(
+        args.json,
+        {"profile": profile.name, "eds": str(args.eds), "mismatches": [str(m) for m in mismatches]},
+        lambda: [
+            *(f"mismatch: {m}" for m in mismatches),
+            f"profile {profile.name!r} {'does not fit' if mismatches else 'fits'} "
+            f"{args.eds}" + (f": {len(mismatches)} mismatch(es)" if mismatches else ""),
+        ],
+    )
     return EXIT_FAILED if mismatches else EXIT_OK

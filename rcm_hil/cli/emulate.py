@@ -33,16 +33,25 @@ RECORDER_WAIT_S = 10.0
 def add_parser(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser("emulate", help="emulated drives (nodes 5, 6, 7) and plant on a bus")
     add_config_arguments(parser)
-    parser.add_argument("--bus", default=VIRTUAL,
-                        help="'virtual' or a python-can interface (e.g. socketcan)")
+    parser.add_argument(
+        "--bus", default=VIRTUAL, help="'virtual' or a python-can interface (e.g. socketcan)"
+    )
     parser.add_argument("--channel", help="CAN channel (default: the configuration's)")
-    parser.add_argument("--clock", choices=("realtime", "lockstep"),
-                        help="default: the configuration's")
-    parser.add_argument("--endpoint", help="the run's Zenoh endpoint (with --run-id); alone: "
-                        "carry the virtual bus on Zenoh there")
+    parser.add_argument(
+        "--clock", choices=("realtime", "lockstep"), help="default: the configuration's"
+    )
+    parser.add_argument(
+        "--endpoint",
+        help="the run's Zenoh endpoint (with --run-id); alone: "
+        "carry the virtual bus on Zenoh there",
+    )
     parser.add_argument("--run-id", help="publish telemetry and liveliness for this run")
-    parser.add_argument("--export-eds", type=Path, metavar="DIR",
-                        help="write an EDS file per emulated drive into DIR and exit")
+    parser.add_argument(
+        "--export-eds",
+        type=Path,
+        metavar="DIR",
+        help="write an EDS file per emulated drive into DIR and exit",
+    )
     parser.set_defaults(handler=main)
 
 
@@ -51,8 +60,9 @@ class _BusFaults:
     bench time 0 on, as on the controller's side, so that the boot is never faulted; then,
     with telemetry, puts each fault as it fires in ``/events`` at its cycle's bench time."""
 
-    def __init__(self, emulator: Emulator, plan: FaultPlan,
-                 telemetry: TelemetryPublisher | None) -> None:
+    def __init__(
+        self, emulator: Emulator, plan: FaultPlan, telemetry: TelemetryPublisher | None
+    ) -> None:
         self.emulator, self.plan, self.telemetry, self.armed = emulator, plan, telemetry, False
 
     def __call__(self) -> None:
@@ -66,7 +76,8 @@ class _BusFaults:
             t = self.emulator.sampled_at
             for fault in bus.take_injected():
                 self.telemetry.publish_event(
-                    t, fault_injected(f"{fault.describe()}, drives → controller", t))
+                    t, fault_injected(f"{fault.describe()}, drives → controller", t)
+                )
 
 
 class _ZenohLink:
@@ -75,10 +86,20 @@ class _ZenohLink:
     liveliness token go, its drives go on answering on CAN. A hook, so that the cut happens
     in the emulator's own thread, between two cycles."""
 
-    def __init__(self, emulator: Emulator, session, telemetry: TelemetryPublisher,
-                 token, hooks: list[Callable[[], None]]) -> None:
-        self.emulator, self.session, self.telemetry, self.token = (emulator, session,
-                                                                   telemetry, token)
+    def __init__(
+        self,
+        emulator: Emulator,
+        session,
+        telemetry: TelemetryPublisher,
+        token,
+        hooks: list[Callable[[], None]],
+    ) -> None:
+        self.emulator, self.session, self.telemetry, self.token = (
+            emulator,
+            session,
+            telemetry,
+            token,
+        )
         self.hooks = hooks
         self.cut = StopFlag()
         signal.signal(signal.SIGUSR1, lambda *_: self.cut.set())
@@ -95,8 +116,11 @@ class _ZenohLink:
         self.token.undeclare()
         self.session.close()
         self.session = self.telemetry = self.token = None
-        print(f"emulator: Zenoh link cut at bench time {self.emulator.sampled_at:.3f} s "
-              f"(SIGUSR1): no more telemetry, the drives go on", flush=True)
+        print(
+            f"emulator: Zenoh link cut at bench time {self.emulator.sampled_at:.3f} s "
+            f"(SIGUSR1): no more telemetry, the drives go on",
+            flush=True,
+        )
 
 
 def _call_all(hooks: list[Callable[[], None]]) -> Callable[[], None]:
@@ -126,8 +150,11 @@ def main(args: argparse.Namespace) -> int:
     kwargs: dict[str, object] = {"bitrate": config.bus.bitrate}
     session = telemetry = token = link = None
     if args.run_id:
-        session = open_session(connect=[args.endpoint], mode="client",
-                               wait_before_drop=telemetry_wait(args.clock or config.clock.mode))
+        session = open_session(
+            connect=[args.endpoint],
+            mode="client",
+            wait_before_drop=telemetry_wait(args.clock or config.clock.mode),
+        )
     if interface == VIRTUAL_INTERFACE and args.endpoint and session is None:
         # Alone with an endpoint: the bus rides on Zenoh (a bus that spans machines); in a
         # run, or alone without one, on the local carrier.
@@ -140,16 +167,24 @@ def main(args: argparse.Namespace) -> int:
         if session is not None:
             # The drives' power-on boot-up frames belong in the recording: wait for its ear.
             wait_alive(session, args.run_id, ["recorder"], timeout=RECORDER_WAIT_S)
-        emulator = Emulator(port, config.emulator.drives, config.emulator.plant,
-                            args.clock or config.clock.mode, config.clock.period,
-                            config.faults.drive_faults())
+        emulator = Emulator(
+            port,
+            config.emulator.drives,
+            config.emulator.plant,
+            args.clock or config.clock.mode,
+            config.clock.period,
+            config.faults.drive_faults(),
+        )
         hooks: list[Callable[[], None]] = []
         if session is not None:
             telemetry = TelemetryPublisher(session, args.run_id, [])
             missing = telemetry.wait_subscribed(RECORDER_WAIT_S)
             if missing:
-                print(f"emulator: the recorder did not subscribe to {', '.join(missing)} "
-                      f"within {RECORDER_WAIT_S:g} s", flush=True)
+                print(
+                    f"emulator: the recorder did not subscribe to {', '.join(missing)} "
+                    f"within {RECORDER_WAIT_S:g} s",
+                    flush=True,
+                )
             hooks.append(TruthPublisher(emulator, telemetry))
             emulator.on_fault = FaultEvents(telemetry)
             token = declare_alive(session, args.run_id, "emulator")
@@ -158,8 +193,11 @@ def main(args: argparse.Namespace) -> int:
         if config.faults.active:  # the drives' side of the run's faults
             hooks.append(_BusFaults(emulator, config.faults.plan("drives"), telemetry))
         emulator.on_sampled = _call_all(hooks) if hooks else None
-        print(f"emulator: nodes {[d.node for d in config.emulator.drives]} on {interface} "
-              f"{channel!r}, {emulator.clock} clock; Ctrl-C stops", flush=True)
+        print(
+            f"emulator: nodes {[d.node for d in config.emulator.drives]} on {interface} "
+            f"{channel!r}, {emulator.clock} clock; Ctrl-C stops",
+            flush=True,
+        )
         emulator.run(stop)
     finally:
         # The bus first: it must leave its channel even when the run's Zenoh router is gone
@@ -170,15 +208,21 @@ def main(args: argparse.Namespace) -> int:
             session = telemetry = token = None
         try:
             if telemetry is not None:
-                telemetry.publish_run_end(emulator.stats.syncs * emulator.period, "emulator",
-                                          faults, frames_sent(port.bus, channel))
+                telemetry.publish_run_end(
+                    emulator.stats.syncs * emulator.period,
+                    "emulator",
+                    faults,
+                    frames_sent(port.bus, channel),
+                )
                 telemetry.close()
             if token is not None:
                 token.undeclare()
         finally:
             if session is not None:
                 session.close()
-    print(f"emulator: stopped after {emulator.stats.syncs} SYNCs"
-          + (f"; faults injected: {describe_faults(faults)}" if faults is not None else ""),
-          flush=True)
+    print(
+        f"emulator: stopped after {emulator.stats.syncs} SYNCs"
+        + (f"; faults injected: {describe_faults(faults)}" if faults is not None else ""),
+        flush=True,
+    )
     return 0

@@ -26,8 +26,7 @@ from rcm_hil.cli import (
 from rcm_hil.errors import BadInputError
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
-_COMMANDS = (run, emulate, record, replay, info, analyze, compare, validate, campaign, drives,
-             stop)
+_COMMANDS = (run, emulate, record, replay, info, analyze, compare, validate, campaign, drives, stop)
 
 
 class _Parser(argparse.ArgumentParser):

@@ -23,25 +23,44 @@ ORPHAN_WAIT_S = 5.0  # s for a killed supervisor's socket to close for good
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser("record", help="record a run's telemetry and CAN frames to MCAP")
-    parser.add_argument("--endpoint", required=True,
-                        help="Zenoh endpoint of the run, e.g. unixsock-stream/PATH")
+    parser.add_argument(
+        "--endpoint", required=True, help="Zenoh endpoint of the run, e.g. unixsock-stream/PATH"
+    )
     parser.add_argument("--run-id", required=True, help="the run's id (key space rcm/<id>/…)")
     parser.add_argument("--out", type=Path, required=True, help="MCAP file to write")
-    parser.add_argument("--listen", action="store_true",
-                        help="listen on the endpoint (router) instead of connecting to it")
-    parser.add_argument("--can-interface", metavar="INTERFACE",
-                        help="also record every frame of this python-can bus, joined as a "
-                             "member: rcm_virtual (the run's virtual bus), socketcan, …")
-    parser.add_argument("--can-channel", metavar="CHANNEL",
-                        help="its channel, e.g. bench or can0")
-    parser.add_argument("--flush-interval", type=float, default=RecorderConfig().flush_interval,
-                        metavar="S", help="close a chunk at least this often, s")
-    parser.add_argument("--start-ns", type=positive(int), metavar="NS",
-                        help="the run's UTC start (bench time 0), ns since the epoch; default: "
-                             "from the run's metadata (every log_time is start + bench time)")
-    parser.add_argument("--period", type=positive(float), metavar="S",
-                        help="the run's control period, s (a CAN frame's bench time counts "
-                             "SYNCs); default: from the run's metadata")
+    parser.add_argument(
+        "--listen",
+        action="store_true",
+        help="listen on the endpoint (router) instead of connecting to it",
+    )
+    parser.add_argument(
+        "--can-interface",
+        metavar="INTERFACE",
+        help="also record every frame of this python-can bus, joined as a "
+        "member: rcm_virtual (the run's virtual bus), socketcan, …",
+    )
+    parser.add_argument("--can-channel", metavar="CHANNEL", help="its channel, e.g. bench or can0")
+    parser.add_argument(
+        "--flush-interval",
+        type=float,
+        default=RecorderConfig().flush_interval,
+        metavar="S",
+        help="close a chunk at least this often, s",
+    )
+    parser.add_argument(
+        "--start-ns",
+        type=positive(int),
+        metavar="NS",
+        help="the run's UTC start (bench time 0), ns since the epoch; default: "
+        "from the run's metadata (every log_time is start + bench time)",
+    )
+    parser.add_argument(
+        "--period",
+        type=positive(float),
+        metavar="S",
+        help="the run's control period, s (a CAN frame's bench time counts "
+        "SYNCs); default: from the run's metadata",
+    )
     parser.set_defaults(handler=main)
 
 
@@ -59,8 +78,9 @@ def main(args: argparse.Namespace) -> int:
     elif args.can_channel is not None:
         raise ConfigError("--can-channel", "", "needs --can-interface")
     if args.period is not None and args.start_ns is None:
-        raise ConfigError("--period", "", "needs --start-ns (without both, the run's metadata "
-                                          "gives them)")
+        raise ConfigError(
+            "--period", "", "needs --start-ns (without both, the run's metadata gives them)"
+        )
     stats = run_recorder(
         args.endpoint,
         args.run_id,
@@ -73,8 +93,10 @@ def main(args: argparse.Namespace) -> int:
         time_base=None if args.start_ns is None else TimeBase(args.start_ns, args.period),
     )
     print(f"recorded {stats.messages} messages to {stats.path}, lost {stats.lost}", flush=True)
-    if _remove_orphaned_run_dir(args.endpoint, args.run_id) and \
-            args.can_interface == VIRTUAL_INTERFACE:
+    if (
+        _remove_orphaned_run_dir(args.endpoint, args.run_id)
+        and args.can_interface == VIRTUAL_INTERFACE
+    ):
         _remove_orphaned_channel(args.can_channel)
     return 0
 

@@ -30,6 +30,7 @@ _NS_PER_S = 1_000_000_000
 
 def _number(low: float, what: str, kind: type = float):
     """An argparse type: a finite ``kind`` ≥ ``low``."""
+
     def parse(text: str):
         try:
             value = kind(text)
@@ -50,41 +51,82 @@ def _topic(text: str) -> str:
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    parser = sub.add_parser("replay", help="republish a recording on Zenoh, or its master "
-                                           "frames on a CAN bus")
+    parser = sub.add_parser(
+        "replay", help="republish a recording on Zenoh, or its master frames on a CAN bus"
+    )
     parser.add_argument("log", type=Path, help="the recording (MCAP) to replay")
-    parser.add_argument("--rate", type=_number(0.0, "a finite number ≥ 0"), default=1.0,
-                        help="timeline speed: 1 as recorded, 2 twice as fast, 0 as fast as "
-                             "possible (--to-bus in lockstep: the emulator's answers pace it)")
-    parser.add_argument("--loop", action="store_true",
-                        help="start again at the end, until Ctrl-C (Zenoh only: for live "
-                             "tools, a recorder would get every message once per pass)")
-    parser.add_argument("--topics", nargs="+", type=_topic, metavar="TOPIC",
-                        help="replay only these topics (default: all)")
-    parser.add_argument("--start", type=_number(0.0, "≥ 0 s of bench time"), default=0.0,
-                        metavar="S", help="from this bench time, s")
-    parser.add_argument("--end", type=_number(0.0, "≥ 0 s of bench time"), default=math.inf,
-                        metavar="S", help="to this bench time, s")
-    parser.add_argument("--endpoint", help="Zenoh endpoint to replay on, e.g. "
-                                           "unixsock-stream/PATH (a recorder listening there)")
-    parser.add_argument("--listen", action="store_true",
-                        help="listen on the endpoint (router) instead of connecting to it")
+    parser.add_argument(
+        "--rate",
+        type=_number(0.0, "a finite number ≥ 0"),
+        default=1.0,
+        help="timeline speed: 1 as recorded, 2 twice as fast, 0 as fast as "
+        "possible (--to-bus in lockstep: the emulator's answers pace it)",
+    )
+    parser.add_argument(
+        "--loop",
+        action="store_true",
+        help="start again at the end, until Ctrl-C (Zenoh only: for live "
+        "tools, a recorder would get every message once per pass)",
+    )
+    parser.add_argument(
+        "--topics",
+        nargs="+",
+        type=_topic,
+        metavar="TOPIC",
+        help="replay only these topics (default: all)",
+    )
+    parser.add_argument(
+        "--start",
+        type=_number(0.0, "≥ 0 s of bench time"),
+        default=0.0,
+        metavar="S",
+        help="from this bench time, s",
+    )
+    parser.add_argument(
+        "--end",
+        type=_number(0.0, "≥ 0 s of bench time"),
+        default=math.inf,
+        metavar="S",
+        help="to this bench time, s",
+    )
+    parser.add_argument(
+        "--endpoint",
+        help="Zenoh endpoint to replay on, e.g. unixsock-stream/PATH (a recorder listening there)",
+    )
+    parser.add_argument(
+        "--listen",
+        action="store_true",
+        help="listen on the endpoint (router) instead of connecting to it",
+    )
     parser.add_argument("--run-id", help="replay as this run id (default: the recording's)")
-    parser.add_argument("--wait", type=_number(0.0, "≥ 0 s"), default=SUBSCRIBER_WAIT_S,
-                        metavar="S", help="longest wait for a subscriber before the first "
-                                          "message, s")
-    parser.add_argument("--to-bus", metavar="INTERFACE",
-                        help="put the master's frames on this python-can bus instead: "
-                             "rcm_virtual (the bench's), or hardware with --allow-hardware")
+    parser.add_argument(
+        "--wait",
+        type=_number(0.0, "≥ 0 s"),
+        default=SUBSCRIBER_WAIT_S,
+        metavar="S",
+        help="longest wait for a subscriber before the first message, s",
+    )
+    parser.add_argument(
+        "--to-bus",
+        metavar="INTERFACE",
+        help="put the master's frames on this python-can bus instead: "
+        "rcm_virtual (the bench's), or hardware with --allow-hardware",
+    )
     parser.add_argument("--channel", help="its channel (with --to-bus)")
-    parser.add_argument("--allow-hardware", action="store_true",
-                        help="allow --to-bus on an interface other than rcm_virtual (which "
-                             "may reach real drives); RPDO1 torques are then limited")
-    parser.add_argument("--max-torque-permille", type=_number(0, "0 … 1000 ‰", int),
-                        metavar="PERMILLE",
-                        help=f"hold every RPDO1 target torque to ± this, ‰ of rated torque "
-                             f"(default on hardware {SAFE_TORQUE_PERMILLE}; on rcm_virtual: "
-                             f"not held)")
+    parser.add_argument(
+        "--allow-hardware",
+        action="store_true",
+        help="allow --to-bus on an interface other than rcm_virtual (which "
+        "may reach real drives); RPDO1 torques are then limited",
+    )
+    parser.add_argument(
+        "--max-torque-permille",
+        type=_number(0, "0 … 1000 ‰", int),
+        metavar="PERMILLE",
+        help=f"hold every RPDO1 target torque to ± this, ‰ of rated torque "
+        f"(default on hardware {SAFE_TORQUE_PERMILLE}; on rcm_virtual: "
+        f"not held)",
+    )
     parser.set_defaults(handler=main)
 
 
@@ -117,32 +159,48 @@ def _check_options(args: argparse.Namespace) -> None:
     if args.start > args.end:
         raise ConfigError("--start", "", f"{args.start:g} s is after --end {args.end:g} s")
     if args.max_torque_permille is not None and args.max_torque_permille > 1000:
-        raise ConfigError("--max-torque-permille", "", f"{args.max_torque_permille} ‰ is "
-                          f"above the rated torque (1000 ‰): not a safe limit")
+        raise ConfigError(
+            "--max-torque-permille",
+            "",
+            f"{args.max_torque_permille} ‰ is above the rated torque (1000 ‰): not a safe limit",
+        )
     if args.run_id is not None:
         check_run_id(args.run_id)
     if args.to_bus is None:
-        for given, option in ((args.channel, "--channel"), (args.allow_hardware or None,
-                              "--allow-hardware"), (args.max_torque_permille,
-                                                    "--max-torque-permille")):
+        for given, option in (
+            (args.channel, "--channel"),
+            (args.allow_hardware or None, "--allow-hardware"),
+            (args.max_torque_permille, "--max-torque-permille"),
+        ):
             if given is not None:
                 raise ConfigError(option, "", "needs --to-bus")
         if args.endpoint is None:
-            raise ConfigError("--endpoint", "", "needed: a Zenoh replay goes to an endpoint "
-                                                "(or give --to-bus for a CAN bus)")
+            raise ConfigError(
+                "--endpoint",
+                "",
+                "needed: a Zenoh replay goes to an endpoint (or give --to-bus for a CAN bus)",
+            )
         if (problem := endpoint_problem(args.endpoint)) is not None:
             raise ConfigError("--endpoint", "", problem)
         return
-    for given, option in ((args.endpoint, "--endpoint"), (args.listen or None, "--listen"),
-                          (args.run_id, "--run-id"), (args.loop or None, "--loop")):
+    for given, option in (
+        (args.endpoint, "--endpoint"),
+        (args.listen or None, "--listen"),
+        (args.run_id, "--run-id"),
+        (args.loop or None, "--loop"),
+    ):
         if given is not None:
             raise ConfigError(option, "", "only for a Zenoh replay, not with --to-bus")
     if (problem := interface_problem(args.to_bus)) is not None:
         raise ConfigError("--to-bus", "", problem)
     if is_hardware(args.to_bus) and not args.allow_hardware:
-        raise ConfigError("--to-bus", "", f"{args.to_bus!r} counts as hardware (every "
-                          f"interface but {VIRTUAL_INTERFACE}): refused without "
-                          f"--allow-hardware")
+        raise ConfigError(
+            "--to-bus",
+            "",
+            f"{args.to_bus!r} counts as hardware (every "
+            f"interface but {VIRTUAL_INTERFACE}): refused without "
+            f"--allow-hardware",
+        )
     if args.channel is None:
         raise ConfigError("--to-bus", "", "needs --channel")
     if (problem := channel_problem(args.to_bus, args.channel)) is not None:
@@ -156,11 +214,14 @@ def _read(args: argparse.Namespace) -> Recording:
     topics = recording.topics
     unknown = [t for t in args.topics or () if t not in topics]
     if unknown:
-        raise ConfigError("--topics", "", f"{', '.join(unknown)}: not in {args.log} (it holds "
-                                          f"{', '.join(topics) or 'no messages'})")
+        raise ConfigError(
+            "--topics",
+            "",
+            f"{', '.join(unknown)}: not in {args.log} (it holds "
+            f"{', '.join(topics) or 'no messages'})",
+        )
     if recording.loss is not None:
-        print(f"replay: {args.log} is cut or damaged; replaying what it holds",
-              flush=True)
+        print(f"replay: {args.log} is cut or damaged; replaying what it holds", flush=True)
     return recording
 
 
@@ -175,22 +236,40 @@ def main(args: argparse.Namespace) -> int:
 
 def _to_zenoh(args: argparse.Namespace, recording: Recording, stop: _Stop) -> int:
     topics = frozenset(args.topics) if args.topics else None
-    if recording.period is None and (topics is None or CAN_TOPIC in topics) and \
-            CAN_TOPIC in recording.topics:
-        raise RecordingError(recording.path, f"its metadata gives no control period: the "
-                             f"cycles of its {CAN_TOPIC} cannot be replayed (leave them out "
-                             f"with --topics)")
-    schedule = build_schedule(recording.messages, recording.start_ns, period=recording.period,
-                              topics=topics, start=args.start, end=args.end)
+    if (
+        recording.period is None
+        and (topics is None or CAN_TOPIC in topics)
+        and CAN_TOPIC in recording.topics
+    ):
+        raise RecordingError(
+            recording.path,
+            f"its metadata gives no control period: the "
+            f"cycles of its {CAN_TOPIC} cannot be replayed (leave them out "
+            f"with --topics)",
+        )
+    schedule = build_schedule(
+        recording.messages,
+        recording.start_ns,
+        period=recording.period,
+        topics=topics,
+        start=args.start,
+        end=args.end,
+    )
     run_id = args.run_id or recording.run_id
-    session = open_session(listen=[args.endpoint], mode="router") if args.listen else \
-        open_session(connect=[args.endpoint], mode="client")
+    session = (
+        open_session(listen=[args.endpoint], mode="router")
+        if args.listen
+        else open_session(connect=[args.endpoint], mode="client")
+    )
     try:
         replay = ZenohReplay(session, run_id, recording, schedule)
-        print(f"replay of {args.log} as run {run_id} on {args.endpoint}: "
-              f"{schedule.messages} messages in {len(schedule.sends)} sends over "
-              f"{schedule.duration / _NS_PER_S:.3f} s of bench time at rate {args.rate:g}; "
-              f"waiting for a subscriber", flush=True)
+        print(
+            f"replay of {args.log} as run {run_id} on {args.endpoint}: "
+            f"{schedule.messages} messages in {len(schedule.sends)} sends over "
+            f"{schedule.duration / _NS_PER_S:.3f} s of bench time at rate {args.rate:g}; "
+            f"waiting for a subscriber",
+            flush=True,
+        )
         try:
             replay.wait_subscribed(args.wait)
         except ReplayError as exc:
@@ -211,10 +290,13 @@ def _to_zenoh(args: argparse.Namespace, recording: Recording, stop: _Stop) -> in
         finished = replay.close()
     finally:
         session.close()
-    print(f"replayed {passes} pass{'es' if passes != 1 else ''} in {wall:.3f} s"
-          f"{' (stopped)' if stop() else ''}; end-of-run records: "
-          f"{', '.join(roles) or 'none (the recording has none)'}"
-          f"{'' if finished else '; a recorder was still there at the end'}", flush=True)
+    print(
+        f"replayed {passes} pass{'es' if passes != 1 else ''} in {wall:.3f} s"
+        f"{' (stopped)' if stop() else ''}; end-of-run records: "
+        f"{', '.join(roles) or 'none (the recording has none)'}"
+        f"{'' if finished else '; a recorder was still there at the end'}",
+        flush=True,
+    )
     return 0
 
 
@@ -230,23 +312,27 @@ def _to_bus(args: argparse.Namespace, recording: Recording, stop: _Stop) -> int:
     lockstep = args.to_bus == VIRTUAL_INTERFACE and recording.clock == "lockstep"
     port = open_port(args.to_bus, args.channel)
     try:
-        player = BusPlayer(port, lockstep=lockstep, torque_limit=limit,
-                           marker_timeout=MARKER_TIMEOUT_S)
+        player = BusPlayer(
+            port, lockstep=lockstep, torque_limit=limit, marker_timeout=MARKER_TIMEOUT_S
+        )
         started = time.monotonic()
         try:
-            report = player.play(frames.bursts, Pacer(time.monotonic_ns(), args.rate,
-                                                      stopped=stop), stop)
+            report = player.play(
+                frames.bursts, Pacer(time.monotonic_ns(), args.rate, stopped=stop), stop
+            )
         except ReplayError as exc:
             print(f"replay: {exc}", flush=True)
             return 1
         wall = time.monotonic() - started
     finally:
         port.close()
-    held = "" if limit is None else \
-        f"; {report.clamped} RPDO1 torques held to ±{limit} ‰"
+    held = "" if limit is None else f"; {report.clamped} RPDO1 torques held to ±{limit} ‰"
     skipped = f"; {frames.skipped} non-data frames left out" if frames.skipped else ""
-    print(f"replayed {report.frames} master frames in {report.bursts} bursts "
-          f"({report.cycles} cycles, {'lockstep' if lockstep else 'timed'}) onto "
-          f"{args.to_bus} {args.channel!r} in {wall:.3f} s{held}{skipped}"
-          f"{' (stopped)' if not report.finished else ''}", flush=True)
+    print(
+        f"replayed {report.frames} master frames in {report.bursts} bursts "
+        f"({report.cycles} cycles, {'lockstep' if lockstep else 'timed'}) onto "
+        f"{args.to_bus} {args.channel!r} in {wall:.3f} s{held}{skipped}"
+        f"{' (stopped)' if not report.finished else ''}",
+        flush=True,
+    )
     return 0

@@ -20,30 +20,47 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser("run", help="run the bench once and print its summary")
     add_config_arguments(parser)
     parser.add_argument(
-        "--bus", default=None,
+        "--bus",
+        default=None,
         help="'virtual' (the bench's cross-process virtual bus, emulated drives) or a "
-             "python-can interface for real drives, e.g. socketcan",
+        "python-can interface for real drives, e.g. socketcan",
     )
     parser.add_argument("--channel", help="CAN channel, e.g. can0 or vcan0")
-    parser.add_argument("--emulate", action="store_true",
-                        help="start the emulator also on a non-virtual bus (e.g. vcan0)")
-    parser.add_argument("--allow-hardware", action="store_true",
-                        help="run on an interface other than the bench's virtual bus (real "
-                             "drives; vcan too), at the profiles' commissioning torque limit")
+    parser.add_argument(
+        "--emulate",
+        action="store_true",
+        help="start the emulator also on a non-virtual bus (e.g. vcan0)",
+    )
+    parser.add_argument(
+        "--allow-hardware",
+        action="store_true",
+        help="run on an interface other than the bench's virtual bus (real "
+        "drives; vcan too), at the profiles' commissioning torque limit",
+    )
     parser.add_argument("--clock", choices=("realtime", "lockstep"))
     parser.add_argument("--duration", type=float, metavar="S", help="run length, s")
-    parser.add_argument("--controller", metavar="NAME",
-                        help="pid, smc, fsmcc or a controller another package declares "
-                             "(entry-point group rcm_hil.controllers)")
+    parser.add_argument(
+        "--controller",
+        metavar="NAME",
+        help="pid, smc, fsmcc or a controller another package declares "
+        "(entry-point group rcm_hil.controllers)",
+    )
     parser.add_argument("--trajectory", metavar="NAME", help="sinusoid, multisine, quintic, …")
     parser.add_argument("--out", type=Path, metavar="PATH", help="MCAP file (default: logs/…)")
-    parser.add_argument("--faults", metavar="NAME",
-                        help="a fault campaign file, configs/faults/NAME.yaml (the faults: "
-                             "section), e.g. node_silent")
     parser.add_argument(
-        "--inject", action="append", default=[], metavar="SPEC",
+        "--faults",
+        metavar="NAME",
+        help="a fault campaign file, configs/faults/NAME.yaml (the faults: "
+        "section), e.g. node_silent",
+    )
+    parser.add_argument(
+        "--inject",
+        action="append",
+        default=[],
+        metavar="SPEC",
         help="inject faults into the virtual bus (repeatable), e.g. "
-             "'drop:probability=0.02,from=drives;seed=7' (see faults: in the configuration)")
+        "'drop:probability=0.02,from=drives;seed=7' (see faults: in the configuration)",
+    )
     parser.set_defaults(handler=main)
 
 
@@ -64,9 +81,7 @@ def overrides_of(args: argparse.Namespace) -> list[str]:
     if args.controller:
         extra.append(component_override("controller", args.controller, args.config, "controllers"))
     if args.trajectory:
-        extra.append(
-            component_override("trajectory", args.trajectory, args.config, "trajectories")
-        )
+        extra.append(component_override("trajectory", args.trajectory, args.config, "trajectories"))
     if args.faults:
         folder = args.config.parent / FAULTS_FOLDER
         if not (folder / f"{args.faults}.yaml").is_file():
@@ -102,8 +117,12 @@ def main(args: argparse.Namespace) -> int:
     config = with_injected(load_config(args, overrides_of(args)), args.inject)
     with ProgressBar(config.duration) as progress:
         # Flushed at once: the log of a run that is killed still names it.
-        report = run_bench(config, args.out, progress,
-                           lambda start: print(start_line(start), flush=True),
-                           allow_hardware=args.allow_hardware)
+        report = run_bench(
+            config,
+            args.out,
+            progress,
+            lambda start: print(start_line(start), flush=True),
+            allow_hardware=args.allow_hardware,
+        )
     print(format_summary(report, config))
     return report.exit_code

@@ -18,8 +18,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def main(args: argparse.Namespace) -> int:
     config = load_config(args)
     trajectory = build_trajectory(config.trajectory)
-    check_envelope(trajectory, config.duration, config.envelope,
-                   (config.safety.q_min, config.safety.q_max))
+    check_envelope(
+        trajectory, config.duration, config.envelope, (config.safety.q_min, config.safety.q_max)
+    )
     check_approach(trajectory, config.approach)
     load = check_bus_budget(config)
     note = " (above the CiA 70 % planning guideline)" if load > CIA_GUIDELINE else ""

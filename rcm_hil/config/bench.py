@@ -98,14 +98,22 @@ class JointConfig:
     name: str = field(metadata={"doc": "joint name for messages (joint 5 …)"})
     drive: DriveConfig = field(metadata={"doc": "what the master writes to the drive at boot"})
     transmission: TransmissionParams = field(metadata={"doc": "SI ↔ wire units"})
-    following_error: float | None = field(default=None, metadata={
-        "doc": "the drive's following error window 0x6065, rad or m: past it for "
-               "drive.following_error_timeout_ms the drive faults (EMCY 0x8611); an outer "
-               "bound beyond safety.tracking_error_max; None: the drive does not check",
-        "min": 0.0})
-    commissioned: bool = field(default=False, metadata={
-        "doc": "on hardware: drive.max_torque_permille applies; false: at most the profile's "
-               "commissioning_torque_permille (a first run on real drives at low torque)"})
+    following_error: float | None = field(
+        default=None,
+        metadata={
+            "doc": "the drive's following error window 0x6065, rad or m: past it for "
+            "drive.following_error_timeout_ms the drive faults (EMCY 0x8611); an outer "
+            "bound beyond safety.tracking_error_max; None: the drive does not check",
+            "min": 0.0,
+        },
+    )
+    commissioned: bool = field(
+        default=False,
+        metadata={
+            "doc": "on hardware: drive.max_torque_permille applies; false: at most the profile's "
+            "commissioning_torque_permille (a first run on real drives at low torque)"
+        },
+    )
 
     def __post_init__(self) -> None:
         check_profile_fits(self.drive.profile, self.transmission)
@@ -113,7 +121,8 @@ class JointConfig:
         if counts is not None and not 0 < counts < FOLLOWING_ERROR_OFF[1]:
             raise ValueError(
                 f"following_error {self.following_error} is {counts} encoder counts: 0 or "
-                f"0xFFFFFFFF and beyond would switch the drive's check off")
+                f"0xFFFFFFFF and beyond would switch the drive's check off"
+            )
 
     @property
     def following_error_counts(self) -> int | None:
@@ -127,16 +136,22 @@ def check_profile_fits(profile: DriveProfile, transmission: TransmissionParams) 
     """The drive profile's units and rated torque are the transmission's (ValueError)."""
     units = profile.units
     if units.counts_per_rev != transmission.counts_per_rev:
-        raise ValueError(f"profile {profile.name!r} counts {units.counts_per_rev} increments per "
-                         f"revolution, transmission.counts_per_rev {transmission.counts_per_rev}")
+        raise ValueError(
+            f"profile {profile.name!r} counts {units.counts_per_rev} increments per "
+            f"revolution, transmission.counts_per_rev {transmission.counts_per_rev}"
+        )
     if units.velocity_unit_rpm != transmission.velocity_unit_rpm:
-        raise ValueError(f"profile {profile.name!r} has a velocity unit of "
-                         f"{units.velocity_unit_rpm:g} rpm, transmission.velocity_unit_rpm "
-                         f"{transmission.velocity_unit_rpm:g}")
+        raise ValueError(
+            f"profile {profile.name!r} has a velocity unit of "
+            f"{units.velocity_unit_rpm:g} rpm, transmission.velocity_unit_rpm "
+            f"{transmission.velocity_unit_rpm:g}"
+        )
     rated = round(transmission.rated_torque * 1000.0)
     if profile.rated_torque_mnm and profile.rated_torque_mnm != rated:
-        raise ValueError(f"profile {profile.name!r} has a rated torque of "
-                         f"{profile.rated_torque_mnm} mN·m, transmission.rated_torque {rated} mN·m")
+        raise ValueError(
+            f"profile {profile.name!r} has a rated torque of "
+            f"{profile.rated_torque_mnm} mN·m, transmission.rated_torque {rated} mN·m"
+        )
 
 
 @dataclass(frozen=True, slots=True)
@@ -168,8 +183,9 @@ class RecordingConfig:
 class BenchConfig:
     """Everything one run needs."""
 
-    duration: float = field(metadata={"doc": "length of the run, s (at least a millisecond)",
-                                      "min": 1e-3})
+    duration: float = field(
+        metadata={"doc": "length of the run, s (at least a millisecond)", "min": 1e-3}
+    )
     bus: BusConfig = field(metadata={"doc": "CAN bus"})
     clock: ClockConfig = field(metadata={"doc": "pacing"})
     controller: ControllerParams = field(metadata={"doc": "the controller under test"})
@@ -200,25 +216,37 @@ class BenchConfig:
         emulated = [d.node for d in self.emulator.drives]
         for fault in self.faults.drive_faults():
             if not self.bus.emulate or fault.node not in emulated:
-                raise ValueError(f"faults: {fault.kind} on node {fault.node}: drive faults need "
-                                 f"the run's emulator, whose drives are nodes {emulated}")
+                raise ValueError(
+                    f"faults: {fault.kind} on node {fault.node}: drive faults need "
+                    f"the run's emulator, whose drives are nodes {emulated}"
+                )
         for process_fault in self.faults.process_faults():
             if process_fault.process == "emulator" and not self.bus.emulate:
-                raise ValueError(f"faults: {process_fault.describe()}: this run starts no "
-                                 f"emulator (bus.emulate is false)")
-        for j, (speed, limit) in enumerate(zip(self.approach.max_speed, self.safety.dq_max,
-                                               strict=True)):
+                raise ValueError(
+                    f"faults: {process_fault.describe()}: this run starts no "
+                    f"emulator (bus.emulate is false)"
+                )
+        for j, (speed, limit) in enumerate(
+            zip(self.approach.max_speed, self.safety.dq_max, strict=True)
+        ):
             if speed > limit:
-                raise ValueError(f"approach.max_speed[{j}] = {speed:g} is beyond "
-                                 f"safety.dq_max[{j}] = {limit:g}: the approach would stop")
-        if self.clock.sync == "periodic" and (self.clock.mode == "lockstep"
-                                              or self.bus.interface == VIRTUAL_INTERFACE):
-            raise ValueError(f"clock.sync: periodic needs the realtime clock on an interface "
-                             f"other than {VIRTUAL_INTERFACE} (whose burst carries the SYNC "
-                             f"beside the lockstep cycle marker)")
+                raise ValueError(
+                    f"approach.max_speed[{j}] = {speed:g} is beyond "
+                    f"safety.dq_max[{j}] = {limit:g}: the approach would stop"
+                )
+        if self.clock.sync == "periodic" and (
+            self.clock.mode == "lockstep" or self.bus.interface == VIRTUAL_INTERFACE
+        ):
+            raise ValueError(
+                f"clock.sync: periodic needs the realtime clock on an interface "
+                f"other than {VIRTUAL_INTERFACE} (whose burst carries the SYNC "
+                f"beside the lockstep cycle marker)"
+            )
         if self.faults.active and self.bus.interface != VIRTUAL_INTERFACE:
-            raise ValueError(f"faults: only the bench's virtual bus ({VIRTUAL_INTERFACE}) can "
-                             f"inject them, not {self.bus.interface}")
+            raise ValueError(
+                f"faults: only the bench's virtual bus ({VIRTUAL_INTERFACE}) can "
+                f"inject them, not {self.bus.interface}"
+            )
 
 
 def periodic_sync(config: BenchConfig) -> bool:

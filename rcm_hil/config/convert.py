@@ -144,8 +144,9 @@ class _Converter:
             self.fail(_join(path, "type"), f"{kind!r} is not one of {', '.join(sorted(by_type))}")
         return self.dataclass(by_type[kind], value.get("params") or {}, _join(path, "params"))
 
-    def plain_union(self, members: list[Any], value: Any, path: str,
-                    meta: Mapping[str, Any]) -> Any:
+    def plain_union(
+        self, members: list[Any], value: Any, path: str, meta: Mapping[str, Any]
+    ) -> Any:
         """The first of the plain `members` (`int | Literal["absolute"]`) that takes `value`;
         refused by all, the error gives each one's reason."""
         reasons = []

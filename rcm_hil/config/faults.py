@@ -51,8 +51,7 @@ def _side_of(rule: str) -> tuple[str, tuple[str, ...]]:
         if pair.startswith(_FROM):
             side = pair.removeprefix(_FROM)
             if side not in SIDES:
-                raise ValueError(f"fault {rule!r}: from={side!r} is not one of "
-                                 f"{', '.join(SIDES)}")
+                raise ValueError(f"fault {rule!r}: from={side!r} is not one of {', '.join(SIDES)}")
             sides = (side,)
         else:
             kept.append(pair)
@@ -63,12 +62,18 @@ def _side_of(rule: str) -> tuple[str, tuple[str, ...]]:
 class FaultsConfig:
     """Faults injected into the run's virtual bus."""
 
-    inject: tuple[str, ...] = field(default=(), metadata={
-        "doc": "fault rules, e.g. 'drop:probability=0.02,from=drives' (kinds drop, delay, "
-               "duplicate, corrupt, error_frame, bus_off; keys probability, ids, after, every, "
-               "count, delay, bit, from)"})
-    seed: int = field(default=0, metadata={
-        "min": 0, "doc": "seed of the random draws: the same seed, the same faults"})
+    inject: tuple[str, ...] = field(
+        default=(),
+        metadata={
+            "doc": "fault rules, e.g. 'drop:probability=0.02,from=drives' (kinds drop, delay, "
+            "duplicate, corrupt, error_frame, bus_off; keys probability, ids, after, every, "
+            "count, delay, bit, from)"
+        },
+    )
+    seed: int = field(
+        default=0,
+        metadata={"min": 0, "doc": "seed of the random draws: the same seed, the same faults"},
+    )
 
     def __post_init__(self) -> None:
         for side in SIDES:

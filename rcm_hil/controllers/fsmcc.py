@@ -109,8 +109,17 @@ class FuzzySlidingModeController:
 
     Params = FsmccParams  # what the registry reads from the entry point
     __slots__ = (
-        "_a", "_bound", "_centres", "_delta", "_gamma", "_gravity_at_setpoint", "_lam", "_w",
-        "_width", "model", "params",
+        "_a",
+        "_bound",
+        "_centres",
+        "_delta",
+        "_gamma",
+        "_gravity_at_setpoint",
+        "_lam",
+        "_w",
+        "_width",
+        "model",
+        "params",
     )
 
     def __init__(self, params: FsmccParams, model: NominalModel) -> None:
@@ -137,7 +146,8 @@ class FuzzySlidingModeController:
         """Joint torque (N·m, N·m, N) from eq. 12 with θ, then one Euler step of eq. 11."""
         e, s, dq_r, ddq_r = sliding_terms(self._lam, ref, meas)
         t5, t6, t7 = self.model.reference_torque(
-            meas.q, meas.dq, dq_r, ddq_r, ref.q if self._gravity_at_setpoint else None)
+            meas.q, meas.dq, dq_r, ddq_r, ref.q if self._gravity_at_setpoint else None
+        )
         # COMPENSATED_JOINTS = (0, 1), unrolled: this runs every control period
         theta5, theta6 = state.theta
         f5, next5 = self._adapt(theta5, meas.dq[0], s[0], dt)

@@ -47,13 +47,18 @@ class PidParams:
     )
     derivative_filter: float = field(
         default=0.0050982,
-        metadata={"doc": "time constant T_f of the derivative low-pass, s (0: unfiltered)",
-                  "min": 0.0},
+        metadata={
+            "doc": "time constant T_f of the derivative low-pass, s (0: unfiltered)",
+            "min": 0.0,
+        },
     )
     tau_max: tuple[float, ...] = field(
         default=(140.0, 148.0, 829.0),
-        metadata={"doc": "output limit: N·m (5, 6), N (7); default = 2000 ‰ of the rated "
-                  "motor torque through each transmission (docs/rcm_model.md)", "min": 0.0},
+        metadata={
+            "doc": "output limit: N·m (5, 6), N (7); default = 2000 ‰ of the rated "
+            "motor torque through each transmission (docs/rcm_model.md)",
+            "min": 0.0,
+        },
     )
     gravity_compensation: bool = field(
         default=False, metadata={"doc": "add the nominal model's Ĝ(q) to the output"}
@@ -101,8 +106,9 @@ class PidController:
         if state.started:
             # backward-Euler first-order low-pass: stable for every dt and T_f
             alpha = dt / (p.derivative_filter + dt) if p.derivative_filter > 0.0 else 1.0
-            de_f = tuple(state.de_filtered[i] + alpha * (de[i] - state.de_filtered[i])
-                         for i in range(3))
+            de_f = tuple(
+                state.de_filtered[i] + alpha * (de[i] - state.de_filtered[i]) for i in range(3)
+            )
         else:
             de_f = de
         bias = self.model.G(meas.q) if p.gravity_compensation else ZERO3
@@ -119,7 +125,9 @@ class PidController:
             integral.append(state.integral[i] if winding_up else state.integral[i] + e[i] * dt)
             tau.append(out)
         new_state = PidState(
-            integral=tuple(integral), de_filtered=de_f, started=True  # type: ignore[arg-type]
+            integral=tuple(integral),
+            de_filtered=de_f,
+            started=True,  # type: ignore[arg-type]
         )
         internals = Internals(e=e, s=de_f)  # type: ignore[arg-type]
         return tuple(tau), new_state, internals  # type: ignore[return-value]

@@ -58,18 +58,24 @@ def _check(entry_point: EntryPoint) -> ControllerType:
         implementation = entry_point.load()
     except Exception as exc:  # whatever the user's module raises on import: say it, once
         raise ControllerEntryPointError(
-            entry_point, f"cannot be loaded: {type(exc).__name__}: {exc}") from None
+            entry_point, f"cannot be loaded: {type(exc).__name__}: {exc}"
+        ) from None
     params = getattr(implementation, "Params", None)
     if not isinstance(implementation, type) or not (
-            isinstance(params, type) and dataclasses.is_dataclass(params)):
+        isinstance(params, type) and dataclasses.is_dataclass(params)
+    ):
         raise ControllerEntryPointError(
-            entry_point, "is not a controller class with a `Params` dataclass")
+            entry_point, "is not a controller class with a `Params` dataclass"
+        )
     if getattr(params, "TYPE", None) != entry_point.name:
         raise ControllerEntryPointError(
-            entry_point, f"its Params.TYPE is {getattr(params, 'TYPE', None)!r}, not the "
-            f"entry point's name {entry_point.name!r}")
-    missing = [m for m in ("initial_state", "update") if not callable(
-        getattr(implementation, m, None))]
+            entry_point,
+            f"its Params.TYPE is {getattr(params, 'TYPE', None)!r}, not the "
+            f"entry point's name {entry_point.name!r}",
+        )
+    missing = [
+        m for m in ("initial_state", "update") if not callable(getattr(implementation, m, None))
+    ]
     if missing:
         raise ControllerEntryPointError(entry_point, f"the class has no {', '.join(missing)}")
     return ControllerType(entry_point.name, params, implementation, _describe(entry_point))
@@ -86,11 +92,15 @@ def controller_types() -> dict[str, ControllerType]:
     for entry_point in entry_points(group=ENTRY_POINT_GROUP):
         if (other := found.get(entry_point.name)) is not None and other.value != entry_point.value:
             raise ControllerEntryPointError(
-                entry_point, f"conflicts with {_describe(other)}: rename one of them")
+                entry_point, f"conflicts with {_describe(other)}: rename one of them"
+            )
         found[entry_point.name] = entry_point
     if not found:
-        raise ConfigError(f"entry points {ENTRY_POINT_GROUP}", "",
-                          "no controller is installed (pip install -e . declares the built-ins)")
+        raise ConfigError(
+            f"entry points {ENTRY_POINT_GROUP}",
+            "",
+            "no controller is installed (pip install -e . declares the built-ins)",
+        )
     return {name: _check(found[name]) for name in sorted(found)}
 
 

@@ -41,8 +41,10 @@ class SmcParams:
     )
     boundary_layer: tuple[float, ...] = field(
         default=(0.1, 0.1, 0.1),
-        metadata={"doc": "Δ, boundary-layer thickness of eq. 9 on s: rad/s (5, 6), m/s (7)",
-                  "min": 0.0},
+        metadata={
+            "doc": "Δ, boundary-layer thickness of eq. 9 on s: rad/s (5, 6), m/s (7)",
+            "min": 0.0,
+        },
     )
     gravity_at: GravityAt = field(
         default="measured", metadata={"doc": "evaluate Ĝ at the measured q (eq. 6) or at q_d"}
@@ -78,7 +80,8 @@ class SlidingModeController:
         """Joint torque (N·m, N·m, N) from eq. 6; t (s) and dt (s) are unused."""
         e, s, dq_r, ddq_r = sliding_terms(self._lam, ref, meas)
         t5, t6, t7 = self.model.reference_torque(
-            meas.q, meas.dq, dq_r, ddq_r, ref.q if self._gravity_at_setpoint else None)
+            meas.q, meas.dq, dq_r, ddq_r, ref.q if self._gravity_at_setpoint else None
+        )
         s5, s6, s7 = s
         a5, a6, a7 = self._a
         k5, k6, k7 = self._k

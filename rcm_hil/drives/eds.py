@@ -76,8 +76,10 @@ def drive_object_dictionary(params: DriveParams) -> canopen.ObjectDictionary:
     info.revision_number = identity.revision
     info.nr_of_RXPDO = info.nr_of_TXPDO = _PDO_COUNT
     info.allowed_baudrates = {1_000_000}
-    od.comments = (f"EDS of the emulated drive, node {params.node}, written by "
-                   f"rcm-hil emulate --export-eds from plant_emulator.firmware.drive_objects")
+    od.comments = (
+        f"EDS of the emulated drive, node {params.node}, written by "
+        f"rcm-hil emulate --export-eds from plant_emulator.firmware.drive_objects"
+    )
     return od
 
 
@@ -94,6 +96,7 @@ def export_eds_file(params: DriveParams, directory: Path) -> Path:
         directory.mkdir(parents=True, exist_ok=True)
         canopen.export_od(drive_object_dictionary(params), str(path), doc_type="eds")
     except OSError as exc:
-        raise ConfigError("--export-eds", "", f"{exc.filename or directory}: "
-                          f"{exc.strerror or exc}") from None
+        raise ConfigError(
+            "--export-eds", "", f"{exc.filename or directory}: {exc.strerror or exc}"
+        ) from None
     return path

@@ -19,8 +19,16 @@ from rcm_hil.drives.session import DriveBus
 
 ALL_NODES = range(1, 128)
 VENDORS = {0x000000FB: "maxon motor ag", 0x00000000: "none (not assigned by CiA)"}
-_REGISTER_BITS = ("generic", "current", "voltage", "temperature", "communication",
-                  "device profile", "reserved", "manufacturer")
+_REGISTER_BITS = (
+    "generic",
+    "current",
+    "voltage",
+    "temperature",
+    "communication",
+    "device profile",
+    "reserved",
+    "manufacturer",
+)
 
 
 def _nmt(bus: DriveBus, node: int) -> str | None:
@@ -67,10 +75,17 @@ class Found:
 
     def to_json(self) -> dict[str, object]:
         vendor, product, revision, serial = (r.to_json() for r in self.identity)
-        return {"node": self.node, "device_type": self.device_type, "nmt": self.nmt,
-                "state": self.state, "statusword": self.statusword.to_json(),
-                "vendor_id": vendor, "product_code": product, "revision": revision,
-                "serial": serial}
+        return {
+            "node": self.node,
+            "device_type": self.device_type,
+            "nmt": self.nmt,
+            "state": self.state,
+            "statusword": self.statusword.to_json(),
+            "vendor_id": vendor,
+            "product_code": product,
+            "revision": revision,
+            "serial": serial,
+        }
 
 
 def scan(bus: DriveBus, nodes: range | list[int] = ALL_NODES, wait: float = 0.5) -> list[Found]:
@@ -89,13 +104,22 @@ def scan(bus: DriveBus, nodes: range | list[int] = ALL_NODES, wait: float = 0.5)
             response = sdo.decode_response(frame)
         except FrameError:
             continue
-        if isinstance(response, sdo.UploadExpedited) and response.index == od.DEVICE_TYPE \
-                and len(response.data) == 4:
-            answers[frame.can_id - sdo.SDO_RESPONSE_BASE] = int.from_bytes(response.data,
-                                                                            "little")
-    return [Found(n, answers[n], _nmt(bus, n), read(bus, n, od.STATUSWORD, 0, "u16"),
-                  tuple(read(bus, n, od.IDENTITY, sub, "u32") for sub in (1, 2, 3, 4)))
-            for n in sorted(answers)]
+        if (
+            isinstance(response, sdo.UploadExpedited)
+            and response.index == od.DEVICE_TYPE
+            and len(response.data) == 4
+        ):
+            answers[frame.can_id - sdo.SDO_RESPONSE_BASE] = int.from_bytes(response.data, "little")
+    return [
+        Found(
+            n,
+            answers[n],
+            _nmt(bus, n),
+            read(bus, n, od.STATUSWORD, 0, "u16"),
+            tuple(read(bus, n, od.IDENTITY, sub, "u32") for sub in (1, 2, 3, 4)),
+        )
+        for n in sorted(answers)
+    ]
 
 
 @dataclass(frozen=True, slots=True)
@@ -118,20 +142,30 @@ class Identification:
         return VENDORS.get(value) if isinstance(value, int) else None
 
     def to_json(self) -> dict[str, object]:
-        return {"node": self.node, "device_type": self.device_type.to_json(),
-                "name": self.name.to_json(), "hardware_version": self.hardware_version.to_json(),
-                "software_version": self.software_version.to_json(),
-                "vendor_id": self.vendor_id.to_json(), "vendor": self.vendor,
-                "product_code": self.product_code.to_json(), "revision": self.revision.to_json(),
-                "serial": self.serial.to_json()}
+        return {
+            "node": self.node,
+            "device_type": self.device_type.to_json(),
+            "name": self.name.to_json(),
+            "hardware_version": self.hardware_version.to_json(),
+            "software_version": self.software_version.to_json(),
+            "vendor_id": self.vendor_id.to_json(),
+            "vendor": self.vendor,
+            "product_code": self.product_code.to_json(),
+            "revision": self.revision.to_json(),
+            "serial": self.serial.to_json(),
+        }
 
 
 def identify(bus: DriveBus, node: int) -> Identification:
     """The drive's identity; what it does not have is named by its abort's meaning."""
     return Identification(
-        node, read(bus, node, od.DEVICE_TYPE, 0, "u32"), read(bus, node, od.DEVICE_NAME, 0, "str"),
-        read(bus, node, 0x1009, 0, "str"), read(bus, node, 0x100A, 0, "str"),
-        *(read(bus, node, od.IDENTITY, sub, "u32") for sub in (1, 2, 3, 4)))
+        node,
+        read(bus, node, od.DEVICE_TYPE, 0, "u32"),
+        read(bus, node, od.DEVICE_NAME, 0, "str"),
+        read(bus, node, 0x1009, 0, "str"),
+        read(bus, node, 0x100A, 0, "str"),
+        *(read(bus, node, od.IDENTITY, sub, "u32") for sub in (1, 2, 3, 4)),
+    )
 
 
 @dataclass(frozen=True, slots=True)
@@ -154,14 +188,21 @@ class Status:
         return power_state(self.statusword)
 
     def to_json(self) -> dict[str, object]:
-        return {"node": self.node, "nmt": self.nmt, "state": self.state,
-                "statusword": self.statusword.to_json(), "mode": self.mode.to_json(),
-                "error_register": self.error_register.to_json(),
-                "error_register_bits": register_bits(self.error_register.value),
-                "error_code": self.error_code.to_json(),
-                "error_code_meaning": error_meaning(self.error_code.value),
-                "errors": self.errors.to_json(), "position": self.position.to_json(),
-                "identity": self.identity.to_json(), "emcys": list(self.emcys)}
+        return {
+            "node": self.node,
+            "nmt": self.nmt,
+            "state": self.state,
+            "statusword": self.statusword.to_json(),
+            "mode": self.mode.to_json(),
+            "error_register": self.error_register.to_json(),
+            "error_register_bits": register_bits(self.error_register.value),
+            "error_code": self.error_code.to_json(),
+            "error_code_meaning": error_meaning(self.error_code.value),
+            "errors": self.errors.to_json(),
+            "position": self.position.to_json(),
+            "identity": self.identity.to_json(),
+            "emcys": list(self.emcys),
+        }
 
 
 def power_state(statusword: Reading) -> str | None:
@@ -187,8 +228,9 @@ def _error_field(bus: DriveBus, node: int) -> Reading:
     count = read(bus, node, od.PREDEFINED_ERROR_FIELD, 0, "u8")
     if count.error is not None or not isinstance(count.value, int):
         return count
-    entries = [read(bus, node, od.PREDEFINED_ERROR_FIELD, sub, "u32")
-               for sub in range(1, count.value + 1)]
+    entries = [
+        read(bus, node, od.PREDEFINED_ERROR_FIELD, sub, "u32") for sub in range(1, count.value + 1)
+    ]
     failed = next((e for e in entries if e.error is not None), None)
     return failed or Reading(tuple(e.value for e in entries))
 
@@ -196,7 +238,8 @@ def _error_field(bus: DriveBus, node: int) -> Reading:
 def status(bus: DriveBus, node: int) -> Status:
     """The state of `node` now (heartbeats heard so far give its NMT state)."""
     return Status(
-        node, _nmt(bus, node),
+        node,
+        _nmt(bus, node),
         read(bus, node, od.STATUSWORD, 0, "u16"),
         read(bus, node, od.MODES_OF_OPERATION_DISPLAY, 0, "i8"),
         read(bus, node, od.ERROR_REGISTER, 0, "u8"),

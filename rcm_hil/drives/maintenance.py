@@ -32,10 +32,15 @@ class FaultReset:
         return self.before == PowerState.FAULT.value and self.after != PowerState.FAULT.value
 
     def to_json(self) -> dict[str, object]:
-        return {"node": self.node, "before": self.before, "error_code": self.error_code,
-                "reset_communication": self.reset_communication,
-                "controlwords": list(self.controlwords), "after": self.after,
-                "cleared": self.cleared}
+        return {
+            "node": self.node,
+            "before": self.before,
+            "error_code": self.error_code,
+            "reset_communication": self.reset_communication,
+            "controlwords": list(self.controlwords),
+            "after": self.after,
+            "cleared": self.cleared,
+        }
 
 
 def _state(bus: DriveBus, node: int) -> PowerState | None:
@@ -76,9 +81,11 @@ def fault_reset(bus: DriveBus, node: int, profile: DriveProfile, wait: float = 1
 
 
 NMT_COMMANDS = {
-    "start": NmtCommand.START, "stop": NmtCommand.STOP,
+    "start": NmtCommand.START,
+    "stop": NmtCommand.STOP,
     "pre-operational": NmtCommand.ENTER_PRE_OPERATIONAL,
-    "reset-node": NmtCommand.RESET_NODE, "reset-communication": NmtCommand.RESET_COMMUNICATION,
+    "reset-node": NmtCommand.RESET_NODE,
+    "reset-communication": NmtCommand.RESET_COMMUNICATION,
 }
 _RESETS = (NmtCommand.RESET_NODE, NmtCommand.RESET_COMMUNICATION)
 

@@ -19,16 +19,29 @@ from rcm_hil.drives.profile_check import needs_of
 
 _STRUCTS = {"u8": "<B", "i8": "<b", "u16": "<H", "i16": "<h", "u32": "<I", "i32": "<i"}
 TYPES = (*_STRUCTS, "str", "bytes")
-_BY_CODE = {datatypes.UNSIGNED8: "u8", datatypes.INTEGER8: "i8", datatypes.UNSIGNED16: "u16",
-            datatypes.INTEGER16: "i16", datatypes.UNSIGNED32: "u32", datatypes.INTEGER32: "i32",
-            datatypes.VISIBLE_STRING: "str"}
+_BY_CODE = {
+    datatypes.UNSIGNED8: "u8",
+    datatypes.INTEGER8: "i8",
+    datatypes.UNSIGNED16: "u16",
+    datatypes.INTEGER16: "i16",
+    datatypes.UNSIGNED32: "u32",
+    datatypes.INTEGER32: "i32",
+    datatypes.VISIBLE_STRING: "str",
+}
 # Objects the commands read themselves (CiA 301/402), beyond what the profile's master uses.
 STANDARD_TYPES = {
-    (od.ERROR_REGISTER, 0): "u8", (od.PREDEFINED_ERROR_FIELD, 0): "u8", (od.DEVICE_NAME, 0): "str",
-    (0x1009, 0): "str", (0x100A, 0): "str", (od.ERROR_CODE, 0): "u16",
-    (od.CONTROLWORD, 0): "u16", (od.SUPPORTED_DRIVE_MODES, 0): "u32",
-    (od.QUICK_STOP_OPTION, 0): "i16", (od.FAULT_REACTION_OPTION, 0): "i16",
-    (od.TORQUE_OFFSET, 0): "i16", (od.TARGET_POSITION, 0): "i32",
+    (od.ERROR_REGISTER, 0): "u8",
+    (od.PREDEFINED_ERROR_FIELD, 0): "u8",
+    (od.DEVICE_NAME, 0): "str",
+    (0x1009, 0): "str",
+    (0x100A, 0): "str",
+    (od.ERROR_CODE, 0): "u16",
+    (od.CONTROLWORD, 0): "u16",
+    (od.SUPPORTED_DRIVE_MODES, 0): "u32",
+    (od.QUICK_STOP_OPTION, 0): "i16",
+    (od.FAULT_REACTION_OPTION, 0): "i16",
+    (od.TORQUE_OFFSET, 0): "i16",
+    (od.TARGET_POSITION, 0): "i32",
     **{(od.PREDEFINED_ERROR_FIELD, sub): "u32" for sub in range(1, 255)},
 }
 _ADDRESS = re.compile(r"^(?:0x)?([0-9a-fA-F]{1,4})(?:(?::|sub)(?:0x)?([0-9a-fA-F]{1,2}))?$")
@@ -48,7 +61,7 @@ class Address:
 
 
 def parse_address(text: str, option: str = "OBJECT") -> Address:
-    """"0x6041", "0x6041:00", "6041:0" (hex, as CiA 301 writes them); ConfigError otherwise."""
+    """ "0x6041", "0x6041:00", "6041:0" (hex, as CiA 301 writes them); ConfigError otherwise."""
     match = _ADDRESS.match(text.strip())
     if match is None:
         raise ConfigError(option, "", f"{text!r} is no object address (0x6041 or 0x1018:01)")

@@ -31,17 +31,31 @@ from drivers.master.profile import DriveProfile, MappedObject
 READABLE = frozenset({"ro", "rw", "rwr", "rww", "const"})
 WRITABLE = frozenset({"rw", "wo", "rwr", "rww"})
 TYPE_NAMES = {
-    datatypes.BOOLEAN: "BOOLEAN", datatypes.INTEGER8: "INTEGER8",
-    datatypes.INTEGER16: "INTEGER16", datatypes.INTEGER32: "INTEGER32",
-    datatypes.UNSIGNED8: "UNSIGNED8", datatypes.UNSIGNED16: "UNSIGNED16",
-    datatypes.UNSIGNED32: "UNSIGNED32", datatypes.VISIBLE_STRING: "VISIBLE_STRING",
+    datatypes.BOOLEAN: "BOOLEAN",
+    datatypes.INTEGER8: "INTEGER8",
+    datatypes.INTEGER16: "INTEGER16",
+    datatypes.INTEGER32: "INTEGER32",
+    datatypes.UNSIGNED8: "UNSIGNED8",
+    datatypes.UNSIGNED16: "UNSIGNED16",
+    datatypes.UNSIGNED32: "UNSIGNED32",
+    datatypes.VISIBLE_STRING: "VISIBLE_STRING",
 }
-_INTEGER = {(8, True): datatypes.INTEGER8, (16, True): datatypes.INTEGER16,
-            (32, True): datatypes.INTEGER32, (8, False): datatypes.UNSIGNED8,
-            (16, False): datatypes.UNSIGNED16, (32, False): datatypes.UNSIGNED32}
-_U8, _I8, _U16, _I16, _U32, _I32 = (datatypes.UNSIGNED8, datatypes.INTEGER8,
-                                    datatypes.UNSIGNED16, datatypes.INTEGER16,
-                                    datatypes.UNSIGNED32, datatypes.INTEGER32)
+_INTEGER = {
+    (8, True): datatypes.INTEGER8,
+    (16, True): datatypes.INTEGER16,
+    (32, True): datatypes.INTEGER32,
+    (8, False): datatypes.UNSIGNED8,
+    (16, False): datatypes.UNSIGNED16,
+    (32, False): datatypes.UNSIGNED32,
+}
+_U8, _I8, _U16, _I16, _U32, _I32 = (
+    datatypes.UNSIGNED8,
+    datatypes.INTEGER8,
+    datatypes.UNSIGNED16,
+    datatypes.INTEGER16,
+    datatypes.UNSIGNED32,
+    datatypes.INTEGER32,
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,18 +88,32 @@ def _pdo_needs(profile: DriveProfile) -> list[Need]:
         receive = name.startswith("r")
         comm = (RPDO_COMM if receive else TPDO_COMM) + number
         mapping = (RPDO_MAP if receive else TPDO_MAP) + number
-        needs += [Need(comm, SUB_COB_ID, _U32, f"{name} COB-ID", write=True),
-                  Need(comm, SUB_TRANSMISSION_TYPE, _U8, f"{name} transmission type",
-                       write=True),
-                  Need(mapping, 0, _U8, f"{name} number of mapped objects", write=True)]
+        needs += [
+            Need(comm, SUB_COB_ID, _U32, f"{name} COB-ID", write=True),
+            Need(comm, SUB_TRANSMISSION_TYPE, _U8, f"{name} transmission type", write=True),
+            Need(mapping, 0, _U8, f"{name} number of mapped objects", write=True),
+        ]
         if name == "tpdo2":  # event driven: the master sets its timing
-            needs += [Need(comm, SUB_INHIBIT_TIME, _U16, f"{name} inhibit time", write=True),
-                      Need(comm, SUB_EVENT_TIMER, _U16, f"{name} event timer", write=True)]
+            needs += [
+                Need(comm, SUB_INHIBIT_TIME, _U16, f"{name} inhibit time", write=True),
+                Need(comm, SUB_EVENT_TIMER, _U16, f"{name} event timer", write=True),
+            ]
         objects: tuple[MappedObject, ...] = getattr(profile.pdo, name)
-        needs += [Need(mapping, sub, _U32, f"{name} mapping entry {sub}", write=True)
-                  for sub in range(1, len(objects) + 1)]
-        needs += [Need(m.index, m.subindex, _INTEGER[(m.bits, m.signed)],
-                       f"mapped in {name}", write=receive, mapped=name) for m in objects]
+        needs += [
+            Need(mapping, sub, _U32, f"{name} mapping entry {sub}", write=True)
+            for sub in range(1, len(objects) + 1)
+        ]
+        needs += [
+            Need(
+                m.index,
+                m.subindex,
+                _INTEGER[(m.bits, m.signed)],
+                f"mapped in {name}",
+                write=receive,
+                mapped=name,
+            )
+            for m in objects
+        ]
     return needs
 
 
@@ -107,8 +135,11 @@ def needs_of(profile: DriveProfile) -> list[Need]:
         Need(od.ABORT_CONNECTION_OPTION, 0, _I16, "abort connection option code", write=True),
         # the reference (drivers.master.homing.write_reference)
         Need(od.HOME_OFFSET, 0, _I32, "home offset", write=True),
-        *((Need(od.HOMING_METHOD, 0, _I8, "homing method", write=True),)
-          if profile.homing.homing_mode else ()),
+        *(
+            (Need(od.HOMING_METHOD, 0, _I8, "homing method", write=True),)
+            if profile.homing.homing_mode
+            else ()
+        ),
         Need(od.STATUSWORD, 0, _U16, "statusword"),
     ]
 
@@ -122,8 +153,10 @@ def _check_need(need: Need, var: canopen.objectdictionary.ODVariable | None) -> 
         return ["missing from the EDS"]
     reasons = []
     if var.data_type != need.data_type:
-        reasons.append(f"{_type_name(var.data_type)} in the EDS, the profile expects "
-                       f"{_type_name(need.data_type)}")
+        reasons.append(
+            f"{_type_name(var.data_type)} in the EDS, the profile expects "
+            f"{_type_name(need.data_type)}"
+        )
     access = (var.access_type or "").lower()
     if need.write and access not in WRITABLE:
         reasons.append(f"access {access} in the EDS, the master writes it")
@@ -143,19 +176,32 @@ def _check_values(profile: DriveProfile, eds: canopen.ObjectDictionary) -> list[
     found = []
     device_type = _default(eds.get_variable(od.DEVICE_TYPE, 0))
     if device_type is not None and device_type != profile.device_type:
-        found.append(Mismatch(object_name(od.DEVICE_TYPE, 0), "device type",
-                              f"0x{device_type:08X} in the EDS, the profile expects "
-                              f"0x{profile.device_type:08X}"))
+        found.append(
+            Mismatch(
+                object_name(od.DEVICE_TYPE, 0),
+                "device type",
+                f"0x{device_type:08X} in the EDS, the profile expects 0x{profile.device_type:08X}",
+            )
+        )
     rated = _default(eds.get_variable(od.MOTOR_RATED_TORQUE, 0))
     if profile.rated_torque_mnm and rated is not None and rated != profile.rated_torque_mnm:
-        found.append(Mismatch(object_name(od.MOTOR_RATED_TORQUE, 0), "motor rated torque",
-                              f"{rated} mN·m in the EDS, the profile expects "
-                              f"{profile.rated_torque_mnm} mN·m"))
+        found.append(
+            Mismatch(
+                object_name(od.MOTOR_RATED_TORQUE, 0),
+                "motor rated torque",
+                f"{rated} mN·m in the EDS, the profile expects {profile.rated_torque_mnm} mN·m",
+            )
+        )
     modes = _default(eds.get_variable(od.SUPPORTED_DRIVE_MODES, 0))
     if modes is not None and not modes >> (od.MODE_CST - 1) & 1:
-        found.append(Mismatch(object_name(od.SUPPORTED_DRIVE_MODES, 0), "supported drive modes",
-                              f"0x{modes:08X} in the EDS lacks bit {od.MODE_CST - 1}: no cyclic "
-                              f"synchronous torque"))
+        found.append(
+            Mismatch(
+                object_name(od.SUPPORTED_DRIVE_MODES, 0),
+                "supported drive modes",
+                f"0x{modes:08X} in the EDS lacks bit {od.MODE_CST - 1}: no cyclic "
+                f"synchronous torque",
+            )
+        )
     return found
 
 
@@ -164,8 +210,10 @@ def check_profile(profile: DriveProfile, eds: canopen.ObjectDictionary) -> list[
     found = []
     for need in needs_of(profile):
         var = eds.get_variable(need.index, need.subindex)
-        found += [Mismatch(object_name(need.index, need.subindex), need.what, reason)
-                  for reason in _check_need(need, var)]
+        found += [
+            Mismatch(object_name(need.index, need.subindex), need.what, reason)
+            for reason in _check_need(need, var)
+        ]
     return found + _check_values(profile, eds)
 
 

@@ -19,8 +19,9 @@ _NODE_MASK = 0x7F
 class DriveBus:
     """The bus of a maintenance command, open until `close` (or the end of a `with`)."""
 
-    def __init__(self, interface: str, channel: str, *, sdo_timeout: float = 0.5,
-                 **kwargs: object) -> None:
+    def __init__(
+        self, interface: str, channel: str, *, sdo_timeout: float = 0.5, **kwargs: object
+    ) -> None:
         self.port: CanPort = open_port(interface, channel, **kwargs)
         self.nmt = NmtMaster(self.port)
         self.sdo_timeout = sdo_timeout
@@ -31,8 +32,12 @@ class DriveBus:
     def __enter__(self) -> "DriveBus":
         return self
 
-    def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None,
-                 trace: TracebackType | None) -> None:
+    def __exit__(
+        self,
+        kind: type[BaseException] | None,
+        exc: BaseException | None,
+        trace: TracebackType | None,
+    ) -> None:
         self.close()
 
     def sdo(self, node: int) -> SdoClient:

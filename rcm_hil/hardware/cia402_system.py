@@ -67,8 +67,11 @@ class Cia402System:
             joint_torque_to_permille(t, p, m)
             for t, p, m in zip(tau, tx, self.max_permille, strict=True)
         )
-        demands = None if q_demand is None else tuple(
-            position_to_counts(q, p) for q, p in zip(q_demand, tx, strict=True))
+        demands = (
+            None
+            if q_demand is None
+            else tuple(position_to_counts(q, p) for q, p in zip(q_demand, tx, strict=True))
+        )
         result = self.network.cycle(permille, demands)
         s0, s1, s2 = result.samples
         tau_actual = (
@@ -76,12 +79,17 @@ class Cia402System:
             permille_to_joint_torque(s1.torque, tx[1]),
             permille_to_joint_torque(s2.torque, tx[2]),
         )
-        limited = tuple(bool((s.statusword or 0) & Statusword.INTERNAL_LIMIT)
-                        for s in result.samples)
+        limited = tuple(
+            bool((s.statusword or 0) & Statusword.INTERNAL_LIMIT) for s in result.samples
+        )
         return HardwareSample(
-            self._measurement(((s0.position, s0.velocity), (s1.position, s1.velocity),
-                               (s2.position, s2.velocity))),
-            result, tau_actual, limited)  # type: ignore[arg-type]
+            self._measurement(
+                ((s0.position, s0.velocity), (s1.position, s1.velocity), (s2.position, s2.velocity))
+            ),
+            result,
+            tau_actual,
+            limited,
+        )  # type: ignore[arg-type]
 
     @property
     def cycles(self) -> int:
@@ -145,13 +153,13 @@ class Cia402System:
         fresh = [r for r in results if not r.missing]
         if fresh:
             tx = self.transmissions
-            first = [counts_to_position(s.position, p)
-                     for s, p in zip(fresh[0].samples, tx, strict=True)]
+            first = [
+                counts_to_position(s.position, p) for s, p in zip(fresh[0].samples, tx, strict=True)
+            ]
             drift = [0.0, 0.0, 0.0]
             for result in fresh[1:]:
                 for j, (sample, p) in enumerate(zip(result.samples, tx, strict=True)):
-                    drift[j] = max(drift[j], abs(counts_to_position(sample.position, p)
-                                                 - first[j]))
+                    drift[j] = max(drift[j], abs(counts_to_position(sample.position, p) - first[j]))
             self.stop_drift = (drift[0], drift[1], drift[2])
         return disabled and stopped
 
@@ -160,8 +168,10 @@ class Cia402System:
         if self.stop_drift is None:
             return None
         d5, d6, d7 = self.stop_drift
-        return (f"after the protective stop, with the drives disabled, the joints moved "
-                f"{d5:.2e} rad, {d6:.2e} rad, {d7:.2e} m (joints 5, 6, 7)")
+        return (
+            f"after the protective stop, with the drives disabled, the joints moved "
+            f"{d5:.2e} rad, {d6:.2e} rad, {d7:.2e} m (joints 5, 6, 7)"
+        )
 
     def shut_down(self, wait: float) -> bool:
         """The end of a normal run: zero torque, disable voltage; whether all confirmed."""

@@ -27,8 +27,10 @@ def torque_limit(joint: JointConfig, hardware: bool) -> int:
 
 def position_window(joint: JointConfig, q_min: float, q_max: float) -> tuple[int, int]:
     """Safety's [q_min, q_max] (rad or m) as position actual increments, lowest first."""
-    ends = (position_to_counts(q_min, joint.transmission),
-            position_to_counts(q_max, joint.transmission))
+    ends = (
+        position_to_counts(q_min, joint.transmission),
+        position_to_counts(q_max, joint.transmission),
+    )
     return min(ends), max(ends)
 
 
@@ -49,15 +51,20 @@ def drive_configs(config: BenchConfig, hardware: bool) -> tuple[DriveConfig, ...
     )
 
 
-def refuse_hardware(interface: str, channel: str, allow_hardware: bool,
-                    remedy: str = "run on it, at the drive profiles' commissioning torque "
-                                  "limit") -> None:
+def refuse_hardware(
+    interface: str,
+    channel: str,
+    allow_hardware: bool,
+    remedy: str = "run on it, at the drive profiles' commissioning torque limit",
+) -> None:
     """ConfigError (option key bus.interface) unless the bus is the virtual one or hardware is
     allowed: called before the bus is opened, so that a refused command sends no frame.
     `remedy` says what --allow-hardware would let happen."""
     if is_hardware(interface) and not allow_hardware:
         raise ConfigError(
-            "configuration", "bus.interface",
+            "configuration",
+            "bus.interface",
             f"{interface} channel {channel!r} may reach real drives (every interface but "
             f"{VIRTUAL_INTERFACE} counts as hardware, vcan included): give --allow-hardware to "
-            f"{remedy}")
+            f"{remedy}",
+        )

@@ -126,19 +126,26 @@ def check_in_process(config: BenchConfig) -> None:
     """ConfigError unless the in-process hardware can run `config`: lockstep, the emulated
     drives, no bus or process faults (they need a bus and processes)."""
     if config.clock.mode != "lockstep":
-        raise ConfigError("configuration", "clock.mode", "in-process runs are lockstep runs "
-                          "(realtime needs the bench's processes)")
+        raise ConfigError(
+            "configuration",
+            "clock.mode",
+            "in-process runs are lockstep runs (realtime needs the bench's processes)",
+        )
     if not config.bus.emulate:
-        raise ConfigError("configuration", "bus.emulate",
-                          "false: the in-process hardware is the emulator's")
+        raise ConfigError(
+            "configuration", "bus.emulate", "false: the in-process hardware is the emulator's"
+        )
     faults = config.faults
     if len(faults.inject) > len(faults.drive_faults()):
-        raise ConfigError("configuration", "faults", "bus and process faults need the full "
-                          "bench (rcm-hil run); in process only drive faults apply")
+        raise ConfigError(
+            "configuration",
+            "faults",
+            "bus and process faults need the full "
+            "bench (rcm-hil run); in process only drive faults apply",
+        )
 
 
-def in_process_system(config: BenchConfig,
-                      tap: Tap | None = None) -> tuple[Cia402System, Emulator]:
+def in_process_system(config: BenchConfig, tap: Tap | None = None) -> tuple[Cia402System, Emulator]:
     """The run's hardware in this process, lockstep: the configured emulated drives and plant
     (with the configuration's drive faults) behind the master `DriveNetwork` a bench run
     builds, under a `Cia402System`; ``tap`` sees every burst (`InProcessPort`).
@@ -147,13 +154,22 @@ def in_process_system(config: BenchConfig,
     check_in_process(config)
     faults, clock = config.faults, config.clock
     port = InProcessPort(tap)
-    emulator = Emulator(port.drives_port, config.emulator.drives, config.emulator.plant,
-                        "lockstep", clock.period, faults.drive_faults())
+    emulator = Emulator(
+        port.drives_port,
+        config.emulator.drives,
+        config.emulator.plant,
+        "lockstep",
+        clock.period,
+        faults.drive_faults(),
+    )
     port.attach(emulator)
     drives = drive_configs(config, hardware=False)
-    network = DriveNetwork(port, drives, clock.period, deadline=clock.lockstep_timeout,
-                           bench_time=True)
-    system = Cia402System(network, tuple(j.transmission for j in config.joints),
-                          tuple(d.max_torque_permille for d in drives))
+    network = DriveNetwork(
+        port, drives, clock.period, deadline=clock.lockstep_timeout, bench_time=True
+    )
+    system = Cia402System(
+        network,
+        tuple(j.transmission for j in config.joints),
+        tuple(d.max_torque_permille for d in drives),
+    )
     return system, emulator
-

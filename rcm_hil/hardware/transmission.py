@@ -22,15 +22,17 @@ class TransmissionParams:
     counts_per_rev: int = field(
         metadata={"doc": "encoder counts per motor revolution (after quadrature), 1", "min": 1}
     )
-    ratio: float = field(metadata={"doc": "reduction ratio η, motor rev per output rev",
-                                   "min": 1e-9})
+    ratio: float = field(
+        metadata={"doc": "reduction ratio η, motor rev per output rev", "min": 1e-9}
+    )
     lead: float = field(
-        metadata={"doc": "joint travel per output revolution, m; 0 for a rotary joint",
-                  "min": 0.0}
+        metadata={"doc": "joint travel per output revolution, m; 0 for a rotary joint", "min": 0.0}
     )
     rated_torque: float = field(
-        metadata={"doc": "rated motor torque 0x6076 (the 1000 ‰ of torque objects), N·m",
-                  "min": 1e-12}
+        metadata={
+            "doc": "rated motor torque 0x6076 (the 1000 ‰ of torque objects), N·m",
+            "min": 1e-12,
+        }
     )
     velocity_unit_rpm: float = field(
         default=1.0, metadata={"doc": "motor rpm per unit of 0x606C", "min": 1e-12}

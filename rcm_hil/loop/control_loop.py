@@ -192,7 +192,8 @@ class ControlLoop:
         state = state or known
         text = None if emcy is None else Emcy(emcy.code, emcy.register, emcy.describe())
         self.telemetry.publish_drive_status(
-            t, DriveStatus(node, state.value if state else "unknown", statusword or 0, text))
+            t, DriveStatus(node, state.value if state else "unknown", statusword or 0, text)
+        )
 
     def plan(self) -> Approach | StopCause | None:
         """The approach from where the joints are now (None: within its tolerance of the first
@@ -207,16 +208,26 @@ class ControlLoop:
         except ApproachError as exc:
             return StopCause("approach", str(exc))
 
-    def _torque_limit_changed(self, t: float, result: CycleResult,
-                              before: Sequence[bool], now: Sequence[bool]) -> None:
+    def _torque_limit_changed(
+        self, t: float, result: CycleResult, before: Sequence[bool], now: Sequence[bool]
+    ) -> None:
         """An event per drive that starts or stops limiting its torque (statusword bit 11)."""
         for sample, was, limited in zip(result.samples, before, now, strict=True):
             if limited and not was:
-                self._event(t, "warning", "torque limited", f"node {sample.node}: the drive "
-                            "limits its torque (statusword bit 11, internal limit active)")
+                self._event(
+                    t,
+                    "warning",
+                    "torque limited",
+                    f"node {sample.node}: the drive "
+                    "limits its torque (statusword bit 11, internal limit active)",
+                )
             elif was and not limited:
-                self._event(t, "info", "torque limit cleared",
-                            f"node {sample.node}: internal limit no longer active")
+                self._event(
+                    t,
+                    "info",
+                    "torque limit cleared",
+                    f"node {sample.node}: internal limit no longer active",
+                )
 
     def run(self, stop: StopSignal) -> LoopOutcome:
         """Cycle until the duration is done or a stop is latched; the drives are left as they

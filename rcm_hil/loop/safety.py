@@ -50,10 +50,12 @@ class SafetyLimits:
     )
     max_consecutive_missing: int = field(
         default=20,
-        metadata={"doc": "cycles in a row in which no TPDO1 of a drive arrived at all, before a "
-                         "stop (late samples are used a cycle later and are no losses; isolated "
-                         "losses are tolerated: control goes on with the latest sample)",
-                  "min": 1},
+        metadata={
+            "doc": "cycles in a row in which no TPDO1 of a drive arrived at all, before a "
+            "stop (late samples are used a cycle later and are no losses; isolated "
+            "losses are tolerated: control goes on with the latest sample)",
+            "min": 1,
+        },
     )
 
     def __post_init__(self) -> None:

@@ -107,5 +107,9 @@ class SyncSummary:
     def of(cls, times: list[float]) -> "SyncSummary":
         """From the monotonic times (s) the SYNC frames were seen, in order."""
         periods = [b - a for a, b in itertools.pairwise(times)]
-        return cls(len(times), Distribution.of(periods), min(periods, default=0.0),
-                   sum(periods) / len(periods) if periods else 0.0)
+        return cls(
+            len(times),
+            Distribution.of(periods),
+            min(periods, default=0.0),
+            sum(periods) / len(periods) if periods else 0.0,
+        )

@@ -15,5 +15,4 @@ def tip_position(q: np.ndarray, d5: float) -> np.ndarray:
     q = np.asarray(q, dtype=float)
     q5, q6, q7 = q[..., 0], q[..., 1], q[..., 2]
     sin6 = np.sin(q6)
-    return np.stack([q7 * np.cos(q5) * sin6, q7 * np.sin(q5) * sin6, d5 + q7 * np.cos(q6)],
-                    axis=-1)
+    return np.stack([q7 * np.cos(q5) * sin6, q7 * np.sin(q5) * sin6, d5 + q7 * np.cos(q6)], axis=-1)

@@ -38,9 +38,24 @@ class NominalModel:
     """
 
     __slots__ = (  # noqa: RUF023 (grouped as they appear in the equations)
-        "_params", "_g", "_viscous",
-        "_m00_0", "_m11_0", "_m22", "_a_xx", "_j_zz", "_j_xy", "_b_xz", "_b_yz",
-        "_m7", "_m7cx", "_m7cy", "_c7z", "_m5c5x", "_m5c5z", "_mc67",
+        "_params",
+        "_g",
+        "_viscous",
+        "_m00_0",
+        "_m11_0",
+        "_m22",
+        "_a_xx",
+        "_j_zz",
+        "_j_xy",
+        "_b_xz",
+        "_b_yz",
+        "_m7",
+        "_m7cx",
+        "_m7cy",
+        "_c7z",
+        "_m5c5x",
+        "_m5c5z",
+        "_mc67",
     )
 
     def __init__(self, params: ModelParams) -> None:
@@ -141,8 +156,7 @@ class NominalModel:
 
     def G(self, q: Vec3) -> Vec3:
         """Gravity vector Ĝ(q) = ∂U/∂q: N·m, N·m, N."""
-        return self._gravity(math.sin(q[0]), math.cos(q[0]), math.sin(q[1]), math.cos(q[1]),
-                             q[2])
+        return self._gravity(math.sin(q[0]), math.cos(q[0]), math.sin(q[1]), math.cos(q[1]), q[2])
 
     def viscous(self) -> Vec3:
         """Viscous friction coefficients the model knows: N·m·s/rad, N·m·s/rad, N·s/m."""
@@ -172,11 +186,19 @@ class NominalModel:
         a5, a6, a7 = ddq_r
         b5, b6, b7 = self._viscous
         return (
-            m00 * a5 + m01 * a6 + m02 * a7
-            + (k1 * d6 + k2 * d7 + b5) * v5 + (k1 * d5 + k3 * d6 + k4 * d7) * v6
-            + (k2 * d5 + k4 * d6) * v7 + g[0],
-            m01 * a5 + m11 * a6 + m12 * a7
-            - k1 * d5 * v5 + (k5 * d7 + b6) * v6 + k5 * d6 * v7 + g[1],
-            m02 * a5 + m12 * a6 + m22 * a7
-            - k2 * d5 * v5 - k5 * d6 * v6 + b7 * v7 + g[2],
+            m00 * a5
+            + m01 * a6
+            + m02 * a7
+            + (k1 * d6 + k2 * d7 + b5) * v5
+            + (k1 * d5 + k3 * d6 + k4 * d7) * v6
+            + (k2 * d5 + k4 * d6) * v7
+            + g[0],
+            m01 * a5
+            + m11 * a6
+            + m12 * a7
+            - k1 * d5 * v5
+            + (k5 * d7 + b6) * v6
+            + k5 * d6 * v7
+            + g[1],
+            m02 * a5 + m12 * a6 + m22 * a7 - k2 * d5 * v5 - k5 * d6 * v6 + b7 * v7 + g[2],
         )

@@ -84,12 +84,27 @@ class CanChannel:
             # A marker names the SYNC its burst answers, even when the answer is read first.
             t = clock.frame_time(marker or syncs, sender_time)
             seq = first_seq + index
-            pending.append(CanFrame(t, sender_time, seq, orjson.dumps({
-                "seq": seq, "t": t, "channel": self.name, "sender": sender,
-                "id": arbitration_id, "extended": bool(flags & FLAG_EXTENDED),
-                "remote": bool(flags & FLAG_REMOTE), "error": bool(flags & FLAG_ERROR),
-                "dlc": dlc, "data": "" if flags & FLAG_REMOTE else data8[:dlc].hex(),
-            })))
+            pending.append(
+                CanFrame(
+                    t,
+                    sender_time,
+                    seq,
+                    orjson.dumps(
+                        {
+                            "seq": seq,
+                            "t": t,
+                            "channel": self.name,
+                            "sender": sender,
+                            "id": arbitration_id,
+                            "extended": bool(flags & FLAG_EXTENDED),
+                            "remote": bool(flags & FLAG_REMOTE),
+                            "error": bool(flags & FLAG_ERROR),
+                            "dlc": dlc,
+                            "data": "" if flags & FLAG_REMOTE else data8[:dlc].hex(),
+                        }
+                    ),
+                )
+            )
         self.syncs = syncs
         # a marker alone says how far its sender has come too
         latest = clock.frame_time(marker or syncs, sender_time)

@@ -53,18 +53,25 @@ class DirectTelemetry:
     """:class:`~rcm_hil.telemetry.publisher.TelemetryPublisher`'s methods for run ``run_id``,
     writing into ``recorder`` (which the caller closes after :meth:`publish_run_end`)."""
 
-    def __init__(self, recorder: Recorder, run_id: str,
-                 nodes: Iterable[int] = DEFAULT_NODES) -> None:
+    def __init__(
+        self, recorder: Recorder, run_id: str, nodes: Iterable[int] = DEFAULT_NODES
+    ) -> None:
         self.run_id = run_id
         self._recorder = recorder
         self._controller_state = _Stream(keys.controller_state(run_id), "/controller/state")
         self._plant_truth = _Stream(keys.plant_truth(run_id), "/plant/truth")
         self._events = _Stream(keys.events(run_id), "/events")
         self._run_metadata = _Stream(keys.run_metadata(run_id), "/run/metadata")
-        self._drives = {node: _Stream(keys.drive_status(run_id, node), f"/drives/{node}/status")
-                        for node in nodes}
-        self._streams = (self._controller_state, self._plant_truth, self._events,
-                         *self._drives.values())
+        self._drives = {
+            node: _Stream(keys.drive_status(run_id, node), f"/drives/{node}/status")
+            for node in nodes
+        }
+        self._streams = (
+            self._controller_state,
+            self._plant_truth,
+            self._events,
+            *self._drives.values(),
+        )
 
     def publish_controller_state(self, t: float, state: ControllerState) -> int:
         return self._controller_state.put(self._recorder, encode_controller_state, t, state)
@@ -85,13 +92,18 @@ class DirectTelemetry:
     def flush(self) -> None:
         """Nothing waits here: every sample went to the recorder as it came."""
 
-    def publish_run_end(self, t: float, role: str,
-                        faults: Mapping[str, int] | None = None,
-                        frames: Mapping[str, int] | None = None) -> None:
+    def publish_run_end(
+        self,
+        t: float,
+        role: str,
+        faults: Mapping[str, int] | None = None,
+        frames: Mapping[str, int] | None = None,
+    ) -> None:
         """Process ``role``'s end-of-run count per topic, as the publisher's."""
         sent = {s.topic: s.sent for s in self._streams if s.sent} | dict(frames or {})
         _Stream(keys.run_end(self.run_id, role), f"/run/end/{role}").put(
-            self._recorder, encode_run_end, t, (role, sent, faults))
+            self._recorder, encode_run_end, t, (role, sent, faults)
+        )
 
 
 class DirectCanFrames:
@@ -106,15 +118,17 @@ class DirectCanFrames:
         self._key = keys.can_channel(run_id, channel)
         self.channel = channel
         # side → [sender id (random, as each bus member's), frames sent so far]
-        self._senders = {side: [int.from_bytes(os.urandom(8), "little"), 0]
-                         for side in ("controller", "drives")}
+        self._senders = {
+            side: [int.from_bytes(os.urandom(8), "little"), 0] for side in ("controller", "drives")
+        }
 
     def __call__(self, side: str, frames: Sequence[Frame], marker: int) -> None:
         if not frames and not marker:
             return
         sender = self._senders[side]
-        self._recorder.ingest(self._key, encode_data_frames(sender[0], sender[1], time.time(),
-                                                            frames, marker))
+        self._recorder.ingest(
+            self._key, encode_data_frames(sender[0], sender[1], time.time(), frames, marker)
+        )
         sender[1] += len(frames)
 
     def sent(self, side: str) -> dict[str, int]:

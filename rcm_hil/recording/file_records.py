@@ -30,7 +30,8 @@ class LossReport:
         return "\n".join(
             f"{self.path}: {span.length} B"
             f"{'' if span.offset is None else f' at offset {span.offset}'} dropped: {span.reason}"
-            for span in self.damage)
+            for span in self.damage
+        )
 
 
 @dataclass(slots=True)
@@ -56,8 +57,14 @@ class FileRecords:
         """The channel of ``message``; ``None``, and a damage entry, when its record was lost."""
         channel = self.channels.get(message.channel_id)
         if channel is None:
-            self.damage.append(Damage(None, len(message.data), f"message of unknown channel id "
-                                      f"{message.channel_id} (its channel record was lost)"))
+            self.damage.append(
+                Damage(
+                    None,
+                    len(message.data),
+                    f"message of unknown channel id "
+                    f"{message.channel_id} (its channel record was lost)",
+                )
+            )
         return channel
 
     def loss(self) -> LossReport | None:
@@ -69,8 +76,9 @@ class FileRecords:
         # A run whose controller vanished sent what nobody counted, and one whose recorder lost
         # messages lacks them: neither is complete.
         lost = self.metadata.get(LOSS_METADATA, {}).get("lost", "0") != "0"
-        return (self.footer_seen and not self.damage and not lost
-                and LOST_METADATA not in self.metadata)
+        return (
+            self.footer_seen and not self.damage and not lost and LOST_METADATA not in self.metadata
+        )
 
 
 def gather(path: str | os.PathLike[str], topics: Collection[str] | None = None) -> FileRecords:

@@ -46,8 +46,9 @@ class TopicArrays:
         try:
             return self.fields[name]
         except KeyError:
-            raise KeyError(f"{self.topic} has no field {name!r} "
-                           f"(it has {', '.join(self.fields) or 'none'})") from None
+            raise KeyError(
+                f"{self.topic} has no field {name!r} (it has {', '.join(self.fields) or 'none'})"
+            ) from None
 
     def __contains__(self, name: object) -> bool:
         return name in self.fields
@@ -91,8 +92,10 @@ class RunData:
         try:
             return self.topics[topic]
         except KeyError:
-            raise KeyError(f"{self.path}: no messages on {topic} (topics: "
-                           f"{', '.join(sorted(self.topics)) or 'none'})") from None
+            raise KeyError(
+                f"{self.path}: no messages on {topic} (topics: "
+                f"{', '.join(sorted(self.topics)) or 'none'})"
+            ) from None
 
     def __contains__(self, topic: object) -> bool:
         return topic in self.topics
@@ -112,11 +115,14 @@ class RunData:
         lines = self.loss.describe().splitlines() if self.loss is not None else []
         for topic, loss in self.missing.items():
             if loss.missing:
-                lines.append(f"{topic}: {loss.missing} of {loss.received + loss.missing} "
-                             f"messages missing")
+                lines.append(
+                    f"{topic}: {loss.missing} of {loss.received + loss.missing} messages missing"
+                )
             elif loss.sent is None and not self.complete:
-                lines.append(f"{topic}: {loss.received} messages to bench time "
-                             f"{loss.last_t:.3f} s; what followed is not in the file")
+                lines.append(
+                    f"{topic}: {loss.received} messages to bench time "
+                    f"{loss.last_t:.3f} s; what followed is not in the file"
+                )
         duration = self.config.get("duration")
         if lines and isinstance(duration, int | float):
             lines.append(f"the run was configured for {duration:g} s of bench time")
@@ -131,8 +137,11 @@ def load_run(path: str | os.PathLike[str], topics: Collection[str] | None = None
     """
     records = gather(path, topics)
     if not _from_the_bench(records):
-        raise RecordingError(records.path, "an MCAP file, but not a recording of the bench: "
-                             "no run or recorder metadata and no bench channel")
+        raise RecordingError(
+            records.path,
+            "an MCAP file, but not a recording of the bench: "
+            "no run or recorder metadata and no bench channel",
+        )
     raw: dict[str, list[bytes]] = defaultdict(list)
     undecoded: dict[str, int] = defaultdict(int)
     for message in records.messages:
@@ -143,11 +152,20 @@ def load_run(path: str | os.PathLike[str], topics: Collection[str] | None = None
             raw[channel.topic].append(message.data)
         else:
             undecoded[channel.topic] += 1
-    arrays = {topic: TopicArrays(topic, columns(list(_decode(records, topic, data))))
-              for topic, data in raw.items()}
+    arrays = {
+        topic: TopicArrays(topic, columns(list(_decode(records, topic, data))))
+        for topic, data in raw.items()
+    }
     arrays = {topic: table for topic, table in arrays.items() if len(table)}
-    return RunData(records.path, arrays, records.metadata, records.complete(), records.loss(),
-                   _missing(arrays, records.metadata), dict(undecoded))
+    return RunData(
+        records.path,
+        arrays,
+        records.metadata,
+        records.complete(),
+        records.loss(),
+        _missing(arrays, records.metadata),
+        dict(undecoded),
+    )
 
 
 def _from_the_bench(records: FileRecords) -> bool:
@@ -168,8 +186,7 @@ def _decode(records: FileRecords, topic: str, data: list[bytes]) -> Iterator[Any
         try:
             yield orjson.loads(item)
         except orjson.JSONDecodeError as exc:
-            records.damage.append(Damage(None, len(item), f"undecodable message on {topic}: "
-                                         f"{exc}"))
+            records.damage.append(Damage(None, len(item), f"undecodable message on {topic}: {exc}"))
 
 
 def _sent_counts(metadata: Mapping[str, Mapping[str, str]]) -> dict[str, int]:
@@ -183,8 +200,9 @@ def _sent_counts(metadata: Mapping[str, Mapping[str, str]]) -> dict[str, int]:
     return sent
 
 
-def _missing(arrays: Mapping[str, TopicArrays],
-             metadata: Mapping[str, Mapping[str, str]]) -> dict[str, TopicLoss]:
+def _missing(
+    arrays: Mapping[str, TopicArrays], metadata: Mapping[str, Mapping[str, str]]
+) -> dict[str, TopicLoss]:
     sent = _sent_counts(metadata)
     losses = {}
     for topic, table in arrays.items():
@@ -194,8 +212,10 @@ def _missing(arrays: Mapping[str, TopicArrays],
         if topic == CAN_TOPIC and "sender" in table:
             # a frame's seq is its sender's, counted from the first the recorder saw (it joins
             # the bus as one more member after the drives booted)
-            missing = sum(_gaps(table["seq"][table["sender"] == sender])
-                          for sender in np.unique(table["sender"]))
+            missing = sum(
+                _gaps(table["seq"][table["sender"] == sender])
+                for sender in np.unique(table["sender"])
+            )
             losses[topic] = TopicLoss(len(table), missing, None, last_t)
             continue
         seq = table["seq"]

@@ -51,9 +51,12 @@ class SeqGapCounter:
         # list() copies the items at once (no Python code runs meanwhile), so a stream added
         # by the writer during the loop cannot break it.
         first = self._first
-        return {stream: StreamCount(received, max(0, self._next.get(stream, 0)
-                                                  - first.get(stream, 0) - received))
-                for stream, received in list(self._received.items())}
+        return {
+            stream: StreamCount(
+                received, max(0, self._next.get(stream, 0) - first.get(stream, 0) - received)
+            )
+            for stream, received in list(self._received.items())
+        }
 
     def total_lost(self) -> int:
         return sum(count.lost for count in self.counts().values())

@@ -61,8 +61,14 @@ _PARSED = frozenset((*_PARSERS, Opcode.MESSAGE))
 # Indexes and attachments are skipped by length: the walk rebuilds what it needs.
 _KNOWN = frozenset(int(opcode) for opcode in Opcode)
 # What mcap's parsers and zstandard raise on bytes that do not parse.
-PARSE_ERRORS = (McapError, struct.error, UnicodeDecodeError, ValueError, OverflowError,
-                zstandard.ZstdError)
+PARSE_ERRORS = (
+    McapError,
+    struct.error,
+    UnicodeDecodeError,
+    ValueError,
+    OverflowError,
+    zstandard.ZstdError,
+)
 
 
 class NotMcapError(ValueError):
@@ -123,13 +129,15 @@ def _decompressed(chunk: Chunk) -> bytes:
     if chunk.compression not in _COMPRESSIONS:
         raise ValueError(f"unsupported chunk compression {chunk.compression!r}")
     if chunk.uncompressed_size > MAX_CHUNK_BYTES:
-        raise ValueError(f"chunk claims {chunk.uncompressed_size} uncompressed bytes "
-                         f"(limit {MAX_CHUNK_BYTES})")
+        raise ValueError(
+            f"chunk claims {chunk.uncompressed_size} uncompressed bytes (limit {MAX_CHUNK_BYTES})"
+        )
     if chunk.compression == "zstd":
         content_size = zstandard.frame_content_size(chunk.data)
         if content_size not in (-1, chunk.uncompressed_size):
-            raise ValueError(f"zstd frame holds {content_size} bytes, chunk says "
-                             f"{chunk.uncompressed_size}")
+            raise ValueError(
+                f"zstd frame holds {content_size} bytes, chunk says {chunk.uncompressed_size}"
+            )
         data = _unzstd(chunk.data, chunk.uncompressed_size)
     else:
         data = chunk.data
@@ -163,9 +171,15 @@ def _chunk_records(chunk: Chunk, wanted: _TopicFilter) -> list[McapRecord]:
                 raise ValueError(f"message record of {length} B, shorter than its header")
             channel_id, sequence, log_time, publish_time = fixed.unpack_from(data, start)
             if channel_id not in skipped:
-                records.append(Message(channel_id=channel_id, log_time=log_time,
-                                       data=data[start + fixed.size:offset],
-                                       publish_time=publish_time, sequence=sequence))
+                records.append(
+                    Message(
+                        channel_id=channel_id,
+                        log_time=log_time,
+                        data=data[start + fixed.size : offset],
+                        publish_time=publish_time,
+                        sequence=sequence,
+                    )
+                )
         elif opcode in (Opcode.SCHEMA, Opcode.CHANNEL):
             record = _parse(opcode, data[start:offset])
             if isinstance(record, Channel):
@@ -174,8 +188,7 @@ def _chunk_records(chunk: Chunk, wanted: _TopicFilter) -> list[McapRecord]:
     return records
 
 
-def scan(stream: BinaryIO, size: int,
-         topics: Collection[str] | None = None) -> Iterator[ScanItem]:
+def scan(stream: BinaryIO, size: int, topics: Collection[str] | None = None) -> Iterator[ScanItem]:
     """Yield the records of the MCAP file in ``stream`` (``size`` bytes) and its damage, in order.
 
     Chunks are opened: their schemas, channels and messages are yielded in their place. The
@@ -196,22 +209,32 @@ def scan(stream: BinaryIO, size: int,
         if len(head) < _RECORD_HEAD.size:
             if first:
                 raise NotMcapError("cut before the header record")
-            yield Damage(offset, left, "file ends without a footer (recording cut)" if left == 0
-                         else "file cut inside a record's opcode and length")
+            yield Damage(
+                offset,
+                left,
+                "file ends without a footer (recording cut)"
+                if left == 0
+                else "file cut inside a record's opcode and length",
+            )
             return
         opcode, length = _RECORD_HEAD.unpack(head)
         if first and opcode != Opcode.HEADER:
             raise NotMcapError(f"first record has opcode 0x{opcode:02X}, not a header")
         if opcode not in _KNOWN:
-            yield Damage(offset, left, f"unknown opcode 0x{opcode:02X} at offset {offset}: "
-                         f"corrupted framing")
+            yield Damage(
+                offset, left, f"unknown opcode 0x{opcode:02X} at offset {offset}: corrupted framing"
+            )
             return
         name = Opcode(opcode).name.lower()
         if length > left - _RECORD_HEAD.size:
             if first:
                 raise NotMcapError("cut inside the header record")
-            yield Damage(offset, left, f"{name} record of {length} B at offset {offset} runs "
-                         f"past the end of the file (cut or corrupted length)")
+            yield Damage(
+                offset,
+                left,
+                f"{name} record of {length} B at offset {offset} runs "
+                f"past the end of the file (cut or corrupted length)",
+            )
             return
         if opcode not in _PARSED:
             stream.seek(length, 1)
@@ -231,8 +254,11 @@ def scan(stream: BinaryIO, size: int,
             except (*PARSE_ERRORS, MemoryError) as exc:
                 if first:
                     raise NotMcapError(f"unreadable header record: {exc}") from None
-                yield Damage(offset, _RECORD_HEAD.size + length,
-                             f"{name} record at offset {offset} is damaged: {exc}")
+                yield Damage(
+                    offset,
+                    _RECORD_HEAD.size + length,
+                    f"{name} record at offset {offset} is damaged: {exc}",
+                )
             else:
                 yield from records
                 if opcode == Opcode.FOOTER:
@@ -242,4 +268,3 @@ def scan(stream: BinaryIO, size: int,
                     return
         first = False
         offset += _RECORD_HEAD.size + length
-

@@ -82,8 +82,13 @@ class McapWriter:
 
         :param schema_id: a registered schema's id, or 0 for none.
         """
-        channel = Channel(id=len(self._channels) + 1, topic=topic,
-                          message_encoding=message_encoding, metadata={}, schema_id=schema_id)
+        channel = Channel(
+            id=len(self._channels) + 1,
+            topic=topic,
+            message_encoding=message_encoding,
+            metadata={},
+            schema_id=schema_id,
+        )
         self._channels.append(channel)
         self._add_to_chunk(channel)
         return channel.id
@@ -94,8 +99,9 @@ class McapWriter:
         self._chunk += builder.end()
         self._close_full_chunk()
 
-    def add_message(self, channel_id: int, log_time: int, data: bytes, publish_time: int,
-                    sequence: int) -> None:
+    def add_message(
+        self, channel_id: int, log_time: int, data: bytes, publish_time: int, sequence: int
+    ) -> None:
         """Add one message to the open chunk; closes the chunk once it is full.
 
         :param sequence: u32.
@@ -105,8 +111,9 @@ class McapWriter:
         if index is None:
             index = self._indexes[channel_id] = bytearray()
         index += _INDEX_ENTRY.pack(log_time, len(chunk))
-        chunk += _MESSAGE_HEAD.pack(Opcode.MESSAGE, _MESSAGE_FIXED + len(data), channel_id,
-                                    sequence, log_time, publish_time)
+        chunk += _MESSAGE_HEAD.pack(
+            Opcode.MESSAGE, _MESSAGE_FIXED + len(data), channel_id, sequence, log_time, publish_time
+        )
         chunk += data
         if not self._chunk_messages:
             self._chunk_start = self._chunk_end = log_time
@@ -122,8 +129,9 @@ class McapWriter:
         """Write a metadata record at once (outside the open chunk)."""
         offset = self._stream.tell()
         Metadata(name=name, metadata=data).write(self._records)
-        self._metadata_indexes.append(MetadataIndex(offset=offset, length=self._records.count,
-                                                    name=name))
+        self._metadata_indexes.append(
+            MetadataIndex(offset=offset, length=self._records.count, name=name)
+        )
         self._write_records()
 
     def flush(self) -> None:
@@ -142,9 +150,14 @@ class McapWriter:
         data = bytes(self._chunk)
         compressed = zstandard.compress(data)
         start = self._stream.tell()
-        Chunk(compression="zstd", data=compressed, message_start_time=self._chunk_start,
-              message_end_time=self._chunk_end, uncompressed_crc=zlib.crc32(data),
-              uncompressed_size=len(data)).write(self._records)
+        Chunk(
+            compression="zstd",
+            data=compressed,
+            message_start_time=self._chunk_start,
+            message_end_time=self._chunk_end,
+            uncompressed_crc=zlib.crc32(data),
+            uncompressed_size=len(data),
+        ).write(self._records)
         chunk_length = self._records.count
         self._write_records()
         index_start = start + chunk_length
@@ -153,16 +166,25 @@ class McapWriter:
         counts = self._message_counts
         for channel_id, entries in self._indexes.items():
             offsets[channel_id] = index_start + len(indexes)
-            indexes += _INDEX_HEAD.pack(Opcode.MESSAGE_INDEX, 6 + len(entries), channel_id,
-                                        len(entries))
+            indexes += _INDEX_HEAD.pack(
+                Opcode.MESSAGE_INDEX, 6 + len(entries), channel_id, len(entries)
+            )
             indexes += entries
             counts[channel_id] = counts.get(channel_id, 0) + len(entries) // _INDEX_ENTRY.size
         self._stream.write(indexes)
-        self._chunk_indexes.append(ChunkIndex(
-            message_start_time=self._chunk_start, message_end_time=self._chunk_end,
-            chunk_start_offset=start, chunk_length=chunk_length, message_index_offsets=offsets,
-            message_index_length=len(indexes), compression="zstd",
-            compressed_size=len(compressed), uncompressed_size=len(data)))
+        self._chunk_indexes.append(
+            ChunkIndex(
+                message_start_time=self._chunk_start,
+                message_end_time=self._chunk_end,
+                chunk_start_offset=start,
+                chunk_length=chunk_length,
+                message_index_offsets=offsets,
+                message_index_length=len(indexes),
+                compression="zstd",
+                compressed_size=len(compressed),
+                uncompressed_size=len(data),
+            )
+        )
         if len(self._chunk_indexes) == 1:
             self._message_start, self._message_end = self._chunk_start, self._chunk_end
         else:
@@ -187,30 +209,47 @@ class McapWriter:
         summary = RecordBuilder()
         offsets: list[SummaryOffset] = []
         statistics = Statistics(
-            attachment_count=0, channel_count=len(self._channels),
-            channel_message_counts=self._message_counts, chunk_count=len(self._chunk_indexes),
+            attachment_count=0,
+            channel_count=len(self._channels),
+            channel_message_counts=self._message_counts,
+            chunk_count=len(self._chunk_indexes),
             message_count=sum(self._message_counts.values()),
-            message_start_time=self._message_start, message_end_time=self._message_end,
-            metadata_count=len(self._metadata_indexes), schema_count=len(self._schemas))
+            message_start_time=self._message_start,
+            message_end_time=self._message_end,
+            metadata_count=len(self._metadata_indexes),
+            schema_count=len(self._schemas),
+        )
         # mcap's Writer writes every group, the attachment indexes' empty one included.
-        groups = ((Opcode.SCHEMA, self._schemas), (Opcode.CHANNEL, self._channels),
-                  (Opcode.STATISTICS, [statistics]), (Opcode.CHUNK_INDEX, self._chunk_indexes),
-                  (Opcode.ATTACHMENT_INDEX, []), (Opcode.METADATA_INDEX, self._metadata_indexes))
+        groups = (
+            (Opcode.SCHEMA, self._schemas),
+            (Opcode.CHANNEL, self._channels),
+            (Opcode.STATISTICS, [statistics]),
+            (Opcode.CHUNK_INDEX, self._chunk_indexes),
+            (Opcode.ATTACHMENT_INDEX, []),
+            (Opcode.METADATA_INDEX, self._metadata_indexes),
+        )
         for opcode, records in groups:
             group_start = summary.count
             for record in records:
                 record.write(summary)
-            offsets.append(SummaryOffset(group_opcode=opcode,
-                                         group_start=summary_start + group_start,
-                                         group_length=summary.count - group_start))
+            offsets.append(
+                SummaryOffset(
+                    group_opcode=opcode,
+                    group_start=summary_start + group_start,
+                    group_length=summary.count - group_start,
+                )
+            )
         summary_offset_start = summary_start + summary.count
         for offset in offsets:
             offset.write(summary)
         data = summary.end()
-        crc = zlib.crc32(_FOOTER_PREFIX.pack(Opcode.FOOTER, 8 + 8 + 4, summary_start,
-                                             summary_offset_start), zlib.crc32(data))
+        crc = zlib.crc32(
+            _FOOTER_PREFIX.pack(Opcode.FOOTER, 8 + 8 + 4, summary_start, summary_offset_start),
+            zlib.crc32(data),
+        )
         self._stream.write(data)
-        Footer(summary_start=summary_start, summary_offset_start=summary_offset_start,
-               summary_crc=crc).write(self._records)
+        Footer(
+            summary_start=summary_start, summary_offset_start=summary_offset_start, summary_crc=crc
+        ).write(self._records)
         self._write_records()
         self._stream.write(MAGIC)

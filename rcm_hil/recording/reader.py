@@ -25,15 +25,22 @@ from rcm_hil.recording.file_records import LossReport, gather
 from rcm_hil.recording.mcap_scan import Damage
 from rcm_hil.recording.schemas import MESSAGE_ENCODING
 
-__all__ = ["JsonDecoderFactory", "LossReport", "RecordingError", "RunLog", "read_metadata",
-           "read_run"]
+__all__ = [
+    "JsonDecoderFactory",
+    "LossReport",
+    "RecordingError",
+    "RunLog",
+    "read_metadata",
+    "read_run",
+]
 
 
 class JsonDecoderFactory(DecoderFactory):
     """Decodes ``json`` channels with orjson, whatever their schema."""
 
-    def decoder_for(self, message_encoding: str,
-                    schema: Schema | None) -> Callable[[bytes], Any] | None:
+    def decoder_for(
+        self, message_encoding: str, schema: Schema | None
+    ) -> Callable[[bytes], Any] | None:
         return orjson.loads if message_encoding == MESSAGE_ENCODING else None
 
 
@@ -58,8 +65,10 @@ class RunLog:
     undecoded: Mapping[str, int]
 
 
-def read_run(path: str | os.PathLike[str],
-             decoder_factories: Sequence[DecoderFactory] = (JsonDecoderFactory(),)) -> RunLog:
+def read_run(
+    path: str | os.PathLike[str],
+    decoder_factories: Sequence[DecoderFactory] = (JsonDecoderFactory(),),
+) -> RunLog:
     """Read the recording at ``path``.
 
     :raises RecordingError: the file cannot be opened or is not an MCAP file (bad magic, cut or
@@ -76,7 +85,8 @@ def read_run(path: str | os.PathLike[str],
             continue
         if message.channel_id not in decoders:
             decoders[message.channel_id] = _decoder(
-                channel, records.schemas.get(channel.schema_id), decoder_factories)
+                channel, records.schemas.get(channel.schema_id), decoder_factories
+            )
         decode = decoders[message.channel_id]
         if decode is None:
             undecoded[channel.topic] += 1
@@ -84,14 +94,23 @@ def read_run(path: str | os.PathLike[str],
         try:
             decoded[channel.topic].append(decode(message.data))
         except ValueError as exc:  # orjson.JSONDecodeError and most decoders' errors
-            records.damage.append(Damage(None, len(message.data), f"undecodable message on "
-                                         f"{channel.topic}: {exc}"))
-    return RunLog(records.path, dict(decoded), records.metadata, records.statistics,
-                  complete=records.complete(), loss=records.loss(), undecoded=dict(undecoded))
+            records.damage.append(
+                Damage(None, len(message.data), f"undecodable message on {channel.topic}: {exc}")
+            )
+    return RunLog(
+        records.path,
+        dict(decoded),
+        records.metadata,
+        records.statistics,
+        complete=records.complete(),
+        loss=records.loss(),
+        undecoded=dict(undecoded),
+    )
 
 
-def _decoder(channel: Channel, schema: Schema | None,
-             factories: Sequence[DecoderFactory]) -> Callable[[bytes], Any] | None:
+def _decoder(
+    channel: Channel, schema: Schema | None, factories: Sequence[DecoderFactory]
+) -> Callable[[bytes], Any] | None:
     for factory in factories:
         decode = factory.decoder_for(channel.message_encoding, schema)
         if decode is not None:

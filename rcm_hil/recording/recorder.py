@@ -90,14 +90,26 @@ _DRAIN_INTERVAL = 0.02
 class RecorderConfig:
     """How the recorder buffers and flushes."""
 
-    flush_interval: float = field(default=0.25, metadata={
-        "min": 0.01, "max": 10.0,
-        "doc": "time between forced chunk boundaries (and fsyncs), s: the most a kill loses"})
-    queue_size: int = field(default=200_000, metadata={
-        "min": 1, "doc": "payloads (telemetry batches, CAN bursts) buffered between their "
-                         "receivers and the writer before dropping"})
-    chunk_size: int = field(default=1 << 20, metadata={
-        "min": 1024, "doc": "uncompressed bytes after which a chunk is closed early, B"})
+    flush_interval: float = field(
+        default=0.25,
+        metadata={
+            "min": 0.01,
+            "max": 10.0,
+            "doc": "time between forced chunk boundaries (and fsyncs), s: the most a kill loses",
+        },
+    )
+    queue_size: int = field(
+        default=200_000,
+        metadata={
+            "min": 1,
+            "doc": "payloads (telemetry batches, CAN bursts) buffered between their "
+            "receivers and the writer before dropping",
+        },
+    )
+    chunk_size: int = field(
+        default=1 << 20,
+        metadata={"min": 1024, "doc": "uncompressed bytes after which a chunk is closed early, B"},
+    )
 
 
 @dataclass(frozen=True, slots=True)
@@ -133,8 +145,10 @@ def _stamped(event: dict, log_time: int) -> bytes:
 
 def _as_metadata(values: Mapping[str, object]) -> dict[str, str]:
     """An MCAP metadata map: strings as they are, anything else as JSON text."""
-    return {str(key): value if isinstance(value, str) else orjson.dumps(value).decode()
-            for key, value in values.items()}
+    return {
+        str(key): value if isinstance(value, str) else orjson.dumps(value).decode()
+        for key, value in values.items()
+    }
 
 
 class Recorder:
@@ -151,12 +165,18 @@ class Recorder:
         for a recording that is not of a bench run) the recorder's start, no period.
     """
 
-    def __init__(self, session: zenoh.Session | None, run_id: str,
-                 path: str | os.PathLike[str],
-                 config: RecorderConfig = RecorderConfig(), *, can_keys: Iterable[str] = (),
-                 metadata: Mapping[str, object] | None = None,
-                 on_end: Callable[[str], None] | None = None,
-                 time_base: TimeBase | None = None) -> None:
+    def __init__(
+        self,
+        session: zenoh.Session | None,
+        run_id: str,
+        path: str | os.PathLike[str],
+        config: RecorderConfig = RecorderConfig(),
+        *,
+        can_keys: Iterable[str] = (),
+        metadata: Mapping[str, object] | None = None,
+        on_end: Callable[[str], None] | None = None,
+        time_base: TimeBase | None = None,
+    ) -> None:
         self.run_id = run_id
         self._on_end = on_end
         self.path = str(path)
@@ -185,25 +205,44 @@ class Recorder:
         self._can: dict[str, CanChannel] = {}
         self._prefix = keys.run_prefix(run_id) + "/"
         self._file = open(self.path, "wb")  # noqa: SIM115 - open until close()
-        self._writer = McapWriter(self._file, config.chunk_size,
-                                  library=f"rcm-hil/{version('rcm-hil')} {LIBRARY_IDENTIFIER}")
+        self._writer = McapWriter(
+            self._file,
+            config.chunk_size,
+            library=f"rcm-hil/{version('rcm-hil')} {LIBRARY_IDENTIFIER}",
+        )
         key_exprs = (keys.all_keys(run_id), *can_keys)
-        self._writer.add_metadata(RECORDER_METADATA, _as_metadata({
-            "run_id": run_id, "host": socket.gethostname(), "pid": os.getpid(),
-            "started_utc": _utc_now(), "key_exprs": list(key_exprs),
-            "flush_interval_s": config.flush_interval, "python": platform.python_version(),
-            "rcm_hil": version("rcm-hil"), "eclipse_zenoh": version("eclipse-zenoh"),
-            "mcap": version("mcap"),
-            **({"time_base_ns": time_base.start_ns, "period_s": time_base.period}
-               if time_base is not None else {}),
-            **(metadata or {})}))
+        self._writer.add_metadata(
+            RECORDER_METADATA,
+            _as_metadata(
+                {
+                    "run_id": run_id,
+                    "host": socket.gethostname(),
+                    "pid": os.getpid(),
+                    "started_utc": _utc_now(),
+                    "key_exprs": list(key_exprs),
+                    "flush_interval_s": config.flush_interval,
+                    "python": platform.python_version(),
+                    "rcm_hil": version("rcm-hil"),
+                    "eclipse_zenoh": version("eclipse-zenoh"),
+                    "mcap": version("mcap"),
+                    **(
+                        {"time_base_ns": time_base.start_ns, "period_s": time_base.period}
+                        if time_base is not None
+                        else {}
+                    ),
+                    **(metadata or {}),
+                }
+            ),
+        )
         self._writer.flush()
-        self._thread = threading.Thread(target=self._write_loop, name="mcap-writer",
-                                        daemon=True)
+        self._thread = threading.Thread(target=self._write_loop, name="mcap-writer", daemon=True)
         self._thread.start()
         # No session: everything comes through ingest() (an in-process run's telemetry).
-        self._subscribers = [] if session is None else [
-            session.declare_subscriber(key_expr, self._on_sample) for key_expr in key_exprs]
+        self._subscribers = (
+            []
+            if session is None
+            else [session.declare_subscriber(key_expr, self._on_sample) for key_expr in key_exprs]
+        )
         self._closed = False
 
     # -- receivers' side: must never block --------------------------------------------------
@@ -259,7 +298,7 @@ class Recorder:
         if known is not None:
             return known
         if key.startswith(self._prefix):
-            relative = key[len(self._prefix):]
+            relative = key[len(self._prefix) :]
             known = route(relative), relative.rpartition("/")[2]
         else:
             known = route(f"can/{key.rpartition('/')[2]}"), key.rpartition("/")[2]
@@ -272,7 +311,8 @@ class Recorder:
             schema_id = 0
             if schema is not None:
                 schema_id = self._schemas.get(schema) or self._writer.register_schema(
-                    schema, SCHEMA_ENCODING, schema_bytes(schema))
+                    schema, SCHEMA_ENCODING, schema_bytes(schema)
+                )
                 self._schemas[schema] = schema_id
             channel_id = self._writer.register_channel(topic, MESSAGE_ENCODING, schema_id)
             self._channels[topic] = channel_id
@@ -327,8 +367,13 @@ class Recorder:
         log_time = self._log_time(target.topic, t if numbered and t >= 0 else self._latest_t)
         if target.topic == _EVENTS:
             payload = _stamped(message, log_time)
-        self._writer.add_message(self._channel(target.topic, target.schema), log_time, payload,
-                                 publish_time=sent, sequence=seq & 0xFFFFFFFF if numbered else 0)
+        self._writer.add_message(
+            self._channel(target.topic, target.schema),
+            log_time,
+            payload,
+            publish_time=sent,
+            sequence=seq & 0xFFFFFFFF if numbered else 0,
+        )
         self._messages += 1
 
     def _learn_time_base(self, metadata: dict) -> None:
@@ -361,19 +406,32 @@ class Recorder:
     def _record_missing_end(self, cause: str) -> None:
         """The controller sent no end-of-run message: say so in ``/events`` and in a metadata
         record, with ``cause`` and the bench time it was last heard of."""
-        last = max((t for topic, (_, t) in self._last_seen.items()
-                    if topic in ("/controller/state", _EVENTS)), default=0.0)
-        text = (f"{cause}: the run ended without the controller's end-of-run record; the "
-                f"controller was last heard of at bench time {last:.3f} s")
+        last = max(
+            (
+                t
+                for topic, (_, t) in self._last_seen.items()
+                if topic in ("/controller/state", _EVENTS)
+            ),
+            default=0.0,
+        )
+        text = (
+            f"{cause}: the run ended without the controller's end-of-run record; the "
+            f"controller was last heard of at bench time {last:.3f} s"
+        )
         seq = self._last_seen.get(_EVENTS, (-1, 0.0))[0] + 1
         log_time = self._log_time(_EVENTS, last)
         event = orjson.loads(encode_event(seq, last, Event("error", cause, text)))
-        self._writer.add_message(self._channel(_EVENTS, LOG["title"]), log_time,
-                                 _stamped(event, log_time), publish_time=time.time_ns(),
-                                 sequence=seq)
+        self._writer.add_message(
+            self._channel(_EVENTS, LOG["title"]),
+            log_time,
+            _stamped(event, log_time),
+            publish_time=time.time_ns(),
+            sequence=seq,
+        )
         self._messages += 1
-        self._writer.add_metadata(LOST_METADATA, _as_metadata(
-            {"cause": cause, "last_bench_time": last, "message": text}))
+        self._writer.add_metadata(
+            LOST_METADATA, _as_metadata({"cause": cause, "last_bench_time": last, "message": text})
+        )
 
     def _write_burst(self, target: Route, channel: str, payload: bytes) -> None:
         can = self._can.get(channel)
@@ -398,9 +456,13 @@ class Recorder:
             channel_id = self._channel(CAN_TOPIC, CAN_FRAME["title"])
             add_message, log_time = self._writer.add_message, self._log_time
             for t, sender_time, seq, message in frames:
-                add_message(channel_id, log_time(CAN_TOPIC, t), message,
-                            publish_time=round(sender_time * _NS_PER_S),
-                            sequence=seq & 0xFFFFFFFF)
+                add_message(
+                    channel_id,
+                    log_time(CAN_TOPIC, t),
+                    message,
+                    publish_time=round(sender_time * _NS_PER_S),
+                    sequence=seq & 0xFFFFFFFF,
+                )
 
     # -- life cycle -------------------------------------------------------------------------
 
@@ -412,8 +474,9 @@ class Recorder:
         """Counts so far (exact once :meth:`close` has returned)."""
         with self._overflow_lock:
             overflow = self._overflow
-        return RecorderStats(self.path, self._messages, self._gaps.counts(), overflow,
-                             self._malformed)
+        return RecorderStats(
+            self.path, self._messages, self._gaps.counts(), overflow, self._malformed
+        )
 
     def close(self, cause: str = "recorder stopped") -> RecorderStats:
         """Stop subscribing, write what is in the inbox, the loss report and the summary.
@@ -440,11 +503,22 @@ class Recorder:
             if self._bench_run and CONTROLLER_ROLE not in self._ended:
                 self._record_missing_end(cause)
             stats = self.stats()
-            self._writer.add_metadata(LOSS_METADATA, _as_metadata({
-                "stopped_utc": _utc_now(), "messages": stats.messages, "lost": stats.lost,
-                "queue_overflow": stats.queue_overflow, "malformed": stats.malformed,
-                "streams": {name: {"received": count.received, "lost": count.lost}
-                            for name, count in stats.streams.items()}}))
+            self._writer.add_metadata(
+                LOSS_METADATA,
+                _as_metadata(
+                    {
+                        "stopped_utc": _utc_now(),
+                        "messages": stats.messages,
+                        "lost": stats.lost,
+                        "queue_overflow": stats.queue_overflow,
+                        "malformed": stats.malformed,
+                        "streams": {
+                            name: {"received": count.received, "lost": count.lost}
+                            for name, count in stats.streams.items()
+                        },
+                    }
+                ),
+            )
             self._writer.finish()
             self._file.flush()
             os.fsync(self._file.fileno())
@@ -453,13 +527,19 @@ class Recorder:
         return stats
 
 
-def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
-                 stop: threading.Event | None = None, *, mode: ZenohMode = "client",
-                 config: RecorderConfig = RecorderConfig(),
-                 stop_when_lost: Iterable[str] = (),
-                 stop_at_end_of: Iterable[str] = (),
-                 can_bus: tuple[str, str] | None = None,
-                 time_base: TimeBase | None = None) -> RecorderStats:
+def run_recorder(
+    endpoint: str,
+    run_id: str,
+    path: str | os.PathLike[str],
+    stop: threading.Event | None = None,
+    *,
+    mode: ZenohMode = "client",
+    config: RecorderConfig = RecorderConfig(),
+    stop_when_lost: Iterable[str] = (),
+    stop_at_end_of: Iterable[str] = (),
+    can_bus: tuple[str, str] | None = None,
+    time_base: TimeBase | None = None,
+) -> RecorderStats:
     """Record run ``run_id`` into ``path`` until ``stop`` is set, SIGINT or SIGTERM arrives,
     one of the roles ``stop_when_lost`` (e.g. ``("supervisor",)``) loses its token, or the
     ``run/end`` message of one of the roles ``stop_at_end_of`` has been written.
@@ -486,13 +566,21 @@ def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
     if threading.current_thread() is threading.main_thread():
         for signum in (signal.SIGINT, signal.SIGTERM):
             previous[signum] = signal.signal(signum, lambda number, _: signalled.append(number))
-    session = open_session(connect=[endpoint], mode=mode) if mode == "client" else \
-        open_session(listen=[endpoint], mode=mode)
+    session = (
+        open_session(connect=[endpoint], mode=mode)
+        if mode == "client"
+        else open_session(listen=[endpoint], mode=mode)
+    )
     try:
         enders = frozenset(stop_at_end_of)
-        recorder = Recorder(session, run_id, Path(path), config,
-                            on_end=lambda role: stop.set() if role in enders else None,
-                            time_base=time_base)
+        recorder = Recorder(
+            session,
+            run_id,
+            Path(path),
+            config,
+            on_end=lambda role: stop.set() if role in enders else None,
+            time_base=time_base,
+        )
         lost: list[str] = []
 
         def on_lost(role: str) -> None:
@@ -516,8 +604,10 @@ def run_recorder(endpoint: str, run_id: str, path: str | os.PathLike[str],
             # signal can come while the dying supervisor's other threads still stand: wait a
             # moment for either before calling it an ordinary stop.
             deadline = time.monotonic() + ORPHAN_GRACE_S
-            while not (lost or recorder.ended(CONTROLLER_ROLE) or os.getppid() != parent) and \
-                    time.monotonic() < deadline:
+            while (
+                not (lost or recorder.ended(CONTROLLER_ROLE) or os.getppid() != parent)
+                and time.monotonic() < deadline
+            ):
                 time.sleep(0.02)
             orphaned = os.getppid() != parent
             controller_lost = bool(lost) or orphaned

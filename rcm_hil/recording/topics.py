@@ -25,6 +25,7 @@ def frames_sent(bus: object, channel: str) -> dict[str, int]:
         return {}
     return {can_stream(channel, sender): stats.frames_sent}
 
+
 #: Metadata record names: the run's own (published by the supervisor), the recorder's start
 #: record, and ``run.end.<role>``: a process's end-of-run count of what it sent per topic.
 RUN_METADATA = "run"

@@ -59,26 +59,45 @@ class MasterFrames:
     skipped: int
 
 
-def master_frames(messages: Iterable[Recorded], start: float = 0.0,
-                  end: float = float("inf")) -> MasterFrames:
+def master_frames(
+    messages: Iterable[Recorded], start: float = 0.0, end: float = float("inf")
+) -> MasterFrames:
     """The master's bursts among the recorded messages, at bench times ``start`` … ``end`` (s).
 
     :raises ValueError: the recording holds no frame of a master (no NMT, no SYNC).
     """
-    frames = [(message.publish_time, orjson.loads(message.data)) for message in messages
-              if message.topic == CAN_TOPIC]
-    master = next((frame["sender"] for _, frame in frames
-                   if frame["id"] in (NMT_COB_ID, SYNC_COB_ID) and not frame["error"]), None)
+    frames = [
+        (message.publish_time, orjson.loads(message.data))
+        for message in messages
+        if message.topic == CAN_TOPIC
+    ]
+    master = next(
+        (
+            frame["sender"]
+            for _, frame in frames
+            if frame["id"] in (NMT_COB_ID, SYNC_COB_ID) and not frame["error"]
+        ),
+        None,
+    )
     if master is None:
         raise ValueError("its /can/frames hold no master's frame (no NMT, no SYNC)")
     # On the virtual bus each member has its sender id; a real bus's tap gives every frame
     # its own (TAP_SENDER): there the COB-IDs tell the master's frames.
-    tapped = any(frame["sender"] == master and not _sent_by_master(frame["id"])
-                 for _, frame in frames if not frame["error"])
-    mine = sorted(((frame["seq"], sent, frame) for sent, frame in frames
-                   if frame["sender"] == master and start <= frame["t"] <= end
-                   and (not tapped or _sent_by_master(frame["id"]))),
-                  key=lambda item: item[0])
+    tapped = any(
+        frame["sender"] == master and not _sent_by_master(frame["id"])
+        for _, frame in frames
+        if not frame["error"]
+    )
+    mine = sorted(
+        (
+            (frame["seq"], sent, frame)
+            for sent, frame in frames
+            if frame["sender"] == master
+            and start <= frame["t"] <= end
+            and (not tapped or _sent_by_master(frame["id"]))
+        ),
+        key=lambda item: item[0],
+    )
     bursts: list[MasterBurst] = []
     group: list[Frame] = []
     skipped = 0
@@ -133,16 +152,23 @@ class BusPlayer:
     (``lockstep``), or on ``pacer``'s timeline; with ``torque_limit`` (‰), every RPDO1's
     target torque held to ± that. ``marker_timeout`` (s) is only a hang check."""
 
-    def __init__(self, port: CanPort, *, lockstep: bool, torque_limit: int | None = None,
-                 marker_timeout: float = 5.0) -> None:
+    def __init__(
+        self,
+        port: CanPort,
+        *,
+        lockstep: bool,
+        torque_limit: int | None = None,
+        marker_timeout: float = 5.0,
+    ) -> None:
         self.port = port
         self.lockstep = lockstep
         self.torque_limit = torque_limit
         self.marker_timeout = marker_timeout
         self._marker = 0  # the newest marker received
 
-    def play(self, bursts: Iterable[MasterBurst], pacer: Pacer,
-             stopped: Callable[[], bool]) -> BusReplayReport:
+    def play(
+        self, bursts: Iterable[MasterBurst], pacer: Pacer, stopped: Callable[[], bool]
+    ) -> BusReplayReport:
         """Send ``bursts`` in order until done or ``stopped()``.
 
         :raises ReplayError: lockstep, and no emulator's marker came within the hang check.
@@ -184,9 +210,11 @@ class BusPlayer:
         while True:
             remaining = deadline - time.monotonic()
             if remaining <= 0:
-                raise ReplayError(f"no cycle marker answered cycle {cycle} within "
-                                  f"{self.marker_timeout:g} s: is a lockstep emulator "
-                                  f"(`rcm-hil emulate --clock lockstep`) on the channel?")
+                raise ReplayError(
+                    f"no cycle marker answered cycle {cycle} within "
+                    f"{self.marker_timeout:g} s: is a lockstep emulator "
+                    f"(`rcm-hil emulate --clock lockstep`) on the channel?"
+                )
             item = self.port.recv(min(remaining, _WAIT_SLICE))
             if isinstance(item, CycleMarker) and item.syncs > self._marker:
                 self._marker = item.syncs

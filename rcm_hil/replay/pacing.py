@@ -46,8 +46,9 @@ class Pacer:
 
     def restart(self, due: int) -> "Pacer":
         """This pacer with its timeline moved so that ``due`` (ns into it) is now."""
-        return dataclasses.replace(self, start=self.clock() - (
-            0 if self.rate == 0.0 else round(due / self.rate)))
+        return dataclasses.replace(
+            self, start=self.clock() - (0 if self.rate == 0.0 else round(due / self.rate))
+        )
 
     def at(self, due: int) -> int:
         """The clock time (ns) of the send due ``due`` ns into the recorded timeline."""

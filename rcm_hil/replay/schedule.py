@@ -106,8 +106,10 @@ class Schedule:
     @property
     def messages(self) -> int:
         """Messages (samples, CAN frames) the sends carry."""
-        return sum(len(send.frames) if isinstance(send, Burst)
-                   else max(1, send.payload.count(SAMPLE_END)) for send in self.sends)
+        return sum(
+            len(send.frames) if isinstance(send, Burst) else max(1, send.payload.count(SAMPLE_END))
+            for send in self.sends
+        )
 
 
 def live_event(payload: bytes) -> bytes:
@@ -121,9 +123,11 @@ def live_event(payload: bytes) -> bytes:
 
 def frame_record(frame: Mapping[str, object]) -> FrameRecord:
     """A ``/can/frames`` message's frame as a burst's record."""
-    flags = (FLAG_EXTENDED if frame["extended"] else 0) | (FLAG_REMOTE if frame["remote"]
-                                                             else 0) \
+    flags = (
+        (FLAG_EXTENDED if frame["extended"] else 0)
+        | (FLAG_REMOTE if frame["remote"] else 0)
         | (FLAG_ERROR if frame["error"] else 0)
+    )
     return frame["id"], flags, frame["dlc"], bytes.fromhex(frame["data"]).ljust(8, b"\0")
 
 
@@ -158,10 +162,16 @@ class _Batch:
         return payload
 
 
-def build_schedule(messages: Iterable[Recorded], start_ns: int, *, period: float | None,
-                   topics: frozenset[str] | None = None, start: float = 0.0,
-                   end: float = float("inf"),
-                   batch_interval: float = BATCH_INTERVAL) -> Schedule:
+def build_schedule(
+    messages: Iterable[Recorded],
+    start_ns: int,
+    *,
+    period: float | None,
+    topics: frozenset[str] | None = None,
+    start: float = 0.0,
+    end: float = float("inf"),
+    batch_interval: float = BATCH_INTERVAL,
+) -> Schedule:
     """The sends of ``messages`` (in ``log_time`` order) of a run that started at ``start_ns``
     (ns since the epoch) with control period ``period`` (s; None: unknown, CAN frames then get
     no marker), limited to ``topics`` (None: all) and to bench times ``start`` … ``end`` (s);
@@ -177,8 +187,9 @@ def build_schedule(messages: Iterable[Recorded], start_ns: int, *, period: float
         nonlocal burst_key
         if burst_key is not None:
             channel, sender, _, t = burst_key
-            sends.append(Burst(burst_due, channel, sender, burst_seq, tuple(burst),
-                               cycle_marker(t, period)))
+            sends.append(
+                Burst(burst_due, channel, sender, burst_seq, tuple(burst), cycle_marker(t, period))
+            )
             burst.clear()
             burst_key = None
 
@@ -211,16 +222,21 @@ def build_schedule(messages: Iterable[Recorded], start_ns: int, *, period: float
         sends.append(Put(due, topic, payload, next_seq))
     close_burst()
     # what is pending goes out at the end, as the publisher flushes before its end of run
-    sends.extend(Put(last_due, topic, batch.take(), batch.next_seq)
-                 for topic, batch in batches.items() if batch.samples)
+    sends.extend(
+        Put(last_due, topic, batch.take(), batch.next_seq)
+        for topic, batch in batches.items()
+        if batch.samples
+    )
     return Schedule(tuple(sends))
 
 
-def end_counts(ends: Mapping[str, Mapping[str, int]],
-               sent: Mapping[str, int]) -> dict[str, dict[str, int]]:
+def end_counts(
+    ends: Mapping[str, Mapping[str, int]], sent: Mapping[str, int]
+) -> dict[str, dict[str, int]]:
     """Each process's end-of-run counts for a replay that sent ``sent`` (per topic or stream,
     highest seq + 1): its recorded count of each topic the replay sent, capped at what the
     replay sent (a window's tail is not lost); topics the replay did not send left out."""
-    return {role: {topic: min(count, sent[topic]) for topic, count in counts.items()
-                   if topic in sent}
-            for role, counts in ends.items()}
+    return {
+        role: {topic: min(count, sent[topic]) for topic, count in counts.items() if topic in sent}
+        for role, counts in ends.items()
+    }

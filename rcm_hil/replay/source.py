@@ -71,8 +71,7 @@ def published_value(text: str) -> object:
         value = orjson.loads(text)
     except orjson.JSONDecodeError:
         return text
-    return value if not isinstance(value, str) and orjson.dumps(value).decode() == text \
-        else text
+    return value if not isinstance(value, str) and orjson.dumps(value).decode() == text else text
 
 
 def _counts(record: Mapping[str, str]) -> dict[str, int]:
@@ -88,16 +87,20 @@ def read_recording(path: str | os.PathLike[str]) -> Recording:
     records = gather(path)
     run = records.metadata.get(RUN_METADATA)
     if run is None:
-        raise RecordingError(records.path, "not the recording of a bench run: it has no run "
-                                           "metadata (what a replay republishes first)")
+        raise RecordingError(
+            records.path,
+            "not the recording of a bench run: it has no run "
+            "metadata (what a replay republishes first)",
+        )
     metadata = {key: published_value(value) for key, value in run.items()}
     recorder = records.metadata.get(RECORDER_METADATA, {})
     messages = []
     for message in records.messages:
         channel = records.place(message)
         if channel is not None and channel.message_encoding == MESSAGE_ENCODING:
-            messages.append(Recorded(channel.topic, message.log_time, message.publish_time,
-                                     message.data))
+            messages.append(
+                Recorded(channel.topic, message.log_time, message.publish_time, message.data)
+            )
     messages.sort(key=_log_time)  # stable: a topic's messages stay in file order
     start_ns = metadata.get("start_ns")
     if not isinstance(start_ns, int):
@@ -115,14 +118,25 @@ def read_recording(path: str | os.PathLike[str]) -> Recording:
     mode = metadata.get("clock")
     end_prefix, faults_prefix = f"{END_METADATA}.", f"{FAULTS_METADATA}."
     return Recording(
-        records.path, run_id, start_ns,
+        records.path,
+        run_id,
+        start_ns,
         period if isinstance(period, float) and period > 0 else None,
-        mode if isinstance(mode, str) else None, metadata,
-        {name[len(end_prefix):]: _counts(record) for name, record in records.metadata.items()
-         if name.startswith(end_prefix) and name != LOST_METADATA},
-        {name[len(faults_prefix):]: _counts(record)
-         for name, record in records.metadata.items() if name.startswith(faults_prefix)},
-        tuple(messages), records.loss())
+        mode if isinstance(mode, str) else None,
+        metadata,
+        {
+            name[len(end_prefix) :]: _counts(record)
+            for name, record in records.metadata.items()
+            if name.startswith(end_prefix) and name != LOST_METADATA
+        },
+        {
+            name[len(faults_prefix) :]: _counts(record)
+            for name, record in records.metadata.items()
+            if name.startswith(faults_prefix)
+        },
+        tuple(messages),
+        records.loss(),
+    )
 
 
 def _log_time(message: Recorded) -> int:

@@ -49,9 +49,12 @@ def _publisher(session: zenoh.Session, key: str) -> zenoh.Publisher:
     in a row lost a payload in about one replay of ten at ``--rate 0`` here (zenoh 1.10, a
     router and a client on a Unix socket; tests/integration/test_replay.py saw it), and the
     last batch when the session closed soon after; express, none in 70."""
-    return session.declare_publisher(key, encoding=zenoh.Encoding.APPLICATION_JSON,
-                                     congestion_control=zenoh.CongestionControl.BLOCK,
-                                     express=True)
+    return session.declare_publisher(
+        key,
+        encoding=zenoh.Encoding.APPLICATION_JSON,
+        congestion_control=zenoh.CongestionControl.BLOCK,
+        express=True,
+    )
 
 
 class _Recorders:
@@ -61,7 +64,8 @@ class _Recorders:
         self._seen = False
         self._gone = threading.Event()
         self._subscriber = session.liveliness().declare_subscriber(
-            keys.alive(run_id, RECORDER_ROLE), self._on_sample, history=True)
+            keys.alive(run_id, RECORDER_ROLE), self._on_sample, history=True
+        )
 
     def _on_sample(self, sample: zenoh.Sample) -> None:
         if sample.kind == zenoh.SampleKind.PUT:
@@ -81,8 +85,9 @@ class _Recorders:
 class ZenohReplay:
     """Replays ``schedule`` of ``recording`` on ``session`` as run ``run_id``."""
 
-    def __init__(self, session: zenoh.Session, run_id: str, recording: Recording,
-                 schedule: Schedule) -> None:
+    def __init__(
+        self, session: zenoh.Session, run_id: str, recording: Recording, schedule: Schedule
+    ) -> None:
         self.run_id = run_id
         self._session = session
         self._recording = recording
@@ -90,8 +95,11 @@ class ZenohReplay:
         self._publishers: dict[str, zenoh.Publisher] = {}
         targets = []  # each send's publisher, built here, off the timed path of `play`
         for send in schedule.sends:
-            key = keys.can_channel(run_id, send.channel) if isinstance(send, Burst) \
+            key = (
+                keys.can_channel(run_id, send.channel)
+                if isinstance(send, Burst)
                 else topic_key(run_id, send.topic)
+            )
             if key not in self._publishers:
                 self._publishers[key] = _publisher(session, key)
             targets.append(self._publishers[key])
@@ -112,17 +120,25 @@ class ZenohReplay:
         publishers = list(self._publishers.values()) or [self._metadata]
         missing = wait_matched({str(p.key_expr): p for p in publishers}, timeout)
         if missing:
-            raise ReplayError(f"nobody subscribed to {', '.join(missing)} within {timeout:g} s "
-                              f"(start `rcm-hil record --run-id {self.run_id}` or a live tool "
-                              f"on the endpoint first)")
+            raise ReplayError(
+                f"nobody subscribed to {', '.join(missing)} within {timeout:g} s "
+                f"(start `rcm-hil record --run-id {self.run_id}` or a live tool "
+                f"on the endpoint first)"
+            )
 
     def publish_metadata(self) -> None:
         """The run's metadata as its supervisor published it (its UTC start among it)."""
-        self._metadata.put(encode_run_metadata(0, 0.0, self._recording.metadata),
-                           attachment=SENT_AT.pack(time.time_ns()))
+        self._metadata.put(
+            encode_run_metadata(0, 0.0, self._recording.metadata),
+            attachment=SENT_AT.pack(time.time_ns()),
+        )
 
-    def play(self, pacer: Pacer, stopped: Callable[[], bool],
-             on_send: Callable[[int, int, int], None] | None = None) -> int:
+    def play(
+        self,
+        pacer: Pacer,
+        stopped: Callable[[], bool],
+        on_send: Callable[[int, int, int], None] | None = None,
+    ) -> int:
         """Send the schedule, each send at its due time on ``pacer``: the sends of its first
         instant at once, the timeline restarted once they are out (:mod:`pacing`).
         ``on_send(due, late, at)`` after each: ns into the timeline, ns it went after its
@@ -139,8 +155,12 @@ class ZenohReplay:
             if stopped():
                 break
             if isinstance(send, Burst):
-                target.put(encode_records(send.sender, send.first_seq, time.time(), send.frames,
-                                          send.marker), attachment=SENT_AT.pack(time.time_ns()))
+                target.put(
+                    encode_records(
+                        send.sender, send.first_seq, time.time(), send.frames, send.marker
+                    ),
+                    attachment=SENT_AT.pack(time.time_ns()),
+                )
             else:
                 target.put(send.payload, attachment=SENT_AT.pack(time.time_ns()))
             made += 1
@@ -155,17 +175,20 @@ class ZenohReplay:
         stopped pass made); the controller's last (a recorder stops at it). The roles whose
         record went out."""
         recording = self._recording
-        counts = end_counts(recording.ends, sent_counts(self._schedule.sends[:self.made]))
+        counts = end_counts(recording.ends, sent_counts(self._schedule.sends[: self.made]))
         # a process none of whose topics was replayed has nothing to say (the controller's
         # record, which ends a recorder's file, always goes)
-        roles = sorted((role for role, sent in counts.items()
-                        if sent or role == CONTROLLER_ROLE),
-                       key=lambda role: role == CONTROLLER_ROLE)
+        roles = sorted(
+            (role for role, sent in counts.items() if sent or role == CONTROLLER_ROLE),
+            key=lambda role: role == CONTROLLER_ROLE,
+        )
         for role in roles:
             faults = recording.faults.get(role)
             end = _publisher(self._session, keys.run_end(self.run_id, role))
-            end.put(encode_run_end(0, t, (role, counts[role], faults)),
-                    attachment=SENT_AT.pack(time.time_ns()))
+            end.put(
+                encode_run_end(0, t, (role, counts[role], faults)),
+                attachment=SENT_AT.pack(time.time_ns()),
+            )
             end.undeclare()
         self._controller_ended = CONTROLLER_ROLE in roles
         return roles

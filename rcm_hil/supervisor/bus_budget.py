@@ -27,9 +27,11 @@ def check_bus_budget(config: BenchConfig) -> float:
     """The worst-case busy fraction of each cycle; BusLoadError when the frames cannot fit."""
     try:
         return bus_load(
-            cyclic_frames(len(config.joints),
-                          any(j.following_error is not None for j in config.joints)),
-            config.bus.bitrate, config.clock.period,
+            cyclic_frames(
+                len(config.joints), any(j.following_error is not None for j in config.joints)
+            ),
+            config.bus.bitrate,
+            config.clock.period,
             max_load=1.0,
         )
     except BusLoadError as too_much:

@@ -35,13 +35,15 @@ def stop_cause(payload: bytes, key: str) -> StopCause:
     return StopCause("operator stop", text or f"a put on {key}")
 
 
-def listen_for_stop(session: zenoh.Session, run_id: str,
-                    on_stop: Callable[[StopCause], None]) -> zenoh.Subscriber:
+def listen_for_stop(
+    session: zenoh.Session, run_id: str, on_stop: Callable[[StopCause], None]
+) -> zenoh.Subscriber:
     """Call ``on_stop(cause)`` (on a Zenoh thread: it should only latch) for every put on the
     run's stop key. Keep the subscriber referenced for as long as the run listens."""
     key = keys.stop(run_id)
     return session.declare_subscriber(
-        key, lambda sample: on_stop(stop_cause(sample.payload.to_bytes(), key)))
+        key, lambda sample: on_stop(stop_cause(sample.payload.to_bytes(), key))
+    )
 
 
 def requester() -> str:
@@ -66,8 +68,9 @@ def local_endpoints(run_id: str | None = None) -> list[str]:
 
 def runs_alive(session: zenoh.Session) -> list[str]:
     """The ids of the runs whose supervisor token this session sees."""
-    replies = session.liveliness().get(keys.every_run_alive(SUPERVISOR_ROLE),
-                                       timeout=QUERY_TIMEOUT_S)
+    replies = session.liveliness().get(
+        keys.every_run_alive(SUPERVISOR_ROLE), timeout=QUERY_TIMEOUT_S
+    )
     found = {keys.run_id_of(str(r.ok.key_expr)) for r in replies if r.ok is not None}
     return sorted(run for run in found if run)
 
@@ -79,8 +82,13 @@ def _client(endpoint: str) -> zenoh.Session | None:
         return None
 
 
-def stop_runs(endpoints: Sequence[str], run_id: str | None, who: str, wait: float,
-              report: Callable[[str], None]) -> tuple[list[FoundRun], list[FoundRun]]:
+def stop_runs(
+    endpoints: Sequence[str],
+    run_id: str | None,
+    who: str,
+    wait: float,
+    report: Callable[[str], None],
+) -> tuple[list[FoundRun], list[FoundRun]]:
     """Put a stop (text ``who``) to every live run behind ``endpoints`` (only ``run_id`` when
     given) until its supervisor token is gone, for at most ``wait`` s per endpoint;
     ``report`` is told of each run stopping and gone. (runs found, runs still alive)."""

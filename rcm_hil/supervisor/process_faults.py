@@ -32,9 +32,13 @@ from drivers.transport.faults import split_rule
 
 ProcessFaultKind = Literal["stall", "pause", "kill", "interrupt", "disconnect"]
 PROCESS_FAULT_KINDS: tuple[str, ...] = get_args(ProcessFaultKind)
-_TARGETS = {"stall": ("controller",), "pause": ("emulator", "recorder"),
-            "kill": ("emulator", "recorder"),
-            "interrupt": ("controller", "emulator", "recorder"), "disconnect": ("emulator",)}
+_TARGETS = {
+    "stall": ("controller",),
+    "pause": ("emulator", "recorder"),
+    "kill": ("emulator", "recorder"),
+    "interrupt": ("controller", "emulator", "recorder"),
+    "disconnect": ("emulator",),
+}
 _LASTING = ("stall", "pause")
 _SIGNALS = {"kill": signal.SIGKILL, "interrupt": signal.SIGINT, "disconnect": signal.SIGUSR1}
 
@@ -51,18 +55,23 @@ class ProcessFault:
 
     def __post_init__(self) -> None:
         if self.kind not in PROCESS_FAULT_KINDS:
-            raise ValueError(f"unknown process fault {self.kind!r}; one of "
-                             f"{PROCESS_FAULT_KINDS}")
+            raise ValueError(f"unknown process fault {self.kind!r}; one of {PROCESS_FAULT_KINDS}")
         if self.process not in _TARGETS[self.kind]:
-            raise ValueError(f"{self.kind}: process={self.process!r}; one of "
-                             f"{', '.join(_TARGETS[self.kind])}")
+            raise ValueError(
+                f"{self.kind}: process={self.process!r}; one of {', '.join(_TARGETS[self.kind])}"
+            )
         if not self.at >= 0.0:
             raise ValueError(f"{self.kind}: at={self.at} s must be ≥ 0")
         lasting = self.kind in _LASTING
         if lasting != (self.duration is not None) or (lasting and not self.duration > 0):
-            raise ValueError(f"{self.kind}: duration={self.duration}: "
-                             + ("a value above 0 s is required" if lasting
-                                else "only for a kind that lasts (stall, pause)"))
+            raise ValueError(
+                f"{self.kind}: duration={self.duration}: "
+                + (
+                    "a value above 0 s is required"
+                    if lasting
+                    else "only for a kind that lasts (stall, pause)"
+                )
+            )
 
     def describe(self) -> str:
         lasting = f" for {self.duration:g} s" if self.duration is not None else ""
@@ -81,20 +90,24 @@ class ProcessFault:
             raise ValueError(f"fault {text!r}: {exc}") from None
 
 
-_PARSERS: dict[str, Callable[[str], object]] = {"process": str, "at": float,
-                                                "duration": float}
+_PARSERS: dict[str, Callable[[str], object]] = {"process": str, "at": float, "duration": float}
 
 
 class ProcessFaults:
     """Fires process faults as the control loop reaches their bench time (its per-cycle
     hook, called with the cycle's bench time in s)."""
 
-    def __init__(self, faults: Sequence[ProcessFault], pids: Mapping[str, int],
-                 on_fired: Callable[[ProcessFault, float], None]) -> None:
+    def __init__(
+        self,
+        faults: Sequence[ProcessFault],
+        pids: Mapping[str, int],
+        on_fired: Callable[[ProcessFault, float], None],
+    ) -> None:
         missing = sorted({f.process for f in faults} - set(pids))
         if missing:
-            raise ValueError(f"process faults for {', '.join(missing)}: no such process in "
-                             f"this run")
+            raise ValueError(
+                f"process faults for {', '.join(missing)}: no such process in this run"
+            )
         self._due = sorted(faults, key=lambda f: f.at)
         self._pids = pids
         self._on_fired = on_fired

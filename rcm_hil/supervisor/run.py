@@ -133,9 +133,15 @@ class RunReport:
 
     @property
     def exit_code(self) -> int:
-        return 0 if self.failure is None and not self.recording_missing \
-            and not self.recording_cut and not self.links_lost \
-            and self.recording_ended_early is None else 1
+        return (
+            0
+            if self.failure is None
+            and not self.recording_missing
+            and not self.recording_cut
+            and not self.links_lost
+            and self.recording_ended_early is None
+            else 1
+        )
 
 
 def new_run_id(now: datetime) -> str:
@@ -156,8 +162,9 @@ def checked_trajectory(config: BenchConfig) -> Trajectory:
     """The configured trajectory (a CSV file is read once, here), checked against the envelope,
     the safety limits and the approach's: bad input of any run, before anything starts."""
     trajectory = build_trajectory(config.trajectory)
-    check_envelope(trajectory, config.duration, config.envelope,
-                   (config.safety.q_min, config.safety.q_max))
+    check_envelope(
+        trajectory, config.duration, config.envelope, (config.safety.q_min, config.safety.q_max)
+    )
     check_approach(trajectory, config.approach)
     return trajectory
 
@@ -196,21 +203,30 @@ def _git_state() -> dict[str, object]:
     """The project's git commit and whether tracked files differ from it (as `git describe
     --dirty`): what a recording must carry to be reproduced or held back by a regression gate.
     "unknown" when this is not a git checkout of the project (an installed package)."""
+
     def git(*args: str) -> str:
-        return subprocess.run(["git", "-C", str(_PROJECT_ROOT), *args], capture_output=True,
-                              text=True, timeout=10, check=True).stdout.strip()
+        return subprocess.run(
+            ["git", "-C", str(_PROJECT_ROOT), *args],
+            capture_output=True,
+            text=True,
+            timeout=10,
+            check=True,
+        ).stdout.strip()
 
     try:
         if Path(git("rev-parse", "--show-toplevel")).resolve() == _PROJECT_ROOT:
-            return {"git_commit": git("rev-parse", "HEAD"),
-                    "git_dirty": bool(git("status", "--porcelain", "--untracked-files=no"))}
+            return {
+                "git_commit": git("rev-parse", "HEAD"),
+                "git_dirty": bool(git("status", "--porcelain", "--untracked-files=no")),
+            }
     except (OSError, subprocess.SubprocessError):
         pass
     return {"git_commit": "unknown", "git_dirty": "unknown"}
 
 
-def run_metadata(config: BenchConfig, run_id: str, start_ns: int,
-                 pids: dict[str, int]) -> dict[str, object]:
+def run_metadata(
+    config: BenchConfig, run_id: str, start_ns: int, pids: dict[str, int]
+) -> dict[str, object]:
     """The run's ``/run/metadata``: the resolved configuration, versions, git state, host,
     the processes' ids, and its UTC start (``start_ns``, ns: bench time 0)."""
     return {
@@ -262,8 +278,11 @@ class _Run:
         self.run_dir.mkdir(mode=0o700, parents=True, exist_ok=True)
         resolved = self.run_dir / "resolved.yaml"
         resolved.write_text(yaml.safe_dump(to_data(self.config), sort_keys=False))
-        self.session = open_session(listen=[self.endpoint], mode="router",
-                                    wait_before_drop=telemetry_wait(self.config.clock.mode))
+        self.session = open_session(
+            listen=[self.endpoint],
+            mode="router",
+            wait_before_drop=telemetry_wait(self.config.clock.mode),
+        )
         self.telemetry = TelemetryPublisher(
             self.session, self.run_id, [j.drive.node for j in self.config.joints]
         )
@@ -354,13 +373,16 @@ class _Run:
         """Nothing is published before the recorder is subscribed to every topic."""
         missing = self.telemetry.wait_subscribed(READY_TIMEOUT_S)
         if missing:
-            raise _RunFailed(f"the recorder did not subscribe to {', '.join(missing)} within "
-                             f"{READY_TIMEOUT_S:g} s")
+            raise _RunFailed(
+                f"the recorder did not subscribe to {', '.join(missing)} within "
+                f"{READY_TIMEOUT_S:g} s"
+            )
 
     def publish_metadata(self) -> None:
         self.pids = {"controller": os.getpid(), **{r: c.pid for r, c in self.children.items()}}
         self.telemetry.publish_run_metadata(
-            0.0, run_metadata(self.config, self.run_id, self.start_ns, self.pids))
+            0.0, run_metadata(self.config, self.run_id, self.start_ns, self.pids)
+        )
 
     def open_system(self) -> Cia402System:
         bus, clock = self.config.bus, self.config.clock
@@ -374,8 +396,12 @@ class _Run:
         )
         drives = drive_configs(self.config, is_hardware(bus.interface))
         network = self.network = DriveNetwork(
-            self.port, drives, clock.period, deadline=deadline,
-            bench_time=clock.mode == "lockstep", periodic_sync=periodic,
+            self.port,
+            drives,
+            clock.period,
+            deadline=deadline,
+            bench_time=clock.mode == "lockstep",
+            periodic_sync=periodic,
         )
         return Cia402System(
             network,
@@ -432,8 +458,12 @@ class RunStart:
     mcap_path: Path
 
 
-def drive_loop(system: Cia402System, loop: ControlLoop, stop: StopSignal,
-               event: Callable[[str, str, str, float], None]) -> tuple[LoopOutcome, str | None]:
+def drive_loop(
+    system: Cia402System,
+    loop: ControlLoop,
+    stop: StopSignal,
+    event: Callable[[str, str, str, float], None],
+) -> tuple[LoopOutcome, str | None]:
     """Run the booted `system` under `loop` to its end, and stop or shut down the drives: the
     outcome and the failure (a protective stop's cause, None when the run completed). Every
     run, over the bench or in process, ends its drives here. `event(level, name, message, t)`
@@ -489,15 +519,19 @@ def run_bench(
     process_faults: ProcessFaults | None = None
     # Only the main thread may install handlers: a run in another thread (a Dask worker's
     # task) leaves the process's own.
-    previous = {
-        s: signal.signal(
-            s,
-            lambda signum, _f: run.stop.set(
-                StopCause("operator stop", signal.Signals(signum).name)
-            ),
-        )
-        for s in (signal.SIGINT, signal.SIGTERM)
-    } if threading.current_thread() is threading.main_thread() else {}
+    previous = (
+        {
+            s: signal.signal(
+                s,
+                lambda signum, _f: run.stop.set(
+                    StopCause("operator stop", signal.Signals(signum).name)
+                ),
+            )
+            for s in (signal.SIGINT, signal.SIGTERM)
+        }
+        if threading.current_thread() is threading.main_thread()
+        else {}
+    )
     try:
         run.start_children()
         run.check_recording()
@@ -512,8 +546,10 @@ def run_bench(
                 run.port.bus.cycle_period = config.clock.period
             run.port.bus.faults = config.faults.plan("controller")
         process_faults = ProcessFaults(
-            config.faults.process_faults(), run.pids,
-            lambda fault, t: run.telemetry.publish_event(t, fault_injected(fault.describe(), t)))
+            config.faults.process_faults(),
+            run.pids,
+            lambda fault, t: run.telemetry.publish_event(t, fault_injected(fault.describe(), t)),
+        )
         model = NominalModel(config.model)
         if system.periodic_sync:  # the bus's SYNC paces the loop
             pacer = BusSyncPacer(system)
@@ -536,10 +572,14 @@ def run_bench(
         )
         outcome, failure = drive_loop(system, loop, run.stop, run.event)
         for role, at in run.links_lost.items():
-            run.event("warning", "link lost",
-                      f"the {role}'s Zenoh link was lost at bench time {at:.3f} s, its process "
-                      f"alive: motion went on, decided by CAN; its telemetry from then on is "
-                      f"not recorded", at)
+            run.event(
+                "warning",
+                "link lost",
+                f"the {role}'s Zenoh link was lost at bench time {at:.3f} s, its process "
+                f"alive: motion went on, decided by CAN; its telemetry from then on is "
+                f"not recorded",
+                at,
+            )
     except _RunFailed as exc:
         failure = str(exc)
         run.event("error", "run failed", failure)
@@ -550,8 +590,7 @@ def run_bench(
             process_faults.close()
         wall = time.monotonic() - start
         # Children that ended on their own before being asked are part of the cause.
-        crashed = [c.failure("during the run") for c in run.children.values()
-                   if not c.alive()]
+        crashed = [c.failure("during the run") for c in run.children.values() if not c.alive()]
         faults = injected(run.port) if config.faults.active and run.port is not None else None
         if system is not None:
             system.close()
@@ -560,8 +599,11 @@ def run_bench(
             signal.signal(signum, handler)
         bus_stats = getattr(run.port.bus, "stats", None) if run.port is not None else None
         network = run.network
-        sync = SyncSummary.of(network.sync_times) \
-            if network is not None and network.periodic_sync else None
+        sync = (
+            SyncSummary.of(network.sync_times)
+            if network is not None and network.periodic_sync
+            else None
+        )
         run.close()
     if crashed:
         failure = "; ".join([failure or "run ended early", *crashed])
@@ -572,12 +614,26 @@ def run_bench(
     injections = {}
     if config.faults.active:
         drives = metadata.get(f"{FAULTS_METADATA}.emulator")
-        injections = {"controller → drives": faults or {},
-                      "drives → controller": None if drives is None else
-                      {kind: int(n) for kind, n in drives.items()}}
+        injections = {
+            "controller → drives": faults or {},
+            "drives → controller": None
+            if drives is None
+            else {kind: int(n) for kind, n in drives.items()},
+        }
     return RunReport(
-        run.run_id, run.channel, mcap_path, outcome, failure, wall, bus_stats, load, run.pids,
-        metadata.get(LOSS_METADATA, {}), cpu, injections, dict(run.links_lost),
+        run.run_id,
+        run.channel,
+        mcap_path,
+        outcome,
+        failure,
+        wall,
+        bus_stats,
+        load,
+        run.pids,
+        metadata.get(LOSS_METADATA, {}),
+        cpu,
+        injections,
+        dict(run.links_lost),
         metadata.get(LOST_METADATA, {}) if outcome is not None and failure is None else {},
         sync,
     )

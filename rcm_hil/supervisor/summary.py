@@ -18,7 +18,8 @@ def _ms(seconds: float) -> str:
 
 def _incomplete(missing: dict[str, int]) -> str:
     return "RECORDING INCOMPLETE: " + ", ".join(
-        f"{lost} messages missing on {stream}" for stream, lost in missing.items())
+        f"{lost} messages missing on {stream}" for stream, lost in missing.items()
+    )
 
 
 def verdict(report: RunReport) -> str:
@@ -29,16 +30,25 @@ def verdict(report: RunReport) -> str:
     if report.failure is None and outcome is not None and missing:
         return f"completed {outcome.cycles:,} cycles, no faults; {_incomplete(missing)}"
     if report.failure is None and outcome is not None and report.links_lost:
-        gaps = ", ".join(f"the {role}'s telemetry stops at {at:.3f} s (its Zenoh link lost)"
-                         for role, at in report.links_lost.items())
+        gaps = ", ".join(
+            f"the {role}'s telemetry stops at {at:.3f} s (its Zenoh link lost)"
+            for role, at in report.links_lost.items()
+        )
         return f"completed {outcome.cycles:,} cycles, no faults; RECORDING INCOMPLETE: {gaps}"
-    if report.failure is None and outcome is not None \
-            and (ended := report.recording_ended_early) is not None:
-        return (f"completed {outcome.cycles:,} cycles, no faults; RECORDING INCOMPLETE: the "
-                f"recorder ended its file at bench time {ended:.3f} s, before the run's end")
+    if (
+        report.failure is None
+        and outcome is not None
+        and (ended := report.recording_ended_early) is not None
+    ):
+        return (
+            f"completed {outcome.cycles:,} cycles, no faults; RECORDING INCOMPLETE: the "
+            f"recorder ended its file at bench time {ended:.3f} s, before the run's end"
+        )
     if report.failure is None and outcome is not None and report.recording_cut:
-        return (f"completed {outcome.cycles:,} cycles, no faults; RECORDING CUT: the file has "
-                f"no summary (rcm-hil info recovers it)")
+        return (
+            f"completed {outcome.cycles:,} cycles, no faults; RECORDING CUT: the file has "
+            f"no summary (rcm-hil info recovers it)"
+        )
     if report.failure is None and outcome is not None:
         return f"completed {outcome.cycles:,} cycles, no faults"
     if outcome is not None and outcome.stop is not None:
@@ -57,31 +67,40 @@ def _reaction(outcome: LoopOutcome, config: BenchConfig) -> str:
     if not started:
         return f"protective stop at {at:.3f} s ({outcome.stop.kind})"
     fault = max(started, key=lambda f: f.at)
-    return (f"protective stop {(at - fault.at) * 1000:.0f} ms of bench time after "
-            f"{fault.kind} on node {fault.node} ({outcome.stop.kind})")
+    return (
+        f"protective stop {(at - fault.at) * 1000:.0f} ms of bench time after "
+        f"{fault.kind} on node {fault.node} ({outcome.stop.kind})"
+    )
 
 
 def _sync_line(report: RunReport, config: BenchConfig) -> str:
     """Which SYNC ran: the bus's own (with the period of the SYNC frames seen) or the loop's."""
     sync = report.sync
     if sync is None:
-        paced = "lockstep, at the emulator's pace" if config.clock.mode == "lockstep" \
+        paced = (
+            "lockstep, at the emulator's pace"
+            if config.clock.mode == "lockstep"
             else "paced on the monotonic clock"
+        )
         return f"  SYNC: burst, sent by the control loop with its RPDOs, timed in Python ({paced})"
     period = sync.period
     kernel = " (the kernel's broadcast manager)" if config.bus.interface == "socketcan" else ""
-    return (f"  SYNC: periodic, sent by the bus itself{kernel}; the loop synchronised on the "
-            f"{sync.frames} SYNC frames it saw: period (ms) p50 {_ms(period.p50)}, p99 "
-            f"{_ms(period.p99)}, max {_ms(period.max)}, min {_ms(sync.min)}, mean "
-            f"{_ms(sync.mean)}")
+    return (
+        f"  SYNC: periodic, sent by the bus itself{kernel}; the loop synchronised on the "
+        f"{sync.frames} SYNC frames it saw: period (ms) p50 {_ms(period.p50)}, p99 "
+        f"{_ms(period.p99)}, max {_ms(period.max)}, min {_ms(sync.min)}, mean "
+        f"{_ms(sync.mean)}"
+    )
 
 
 def _drives_line(config: BenchConfig) -> str:
     """On hardware: each joint's profile and the max torque its drive got (0x6072)."""
     drives = drive_configs(config, hardware=True)
-    parts = [f"{j.name} {d.max_torque_permille} ‰ ({j.drive.profile.name}"
-             + (")" if j.commissioned else ", commissioning limit)")
-             for j, d in zip(config.joints, drives, strict=True)]
+    parts = [
+        f"{j.name} {d.max_torque_permille} ‰ ({j.drive.profile.name}"
+        + (")" if j.commissioned else ", commissioning limit)")
+        for j, d in zip(config.joints, drives, strict=True)
+    ]
     return f"  hardware: max torque 0x6072 {'; '.join(parts)}"
 
 
@@ -105,12 +124,14 @@ def format_summary(report: RunReport, config: BenchConfig) -> str:
             f"{loop_wall:.2f} s wall ({speed:.2f}x real time); whole run {report.wall_time:.2f} s"
         )
         if outcome.approach_peak_speed is not None:
-            peak = ", ".join(f"{v:.3g} {u}/s" for v, u in
-                             zip(outcome.approach_peak_speed, _UNITS, strict=True))
+            peak = ", ".join(
+                f"{v:.3g} {u}/s" for v, u in zip(outcome.approach_peak_speed, _UNITS, strict=True)
+            )
             lines.append(
                 f"  approach to the first point: {outcome.approach_cycles} cycles = "
                 f"{outcome.approach_time:.3f} s before tracking (not in the duration or the "
-                f"errors), peak measured speed {peak}")
+                f"errors), peak measured speed {peak}"
+            )
         lines.append("")
         lines.append(f"  {'joint':<8}{'RMS error':>14}{'max error':>14}")
         for joint, errors, unit in zip(config.joints, outcome.errors, _UNITS, strict=True):
@@ -131,8 +152,10 @@ def format_summary(report: RunReport, config: BenchConfig) -> str:
             f"  late cycles {timing.late}, missing TPDO samples {timing.missing_samples}, "
             f"clamped commands {outcome.clamped}, warnings {outcome.warnings}"
         )
-        limited = ", ".join(f"{joint.name} {n}" for joint, n in zip(
-            config.joints, outcome.torque_limited, strict=True))
+        limited = ", ".join(
+            f"{joint.name} {n}"
+            for joint, n in zip(config.joints, outcome.torque_limited, strict=True)
+        )
         lines.append(f"  drive torque limit (statusword bit 11), cycles: {limited}")
         # timing counts every cycle the loop ran, the approach's too
         if config.clock.mode == "realtime" and timing.late > REALTIME_LATE_LIMIT * timing.cycles:
@@ -145,14 +168,19 @@ def format_summary(report: RunReport, config: BenchConfig) -> str:
     lines.append("")
     lines.append(_sync_line(report, config))
     stats = report.bus_stats
-    lines.append(f"  CAN: bus load {report.bus_load:.1%} of the period computed from the "
-                 f"configuration (worst-case stuffing)")
+    lines.append(
+        f"  CAN: bus load {report.bus_load:.1%} of the period computed from the "
+        f"configuration (worst-case stuffing)"
+    )
     if stats is not None:
         if outcome is not None and outcome.bench_time > 0:
             measured = (stats.bits_sent + stats.bits_received) / (
-                config.bus.bitrate * outcome.bench_time)
-            lines.append(f"  CAN: bus load {measured:.1%} measured: the frames this node sent "
-                         f"and received over the run's bench time")
+                config.bus.bitrate * outcome.bench_time
+            )
+            lines.append(
+                f"  CAN: bus load {measured:.1%} measured: the frames this node sent "
+                f"and received over the run's bench time"
+            )
         lines.append(
             f"  CAN: this node sent {stats.frames_sent} frames, received {stats.frames_received}"
             f", drops seen {stats.drops_seen}, undelivered to stalled members "
@@ -160,8 +188,10 @@ def format_summary(report: RunReport, config: BenchConfig) -> str:
         )
     recording = report.recording
     if recording:
-        lines.append(f"  recorder: {recording.get('messages', '?')} messages, "
-                     f"lost {recording.get('lost', '?')}")
+        lines.append(
+            f"  recorder: {recording.get('messages', '?')} messages, "
+            f"lost {recording.get('lost', '?')}"
+        )
         if report.recording_missing:
             lines.append(f"  recorder: {_incomplete(report.recording_missing)}")
     else:

@@ -16,8 +16,10 @@ def check_chunk(value: str, what: str) -> str:
     :raises ValueError: empty, or containing one of ``/ * $ ? #`` or whitespace.
     """
     if not value or any(ch in _RESERVED or ch.isspace() for ch in value):
-        raise ValueError(f"{what} {value!r}: must be a non-empty key chunk without "
-                         f"'/', '*', '$', '?', '#' or whitespace")
+        raise ValueError(
+            f"{what} {value!r}: must be a non-empty key chunk without "
+            f"'/', '*', '$', '?', '#' or whitespace"
+        )
     return value
 
 
@@ -95,4 +97,4 @@ def run_id_of(key: str) -> str | None:
 def relative(run_id: str, key: str) -> str | None:
     """The part of ``key`` after ``rcm/<run-id>/``, or ``None`` for a key of another run."""
     prefix = run_prefix(run_id) + "/"
-    return key[len(prefix):] if key.startswith(prefix) else None
+    return key[len(prefix) :] if key.startswith(prefix) else None

@@ -32,8 +32,9 @@ def _role_of(sample: zenoh.Sample, run_id: str) -> str:
     return str(sample.key_expr).removeprefix(f"{keys.run_prefix(run_id)}/alive/")
 
 
-def watch_alive(session: zenoh.Session, run_id: str, roles: Iterable[str],
-                on_lost: Callable[[str], None]) -> zenoh.Subscriber:
+def watch_alive(
+    session: zenoh.Session, run_id: str, roles: Iterable[str], on_lost: Callable[[str], None]
+) -> zenoh.Subscriber:
     """Call ``on_lost(role)`` when the token of one of ``roles`` disappears.
 
     ``on_lost`` runs on a Zenoh thread: it should only set a flag or enqueue. Keep the returned
@@ -49,8 +50,7 @@ def watch_alive(session: zenoh.Session, run_id: str, roles: Iterable[str],
     return session.liveliness().declare_subscriber(keys.all_alive(run_id), on_sample)
 
 
-def wait_alive(session: zenoh.Session, run_id: str, roles: Iterable[str],
-               timeout: float) -> None:
+def wait_alive(session: zenoh.Session, run_id: str, roles: Iterable[str], timeout: float) -> None:
     """Return once every one of ``roles`` has a live token in run ``run_id``.
 
     :param timeout: longest wait, s.
@@ -73,12 +73,14 @@ def wait_alive(session: zenoh.Session, run_id: str, roles: Iterable[str],
     # history=True replays the tokens already declared, so a role that came up before this
     # call counts at once.
     subscriber = session.liveliness().declare_subscriber(
-        keys.all_alive(run_id), on_sample, history=True)
+        keys.all_alive(run_id), on_sample, history=True
+    )
     try:
         if not all_there.wait(timeout):
             with lock:
                 still = sorted(missing)
-            raise TimeoutError(f"run {run_id}: no liveliness token for {', '.join(still)} "
-                               f"after {timeout:g} s")
+            raise TimeoutError(
+                f"run {run_id}: no liveliness token for {', '.join(still)} after {timeout:g} s"
+            )
     finally:
         subscriber.undeclare()

@@ -52,8 +52,9 @@ def wait_matched(publishers: Mapping[str, zenoh.Publisher], timeout: float) -> l
     """Wait until each of ``publishers`` (name → publisher) has a subscriber that Zenoh routes
     to; the names of those still without one after ``timeout`` s (a hang check)."""
     deadline = time.monotonic() + timeout
-    while (missing := [name for name, p in publishers.items()
-                       if not p.matching_status.matching]) and time.monotonic() < deadline:
+    while (
+        missing := [name for name, p in publishers.items() if not p.matching_status.matching]
+    ) and time.monotonic() < deadline:
         time.sleep(0.005)
     return missing
 
@@ -62,6 +63,7 @@ def batch_deadline(t: float, interval: float) -> float:
     """The bench time (s) at which a batch whose first sample is at ``t`` (s) goes out, for a
     batch spanning ``interval`` (s): what a replay of a recording must follow too."""
     return t + interval - _SPAN_TOLERANCE
+
 
 Encode = Callable[[int, float, object], bytes]
 
@@ -89,10 +91,12 @@ class _Topic:
 
     __slots__ = ("_lock", "_publisher", "sent", "topic")
 
-    def __init__(self, session: zenoh.Session, key: str, topic: str,
-                 congestion: zenoh.CongestionControl) -> None:
+    def __init__(
+        self, session: zenoh.Session, key: str, topic: str, congestion: zenoh.CongestionControl
+    ) -> None:
         self._publisher = session.declare_publisher(
-            key, encoding=zenoh.Encoding.APPLICATION_JSON, congestion_control=congestion)
+            key, encoding=zenoh.Encoding.APPLICATION_JSON, congestion_control=congestion
+        )
         self.topic = topic  # its MCAP channel name
         self.sent = 0  # samples published so far = the next seq
         # Events come from several threads: each must get a distinct, consecutive number.
@@ -123,8 +127,15 @@ class _BatchedTopic(_Topic):
 
     __slots__ = ("_deadline", "_encode", "_interval", "_pending")
 
-    def __init__(self, session: zenoh.Session, key: str, topic: str,
-                 congestion: zenoh.CongestionControl, encode: Encode, interval: float) -> None:
+    def __init__(
+        self,
+        session: zenoh.Session,
+        key: str,
+        topic: str,
+        congestion: zenoh.CongestionControl,
+        encode: Encode,
+        interval: float,
+    ) -> None:
         super().__init__(session, key, topic, congestion)
         self._encode = encode
         self._interval = interval
@@ -153,9 +164,10 @@ class _BatchedTopic(_Topic):
 
     def _send(self) -> None:
         encode = self._encode
-        self._publisher.put(b"".join([encode(seq, t, value) + SAMPLE_END
-                                      for seq, t, value in self._pending]),
-                            attachment=_sent_now())
+        self._publisher.put(
+            b"".join([encode(seq, t, value) + SAMPLE_END for seq, t, value in self._pending]),
+            attachment=_sent_now(),
+        )
         self._pending.clear()
 
 
@@ -175,9 +187,13 @@ class TelemetryPublisher:
     other topics each have one producer.
     """
 
-    def __init__(self, session: zenoh.Session, run_id: str,
-                 nodes: Iterable[int] = DEFAULT_NODES,
-                 batch_interval: float = BATCH_INTERVAL) -> None:
+    def __init__(
+        self,
+        session: zenoh.Session,
+        run_id: str,
+        nodes: Iterable[int] = DEFAULT_NODES,
+        batch_interval: float = BATCH_INTERVAL,
+    ) -> None:
         """:param nodes: CANopen node ids whose ``/drives/<node>/status`` topic is declared.
         :param batch_interval: bench time a batch of ``/controller/state`` or ``/plant/truth``
             spans before it is published, s; 0 publishes every sample at once (a batch of one).
@@ -187,20 +203,36 @@ class TelemetryPublisher:
             raise ValueError(f"batch_interval {batch_interval} s: must be ≥ 0")
         drop, block = zenoh.CongestionControl.DROP, zenoh.CongestionControl.BLOCK
         self.run_id = run_id
-        self._controller_state = _BatchedTopic(session, keys.controller_state(run_id),
-                                               "/controller/state", drop,
-                                               encode_controller_state, batch_interval)
-        self._plant_truth = _BatchedTopic(session, keys.plant_truth(run_id), "/plant/truth",
-                                          drop, encode_plant_truth, batch_interval)
+        self._controller_state = _BatchedTopic(
+            session,
+            keys.controller_state(run_id),
+            "/controller/state",
+            drop,
+            encode_controller_state,
+            batch_interval,
+        )
+        self._plant_truth = _BatchedTopic(
+            session,
+            keys.plant_truth(run_id),
+            "/plant/truth",
+            drop,
+            encode_plant_truth,
+            batch_interval,
+        )
         self._events = _Topic(session, keys.events(run_id), "/events", drop)
         self._run_metadata = _Topic(session, keys.run_metadata(run_id), "/run/metadata", block)
-        self._drives = {node: _Topic(session, keys.drive_status(run_id, node),
-                                     f"/drives/{node}/status", drop)
-                        for node in nodes}
+        self._drives = {
+            node: _Topic(session, keys.drive_status(run_id, node), f"/drives/{node}/status", drop)
+            for node in nodes
+        }
         self._session = session
         self._topics: tuple[_Topic, ...] = (
-            self._controller_state, self._plant_truth, self._events, self._run_metadata,
-            *self._drives.values())
+            self._controller_state,
+            self._plant_truth,
+            self._events,
+            self._run_metadata,
+            *self._drives.values(),
+        )
 
     def wait_subscribed(self, timeout: float) -> list[str]:
         """Wait until every topic of this publisher has a subscriber (the recorder) that Zenoh
@@ -219,8 +251,9 @@ class TelemetryPublisher:
         """:raises KeyError: for a node that was not declared at construction."""
         topic = self._drives.get(status.node)
         if topic is None:
-            raise KeyError(f"node {status.node}: no status topic declared "
-                           f"(declared: {sorted(self._drives)})")
+            raise KeyError(
+                f"node {status.node}: no status topic declared (declared: {sorted(self._drives)})"
+            )
         return topic.put(encode_drive_status, t, status)
 
     def publish_event(self, t: float, event: Event) -> int:
@@ -235,9 +268,13 @@ class TelemetryPublisher:
         self._controller_state.flush()
         self._plant_truth.flush()
 
-    def publish_run_end(self, t: float, role: str,
-                        faults: Mapping[str, int] | None = None,
-                        frames: Mapping[str, int] | None = None) -> None:
+    def publish_run_end(
+        self,
+        t: float,
+        role: str,
+        faults: Mapping[str, int] | None = None,
+        frames: Mapping[str, int] | None = None,
+    ) -> None:
         """The last message of process ``role``: per topic, how many samples it published, so
         the recorder counts what was lost at the tail too and knows when it has everything;
         ``faults``, what its bus injected per kind, when it injected any; ``frames``, per CAN
@@ -245,10 +282,17 @@ class TelemetryPublisher:
         stalled recorder lost at the tail count too. The pending batches go out first, so that
         every sample counted was sent before it."""
         self.flush()
-        sent = {topic.topic: topic.sent for topic in self._topics
-                if topic.sent and topic is not self._run_metadata} | dict(frames or {})
-        end = _Topic(self._session, keys.run_end(self.run_id, role), f"/run/end/{role}",
-                     zenoh.CongestionControl.BLOCK)
+        sent = {
+            topic.topic: topic.sent
+            for topic in self._topics
+            if topic.sent and topic is not self._run_metadata
+        } | dict(frames or {})
+        end = _Topic(
+            self._session,
+            keys.run_end(self.run_id, role),
+            f"/run/end/{role}",
+            zenoh.CongestionControl.BLOCK,
+        )
         end.put(encode_run_end, t, (role, sent, faults))
         end.undeclare()
 

@@ -39,17 +39,32 @@ class ApproachLimits:
     The joint order is 5, 6, 7; joints 5, 6 in rad, rad/s, rad/s², joint 7 in m, m/s, m/s².
     (Until drive profiles carry them, per joint here.)"""
 
-    max_speed: tuple[float, ...] = field(default=(0.8, 0.8, 0.03), metadata={
-        "doc": "approach speed limit per joint: rad/s (5, 6), m/s (7); at least the "
-               "trajectory's initial speed, which the approach ends with"})
-    max_acceleration: tuple[float, ...] = field(default=(5.0, 5.0, 0.5), metadata={
-        "doc": "approach acceleration limit per joint: rad/s² (5, 6), m/s² (7)"})
-    tolerance: tuple[float, ...] = field(default=(1e-3, 1e-3, 1e-4), metadata={
-        "doc": "no approach when every joint is this close to the trajectory's first point: "
-               "rad (5, 6), m (7)"})
-    gain_ramp: float = field(default=0.05, metadata={
-        "doc": "the controller's output is blended in from 0 to 1 over this long at the start "
-               "of the approach, the path holding still meanwhile, s", "min": 0.0})
+    max_speed: tuple[float, ...] = field(
+        default=(0.8, 0.8, 0.03),
+        metadata={
+            "doc": "approach speed limit per joint: rad/s (5, 6), m/s (7); at least the "
+            "trajectory's initial speed, which the approach ends with"
+        },
+    )
+    max_acceleration: tuple[float, ...] = field(
+        default=(5.0, 5.0, 0.5),
+        metadata={"doc": "approach acceleration limit per joint: rad/s² (5, 6), m/s² (7)"},
+    )
+    tolerance: tuple[float, ...] = field(
+        default=(1e-3, 1e-3, 1e-4),
+        metadata={
+            "doc": "no approach when every joint is this close to the trajectory's first point: "
+            "rad (5, 6), m (7)"
+        },
+    )
+    gain_ramp: float = field(
+        default=0.05,
+        metadata={
+            "doc": "the controller's output is blended in from 0 to 1 over this long at the start "
+            "of the approach, the path holding still meanwhile, s",
+            "min": 0.0,
+        },
+    )
 
     def __post_init__(self) -> None:
         for name in ("max_speed", "max_acceleration", "tolerance"):
@@ -75,12 +90,14 @@ def check_reachable(first: Setpoint, limits: ApproachLimits) -> None:
             raise ApproachError(
                 f"joint {name}: the trajectory starts at {abs(first.dq[j]):.4g} {unit}, not "
                 f"below the approach speed limit max_speed {limits.max_speed[j]:g} {unit} "
-                f"(with a 5 % margin): the approach must end at that speed")
+                f"(with a 5 % margin): the approach must end at that speed"
+            )
         if abs(first.ddq[j]) >= _ACCELERATION_MARGIN * limits.max_acceleration[j]:
             raise ApproachError(
                 f"joint {name}: the trajectory starts at {abs(first.ddq[j]):.4g} {unit}/s, not "
                 f"below max_acceleration {limits.max_acceleration[j]:g} {unit}/s (with a "
-                f"{1 - _ACCELERATION_MARGIN:.0%} margin)")
+                f"{1 - _ACCELERATION_MARGIN:.0%} margin)"
+            )
 
 
 class Approach:
@@ -127,17 +144,22 @@ def plan_approach(q: Vec3, first: Setpoint, limits: ApproachLimits, period: floa
     speed = tuple(limits.max_speed[j] * _MARGIN for j in range(3))
     accel = tuple(limits.max_acceleration[j] * _ACCELERATION_MARGIN for j in range(3))
     # Lower bounds: the mean speed over the move, and the velocity change, within the limits.
-    shortest = max(max(abs(first.q[j] - q[j]) / speed[j], abs(first.dq[j]) / accel[j])
-                   for j in range(3))
+    shortest = max(
+        max(abs(first.q[j] - q[j]) / speed[j], abs(first.dq[j]) / accel[j]) for j in range(3)
+    )
     cycles = max(1, math.ceil(shortest / period - 1e-9))
     ramp = math.ceil(limits.gain_ramp / period - 1e-9)
     while cycles * period <= _LONGEST_S:
         duration = cycles * period
-        segments = tuple(QuinticSegment.between((q[j], 0.0, 0.0),
-                                                (first.q[j], first.dq[j], first.ddq[j]),
-                                                duration) for j in range(3))
+        segments = tuple(
+            QuinticSegment.between(
+                (q[j], 0.0, 0.0), (first.q[j], first.dq[j], first.ddq[j]), duration
+            )
+            for j in range(3)
+        )
         if all(_within(segments[j], speed[j], accel[j]) for j in range(3)):
             return Approach(segments, ramp + cycles, ramp * period)
         cycles += max(1, cycles // 50)  # 2 % longer each try
-    raise ApproachError(f"no approach within the limits in {_LONGEST_S:g} s from {list(q)} to "
-                        f"{list(first.q)}")
+    raise ApproachError(
+        f"no approach within the limits in {_LONGEST_S:g} s from {list(q)} to {list(first.q)}"
+    )

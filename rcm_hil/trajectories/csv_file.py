@@ -121,17 +121,24 @@ class CsvTrajectory:
         h = times[k + 1] - times[k]
         u = (t - times[k]) / h
         # Hermite basis and its first two derivatives in u
-        h00, h10, h01, h11 = (2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u,
-                              -2 * u**3 + 3 * u**2, u**3 - u**2)
-        d00, d10, d01, d11 = (6 * u**2 - 6 * u, 3 * u**2 - 4 * u + 1,
-                              -6 * u**2 + 6 * u, 3 * u**2 - 2 * u)
+        h00, h10, h01, h11 = (
+            2 * u**3 - 3 * u**2 + 1,
+            u**3 - 2 * u**2 + u,
+            -2 * u**3 + 3 * u**2,
+            u**3 - u**2,
+        )
+        d00, d10, d01, d11 = (
+            6 * u**2 - 6 * u,
+            3 * u**2 - 4 * u + 1,
+            -6 * u**2 + 6 * u,
+            3 * u**2 - 2 * u,
+        )
         s00, s10, s01, s11 = 12 * u - 6, 6 * u - 4, -12 * u + 6, 6 * u - 2
         q0, q1, m0, m1 = self._q[k], self._q[k + 1], self._dq[k], self._dq[k + 1]
         q = tuple(h00 * q0[j] + h10 * h * m0[j] + h01 * q1[j] + h11 * h * m1[j] for j in range(3))
         dq = tuple((d00 * q0[j] + d01 * q1[j]) / h + d10 * m0[j] + d11 * m1[j] for j in range(3))
         ddq = tuple(
-            (s00 * q0[j] + s01 * q1[j]) / h**2 + (s10 * m0[j] + s11 * m1[j]) / h
-            for j in range(3)
+            (s00 * q0[j] + s01 * q1[j]) / h**2 + (s10 * m0[j] + s11 * m1[j]) / h for j in range(3)
         )
         return Setpoint(q, dq, ddq)  # type: ignore[arg-type]
 

@@ -33,8 +33,9 @@ class EnvelopeLimits:
 class TrajectoryEnvelopeError(ValueError):
     """A trajectory leaves the envelope; names the joint, time, value and limit."""
 
-    def __init__(self, joint: int, quantity: str, time: float, value: float, limit: float,
-                 unit: str) -> None:
+    def __init__(
+        self, joint: int, quantity: str, time: float, value: float, limit: float, unit: str
+    ) -> None:
         self.joint, self.quantity, self.time = joint, quantity, time
         self.value, self.limit, self.unit = value, limit, unit
         super().__init__(
@@ -44,12 +45,15 @@ class TrajectoryEnvelopeError(ValueError):
 
     def __reduce__(self) -> tuple[type, tuple[int, str, float, float, float, str]]:
         # by its arguments, so that it comes back whole from a worker process (a campaign's)
-        return type(self), (self.joint, self.quantity, self.time, self.value, self.limit,
-                            self.unit)
+        return type(self), (self.joint, self.quantity, self.time, self.value, self.limit, self.unit)
 
 
-def check_envelope(trajectory: Trajectory, duration: float, limits: EnvelopeLimits,
-                   position_range: tuple[Vec3, Vec3] | None = None) -> None:
+def check_envelope(
+    trajectory: Trajectory,
+    duration: float,
+    limits: EnvelopeLimits,
+    position_range: tuple[Vec3, Vec3] | None = None,
+) -> None:
     """Raise `TrajectoryEnvelopeError` at the first violation over [0, duration] (s).
 
     Frequencies come from the trajectory where it knows them; speeds, and positions against
@@ -59,8 +63,9 @@ def check_envelope(trajectory: Trajectory, duration: float, limits: EnvelopeLimi
     """
     for index, f in enumerate(trajectory.max_frequency_hz()):
         if f is not None and f > limits.max_frequency_hz:
-            raise TrajectoryEnvelopeError(JOINT_NAMES[index], "frequency", 0.0, f,
-                                          limits.max_frequency_hz, "Hz")
+            raise TrajectoryEnvelopeError(
+                JOINT_NAMES[index], "frequency", 0.0, f, limits.max_frequency_hz, "Hz"
+            )
     steps = math.ceil(duration / limits.check_step)
     for k in range(steps + 1):
         t = min(k * limits.check_step, duration)
@@ -74,16 +79,20 @@ def check_envelope(trajectory: Trajectory, duration: float, limits: EnvelopeLimi
             else:
                 limit, unit, what = limits.max_translational_speed, "m/s", "translational speed"
             if abs(dq[index]) > limit:
-                raise TrajectoryEnvelopeError(JOINT_NAMES[index], what, t, abs(dq[index]),
-                                              limit, unit)
+                raise TrajectoryEnvelopeError(
+                    JOINT_NAMES[index], what, t, abs(dq[index]), limit, unit
+                )
 
 
 def _check_position(q: Vec3, position_range: tuple[Vec3, Vec3], t: float) -> None:
     lowest, highest = position_range
     for index in range(3):
         unit = "rad" if REVOLUTE[index] else "m"
-        for bound, beyond in ((highest[index], q[index] > highest[index]),
-                              (lowest[index], q[index] < lowest[index])):
+        for bound, beyond in (
+            (highest[index], q[index] > highest[index]),
+            (lowest[index], q[index] < lowest[index]),
+        ):
             if beyond:
-                raise TrajectoryEnvelopeError(JOINT_NAMES[index], "position", t, q[index],
-                                              bound, unit)
+                raise TrajectoryEnvelopeError(
+                    JOINT_NAMES[index], "position", t, q[index], bound, unit
+                )

@@ -67,6 +67,7 @@ class Multisine:
     def max_frequency_hz(self) -> tuple[float | None, float | None, float | None]:
         """The highest tone with a non-zero weight on every joint that moves."""
         p = self.params
-        top = max((f for f, w in zip(p.frequencies_hz, p.weights, strict=True) if w != 0.0),
-                  default=0.0)
+        top = max(
+            (f for f, w in zip(p.frequencies_hz, p.weights, strict=True) if w != 0.0), default=0.0
+        )
         return tuple(top if p.scale[j] != 0.0 else 0.0 for j in range(3))  # type: ignore[return-value]

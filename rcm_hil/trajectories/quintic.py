@@ -21,12 +21,8 @@ class QuinticParams:
     goal: tuple[float, ...] = field(
         default=(0.3, -0.3, 0.12), metadata={"doc": "final position: rad (5, 6), m (7)"}
     )
-    duration: float = field(
-        default=2.0, metadata={"doc": "duration of the move, s", "min": 1e-6}
-    )
-    start_time: float = field(
-        default=0.5, metadata={"doc": "time the move begins, s", "min": 0.0}
-    )
+    duration: float = field(default=2.0, metadata={"doc": "duration of the move, s", "min": 1e-6})
+    start_time: float = field(default=0.5, metadata={"doc": "time the move begins, s", "min": 0.0})
 
     def __post_init__(self) -> None:
         as_vec3("start", self.start)
@@ -75,8 +71,9 @@ class QuinticSegment:
     duration: float  # s
 
     @classmethod
-    def between(cls, start: tuple[float, float, float], end: tuple[float, float, float],
-                duration: float) -> QuinticSegment:
+    def between(
+        cls, start: tuple[float, float, float], end: tuple[float, float, float], duration: float
+    ) -> QuinticSegment:
         """From `start` = (q, q̇, q̈) at τ = 0 to `end` at τ = `duration` (s): rad, rad/s,
         rad/s² (m, m/s, m/s² for a prismatic joint)."""
         (q0, v0, a0), (q1, v1, a1), t = start, end, duration
@@ -85,12 +82,17 @@ class QuinticSegment:
         h = q1 - q0 - v0 * t - 0.5 * a0 * t * t
         g = (v1 - v0 - a0 * t) * t
         r = (a1 - a0) * t * t
-        return cls((
-            q0, v0, 0.5 * a0,
-            (10.0 * h - 4.0 * g + 0.5 * r) / t**3,
-            (-15.0 * h + 7.0 * g - r) / t**4,
-            (6.0 * h - 3.0 * g + 0.5 * r) / t**5,
-        ), duration)
+        return cls(
+            (
+                q0,
+                v0,
+                0.5 * a0,
+                (10.0 * h - 4.0 * g + 0.5 * r) / t**3,
+                (-15.0 * h + 7.0 * g - r) / t**4,
+                (6.0 * h - 3.0 * g + 0.5 * r) / t**5,
+            ),
+            duration,
+        )
 
     def at(self, tau: float) -> tuple[float, float, float]:
         """(q, q̇, q̈) at τ (s), clamped to [0, duration]."""

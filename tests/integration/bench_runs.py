@@ -36,21 +36,29 @@ def state_values(path: Path) -> list[dict]:
     state starts at the trajectory's first point, with no approach."""
     states = read_run(path).channels["/controller/state"]
     assert not any(m.get("approach") for m in states), "an approach ran"
-    return [{k: v for k, v in m.items() if k not in TIMING_FIELDS + LATER_FIELDS}
-            for m in states]
+    return [{k: v for k, v in m.items() if k not in TIMING_FIELDS + LATER_FIELDS} for m in states]
 
 
 def rcm_hil(*args: str, timeout: float = 120.0) -> subprocess.CompletedProcess:
     """Run `rcm-hil ARGS` to completion."""
-    return subprocess.run([sys.executable, "-m", "rcm_hil.cli.main", *args], capture_output=True,
-                          text=True, timeout=timeout, stdin=subprocess.DEVNULL)
+    return subprocess.run(
+        [sys.executable, "-m", "rcm_hil.cli.main", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        stdin=subprocess.DEVNULL,
+    )
 
 
 def start_rcm_hil(*args: str) -> subprocess.Popen:
     """Start `rcm-hil ARGS` without waiting."""
-    return subprocess.Popen([sys.executable, "-m", "rcm_hil.cli.main", *args],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            stdin=subprocess.DEVNULL)
+    return subprocess.Popen(
+        [sys.executable, "-m", "rcm_hil.cli.main", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        stdin=subprocess.DEVNULL,
+    )
 
 
 def children_of(pid: int) -> dict[str, int]:
@@ -131,13 +139,23 @@ class Interrupted:
     children: dict[str, int]  # pids of emulator and recorder while it ran
 
 
-def interfere_with_run(out: Path, duration: float,
-                       act: Callable[[subprocess.Popen, dict[str, int]], None]) -> Interrupted:
+def interfere_with_run(
+    out: Path, duration: float, act: Callable[[subprocess.Popen, dict[str, int]], None]
+) -> Interrupted:
     """Start a lockstep `rcm-hil run` writing `out`, wait until it cycles and both children
     run, call `act(run, children)`, then wait for the run to end (it is killed if anything
     fails on the way)."""
-    run = start_rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration",
-                        str(duration), "--out", str(out))
+    run = start_rcm_hil(
+        "run",
+        "--bus",
+        "virtual",
+        "--clock",
+        "lockstep",
+        "--duration",
+        str(duration),
+        "--out",
+        str(out),
+    )
     try:
         wait_until_cycling(out, run)
         children = wait_for(lambda: both_children(run.pid), 10, "both child pids")

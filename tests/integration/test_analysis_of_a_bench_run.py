@@ -24,9 +24,16 @@ ROOT = Path(__file__).resolve().parents[2]
 LAYOUT = ROOT / "configs" / "foxglove" / "rcm-hil.json"
 SKIP = 0.5  # s
 D5 = 0.9715  # m, Table I
-CHROMIUM_FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-                  "--no-first-run", "--disable-background-networking",
-                  "--disable-component-update", "--disable-sync")
+CHROMIUM_FLAGS = (
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+)
 
 
 @pytest.fixture(scope="module")
@@ -35,8 +42,19 @@ def bench(tmp_path_factory):
     `analyze --json --report` of it."""
     root = tmp_path_factory.mktemp("analysis-run")
     out = root / "fsmcc.mcap"
-    run = rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration", "2",
-                  "--controller", "fsmcc", "--out", str(out))
+    run = rcm_hil(
+        "run",
+        "--bus",
+        "virtual",
+        "--clock",
+        "lockstep",
+        "--duration",
+        "2",
+        "--controller",
+        "fsmcc",
+        "--out",
+        str(out),
+    )
     assert run.returncode == 0, run.stdout + run.stderr
     raw: dict[str, list[dict]] = {}
     with open(out, "rb") as stream:
@@ -44,8 +62,9 @@ def bench(tmp_path_factory):
         for _, channel, message in reader.iter_messages(log_time_order=False):
             raw.setdefault(channel.topic, []).append(json.loads(message.data))
         metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
-    analyzed = rcm_hil("analyze", str(out), "--json", "--skip", str(SKIP), "--report",
-                       str(root / "report"))
+    analyzed = rcm_hil(
+        "analyze", str(out), "--json", "--skip", str(SKIP), "--report", str(root / "report")
+    )
     assert analyzed.returncode == 0, analyzed.stderr
     return out, raw, metadata, json.loads(analyzed.stdout), root / "report"
 
@@ -58,12 +77,14 @@ def test_the_loader_gives_every_recorded_message_as_arrays(bench):
     out, raw, metadata, _, _ = bench
     run = load_run(out)
     assert {topic: len(table) for topic, table in run.topics.items()} == {
-        topic: len(messages) for topic, messages in raw.items()}
+        topic: len(messages) for topic, messages in raw.items()
+    }
     state = run["/controller/state"]
     for field in ("t", "q", "q_ref", "dq", "dq_ref", "tau", "f_hat", "theta", "latency"):
         np.testing.assert_array_equal(state[field], raw_array(raw["/controller/state"], field))
-    np.testing.assert_array_equal(run["/plant/truth"]["friction"],
-                                  raw_array(raw["/plant/truth"], "friction"))
+    np.testing.assert_array_equal(
+        run["/plant/truth"]["friction"], raw_array(raw["/plant/truth"], "friction")
+    )
     np.testing.assert_array_equal(run["/can/frames"]["id"], [m["id"] for m in raw["/can/frames"]])
     assert run.metadata["run"] == metadata["run"] and run.complete
 
@@ -71,8 +92,9 @@ def test_the_loader_gives_every_recorded_message_as_arrays(bench):
 def _dh(theta: float, d: float, alpha: float) -> np.ndarray:
     """Standard DH A = Rz(θ)·Tz(d)·Rx(α) (a = 0 on every RCM link), docs/rcm_model.md."""
     ct, st, ca, sa = math.cos(theta), math.sin(theta), math.cos(alpha), math.sin(alpha)
-    return np.array([[ct, -st * ca, st * sa, 0], [st, ct * ca, -ct * sa, 0], [0, sa, ca, d],
-                     [0, 0, 0, 1]])
+    return np.array(
+        [[ct, -st * ca, st * sa, 0], [st, ct * ca, -ct * sa, 0], [0, sa, ca, d], [0, 0, 0, 1]]
+    )
 
 
 def _tip(q: np.ndarray) -> np.ndarray:
@@ -90,26 +112,30 @@ def test_analyze_agrees_with_metrics_computed_from_the_raw_messages(bench):
     tau = raw_array(states, "tau")[keep]
     for j, key in enumerate(("j5", "j6", "j7")):
         e = q[:, j] - q_ref[:, j]
-        assert m[f"rms_error.{key}"] == pytest.approx(math.sqrt(np.mean(e ** 2)), rel=1e-9)
+        assert m[f"rms_error.{key}"] == pytest.approx(math.sqrt(np.mean(e**2)), rel=1e-9)
         assert m[f"max_error.{key}"] == pytest.approx(np.abs(e).max(), rel=1e-12)
         assert m[f"rms_velocity_error.{key}"] == pytest.approx(
-            math.sqrt(np.mean((dq[:, j] - dq_ref[:, j]) ** 2)), rel=1e-9)
+            math.sqrt(np.mean((dq[:, j] - dq_ref[:, j]) ** 2)), rel=1e-9
+        )
         variation = np.abs(np.diff(tau[:, j])).sum() / (t[keep][-1] - t[keep][0])
         assert m[f"chattering.{key}"] == pytest.approx(variation, rel=1e-9)
-        assert m[f"rms_torque.{key}"] == pytest.approx(math.sqrt(np.mean(tau[:, j] ** 2)),
-                                                      rel=1e-9)
+        assert m[f"rms_torque.{key}"] == pytest.approx(math.sqrt(np.mean(tau[:, j] ** 2)), rel=1e-9)
         assert m[f"peak_torque.{key}"] == pytest.approx(np.abs(tau[:, j]).max(), rel=1e-12)
     tip_mm = [1e3 * np.linalg.norm(_tip(a) - _tip(b)) for a, b in zip(q, q_ref, strict=True)]
     assert m["tip_rms_error"] == pytest.approx(math.sqrt(np.mean(np.square(tip_mm))), rel=1e-6)
     assert m["tip_max_error"] == pytest.approx(max(tip_mm), rel=1e-6)
     # F̂ against the truth of the same cycle (same bench time)
     truth = {round(s["t"] * 1000): s["friction"] for s in raw["/plant/truth"]}
-    pairs = [(s["f_hat"], truth[round(s["t"] * 1000)]) for s in states
-             if s["t"] >= SKIP and round(s["t"] * 1000) in truth]
+    pairs = [
+        (s["f_hat"], truth[round(s["t"] * 1000)])
+        for s in states
+        if s["t"] >= SKIP and round(s["t"] * 1000) in truth
+    ]
     for j, key in enumerate(("j5", "j6")):
         error = np.array([f_hat[j] - true[j] for f_hat, true in pairs])
-        assert m[f"friction_error_rms.{key}"] == pytest.approx(math.sqrt(np.mean(error ** 2)),
-                                                              rel=1e-9)
+        assert m[f"friction_error_rms.{key}"] == pytest.approx(
+            math.sqrt(np.mean(error**2)), rel=1e-9
+        )
     # timing counts the whole run
     assert m["cycles"] == len(states)
     assert m["late_cycles"] == sum(s["late"] for s in states)
@@ -131,8 +157,9 @@ def test_the_run_metadata_names_the_git_commit_and_whether_the_tree_was_dirty(be
     run = metadata["run"]
 
     def git(*args):
-        return subprocess.run(["git", "-C", str(ROOT), *args], capture_output=True, text=True,
-                              timeout=30)
+        return subprocess.run(
+            ["git", "-C", str(ROOT), *args], capture_output=True, text=True, timeout=30
+        )
 
     head = git("rev-parse", "HEAD")
     if head.returncode != 0:  # not a git checkout
@@ -199,17 +226,28 @@ class _Cells(HTMLParser):
 
 def test_the_report_page_shows_the_json_numbers_and_every_figure_in_chromium(bench, tmp_path):
     _, _, _, report, report_dir = bench
-    chromium = next((shutil.which(name) for name in ("chromium", "chromium-browser")
-                     if shutil.which(name)), None)
+    chromium = next(
+        (shutil.which(name) for name in ("chromium", "chromium-browser") if shutil.which(name)),
+        None,
+    )
     if chromium is None:
         pytest.skip("no chromium on PATH (.ci/run installs Debian's chromium package)")
     page = (report_dir / "report.html").read_text()
     probed = tmp_path / "probed.html"
     probed.write_text(page.replace("</body>", f"{_PROBE}\n</body>"))
     dumped = subprocess.run(
-        [chromium, *CHROMIUM_FLAGS, f"--user-data-dir={tmp_path / 'profile'}", "--dump-dom",
-         probed.as_uri()], capture_output=True, text=True, timeout=120,
-        stdin=subprocess.DEVNULL)
+        [
+            chromium,
+            *CHROMIUM_FLAGS,
+            f"--user-data-dir={tmp_path / 'profile'}",
+            "--dump-dom",
+            probed.as_uri(),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        stdin=subprocess.DEVNULL,
+    )
     assert dumped.returncode == 0, dumped.stderr[-2000:]
     dom = _Cells()
     dom.feed(dumped.stdout)
@@ -239,8 +277,10 @@ def test_every_topic_and_field_the_foxglove_layout_names_is_in_a_bench_recording
     _, raw, _, _, _ = bench
     layout = json.loads(LAYOUT.read_text())
     panels = layout["configById"]
-    named = re.findall(r'"((?:Plot|StateTransitions|RosOut|RawMessages)![^"]+)"',
-                       json.dumps(panels["Tab!rcm"]["tabs"]))
+    named = re.findall(
+        r'"((?:Plot|StateTransitions|RosOut|RawMessages)![^"]+)"',
+        json.dumps(panels["Tab!rcm"]["tabs"]),
+    )
     assert set(named) | {"Tab!rcm"} == set(panels) and layout["layout"] == "Tab!rcm"
     checked = 0
     for panel_id, config in panels.items():

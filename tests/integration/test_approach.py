@@ -22,13 +22,27 @@ pytestmark = pytest.mark.timeout(180)
 PERIOD = 0.001  # s
 # The first run holds joints 5 and 6 at −0.25 rad: 0.25 rad from the default sinusoid's first
 # point (0, 0, 0.1), beyond the safety's 0.2 rad following-error limit.
-ELSEWHERE = ("--set", "trajectory.params.amplitude=[0,0,0]",
-             "--set", "trajectory.params.offset=[-0.25,-0.25,0.1]")
+ELSEWHERE = (
+    "--set",
+    "trajectory.params.amplitude=[0,0,0]",
+    "--set",
+    "trajectory.params.offset=[-0.25,-0.25,0.1]",
+)
 
 
 def _run(channel: str, out, *args: str) -> subprocess.CompletedProcess:
-    result = rcm_hil("run", "--set", "bus.emulate=false", "--channel", channel, "--clock",
-                     "lockstep", *args, "--out", str(out))
+    result = rcm_hil(
+        "run",
+        "--set",
+        "bus.emulate=false",
+        "--channel",
+        channel,
+        "--clock",
+        "lockstep",
+        *args,
+        "--out",
+        str(out),
+    )
     assert result.returncode == 0, result.stdout + result.stderr
     assert "completed" in result.stdout and "faults: none" in result.stdout
     return result
@@ -38,9 +52,22 @@ def test_a_second_run_approaches_the_first_point_from_where_the_first_left_it(tm
     limits = load_bench_config().approach
     channel = f"approach{os.getpid()}"
     emulator = subprocess.Popen(
-        [sys.executable, "-m", "rcm_hil.cli.main", "emulate", "--bus", "virtual", "--channel",
-         channel, "--clock", "lockstep"],
-        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        [
+            sys.executable,
+            "-m",
+            "rcm_hil.cli.main",
+            "emulate",
+            "--bus",
+            "virtual",
+            "--channel",
+            channel,
+            "--clock",
+            "lockstep",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
     try:
         assert "emulator: nodes [5, 6, 7]" in emulator.stdout.readline()
         _run(channel, tmp_path / "first.mcap", "--duration", "0.2", *ELSEWHERE)
@@ -67,9 +94,9 @@ def test_a_second_run_approaches_the_first_point_from_where_the_first_left_it(tm
     window = 10
     for j in range(3):
         assert np.abs(dq_ref[:n, j]).max() <= limits.max_speed[j]
-        assert np.abs(np.diff(dq_ref[:n + 1, j])).max() / PERIOD <= limits.max_acceleration[j]
+        assert np.abs(np.diff(dq_ref[: n + 1, j])).max() / PERIOD <= limits.max_acceleration[j]
         assert np.abs(dq[:n, j]).max() <= limits.max_speed[j]
-        measured = np.abs(dq[window:n, j] - dq[:n - window, j]) / (window * PERIOD)
+        measured = np.abs(dq[window:n, j] - dq[: n - window, j]) / (window * PERIOD)
         assert measured.max() <= limits.max_acceleration[j], (j, measured.max())
     assert n * PERIOD < 1.0  # s: a short approach
     # the drives' position demand (RPDO2, 0x305 + …) follows the approach's path, so their
@@ -87,8 +114,9 @@ def test_a_second_run_approaches_the_first_point_from_where_the_first_left_it(tm
             assert demanded == pytest.approx(q_ref[k, j], abs=1e-3)
             demands += 1
     assert demands >= n // 10 - 3  # one drive's demand every 10 cycles, each of them checked
-    duration = float(re.search(r"approach to the first point: \d+ cycles = ([\d.]+) s",
-                               second.stdout)[1])
+    duration = float(
+        re.search(r"approach to the first point: \d+ cycles = ([\d.]+) s", second.stdout)[1]
+    )
     assert duration == pytest.approx(n * PERIOD)
     # tracking figures leave the approach out: its error is the tracking's alone
     tracking = analyze_run(run)

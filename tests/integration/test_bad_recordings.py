@@ -68,17 +68,21 @@ def _records_of(record: bytes) -> bytes:
     """The compressed records of a chunk record: after opcode, length, start and end times,
     uncompressed size and CRC, the compression's name and the records' length."""
     (name_length,) = struct.unpack_from("<I", record, 9 + 28)
-    return record[9 + 32 + name_length + 8:]
+    return record[9 + 32 + name_length + 8 :]
 
 
 def _rebuilt_chunk(record: bytes, uncompressed_size: int, data: bytes) -> bytes:
     """A chunk record (opcode, length, fields) with other records data and size claim."""
     start, end, _, crc = struct.unpack_from("<QQQI", record, 9)
     (name_length,) = struct.unpack_from("<I", record, 9 + 28)
-    compression = record[9 + 32:9 + 32 + name_length]
-    body = (struct.pack("<QQQI", start, end, uncompressed_size, crc)
-            + struct.pack("<I", len(compression)) + compression
-            + struct.pack("<Q", len(data)) + data)
+    compression = record[9 + 32 : 9 + 32 + name_length]
+    body = (
+        struct.pack("<QQQI", start, end, uncompressed_size, crc)
+        + struct.pack("<I", len(compression))
+        + compression
+        + struct.pack("<Q", len(data))
+        + data
+    )
     return bytes([record[0]]) + struct.pack("<Q", len(body)) + body
 
 
@@ -100,13 +104,16 @@ def corpus(tmp_path_factory):
     n = 400
     t = np.arange(n) * PERIOD
     q_ref = np.column_stack([np.sin(t), np.cos(t), np.full(n, 0.1)])
-    good = write_mcap(root / "good.mcap",
-                      {"/controller/state": states(t, q_ref + 1e-3, q_ref, q_ref)},
-                      run_metadata(), chunk_size=4096)
+    good = write_mcap(
+        root / "good.mcap",
+        {"/controller/state": states(t, q_ref + 1e-3, q_ref, q_ref)},
+        run_metadata(),
+        chunk_size=4096,
+    )
     data = good.read_bytes()
     chunks = _chunks(good)
     start, length = chunks[len(chunks) // 2]
-    chunk = data[start:start + length]
+    chunk = data[start : start + length]
     first_chunk = chunks[0][0]
     header_end = 8 + 9 + struct.unpack_from("<Q", data, 9)[0]
     flipped = bytearray(data)
@@ -119,19 +126,29 @@ def corpus(tmp_path_factory):
         "header only": (data[:header_end], 2),
         "header claims 4 GiB": (data[:9] + struct.pack("<Q", FOUR_GIB) + data[17:], 2),
         "metadata only": (data[:first_chunk], "no cycles"),
-        "cut inside a chunk": (data[:start + length // 2], 0),
+        "cut inside a chunk": (data[: start + length // 2], 0),
         "corrupted chunk": (bytes(flipped), 0),
-        "chunk record claims 4 GiB": (data[:start + 1] + struct.pack("<Q", FOUR_GIB)
-                                      + data[start + 9:], 0),
+        "chunk record claims 4 GiB": (
+            data[: start + 1] + struct.pack("<Q", FOUR_GIB) + data[start + 9 :],
+            0,
+        ),
         "chunk claims 4 GiB uncompressed": (
-            data[:start] + _rebuilt_chunk(chunk, FOUR_GIB, _records_of(chunk))
-            + data[start + length:], 0),
+            data[:start]
+            + _rebuilt_chunk(chunk, FOUR_GIB, _records_of(chunk))
+            + data[start + length :],
+            0,
+        ),
         "zstd frame claims 512 MiB": (
-            data[:start] + _rebuilt_chunk(chunk, 512 << 20, _zstd_claiming(512 << 20, records))
-            + data[start + length:], 0),
+            data[:start]
+            + _rebuilt_chunk(chunk, 512 << 20, _zstd_claiming(512 << 20, records))
+            + data[start + length :],
+            0,
+        ),
     }
-    corpus = {name: (root / f"{name.replace(' ', '_')}.mcap", expected)
-              for name, (content, expected) in files.items()}
+    corpus = {
+        name: (root / f"{name.replace(' ', '_')}.mcap", expected)
+        for name, (content, expected) in files.items()
+    }
     for (path, _), (content, _) in zip(corpus.values(), files.values(), strict=True):
         path.write_bytes(content)
     corpus["a directory"] = (root, 2)
@@ -153,9 +170,18 @@ def outcomes(corpus):
     found = {}
     for command in ("info", "analyze", "compare"):
         result = subprocess.run(
-            [sys.executable, "-c", LAUNCHER,
-             json.dumps(_command_lines(command, good, paths)), str(HEADROOM)],
-            capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL)
+            [
+                sys.executable,
+                "-c",
+                LAUNCHER,
+                json.dumps(_command_lines(command, good, paths)),
+                str(HEADROOM),
+            ],
+            capture_output=True,
+            text=True,
+            timeout=120,
+            stdin=subprocess.DEVNULL,
+        )
         assert result.returncode == 0, result.stderr
         report = json.loads(result.stdout)
         assert report["limit_effective"], "the address-space limit did not hold"
@@ -163,15 +189,30 @@ def outcomes(corpus):
     return found
 
 
-CASES = [(command, name) for command in ("info", "analyze", "compare") for name in (
-    "empty", "csv", "png", "header only", "header claims 4 GiB", "metadata only",
-    "cut inside a chunk", "corrupted chunk", "chunk record claims 4 GiB",
-    "chunk claims 4 GiB uncompressed", "zstd frame claims 512 MiB", "a directory")]
+CASES = [
+    (command, name)
+    for command in ("info", "analyze", "compare")
+    for name in (
+        "empty",
+        "csv",
+        "png",
+        "header only",
+        "header claims 4 GiB",
+        "metadata only",
+        "cut inside a chunk",
+        "corrupted chunk",
+        "chunk record claims 4 GiB",
+        "chunk claims 4 GiB uncompressed",
+        "zstd frame claims 512 MiB",
+        "a directory",
+    )
+]
 
 
 @pytest.mark.parametrize(("command", "name"), CASES)
-def test_a_bad_recording_is_one_line_and_exit_2_or_a_prefix_with_its_loss(corpus, outcomes,
-                                                                          command, name):
+def test_a_bad_recording_is_one_line_and_exit_2_or_a_prefix_with_its_loss(
+    corpus, outcomes, command, name
+):
     path, expected = corpus[1][name]
     outcome = outcomes[command][name]
     assert "Traceback" not in outcome["out"] + outcome["err"], outcome["err"]

@@ -17,23 +17,44 @@ INJECT = f"emcy:node=5,at={STOP_AT},code=0x2310"
 ENGAGE_DELAY = 0.020  # s: the emulated drive's default
 BRAKE_CHECK = 0.2  # s: the bench's cycles after the stop (rcm_hil.hardware.cia402_system)
 REST_WITHIN = 0.005  # s: a closed brake (148 N·m at joint 6) stops 0.33 rad/s in 2 ms
-NO_BRAKES = [arg for j in range(3) for arg in (
-    "--set", f"emulator.drives.{j}.brake=null", "--set", f"joints.{j}.drive.profile.brake=null")]
+NO_BRAKES = [
+    arg
+    for j in range(3)
+    for arg in (
+        "--set",
+        f"emulator.drives.{j}.brake=null",
+        "--set",
+        f"joints.{j}.drive.profile.brake=null",
+    )
+]
 COUNTS_PER_RAD_6 = 4096 * 370.0 / (2.0 * math.pi)  # joint 6: encoder × reducer
 
 
 def _run(tmp_path, name: str, *args: str, duration: float = 1.0):
     out = tmp_path / f"{name}.mcap"
-    result = rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration",
-                     str(duration), *args, "--out", str(out))
+    result = rcm_hil(
+        "run",
+        "--bus",
+        "virtual",
+        "--clock",
+        "lockstep",
+        "--duration",
+        str(duration),
+        *args,
+        "--out",
+        str(out),
+    )
     assert "Traceback" not in result.stderr, result.stderr
     return result, read_run(out)
 
 
 def _words(log, can_id: int) -> list[tuple[float, int]]:
     """(bench time, first u16) of each frame of `can_id`: statusword, controlword."""
-    return [(f["t"], int.from_bytes(bytes.fromhex(f["data"])[:2], "little"))
-            for f in log.channels["/can/frames"] if f["id"] == can_id and not f["error"]]
+    return [
+        (f["t"], int.from_bytes(bytes.fromhex(f["data"])[:2], "little"))
+        for f in log.channels["/can/frames"]
+        if f["id"] == can_id and not f["error"]
+    ]
 
 
 def _stop(tmp_path, name: str, *args: str):
@@ -93,22 +114,31 @@ def test_homing_method_37_references_joint_6_with_its_offset_and_moves_nothing(t
     offset = 5000  # increments: 0.021 rad
     # Drive 6 with an incremental encoder (the emulated profile's default is absolute), which
     # the master references by homing on the current position.
-    result, log = _run(tmp_path, "homed", "--set",
-                       f"joints.1.drive.profile.homing={{method: 37, offset_counts: {offset}}}",
-                       "--set", "emulator.drives.1.homing={method: 37}", duration=0.3)
+    result, log = _run(
+        tmp_path,
+        "homed",
+        "--set",
+        f"joints.1.drive.profile.homing={{method: 37, offset_counts: {offset}}}",
+        "--set",
+        "emulator.drives.1.homing={method: 37}",
+        duration=0.3,
+    )
     assert result.returncode == 0, result.stdout + result.stderr
     requests = [f["data"] for f in log.channels["/can/frames"] if f["id"] == 0x606]
     # After the boot's CST set-up: home offset, method, homing mode; CST again after homing.
     cst = "2f6060000a000000"  # 0x6060 = 10
-    sequence = [cst,
-                "237c600088130000",  # 0x607C = 5000
-                "2f98600025000000",  # 0x6098 = 37
-                "2f60600006000000"]  # 0x6060 = 6, homing
+    sequence = [
+        cst,
+        "237c600088130000",  # 0x607C = 5000
+        "2f98600025000000",  # 0x6098 = 37
+        "2f60600006000000",
+    ]  # 0x6060 = 6, homing
     at = [requests.index(frame) for frame in sequence]
     assert at == sorted(at), at
-    assert cst in requests[at[-1]:]
-    assert "2f60600006000000" not in [f["data"] for f in log.channels["/can/frames"]
-                                      if f["id"] in (0x605, 0x607)]  # the others: absolute
+    assert cst in requests[at[-1] :]
+    assert "2f60600006000000" not in [
+        f["data"] for f in log.channels["/can/frames"] if f["id"] in (0x605, 0x607)
+    ]  # the others: absolute
     homing_start = next(t for t, w in _words(log, 0x206) if w == 0x1F)
     attained = next(t for t, w in _words(log, 0x286) if w & 0x1400 == 0x1400 and t >= homing_start)
     cst = next(t for t, w in _words(log, 0x286) if w == 0x1237 and t > attained)
@@ -116,10 +146,14 @@ def test_homing_method_37_references_joint_6_with_its_offset_and_moves_nothing(t
     # What joint 6's encoder reports is the truth plus the offset from homing on; the plant
     # itself is where it was (homing moves nothing), joint 5 not offset at all.
     truth = {m["t"]: m["q"] for m in log.channels["/plant/truth"]}
-    positions = {node: [(f["t"], int.from_bytes(bytes.fromhex(f["data"])[:4], "little",
-                                                signed=True))
-                        for f in log.channels["/can/frames"] if f["id"] == 0x180 + node]
-                 for node in (5, 6)}
+    positions = {
+        node: [
+            (f["t"], int.from_bytes(bytes.fromhex(f["data"])[:4], "little", signed=True))
+            for f in log.channels["/can/frames"]
+            if f["id"] == 0x180 + node
+        ]
+        for node in (5, 6)
+    }
     after = [(t, p) for t, p in positions[6] if t > attained]
     assert len(after) > 100
     for t, position in after:
@@ -127,19 +161,19 @@ def test_homing_method_37_references_joint_6_with_its_offset_and_moves_nothing(t
     before = [(t, p) for t, p in positions[6] if t < homing_start]
     assert before and all(abs(p - truth[t][1] * COUNTS_PER_RAD_6) <= 1 for t, p in before)
     assert abs(truth[attained][1]) < 1e-4  # rad: the joint was not moved to be homed
-    assert all(abs(p - truth[t][0] * 4096 * 350.0 / (2.0 * math.pi)) <= 1
-               for t, p in positions[5])
+    assert all(abs(p - truth[t][0] * 4096 * 350.0 / (2.0 * math.pi)) <= 1 for t, p in positions[5])
 
 
 def test_a_homing_method_the_drive_cannot_run_fails_the_boot_naming_it(tmp_path):
-    result, log = _run(tmp_path, "unhomed", "--set", "joints.1.drive.profile.homing={method: 1}",
-                       duration=0.3)
+    result, log = _run(
+        tmp_path, "unhomed", "--set", "joints.1.drive.profile.homing={method: 1}", duration=0.3
+    )
     assert result.returncode == 1
     assert result.stdout.splitlines()[-1] == (
-        "FAILED: boot of node 6 failed at 0x6098:00: homing error (method 1), statusword "
-        "0x2637")
+        "FAILED: boot of node 6 failed at 0x6098:00: homing error (method 1), statusword 0x2637"
+    )
     # Drive 6 was asked to home (bit 4) and then, like every drive, disabled: no tracking.
-    assert (0x1F in [w for _, w in _words(log, 0x206)])
+    assert 0x1F in [w for _, w in _words(log, 0x206)]
     assert log.channels.get("/controller/state", []) == []
     for node in (5, 6, 7):
         assert _words(log, 0x280 + node)[-1][1] & 0x4F == 0x40  # switch on disabled

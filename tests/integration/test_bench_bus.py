@@ -15,13 +15,24 @@ from rcm_hil.recording.reader import read_run
 from tests.integration.bench_runs import rcm_hil, start_rcm_hil
 
 pytestmark = pytest.mark.timeout(180)
-START_LINE = re.compile(r"^run \S+: bus rcm_virtual '(?P<channel>[^']+)' \(watch: "
-                        r"python -m can.logger -i rcm_virtual -c (?P=channel)\)")
+START_LINE = re.compile(
+    r"^run \S+: bus rcm_virtual '(?P<channel>[^']+)' \(watch: "
+    r"python -m can.logger -i rcm_virtual -c (?P=channel)\)"
+)
 
 
 def test_a_logger_on_a_running_bench_channel_sees_its_syncs(tmp_path):
-    run = start_rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration", "8",
-                        "--out", str(tmp_path / "watched.mcap"))
+    run = start_rcm_hil(
+        "run",
+        "--bus",
+        "virtual",
+        "--clock",
+        "lockstep",
+        "--duration",
+        "8",
+        "--out",
+        str(tmp_path / "watched.mcap"),
+    )
     logger = None
     try:
         first = run.stdout.readline()
@@ -29,7 +40,10 @@ def test_a_logger_on_a_running_bench_channel_sees_its_syncs(tmp_path):
         assert match, first
         logger = subprocess.Popen(
             [sys.executable, "-m", "can.logger", "-i", "rcm_virtual", "-c", match["channel"]],
-            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
         syncs = 0
         deadline = time.monotonic() + 60  # a hang check
         while syncs < 10 and time.monotonic() < deadline:
@@ -53,14 +67,38 @@ def test_a_logger_on_a_running_bench_channel_sees_its_syncs(tmp_path):
 def test_a_run_against_a_standalone_emulator_records_every_frame_on_the_bus(tmp_path):
     channel = f"alone{os.getpid()}"
     emulator = subprocess.Popen(
-        [sys.executable, "-m", "rcm_hil.cli.main", "emulate", "--bus", "virtual", "--channel",
-         channel, "--clock", "lockstep"],
-        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        [
+            sys.executable,
+            "-m",
+            "rcm_hil.cli.main",
+            "emulate",
+            "--bus",
+            "virtual",
+            "--channel",
+            channel,
+            "--clock",
+            "lockstep",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
     try:
         assert "emulator: nodes [5, 6, 7]" in emulator.stdout.readline()
         out = tmp_path / "alone.mcap"
-        result = rcm_hil("run", "--set", "bus.emulate=false", "--channel", channel, "--clock",
-                         "lockstep", "--duration", "1", "--out", str(out))
+        result = rcm_hil(
+            "run",
+            "--set",
+            "bus.emulate=false",
+            "--channel",
+            channel,
+            "--clock",
+            "lockstep",
+            "--duration",
+            "1",
+            "--out",
+            str(out),
+        )
         assert result.returncode == 0, result.stdout + result.stderr
         sent = int(re.search(r"this node sent (\d+) frames", result.stdout)[1])
         log = read_run(out)
@@ -82,8 +120,17 @@ def test_a_second_master_on_a_channel_is_refused_before_anything_starts(tmp_path
     channel = f"taken{os.getpid()}"
     lock = MasterLock(channel)  # another run's master holds the channel
     try:
-        result = rcm_hil("run", "--set", "bus.emulate=false", "--channel", channel,
-                         "--duration", "1", "--out", str(tmp_path / "second.mcap"))
+        result = rcm_hil(
+            "run",
+            "--set",
+            "bus.emulate=false",
+            "--channel",
+            channel,
+            "--duration",
+            "1",
+            "--out",
+            str(tmp_path / "second.mcap"),
+        )
     finally:
         lock.close()
     assert result.returncode == 1, result.stdout + result.stderr

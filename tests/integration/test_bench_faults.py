@@ -20,13 +20,26 @@ def injected(stdout: str) -> dict[str, int]:
 
 
 def lockstep_with_faults(out, seed: int):
-    result = rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration", "1",
-                     "--inject", f"{FAULTS};seed={seed}", "--out", str(out))
+    result = rcm_hil(
+        "run",
+        "--bus",
+        "virtual",
+        "--clock",
+        "lockstep",
+        "--duration",
+        "1",
+        "--inject",
+        f"{FAULTS};seed={seed}",
+        "--out",
+        str(out),
+    )
     assert result.returncode == 0, result.stdout + result.stderr
     log = read_run(out)
     assert log.complete
-    values = [{k: v for k, v in m.items() if k not in TIMING_FIELDS}
-              for m in log.channels["/controller/state"]]
+    values = [
+        {k: v for k, v in m.items() if k not in TIMING_FIELDS}
+        for m in log.channels["/controller/state"]
+    ]
     frames = sorted((f["t"], f["id"], f["data"]) for f in log.channels["/can/frames"])
     fired = sorted(e["message"] for e in log.channels["/events"] if e["name"] == "fault injected")
     return injected(result.stdout), values, frames, fired

@@ -15,11 +15,29 @@ RUNS, AT_ONCE, DURATION = 20, 2, 1  # the race is at the start: 1 s runs show it
 def test_twenty_lockstep_runs_two_at_a_time_are_each_complete(tmp_path):
     outs = [tmp_path / f"run{i:02d}.mcap" for i in range(RUNS)]
     for start in range(0, RUNS, AT_ONCE):
-        group = [subprocess.Popen(
-            [sys.executable, "-m", "rcm_hil.cli.main", "run", "--bus", "virtual", "--clock",
-             "lockstep", "--duration", str(DURATION), "--out", str(out)],
-            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, stdin=subprocess.DEVNULL)
-            for out in outs[start:start + AT_ONCE]]
+        group = [
+            subprocess.Popen(
+                [
+                    sys.executable,
+                    "-m",
+                    "rcm_hil.cli.main",
+                    "run",
+                    "--bus",
+                    "virtual",
+                    "--clock",
+                    "lockstep",
+                    "--duration",
+                    str(DURATION),
+                    "--out",
+                    str(out),
+                ],
+                stdout=subprocess.PIPE,
+                stderr=subprocess.PIPE,
+                text=True,
+                stdin=subprocess.DEVNULL,
+            )
+            for out in outs[start : start + AT_ONCE]
+        ]
         for run in group:
             stdout, stderr = run.communicate(timeout=120)
             assert run.returncode == 0, stdout + stderr

@@ -31,8 +31,19 @@ pytestmark = pytest.mark.timeout(180)
 def lockstep_run(tmp_path_factory):
     """One 5 s lockstep FSMCC run, shared by the tests that read it."""
     out = tmp_path_factory.mktemp("lockstep") / "a.mcap"
-    result = rcm_hil("run", "--bus", "virtual", "--clock", "lockstep", "--duration", "5",
-                     "--controller", "fsmcc", "--out", str(out))
+    result = rcm_hil(
+        "run",
+        "--bus",
+        "virtual",
+        "--clock",
+        "lockstep",
+        "--duration",
+        "5",
+        "--controller",
+        "fsmcc",
+        "--out",
+        str(out),
+    )
     return out, result
 
 
@@ -103,10 +114,14 @@ def test_lockstep_values_are_those_of_the_bench_before_the_local_carrier(lockste
     golden = golden_values()
     values = state_values(out)
     assert len(values) == len(golden) == 5000
-    first_difference = next((i for i, (a, b) in enumerate(zip(values, golden, strict=True))
-                             if a != b), None)
-    assert first_difference is None, (first_difference, values[first_difference],
-                                      golden[first_difference])
+    first_difference = next(
+        (i for i, (a, b) in enumerate(zip(values, golden, strict=True)) if a != b), None
+    )
+    assert first_difference is None, (
+        first_difference,
+        values[first_difference],
+        golden[first_difference],
+    )
 
 
 def test_emulator_killed_mid_run_stops_safely(tmp_path):
@@ -191,10 +206,14 @@ def test_a_paused_process_costs_a_lockstep_run_nothing(tmp_path, role):
     # DESIGN §7: in lockstep, time is the bench's. A pause of more than twice the heartbeat
     # timeout (300 ms) of the controller or the emulator is no fault, and changes no value.
     out = tmp_path / f"paused-{role}.mcap"
-    ended = interfere_with_run(out, 5, lambda run, children: pause(
-        run.pid if role == "controller" else children["emulator"], 0.8))
+    ended = interfere_with_run(
+        out,
+        5,
+        lambda run, children: pause(run.pid if role == "controller" else children["emulator"], 0.8),
+    )
     assert "faults: none" in ended.stdout and "completed 5,000 cycles" in ended.stdout, (
-        ended.stdout + ended.stderr)
+        ended.stdout + ended.stderr
+    )
     golden = golden_values()
     assert state_values(out) == golden
     # The supervisor hosts the run's Zenoh router: pausing it may cost telemetry (publishers
@@ -220,15 +239,18 @@ def test_a_killed_controller_leaves_a_file_that_says_so_and_no_files_behind(tmp_
     assert ended.returncode == -signal.SIGKILL
     assert all(gone(pid, timeout=10.0) for pid in ended.children.values())
     assert wait_until_gone(run_dir) and wait_until_gone(channel_dir), (
-        ended.children, sorted(run_dir.glob("*")) if run_dir.exists() else "",
-        sorted(channel_dir.glob("*")) if channel_dir.exists() else "")
+        ended.children,
+        sorted(run_dir.glob("*")) if run_dir.exists() else "",
+        sorted(channel_dir.glob("*")) if channel_dir.exists() else "",
+    )
     log = read_run(out)
     assert not log.complete
     assert any(e["name"] == "controller lost" for e in log.channels["/events"])
     info = rcm_hil("info", str(out))
     assert info.returncode == 0 and "complete" not in info.stdout.splitlines()[0]
     assert "controller lost: the run ended without the controller's end-of-run record" in (
-        info.stdout)
+        info.stdout
+    )
 
 
 def wait_until_gone(path: Path, timeout: float = 10.0) -> bool:

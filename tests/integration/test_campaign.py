@@ -24,9 +24,11 @@ DURATION = 1.0  # s of bench time per run
 def campaign_file(folder: Path, controllers: list[str], conditions: str) -> Path:
     path = folder / "campaign.yaml"
     includes = "\n".join(f"  - {{include: {CONFIGS}/controllers/{c}.yaml}}" for c in controllers)
-    path.write_text(f"bench: {CONFIGS}/bench.yaml\nduration: {DURATION}\n"
-                    f"trajectory: {{include: {CONFIGS}/trajectories/sinusoid.yaml}}\n"
-                    f"controllers:\n{includes}\nconditions:\n{conditions}\nseed: 3\n")
+    path.write_text(
+        f"bench: {CONFIGS}/bench.yaml\nduration: {DURATION}\n"
+        f"trajectory: {{include: {CONFIGS}/trajectories/sinusoid.yaml}}\n"
+        f"controllers:\n{includes}\nconditions:\n{conditions}\nseed: 3\n"
+    )
     return path
 
 
@@ -47,16 +49,22 @@ def frames(path: Path) -> list[tuple]:
 
 
 def test_in_process_and_full_bench_runs_give_the_same_controller_values(tmp_path):
-    path = campaign_file(tmp_path, ["pid", "fsmcc"],
-                         "  - name: nominal\n  - name: friction x2\n    friction_scale: 2.0")
+    path = campaign_file(
+        tmp_path,
+        ["pid", "fsmcc"],
+        "  - name: nominal\n  - name: friction x2\n    friction_scale: 2.0",
+    )
     # one run at a time over the full bench: three processes each, on a shared 2-core machine
     bench = run_campaign(path, tmp_path / "bench", "--jobs", "1")
     local = run_campaign(path, tmp_path / "local", "--jobs", "2", "--in-process")
     assert len(bench) == len(local) == 4
     cycles = round(DURATION / 0.001)
     for b, i in zip(bench, local, strict=True):
-        assert (b["controller"], b["condition"], b["seed"]) == \
-            (i["controller"], i["condition"], i["seed"])
+        assert (b["controller"], b["condition"], b["seed"]) == (
+            i["controller"],
+            i["condition"],
+            i["seed"],
+        )
         assert b["failure"] is None and i["failure"] is None
         assert b["run_id"] != i["run_id"]
         states = state_values(Path(i["mcap"]))
@@ -67,8 +75,9 @@ def test_in_process_and_full_bench_runs_give_the_same_controller_values(tmp_path
         assert read_run(Path(i["mcap"])).complete
     # the two conditions differ (the doubled friction reached the plant)
     assert state_values(Path(local[0]["mcap"])) != state_values(Path(local[2]["mcap"]))
-    assert (tmp_path / "bench" / "report.txt").read_text() == \
-        (tmp_path / "local" / "report.txt").read_text()
+    assert (tmp_path / "bench" / "report.txt").read_text() == (
+        tmp_path / "local" / "report.txt"
+    ).read_text()
     # every metric side by side, as `rcm-hil compare` gives it, the bus figures too
     for side in ("bench", "local"):
         text = (tmp_path / side / "comparison.txt").read_text()
@@ -79,16 +88,25 @@ def test_a_campaign_on_a_dask_cluster_gives_the_local_table_from_its_workers(tmp
     distributed = pytest.importorskip("distributed")
     path = campaign_file(tmp_path, ["pid", "smc", "fsmcc"], "  - name: nominal")
     run_campaign(path, tmp_path / "local", "--in-process")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None,
-                                  worker_dashboard_address=None) as cluster, \
-            distributed.Client(cluster) as client:
+    with (
+        distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+            worker_dashboard_address=None,
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
         workers = set(client.run(lambda: __import__("os").getpid()).values())
-        remote = run_campaign(path, tmp_path / "cluster", "--in-process", "--cluster",
-                              cluster.scheduler_address)
-    assert (tmp_path / "cluster" / "report.txt").read_text() == \
-        (tmp_path / "local" / "report.txt").read_text()
+        remote = run_campaign(
+            path, tmp_path / "cluster", "--in-process", "--cluster", cluster.scheduler_address
+        )
+    assert (tmp_path / "cluster" / "report.txt").read_text() == (
+        tmp_path / "local" / "report.txt"
+    ).read_text()
     assert len(remote) == 3
     for result in remote:  # run by the cluster's workers, not by the campaign's process
         assert result["pid"] in workers
@@ -97,15 +115,33 @@ def test_a_campaign_on_a_dask_cluster_gives_the_local_table_from_its_workers(tmp
 
 
 def test_ctrl_c_starts_no_further_run_and_reports_what_was_done(tmp_path):
-    path = campaign_file(tmp_path, ["pid", "smc", "fsmcc"],
-                         "  - name: nominal\n  - name: friction x2\n    friction_scale: 2.0\n"
-                         "  - name: mismatch\n    plant_inertia_scale: 1.2")
+    path = campaign_file(
+        tmp_path,
+        ["pid", "smc", "fsmcc"],
+        "  - name: nominal\n  - name: friction x2\n    friction_scale: 2.0\n"
+        "  - name: mismatch\n    plant_inertia_scale: 1.2",
+    )
     out = tmp_path / "out"
     # its own process group, as a terminal's Ctrl-C reaches the whole foreground job
     campaign = subprocess.Popen(
-        [sys.executable, "-m", "rcm_hil.cli.main", "campaign", str(path), "--in-process",
-         "--jobs", "1", "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-        text=True, stdin=subprocess.DEVNULL, start_new_session=True)
+        [
+            sys.executable,
+            "-m",
+            "rcm_hil.cli.main",
+            "campaign",
+            str(path),
+            "--in-process",
+            "--jobs",
+            "1",
+            "--out",
+            str(out),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        stdin=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     try:
         deadline = time.monotonic() + 120  # a hang check
         while not list(out.glob("01_*.mcap")) and time.monotonic() < deadline:

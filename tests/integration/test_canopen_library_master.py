@@ -35,9 +35,23 @@ def emulator(endpoint: str) -> Iterator[subprocess.Popen[str]]:
     # realtime: canopen is a realtime master, and a lockstep emulator's time (its heartbeats)
     # passes only with SYNCs.
     process = subprocess.Popen(
-        [sys.executable, "-m", "plant_emulator.runner", "--channel", "acceptance",
-         "--endpoint", endpoint, "--mode", "router", "--clock", "realtime"],
-        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        [
+            sys.executable,
+            "-m",
+            "plant_emulator.runner",
+            "--channel",
+            "acceptance",
+            "--endpoint",
+            endpoint,
+            "--mode",
+            "router",
+            "--clock",
+            "realtime",
+        ],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
     )
     try:
         assert process.stdout is not None

@@ -35,25 +35,42 @@ def _recorded_emcy(path) -> dict[int, list[int]] | None:
     codes: dict[int, list[int]] = {n: [] for n in NODES}
     for frame in log.channels.get("/can/frames", []):
         if 0x085 <= frame["id"] <= 0x087 and frame["dlc"] == 8:
-            codes[frame["id"] - 0x080].append(int(frame["data"][:4][2:] + frame["data"][:2],
-                                                  16))
+            codes[frame["id"] - 0x080].append(int(frame["data"][:4][2:] + frame["data"][:2], 16))
     return codes
 
 
 def test_killed_controller_makes_every_drive_react_to_heartbeat_loss(tmp_path):
     channel = f"loss{os.getpid()}"
     emulator = subprocess.Popen(
-        [sys.executable, "-m", "plant_emulator.runner", "--channel", channel, "--clock",
-         "realtime"],
-        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+        [
+            sys.executable,
+            "-m",
+            "plant_emulator.runner",
+            "--channel",
+            channel,
+            "--clock",
+            "realtime",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
     )
     controller = None
     listener = None
     try:
         assert "emulator ready" in emulator.stdout.readline()
         listener = open_port("rcm_virtual", channel)
-        controller = start_rcm_hil("run", "--channel", channel, "--set", "bus.emulate=false",
-                                   "--duration", "60", "--out", str(tmp_path / "c.mcap"))
+        controller = start_rcm_hil(
+            "run",
+            "--channel",
+            channel,
+            "--set",
+            "bus.emulate=false",
+            "--duration",
+            "60",
+            "--out",
+            str(tmp_path / "c.mcap"),
+        )
         # Every drive reports operation enabled, then the master's heartbeat comes once more:
         # the drives' consumers watch it only after a heartbeat that followed their 0x1016
         # set-up (CiA 301), and the RPDO timeout only in operation enabled.
@@ -63,8 +80,7 @@ def test_killed_controller_makes_every_drive_react_to_heartbeat_loss(tmp_path):
         heartbeat_after = False
         joint_6 = 0
         deadline = time.monotonic() + 30
-        while not (heartbeat_after and joint_6 > JOINT_6_SINKS) \
-                and time.monotonic() < deadline:
+        while not (heartbeat_after and joint_6 > JOINT_6_SINKS) and time.monotonic() < deadline:
             item = listener.recv(0.1)
             if not isinstance(item, Frame):
                 continue
@@ -76,8 +92,7 @@ def test_killed_controller_makes_every_drive_react_to_heartbeat_loss(tmp_path):
                 heartbeat_after = True
             elif item.can_id == 0x186 and heartbeat_after:
                 joint_6 = int.from_bytes(item.data[:4], "little", signed=True)
-        assert heartbeat_after and joint_6 > JOINT_6_SINKS, (enabled, joint_6,
-                                                              controller.poll())
+        assert heartbeat_after and joint_6 > JOINT_6_SINKS, (enabled, joint_6, controller.poll())
         controller.send_signal(signal.SIGKILL)
         controller.wait(10)
         emcy: dict[int, list[int]] = {n: [] for n in NODES}
@@ -97,7 +112,8 @@ def test_killed_controller_makes_every_drive_react_to_heartbeat_loss(tmp_path):
                 emcy[node].append(message.code)
             elif 0x285 <= item.can_id <= 0x287:
                 states[item.can_id - 0x280] = decode_statusword(
-                    int.from_bytes(item.data[:2], "little"))
+                    int.from_bytes(item.data[:2], "little")
+                )
         assert emcy == {n: [0x8250, 0x8130] for n in NODES}
         assert all(states.get(n) in faulted for n in NODES), states
         # The drives stop following the last torque: after a second of coasting they answer a
@@ -114,18 +130,23 @@ def test_killed_controller_makes_every_drive_react_to_heartbeat_loss(tmp_path):
                 item = listener.recv(left)
                 if isinstance(item, Frame) and 0x185 <= item.can_id <= 0x187:
                     samples[item.can_id - 0x180].append(
-                        (int.from_bytes(item.data[:4], "little", signed=True),
-                         int.from_bytes(item.data[4:], "little", signed=True)))
+                        (
+                            int.from_bytes(item.data[:4], "little", signed=True),
+                            int.from_bytes(item.data[4:], "little", signed=True),
+                        )
+                    )
                 elif isinstance(item, Frame) and 0x285 <= item.can_id <= 0x287:
-                    torques[item.can_id - 0x280] = int.from_bytes(item.data[2:4], "little",
-                                                                  signed=True)
+                    torques[item.can_id - 0x280] = int.from_bytes(
+                        item.data[2:4], "little", signed=True
+                    )
         assert torques == dict.fromkeys(NODES, 0)
         # The run's recorder, orphaned, goes on tapping the bus for a second before it ends its
         # file: the drives' reaction is in the run's MCAP too. On a busy machine the recorder
         # (which runs niced) may stall past the bus's send timeout and lose the later frames,
         # counted by the bus: the file then holds the reaction's beginning.
-        recorded = wait_for(lambda: _recorded_emcy(tmp_path / "c.mcap"), 30.0,
-                            "the recorder to end its file")
+        recorded = wait_for(
+            lambda: _recorded_emcy(tmp_path / "c.mcap"), 30.0, "the recorder to end its file"
+        )
         for node in NODES:
             assert recorded[node] in ([0x8250], [0x8250, 0x8130]), (node, recorded)
         for node in NODES:

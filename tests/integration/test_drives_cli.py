@@ -32,12 +32,30 @@ FAULT_RESET = 0x80
 @pytest.fixture
 def channel() -> Iterator[str]:
     name = f"drives{os.getpid()}-{time.monotonic_ns() % 10**6}"
-    beats = [a for n in range(3)
-             for a in ("--set", f"emulator.drives.{n}.producer_heartbeat_ms={BEAT_MS}")]
+    beats = [
+        a
+        for n in range(3)
+        for a in ("--set", f"emulator.drives.{n}.producer_heartbeat_ms={BEAT_MS}")
+    ]
     emulator = subprocess.Popen(
-        [sys.executable, "-m", "rcm_hil.cli.main", "emulate", "--bus", "virtual", "--channel",
-         name, "--clock", "realtime", *beats],
-        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, stdin=subprocess.DEVNULL)
+        [
+            sys.executable,
+            "-m",
+            "rcm_hil.cli.main",
+            "emulate",
+            "--bus",
+            "virtual",
+            "--channel",
+            name,
+            "--clock",
+            "realtime",
+            *beats,
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        stdin=subprocess.DEVNULL,
+    )
     try:
         assert "emulator: nodes [5, 6, 7]" in emulator.stdout.readline()
         yield name
@@ -58,13 +76,16 @@ def test_scan_lists_nodes_5_6_7_with_state_and_identity(channel):
     result = drives("scan", "--channel", channel)
     assert result.returncode == 0, result.stdout + result.stderr
     for node in NODES:
-        assert (f"node {node}: device type 0x00020192, NMT pre-operational, switch on "
-                f"disabled; vendor 0x00000000 (0), product 0x52434D07 (1380142343), revision "
-                f"0x00010000 (65536), serial 0x{node:08X} ({node})") in result.stdout
+        assert (
+            f"node {node}: device type 0x00020192, NMT pre-operational, switch on "
+            f"disabled; vendor 0x00000000 (0), product 0x52434D07 (1380142343), revision "
+            f"0x00010000 (65536), serial 0x{node:08X} ({node})"
+        ) in result.stdout
     assert "3 node(s) answered on rcm_virtual" in result.stdout
     found = json.loads(drives("scan", "--channel", channel, "--json").stdout)
     assert [(f["node"], f["device_type"], f["nmt"], f["state"], f["serial"]) for f in found] == [
-        (n, od.DEVICE_TYPE_SERVO, "pre-operational", "switch on disabled", n) for n in NODES]
+        (n, od.DEVICE_TYPE_SERVO, "pre-operational", "switch on disabled", n) for n in NODES
+    ]
 
 
 def test_status_gives_state_identity_and_error_objects_of_each_node(channel):
@@ -90,15 +111,20 @@ def test_sdo_read_gives_the_profiles_type_and_names_an_abort_codes_meaning(chann
     assert result.stdout.strip() == "node 5 0x6041:00 u16 = 0x4240 (16960)"
     missing = drives("sdo-read", "5", "0x2000:01", "--channel", channel)
     assert missing.returncode == 1
-    assert ("SDO abort 0x06020000 (object does not exist in the object dictionary)"
-            in missing.stderr), missing.stderr
+    assert (
+        "SDO abort 0x06020000 (object does not exist in the object dictionary)" in missing.stderr
+    ), missing.stderr
 
 
 def test_sdo_write_then_read_back_with_the_profiles_type(channel):
     written = drives("sdo-write", "7", "0x6072", "250", "--channel", channel, "--json")
     assert written.returncode == 0, written.stderr
-    assert json.loads(written.stdout) == {"node": 7, "object": "0x6072:00", "type": "u16",
-                                          "value": 250}
+    assert json.loads(written.stdout) == {
+        "node": 7,
+        "object": "0x6072:00",
+        "type": "u16",
+        "value": 250,
+    }
     read = json.loads(drives("sdo-read", "7", "0x6072", "--channel", channel, "--json").stdout)
     assert read["value"] == 250 and read["type"] == "u16"
 
@@ -123,13 +149,15 @@ def controlword_writes(port: CanPort, node: int) -> tuple[int | None, list[int]]
 def test_fault_reset_clears_an_rpdo_timeout_with_an_edge_on_bit_7_alone(channel):
     # A master boots and enables the drives, then goes quiet: each drive's RPDO deadline
     # (100 ms) passes while enabled, and it faults (EMCY 0x8250).
-    network = DriveNetwork(open_port("rcm_virtual", channel),
-                           [DriveConfig(node=n) for n in NODES], 0.001)
+    network = DriveNetwork(
+        open_port("rcm_virtual", channel), [DriveConfig(node=n) for n in NODES], 0.001
+    )
     network.boot()
     for _ in range(20):
         network.cycle((0, 0, 0))
     network.close()
     with DriveBus("rcm_virtual", channel) as bus:
+
         def faulted() -> bool:
             word = bus.sdo(5).read_u16(od.STATUSWORD, 0)
             return decode_statusword(word) is PowerState.FAULT
@@ -152,8 +180,10 @@ def test_fault_reset_clears_an_rpdo_timeout_with_an_edge_on_bit_7_alone(channel)
         assert written == report["controlwords"]
         assert written == [read_back | FAULT_RESET, read_back & ~FAULT_RESET]
         assert not read_back & FAULT_RESET
-        assert decode_statusword(bus.sdo(5).read_u16(od.STATUSWORD, 0)) \
+        assert (
+            decode_statusword(bus.sdo(5).read_u16(od.STATUSWORD, 0))
             is PowerState.SWITCH_ON_DISABLED
+        )
         # 0x1003 kept the errors (newest first), with 0x1001 clear after the reset.
         status = json.loads(drives("status", "5", "--channel", channel, "--json").stdout)[0]
         assert status["errors"][0] & 0xFFFF in (0x8250, 0x8130)

@@ -27,22 +27,37 @@ MISSING_LIMIT = 20  # safety.max_consecutive_missing
 HEARTBEAT_TIMEOUT = 0.3  # s: the master's consumer time for a drive
 WINDOW_6, TIMEOUT = 0.15, 0.05  # joint 6's following-error window (rad) and 0x6066 (s)
 DEMAND_EVERY = 10  # cycles between two position demands of a drive
-STOPPED = (PowerState.QUICK_STOP_ACTIVE, PowerState.SWITCH_ON_DISABLED,
-           PowerState.FAULT_REACTION_ACTIVE, PowerState.FAULT)
+STOPPED = (
+    PowerState.QUICK_STOP_ACTIVE,
+    PowerState.SWITCH_ON_DISABLED,
+    PowerState.FAULT_REACTION_ACTIVE,
+    PowerState.FAULT,
+)
 
 
 # Runs other than 1 s in lockstep: (clock, duration s). A stall shows only in realtime (in
 # lockstep bench time waits for it); a lost recorder is noticed in wall time, which a 1 s
 # lockstep run (0.4 s of wall time) may not last; a pause is compared with the 5 s golden run.
-RUNS = {"controller_stall": ("realtime", 2), "recorder_killed": ("lockstep", 10),
-        "recorder_interrupted": ("lockstep", 10), "emulator_paused": ("lockstep", 5),
-        "emulator_killed": ("lockstep", 10), "motor_overheat": ("lockstep", 2),
-        "recorder_paused": ("lockstep", 5), "emulator_disconnected": ("lockstep", 10)}
+RUNS = {
+    "controller_stall": ("realtime", 2),
+    "recorder_killed": ("lockstep", 10),
+    "recorder_interrupted": ("lockstep", 10),
+    "emulator_paused": ("lockstep", 5),
+    "emulator_killed": ("lockstep", 10),
+    "motor_overheat": ("lockstep", 2),
+    "recorder_paused": ("lockstep", 5),
+    "emulator_disconnected": ("lockstep", 10),
+}
 # Settings a campaign file needs beyond its faults (said in the file).
 THERMAL_TAU = 0.2  # s: joint 6's motor for motor_overheat
-SETTINGS = {"motor_overheat": [
-    "safety.tau_max=[200,200,300]", "safety.tracking_error_max=[2,2,0.1]",
-    "joints.1.following_error=1.5", f"emulator.drives.1.thermal_time_constant_s={THERMAL_TAU}"]}
+SETTINGS = {
+    "motor_overheat": [
+        "safety.tau_max=[200,200,300]",
+        "safety.tracking_error_max=[2,2,0.1]",
+        "joints.1.following_error=1.5",
+        f"emulator.drives.1.thermal_time_constant_s={THERMAL_TAU}",
+    ]
+}
 
 
 class Run:
@@ -53,8 +68,20 @@ class Run:
         out = self.out = tmp_path / f"{name}.mcap"
         clock, duration = RUNS.get(name, ("lockstep", 1))
         settings = [arg for setting in SETTINGS.get(name, []) for arg in ("--set", setting)]
-        self.result = rcm_hil("run", "--bus", "virtual", "--clock", clock, "--duration",
-                              str(duration), "--faults", name, *settings, "--out", str(out))
+        self.result = rcm_hil(
+            "run",
+            "--bus",
+            "virtual",
+            "--clock",
+            clock,
+            "--duration",
+            str(duration),
+            "--faults",
+            name,
+            *settings,
+            "--out",
+            str(out),
+        )
         assert "Traceback" not in self.result.stderr, self.result.stderr
         self.verdict = self.result.stdout.splitlines()[-1]
         self.log = log = read_run(out)
@@ -64,8 +91,11 @@ class Run:
     def words(self, can_id: int) -> list[tuple[float, int]]:
         """(bench time, first u16) of every frame of ``can_id``: statusword, controlword,
         EMCY code."""
-        return [(f["t"], int.from_bytes(bytes.fromhex(f["data"])[:2], "little"))
-                for f in self.frames if f["id"] == can_id and not f["error"]]
+        return [
+            (f["t"], int.from_bytes(bytes.fromhex(f["data"])[:2], "little"))
+            for f in self.frames
+            if f["id"] == can_id and not f["error"]
+        ]
 
     def first_quick_stop(self) -> float:
         """Bench time of the first controlword that asks for quick stop (bit 2 low) after
@@ -104,8 +134,9 @@ def check_node_silent(run: Run) -> None:
     assert from_node_6 == []  # nothing from node 6 after its silence began
     stop = run.assert_stopped(nodes=(5, 7))
     assert stop - FAULT_AT <= HEARTBEAT_TIMEOUT + 2 * PERIOD  # within the heartbeat budget
-    assert any(e["name"] == "fault injected" and "silent on node 6" in e["message"]
-               for e in run.events)
+    assert any(
+        e["name"] == "fault injected" and "silent on node 6" in e["message"] for e in run.events
+    )
 
 
 def check_emcy(node: int, code: int):
@@ -117,6 +148,7 @@ def check_emcy(node: int, code: int):
         assert PowerState.FAULT in drive or PowerState.FAULT_REACTION_ACTIVE in drive
         stop = run.assert_stopped(nodes=tuple(n for n in NODES if n != node))
         assert stop - t <= 3 * PERIOD  # the EMCY's cycle or the next
+
     return check
 
 
@@ -147,8 +179,11 @@ def check_encoder_frozen(run: Run) -> None:
 
 def check_encoder_spike(run: Run) -> None:
     assert run.result.returncode == 1 and "following error: joint 5" in run.verdict, run.verdict
-    positions = [(f["t"], int.from_bytes(bytes.fromhex(f["data"])[:4], "little", signed=True))
-                 for f in run.frames if f["id"] == 0x185]
+    positions = [
+        (f["t"], int.from_bytes(bytes.fromhex(f["data"])[:4], "little", signed=True))
+        for f in run.frames
+        if f["id"] == 0x185
+    ]
     jumps = [t for (_, p), (t, q) in itertools.pairwise(positions) if abs(q - p) > 50_000]
     assert jumps and abs(jumps[0] - FAULT_AT) < PERIOD / 2  # the glitch, at 0.3 s
     stop = run.assert_stopped()
@@ -162,7 +197,7 @@ def check_controller_stall(run: Run) -> None:
         # in realtime the stalled loop sends no SYNC: bench time, which counts them, stands
         after = [decode_statusword(sw) for ts, sw in run.words(0x280 + node) if ts >= t]
         assert after and after[-1] is PowerState.FAULT, (node, after[-3:])
-        assert PowerState.OPERATION_ENABLED not in after[after.index(PowerState.FAULT):], node
+        assert PowerState.OPERATION_ENABLED not in after[after.index(PowerState.FAULT) :], node
         assert [ts for ts, cw in run.words(0x200 + node) if ts > t and cw == 0x0F] == []
         assert t >= 0.5  # in the stall
     assert any(e["message"].startswith("stall of the controller for 0.3 s") for e in run.events)
@@ -183,14 +218,16 @@ def check_recorder_interrupted(run: Run) -> None:
     # the run stops naming the recorder, or, done first, says its recording ended early
     assert run.result.returncode == 1 and (
         "the recorder process disappeared" in run.verdict
-        or "the recorder ended its file at bench time" in run.verdict), run.verdict
+        or "the recorder ended its file at bench time" in run.verdict
+    ), run.verdict
     with run.out.open("rb") as f:
         summary = make_reader(f).get_summary()  # the file ends with a valid summary …
     assert summary is not None
     counts = summary.statistics.channel_message_counts
     for channel_id, channel in summary.channels.items():  # … whose counts are its messages
         assert counts.get(channel_id, 0) == len(run.log.channels.get(channel.topic, [])), (
-            channel.topic)
+            channel.topic
+        )
     states = run.log.channels["/controller/state"]
     assert [s["seq"] for s in states] == list(range(len(states)))  # none lost before the end
 
@@ -205,12 +242,16 @@ def check_recorder_paused(run: Run) -> None:
     assert state_values(run.out) == golden_values()  # nobody waited on the recorder
     # What the controller's bus sent, less what it dropped for the stalled recorder (counted),
     # is what the file holds of its frames: a loss counted on both sides, frame for frame.
-    counted = re.search(r"this node sent (\d+) frames.*undelivered to stalled members (\d+)",
-                        run.result.stdout)
+    counted = re.search(
+        r"this node sent (\d+) frames.*undelivered to stalled members (\d+)", run.result.stdout
+    )
     sent, undelivered = int(counted[1]), int(counted[2])
     frames_by_sender = collections.Counter(f["sender"] for f in run.frames)
     assert undelivered > 0 and sent - undelivered in frames_by_sender.values(), (
-        sent, undelivered, frames_by_sender)
+        sent,
+        undelivered,
+        frames_by_sender,
+    )
     streams = json.loads(run.log.metadata["recorder.loss"]["streams"])
     lost = {}
     for name, count in streams.items():
@@ -225,7 +266,8 @@ def check_recorder_paused(run: Run) -> None:
 def check_emulator_disconnected(run: Run) -> None:
     assert run.result.returncode == 1 and run.verdict.startswith(
         "completed 10,000 cycles, no faults; RECORDING INCOMPLETE: the emulator's telemetry "
-        "stops at 0.5"), run.verdict
+        "stops at 0.5"
+    ), run.verdict
     truth = run.log.channels["/plant/truth"]
     # The gap: nothing after the cut, which comes as the controller passes 0.5 s; the
     # emulator, a cycle ahead or behind, may or may not have published that cycle's sample.
@@ -256,9 +298,11 @@ def check_motor_overheat(run: Run) -> None:
     assert code == 0x4210
     # The I²t model run over the torque actual drive 6 reported (TPDO2, ‰ of rated), each
     # value held until the next: the load passes 1 where the drive faulted.
-    reported = sorted((f["t"], int.from_bytes(bytes.fromhex(f["data"])[2:4], "little",
-                                              signed=True))
-                      for f in run.frames if f["id"] == 0x286)
+    reported = sorted(
+        (f["t"], int.from_bytes(bytes.fromhex(f["data"])[2:4], "little", signed=True))
+        for f in run.frames
+        if f["id"] == 0x286
+    )
     load, torque, crossed, index = 0.0, 0, None, 0
     for cycle in range(round(t / PERIOD) + 10):
         while index < len(reported) and reported[index][0] <= cycle * PERIOD + PERIOD / 2:
@@ -302,8 +346,7 @@ def check_wrong_dlc(run: Run) -> None:
     assert [dlc for _, dlc in short] == [7] * 5
     counted = [e["t"] for e in run.events if e["name"] == "BadFrame" and "0x186" in e["message"]]
     assert counted == [t for t, _ in short]  # each counted and recorded, in its cycle
-    [(t_rpdo, dlc)] = [(f["t"], f["dlc"]) for f in run.frames if f["id"] == 0x206
-                       and f["dlc"] != 4]
+    [(t_rpdo, dlc)] = [(f["t"], f["dlc"]) for f in run.frames if f["id"] == 0x206 and f["dlc"] != 4]
     [(t_emcy, code)] = [(t, c) for t, c in run.words(0x086) if c]
     assert dlc == 2 and code == 0x8210 and t_emcy == t_rpdo  # answered in the same cycle
     assert run.first_quick_stop() > short[-1][0]  # no stop for the short TPDOs
@@ -312,8 +355,9 @@ def check_wrong_dlc(run: Run) -> None:
 
 
 def check_operator_stop(run: Run) -> None:
-    assert run.result.returncode == 1 and run.verdict == ("PROTECTIVE STOP at 0.500 s: "
-                                                          "operator stop: SIGINT")
+    assert run.result.returncode == 1 and run.verdict == (
+        "PROTECTIVE STOP at 0.500 s: operator stop: SIGINT"
+    )
     stop = run.assert_stopped()
     assert 0.5 <= stop <= 0.5 + 2 * PERIOD
 
@@ -331,11 +375,15 @@ def check_drops(run: Run) -> None:
         dropped[direction, can_id] += n
     assert sum(dropped.values()) == sum(e["name"] == "fault injected" for e in run.events)
     for direction in ("controller → drives", "drives → controller"):
-        line = next(li for li in run.result.stdout.splitlines()
-                    if f"faults injected {direction}: drop" in li)
+        line = next(
+            li
+            for li in run.result.stdout.splitlines()
+            if f"faults injected {direction}: drop" in li
+        )
         reported = int(line.rpartition(" ")[2])
         assert reported > 0 and reported == sum(
-            n for (side, _), n in dropped.items() if side == direction), line
+            n for (side, _), n in dropped.items() if side == direction
+        ), line
     # Frames sent once a cycle: those missing from the wire are exactly the drops recorded.
     seen = collections.Counter(f["id"] for f in run.frames if not f["error"])
     cycles = round(max(f["t"] for f in run.frames) / PERIOD) + 1
@@ -343,8 +391,9 @@ def check_drops(run: Run) -> None:
         assert cycles - seen[can_id] == dropped["controller → drives", can_id], hex(can_id)
     for can_id in (0x180 + n for n in NODES):  # TPDO1: every SYNC on the wire
         assert seen[0x080] - seen[can_id] == dropped["drives → controller", can_id], can_id
-    quick_stops = [t for n in NODES for t, cw in run.words(0x200 + n)
-                   if cw & 0x0F == 0x0B]  # an enabled drive asked to quick stop
+    quick_stops = [
+        t for n in NODES for t, cw in run.words(0x200 + n) if cw & 0x0F == 0x0B
+    ]  # an enabled drive asked to quick stop
     assert quick_stops == []
 
 
@@ -352,8 +401,13 @@ def injected_faults(run: Run, kind: str) -> collections.Counter:
     """(direction, COB-ID, cycle) → faults of ``kind`` that ``/events`` records."""
     fired = collections.Counter()
     for event in run.events:
-        what = re.fullmatch(rf"{kind} of frame 0x(\w+), (.+) at bench time ([0-9.]+) s",
-                            event["message"]) if event["name"] == "fault injected" else None
+        what = (
+            re.fullmatch(
+                rf"{kind} of frame 0x(\w+), (.+) at bench time ([0-9.]+) s", event["message"]
+            )
+            if event["name"] == "fault injected"
+            else None
+        )
         if what:
             fired[what[2], int(what[1], 16), round(float(what[3]) / PERIOD)] += 1
     return fired
@@ -363,10 +417,16 @@ def check_delays(run: Run) -> None:
     assert run.result.returncode == 0 and run.verdict == "completed 1,000 cycles, no faults"
     delayed = injected_faults(run, "delay")
     for direction in ("controller → drives", "drives → controller"):
-        line = next(li for li in run.result.stdout.splitlines()
-                    if f"faults injected {direction}: delay" in li)
-        assert int(line.rpartition(" ")[2]) == sum(
-            n for (side, _, _), n in delayed.items() if side == direction) > 10, line
+        line = next(
+            li
+            for li in run.result.stdout.splitlines()
+            if f"faults injected {direction}: delay" in li
+        )
+        assert (
+            int(line.rpartition(" ")[2])
+            == sum(n for (side, _, _), n in delayed.items() if side == direction)
+            > 10
+        ), line
     times = [f["t"] for f in run.frames]
     assert times == sorted(times)  # no time reversal in the log
     # Each delayed frame is missing from its cycle and arrives two cycles (2 ms) later, in
@@ -375,18 +435,20 @@ def check_delays(run: Run) -> None:
     last = max(cycle for _, cycle in seen)
 
     def predicted(direction: str, can_id: int, sent: int, cycle: int) -> int:
-        return (sent - delayed[direction, can_id, cycle]
-                + delayed[direction, can_id, cycle - 2])
+        return sent - delayed[direction, can_id, cycle] + delayed[direction, can_id, cycle - 2]
 
     for can_id in (0x080, *(0x200 + n for n in NODES)):  # the master's, every cycle
         for cycle in range(5, last + 1):
             assert seen[can_id, cycle] == predicted("controller → drives", can_id, 1, cycle), (
-                hex(can_id), cycle)
+                hex(can_id),
+                cycle,
+            )
     for can_id in (0x180 + n for n in NODES):  # the drives answer each cycle with a SYNC
         for cycle in range(5, last + 1):
             answered = 1 if seen[0x080, cycle] else 0
             assert seen[can_id, cycle] == predicted(
-                "drives → controller", can_id, answered, cycle), (hex(can_id), cycle)
+                "drives → controller", can_id, answered, cycle
+            ), (hex(can_id), cycle)
 
 
 def check_missing(node: int, cause: str):
@@ -396,13 +458,13 @@ def check_missing(node: int, cause: str):
         stop = run.assert_stopped(nodes=tuple(n for n in NODES if n != node))
         last = run.last_frame_of(0x180 + node)
         assert stop - last <= (MISSING_LIMIT + 2) * PERIOD, (stop, last)
+
     return check
 
 
 def check_drive_reboot(run: Run) -> None:
     assert run.result.returncode == 1 and "rebooted" in run.verdict, run.verdict
-    [boot] = [f for f in run.frames if f["id"] == 0x705 and f["data"] == "00"
-              and f["t"] > 0.0]
+    [boot] = [f for f in run.frames if f["id"] == 0x705 and f["data"] == "00" and f["t"] > 0.0]
     assert abs(boot["t"] - FAULT_AT) <= PERIOD
     run.assert_stopped(nodes=(6, 7))
     enables = [t for t, cw in run.words(0x205) if t > boot["t"] and cw & 0x0F == 0x0F]
@@ -449,12 +511,18 @@ def campaign(request, tmp_path_factory):
     """The selected lockstep campaign runs, two at a time (each run is processes waiting on
     each other's cycles: two keep a 2-core machine busier than one); the realtime one is run
     alone by its test, as a realtime run's timing is its subject."""
-    selected = {item.callspec.params["name"] for item in request.session.items
-                if item.originalname == "test_campaign_file_gives_its_rows_reaction"}
+    selected = {
+        item.callspec.params["name"]
+        for item in request.session.items
+        if item.originalname == "test_campaign_file_gives_its_rows_reaction"
+    }
     folder = tmp_path_factory.mktemp("campaign")
     with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
-        yield {name: pool.submit(Run, name, folder) for name in sorted(selected)
-               if RUNS.get(name, ("lockstep",))[0] == "lockstep"}
+        yield {
+            name: pool.submit(Run, name, folder)
+            for name in sorted(selected)
+            if RUNS.get(name, ("lockstep",))[0] == "lockstep"
+        }
 
 
 @pytest.mark.parametrize("name", sorted(CHECKS))

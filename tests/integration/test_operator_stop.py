@@ -30,7 +30,11 @@ def env():
 
 def rcm_hil(env, *args, **kwargs):
     return [sys.executable, "-m", "rcm_hil.cli.main", *args], {
-        "env": env, "text": True, "stdin": subprocess.DEVNULL, **kwargs}
+        "env": env,
+        "text": True,
+        "stdin": subprocess.DEVNULL,
+        **kwargs,
+    }
 
 
 def stop(env, *args) -> subprocess.CompletedProcess:
@@ -41,14 +45,26 @@ def stop(env, *args) -> subprocess.CompletedProcess:
 @pytest.mark.parametrize("by_id", [False, True])
 def test_rcm_hil_stop_ends_a_running_run_as_a_protective_stop(tmp_path, env, by_id):
     out = tmp_path / "long.mcap"
-    command, options = rcm_hil(env, "run", "--clock", "lockstep", "--duration", "600",
-                               "--out", str(out), stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE)
+    command, options = rcm_hil(
+        env,
+        "run",
+        "--clock",
+        "lockstep",
+        "--duration",
+        "600",
+        "--out",
+        str(out),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
     run = subprocess.Popen(command, **options)
     try:
         wait_until_cycling(out, run)
-        [run_dir] = wait_for(lambda: list(Path(env["XDG_RUNTIME_DIR"]).glob(
-            "rcm-hil/*/zenoh.sock")), 30, "the run's router socket")
+        [run_dir] = wait_for(
+            lambda: list(Path(env["XDG_RUNTIME_DIR"]).glob("rcm-hil/*/zenoh.sock")),
+            30,
+            "the run's router socket",
+        )
         run_id = run_dir.parent.name
         stopped = stop(env, *(["--run-id", run_id] if by_id else []))
         assert stopped.returncode == 0, stopped.stdout + stopped.stderr
@@ -79,10 +95,11 @@ def test_no_run_found_is_one_line_and_exit_2(env):
     assert stopped.returncode == 2
     assert stopped.stdout == ""
     assert stopped.stderr.strip().splitlines() == [
-        f"rcm-hil stop: error: {env['XDG_RUNTIME_DIR']}/rcm-hil/*/zenoh.sock: no live run "
-        f"found"]
+        f"rcm-hil stop: error: {env['XDG_RUNTIME_DIR']}/rcm-hil/*/zenoh.sock: no live run found"
+    ]
     stopped = stop(env, "--run-id", "20261216T000000Z-abcdef")
     assert stopped.returncode == 2
     assert stopped.stderr.strip().splitlines() == [
         f"rcm-hil stop: error: {env['XDG_RUNTIME_DIR']}/rcm-hil/20261216T000000Z-abcdef/"
-        f"zenoh.sock: no live run 20261216T000000Z-abcdef found"]
+        f"zenoh.sock: no live run 20261216T000000Z-abcdef found"
+    ]

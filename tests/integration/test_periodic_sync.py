@@ -24,12 +24,19 @@ PERIOD = 0.005  # s
 
 
 def _run_on(interface: str, channel: str, tmp_path):
-    config = load_bench_config(overrides=(
-        f"bus.interface={interface}", f"bus.channel={channel}", "bus.emulate=false",
-        "clock.mode=realtime", f"clock.period={PERIOD}", "duration=0.5",
-        # python-can's `virtual` counts as hardware: allowed, and commissioned (the full torque
-        # limits of the emulated drives), as a bench on real drives would be once commissioned
-        *(f"joints.{j}.commissioned=true" for j in range(3))))
+    config = load_bench_config(
+        overrides=(
+            f"bus.interface={interface}",
+            f"bus.channel={channel}",
+            "bus.emulate=false",
+            "clock.mode=realtime",
+            f"clock.period={PERIOD}",
+            "duration=0.5",
+            # python-can's `virtual` counts as hardware: allowed, and commissioned (the full torque
+            # limits of the emulated drives), as a bench on real drives would be once commissioned
+            *(f"joints.{j}.commissioned=true" for j in range(3)),
+        )
+    )
     port = open_port(interface, channel)
     emulator = Emulator(port, config.emulator.drives, config.emulator.plant, "realtime", PERIOD)
     stop = threading.Event()

@@ -31,8 +31,21 @@ def test_lockstep_run_on_vcan(tmp_path):
     # vcan counts as hardware: allowed, and the emulated drives taken as commissioned (the
     # commissioning torque limit is for a first run on real ones).
     commissioned = [f"joints.{j}.commissioned=true" for j in range(3)]
-    result = rcm_hil("run", "--bus", "socketcan", "--channel", CHANNEL, "--emulate",
-                     "--allow-hardware", *(a for c in commissioned for a in ("--set", c)),
-                     "--clock", "lockstep", "--duration", "1", "--out", str(out))
+    result = rcm_hil(
+        "run",
+        "--bus",
+        "socketcan",
+        "--channel",
+        CHANNEL,
+        "--emulate",
+        "--allow-hardware",
+        *(a for c in commissioned for a in ("--set", c)),
+        "--clock",
+        "lockstep",
+        "--duration",
+        "1",
+        "--out",
+        str(out),
+    )
     assert result.returncode == 0, result.stdout + result.stderr
     assert abs(len(read_run(out).channels["/controller/state"]) - 1000) <= 1

@@ -35,4 +35,3 @@ def client(router: zenoh.Session, endpoint: str) -> Iterator[zenoh.Session]:
     session = open_session(connect=[endpoint], mode="client")
     yield session
     session.close()
-

@@ -11,11 +11,15 @@ from rcm_hil.recording.errors import RecordingError
 from rcm_hil.trajectories.envelope import TrajectoryEnvelopeError
 
 
-@pytest.mark.parametrize("error", [
-    ConfigError("bench.yaml", "clock.period", "must be positive"),
-    RecordingError("run.mcap", "not an MCAP file"),
-    TrajectoryEnvelopeError(5, "rotary speed", 0.25, 3.77, 1.047, "rad/s"),
-], ids=type)
+@pytest.mark.parametrize(
+    "error",
+    [
+        ConfigError("bench.yaml", "clock.period", "must be positive"),
+        RecordingError("run.mcap", "not an MCAP file"),
+        TrajectoryEnvelopeError(5, "rotary speed", 0.25, 3.77, 1.047, "rad/s"),
+    ],
+    ids=type,
+)
 def test_a_bad_input_error_pickles_whole(error):
     back = pickle.loads(pickle.dumps(error))
     assert isinstance(back, BadInputError) and type(back) is type(error)

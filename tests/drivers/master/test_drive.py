@@ -106,7 +106,8 @@ def configured(fake: FakeDrive, **config: object) -> tuple[Cia402Drive, FakePort
         DriveConfig(
             node=fake.node,
             profile=DriveProfile(
-                heartbeat=HeartbeatOptions(producer_ms=50, timeout_ms=150, consumer_ms=250)),
+                heartbeat=HeartbeatOptions(producer_ms=50, timeout_ms=150, consumer_ms=250)
+            ),
             max_torque_permille=800,
             **config,
         )
@@ -249,8 +250,11 @@ def test_a_max_torque_the_drive_caps_fails_boot():
 def test_a_position_outside_the_window_fails_boot_before_anything_is_written():
     fake = FakeDrive(5)
     fake.position = 5000
-    with pytest.raises(BootError, match=r"0x6064:00: position 5000 increments, expected within "
-                                        r"\[-4000, 4000\]"):
+    with pytest.raises(
+        BootError,
+        match=r"0x6064:00: position 5000 increments, expected within "
+        r"\[-4000, 4000\]",
+    ):
         configured(fake, position_window=(-4000, 4000))
     assert fake.store[(0x1400, 1)] == struct.pack("<I", 0x80000000)  # no PDO touched
     configured(FakeDrive(5), position_window=(-4000, 4000))  # at 0: inside
@@ -266,8 +270,11 @@ def test_the_profiles_heartbeats_and_abort_option_are_written():
 
 
 def test_a_profile_may_not_map_other_objects_than_the_master_decodes():
-    with pytest.raises(ValueError, match=r"tpdo1 maps 0x6064, 0x6078; the master decodes "
-                                         r"0x6064, 0x606C from it"):
+    with pytest.raises(
+        ValueError,
+        match=r"tpdo1 maps 0x6064, 0x6078; the master decodes "
+        r"0x6064, 0x606C from it",
+    ):
         PdoMapping(tpdo1=(MappedObject(0x6064, 32, True), MappedObject(0x6078, 16, True)))
     with pytest.raises(ValueError, match="12 bits"):
         MappedObject(0x6071, 12, True)

@@ -237,11 +237,14 @@ class MarkingPort(FakePort):
 def test_with_cycle_markers_the_marker_closes_a_cycle_whatever_is_missing():
     drives = {n: FakeDrive(n) for n in NODES}
     port = MarkingPort(list(drives.values()))
-    configs = [DriveConfig(node=n, boot_timeout_s=0.1, sdo_timeout_s=0.05, enable_timeout_s=0.2)
-               for n in NODES]
+    configs = [
+        DriveConfig(node=n, boot_timeout_s=0.1, sdo_timeout_s=0.05, enable_timeout_s=0.2)
+        for n in NODES
+    ]
     # A deadline of an hour: a cycle that waited for the silent drive would hang the test.
-    net = DriveNetwork(port, configs, period=0.001, deadline=3600.0,
-                       master=MasterConfig(node=1), bench_time=True)
+    net = DriveNetwork(
+        port, configs, period=0.001, deadline=3600.0, master=MasterConfig(node=1), bench_time=True
+    )
     net.boot()
     try:
         drives[6].silent = True

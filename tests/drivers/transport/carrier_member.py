@@ -36,12 +36,16 @@ def member(arguments: list[str]) -> int:
                 probed = True
                 print("probe", flush=True)
             frames.setdefault(hex(msg.arbitration_id), []).append(
-                int.from_bytes(msg.data, "little"))
+                int.from_bytes(msg.data, "little")
+            )
         stats = bus.stats
-        summary = {"frames": frames, "drops_seen": stats.drops_seen,
-                   "frames_received": stats.frames_received,
-                   "reorders_seen": stats.reorders_seen,
-                   "frames_undelivered": stats.frames_undelivered}
+        summary = {
+            "frames": frames,
+            "drops_seen": stats.drops_seen,
+            "frames_received": stats.frames_received,
+            "reorders_seen": stats.reorders_seen,
+            "frames_undelivered": stats.frames_undelivered,
+        }
         print("summary", json.dumps(summary), flush=True)
     return 0
 

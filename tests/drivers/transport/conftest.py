@@ -74,10 +74,12 @@ def make_zenoh_bus(endpoint: str) -> Iterator[Callable[..., VirtualCanBus]]:
 
 
 @pytest.fixture
-def connected_pair(make_bus: Callable[..., VirtualCanBus]
-                   ) -> Callable[..., tuple[VirtualCanBus, VirtualCanBus]]:
+def connected_pair(
+    make_bus: Callable[..., VirtualCanBus],
+) -> Callable[..., tuple[VirtualCanBus, VirtualCanBus]]:
     """Make a sender and a receiver (with the given kwargs) that see each other, so that the
     first frame sent is not lost to start-up."""
+
     def make(**receiver_kwargs: object) -> tuple[VirtualCanBus, VirtualCanBus]:
         sender = make_bus()
         receiver = make_bus(**receiver_kwargs)

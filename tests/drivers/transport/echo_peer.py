@@ -18,8 +18,13 @@ def main(arguments: list[str]) -> int:
     with can.Bus(interface="rcm_virtual", channel="test", **kwargs) as bus:
         print("ready", bus.mode, flush=True)
         while (msg := bus.recv(IDLE_TIMEOUT)) is not None and msg.arbitration_id != STOP_ID:
-            bus.send(can.Message(arbitration_id=msg.arbitration_id + 1,
-                                 is_extended_id=msg.is_extended_id, data=msg.data))
+            bus.send(
+                can.Message(
+                    arbitration_id=msg.arbitration_id + 1,
+                    is_extended_id=msg.is_extended_id,
+                    data=msg.data,
+                )
+            )
     return 0
 
 

@@ -42,10 +42,17 @@ def test_payloads_of_a_burst_carrier_are_handed_on_unchanged() -> None:
     payloads: list[bytes] = []
     tap = BusTap(bus, payloads.append)
     # Two senders' bursts as received, their ids and sequence numbers kept.
-    sent = [encode_burst(0x51, 7, 1.25, [can.Message(arbitration_id=0x080, dlc=0,
-                                                     is_extended_id=False)] * 4),
-            encode_burst(0x52, 0, 1.5, [can.Message(arbitration_id=0x185, data=bytes(8),
-                                                    is_extended_id=False)] * 3)]
+    sent = [
+        encode_burst(
+            0x51, 7, 1.25, [can.Message(arbitration_id=0x080, dlc=0, is_extended_id=False)] * 4
+        ),
+        encode_burst(
+            0x52,
+            0,
+            1.5,
+            [can.Message(arbitration_id=0x185, data=bytes(8), is_extended_id=False)] * 3,
+        ),
+    ]
     for payload in sent:
         bus.inbox.put(payload)
     assert wait_for(lambda: len(payloads) == 2)
@@ -105,7 +112,8 @@ def test_frames_received_before_close_are_handed_on() -> None:
     finally:
         sender.shutdown()
     assert [decode_burst(p)[1][0].arbitration_id for p in payloads] == [
-        0x700 + n for n in range(50)]
+        0x700 + n for n in range(50)
+    ]
     tap.close()  # idempotent
 
 
@@ -114,8 +122,9 @@ def test_can_fd_frames_are_counted_not_encoded() -> None:
     tap = BusTap.open("virtual", "tap-fd", payloads.append)
     sender = can.Bus(interface="virtual", channel="tap-fd")
     try:
-        sender.send(can.Message(arbitration_id=0x123, is_extended_id=False, is_fd=True,
-                                data=bytes(12)))
+        sender.send(
+            can.Message(arbitration_id=0x123, is_extended_id=False, is_fd=True, data=bytes(12))
+        )
         sender.send(can.Message(arbitration_id=0x124, is_extended_id=False, data=b"\x01"))
         assert wait_for(lambda: payloads)
     finally:

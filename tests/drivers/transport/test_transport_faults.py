@@ -95,8 +95,11 @@ def test_each_id_draws_from_its_own_stream() -> None:
     plan = FaultPlan((FaultRule("drop", probability=0.1),), seed=7)
     alone = [not v.now for v in run(plan, [frame(0x185)] * 500)[1]]
     mixed_frames = [f for _ in range(500) for f in (frame(0x185), frame(0x701, b"\x05"))]
-    mixed = [not v.now for f, v in zip(mixed_frames, run(plan, mixed_frames)[1], strict=True)
-             if f.arbitration_id == 0x185]
+    mixed = [
+        not v.now
+        for f, v in zip(mixed_frames, run(plan, mixed_frames)[1], strict=True)
+        if f.arbitration_id == 0x185
+    ]
     assert mixed == alone and any(alone)
 
 
@@ -114,25 +117,33 @@ def test_error_frames_sent_by_the_bus_are_never_hit() -> None:
 
 
 def test_text_form() -> None:
-    plan = FaultPlan.parse("drop:probability=0.05,ids=0x185/0x186; "
-                           "delay:delay=0.002,count=3,after=1,every=2;corrupt:bit=3;seed=7")
-    assert plan == FaultPlan(rules=(
-        FaultRule("drop", probability=0.05, ids=(0x185, 0x186)),
-        FaultRule("delay", delay=0.002, count=3, after=1, every=2),
-        FaultRule("corrupt", bit=3),
-    ), seed=7)
+    plan = FaultPlan.parse(
+        "drop:probability=0.05,ids=0x185/0x186; "
+        "delay:delay=0.002,count=3,after=1,every=2;corrupt:bit=3;seed=7"
+    )
+    assert plan == FaultPlan(
+        rules=(
+            FaultRule("drop", probability=0.05, ids=(0x185, 0x186)),
+            FaultRule("delay", delay=0.002, count=3, after=1, every=2),
+            FaultRule("corrupt", bit=3),
+        ),
+        seed=7,
+    )
 
 
-@pytest.mark.parametrize("text, reason", [
-    ("explode", "unknown fault kind"),
-    ("drop:p=0.5", "'p=0.5' is not one of"),
-    ("drop:probability=1.5", "outside 0..1"),
-    ("delay", "positive delay"),
-    ("drop:delay=0.1", "meaningless"),
-    ("drop:bit=2", "needs kind corrupt"),
-    ("drop:ids=0xZZ", "not an integer"),
-    ("seed=x", "not an integer"),
-])
+@pytest.mark.parametrize(
+    "text, reason",
+    [
+        ("explode", "unknown fault kind"),
+        ("drop:p=0.5", "'p=0.5' is not one of"),
+        ("drop:probability=1.5", "outside 0..1"),
+        ("delay", "positive delay"),
+        ("drop:delay=0.1", "meaningless"),
+        ("drop:bit=2", "needs kind corrupt"),
+        ("drop:ids=0xZZ", "not an integer"),
+        ("seed=x", "not an integer"),
+    ],
+)
 def test_text_form_errors_name_the_item(text: str, reason: str) -> None:
     with pytest.raises(FaultPlanError, match=reason) as info:
         FaultPlan.parse(text)

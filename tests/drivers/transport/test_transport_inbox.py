@@ -27,8 +27,10 @@ def test_a_put_from_another_thread_wakes_the_reader() -> None:
 
 def test_puts_while_nobody_waits_are_all_kept() -> None:
     inbox: Inbox[int] = Inbox()
-    writers = [threading.Thread(target=lambda k=k: [inbox.put(k * 100 + i) for i in range(100)])
-               for k in range(4)]
+    writers = [
+        threading.Thread(target=lambda k=k: [inbox.put(k * 100 + i) for i in range(100)])
+        for k in range(4)
+    ]
     for w in writers:
         w.start()
     for w in writers:

@@ -43,19 +43,23 @@ class Process:
     """A Python subprocess whose stdout lines a thread collects (so that it never blocks on a
     full pipe), with its stderr kept for failure messages."""
 
-    def __init__(self, arguments: list[str], env: dict[str, str] | None = None,
-                 stdin: bool = False) -> None:
+    def __init__(
+        self, arguments: list[str], env: dict[str, str] | None = None, stdin: bool = False
+    ) -> None:
         self.popen = subprocess.Popen(
-            [sys.executable, *arguments], cwd=ROOT, text=True,
+            [sys.executable, *arguments],
+            cwd=ROOT,
+            text=True,
             env={**os.environ, "PYTHONUNBUFFERED": "1", **(env or {})},
             stdin=subprocess.PIPE if stdin else subprocess.DEVNULL,
-            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+        )
         self.pid = self.popen.pid
         self._lines: queue.Queue[str | None] = queue.Queue()
         self._stderr: list[str] = []
         threading.Thread(target=self._collect, daemon=True).start()
-        threading.Thread(target=lambda: self._stderr.extend(self.popen.stderr),
-                         daemon=True).start()
+        threading.Thread(target=lambda: self._stderr.extend(self.popen.stderr), daemon=True).start()
 
     def _collect(self) -> None:
         for line in self.popen.stdout:
@@ -67,12 +71,15 @@ class Process:
         try:
             line = self._lines.get(timeout=timeout)
         except queue.Empty:
-            pytest.fail(f"pid {self.pid}: no output within {timeout} s; stderr: "
-                        f"{''.join(self._stderr)}")
+            pytest.fail(
+                f"pid {self.pid}: no output within {timeout} s; stderr: {''.join(self._stderr)}"
+            )
         if line is None:
             self._lines.put(None)
-            pytest.fail(f"pid {self.pid} ended (status {self.popen.wait()}); stderr: "
-                        f"{''.join(self._stderr)}")
+            pytest.fail(
+                f"pid {self.pid} ended (status {self.popen.wait()}); stderr: "
+                f"{''.join(self._stderr)}"
+            )
         return line
 
     def poll_line(self) -> str | None:
@@ -120,6 +127,7 @@ class Member(Process):
 def make_bus(make_local_bus: Callable[..., VirtualCanBus]) -> Callable[..., VirtualCanBus]:
     """This module is about the local carrier only: it overrides conftest's fixture of both
     carriers with the local one's."""
+
     def make(**kwargs: object) -> VirtualCanBus:
         bus = make_local_bus(**kwargs)
         assert bus.carrier == "local"
@@ -154,8 +162,13 @@ def runtime_dir(monkeypatch: pytest.MonkeyPatch) -> Iterator[Path]:
     shutil.rmtree(directory, ignore_errors=True)
 
 
-def wait_until(condition: Callable[[], bool], what: str, timeout: float = WAIT,
-               step: Callable[[], None] | None = None, interval: float = 0.005) -> None:
+def wait_until(
+    condition: Callable[[], bool],
+    what: str,
+    timeout: float = WAIT,
+    step: Callable[[], None] | None = None,
+    interval: float = 0.005,
+) -> None:
     """Poll ``condition`` (doing ``step`` between polls, ``interval`` s apart) until it
     holds; a hang check."""
     deadline = time.monotonic() + timeout
@@ -195,8 +208,9 @@ def counter(n: int) -> bytes:
     return n.to_bytes(4, "little")
 
 
-def read_frames(bus: VirtualCanBus, done: Callable[[list[can.Message]], bool],
-                timeout: float = WAIT) -> list[can.Message]:
+def read_frames(
+    bus: VirtualCanBus, done: Callable[[list[can.Message]], bool], timeout: float = WAIT
+) -> list[can.Message]:
     """Frames read from ``bus`` until ``done(frames)``; fails on a hang."""
     frames: list[can.Message] = []
     deadline = time.monotonic() + timeout
@@ -213,7 +227,8 @@ def read_frames(bus: VirtualCanBus, done: Callable[[list[can.Message]], bool],
 
 @pytest.mark.timeout(60)
 def test_a_member_joining_later_receives_every_frame_sent_after_it_joined_from_each_member(
-        make_bus) -> None:
+    make_bus,
+) -> None:
     first, second = make_bus(), make_bus()
     senders = (first, second)
     limit = 2_000  # frames per sender: fewer than a connection holds, so nothing stalls
@@ -230,13 +245,19 @@ def test_a_member_joining_later_receives_every_frame_sent_after_it_joined_from_e
     for thread in threads:
         thread.start()
     try:
-        wait_until(lambda: all(bus.stats.frames_sent >= 100 for bus in senders),
-                   "both senders under way")
+        wait_until(
+            lambda: all(bus.stats.frames_sent >= 100 for bus in senders), "both senders under way"
+        )
         newcomer = make_bus()
         joined_at = {bus.sender_id: bus.stats.frames_sent for bus in senders}
-        wait_until(lambda: all(bus.stats.frames_sent >= joined_at[bus.sender_id] + 300
-                               or bus.stats.frames_sent == limit for bus in senders),
-                   "frames sent after the newcomer joined")
+        wait_until(
+            lambda: all(
+                bus.stats.frames_sent >= joined_at[bus.sender_id] + 300
+                or bus.stats.frames_sent == limit
+                for bus in senders
+            ),
+            "frames sent after the newcomer joined",
+        )
     finally:
         halt.set()
         for thread in threads:
@@ -263,7 +284,8 @@ def test_a_member_joining_later_receives_every_frame_sent_after_it_joined_from_e
 
 
 def test_a_member_that_shuts_down_is_gone_for_the_others_and_its_socket_file_removed(
-        make_bus, channel_dir: str) -> None:
+    make_bus, channel_dir: str
+) -> None:
     first, second, leaving = make_bus(), make_bus(), make_bus()
     assert [peers(bus) for bus in (first, second, leaving)] == [2, 2, 2]
     staying = {first._carrier.path, second._carrier.path}
@@ -278,19 +300,23 @@ def test_a_member_that_shuts_down_is_gone_for_the_others_and_its_socket_file_rem
         second.send(std(0x102))
 
     send_both()  # sending goes on without an error
-    wait_until(lambda: peers(first) == 1 and peers(second) == 1, "the others let it go",
-               step=send_both)
+    wait_until(
+        lambda: peers(first) == 1 and peers(second) == 1, "the others let it go", step=send_both
+    )
     first.send(std(0x181, b"\x01"))
     second.send(std(0x182, b"\x02"))
-    assert [m.arbitration_id for m in read_frames(
-        second, lambda f: bool(f) and f[-1].arbitration_id == 0x181)][-1] == 0x181
-    assert [m.arbitration_id for m in read_frames(
-        first, lambda f: bool(f) and f[-1].arbitration_id == 0x182)][-1] == 0x182
+    assert [
+        m.arbitration_id
+        for m in read_frames(second, lambda f: bool(f) and f[-1].arbitration_id == 0x181)
+    ][-1] == 0x181
+    assert [
+        m.arbitration_id
+        for m in read_frames(first, lambda f: bool(f) and f[-1].arbitration_id == 0x182)
+    ][-1] == 0x182
     assert first.stats.frames_undelivered == 0 and second.stats.frames_undelivered == 0
 
 
-def test_the_default_channel_directory_and_its_parents_have_mode_0700(runtime_dir: Path
-                                                                        ) -> None:
+def test_the_default_channel_directory_and_its_parents_have_mode_0700(runtime_dir: Path) -> None:
     bus = can.Bus(interface="rcm_virtual", channel="modes")
     try:
         channel = runtime_dir / "rcm-hil" / "can" / "modes"
@@ -316,12 +342,16 @@ def test_a_channel_directory_open_to_others_is_closed_to_mode_0700(runtime_dir: 
 
 
 def test_a_process_that_exits_without_shutting_down_its_bus_leaves_without_an_error(
-        channel_dir: str) -> None:
+    channel_dir: str,
+) -> None:
     # python-can shuts such a bus down from BusABC.__del__, at interpreter exit.
-    script = ("import can; bus = can.Bus(interface='rcm_virtual', channel='test', "
-              f"directory={channel_dir!r}); print(bus._carrier.path)")
-    done = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True,
-                          text=True, timeout=WAIT)
+    script = (
+        "import can; bus = can.Bus(interface='rcm_virtual', channel='test', "
+        f"directory={channel_dir!r}); print(bus._carrier.path)"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", script], cwd=ROOT, capture_output=True, text=True, timeout=WAIT
+    )
     assert done.returncode == 0
     assert "Traceback" not in done.stderr, done.stderr
     assert not Path(done.stdout.strip()).exists()
@@ -329,11 +359,14 @@ def test_a_process_that_exits_without_shutting_down_its_bus_leaves_without_an_er
 
 def test_a_script_that_raises_with_a_bus_open_exits_with_its_traceback(channel_dir: str) -> None:
     # The carrier's threads are daemons: they never keep an interpreter alive (a hang check).
-    script = ("import can; bus = can.Bus(interface='rcm_virtual', channel='test', "
-              f"directory={channel_dir!r}); bus.send(can.Message(arbitration_id=0x123)); "
-              "raise RuntimeError('the script failed')")
-    done = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True,
-                          text=True, timeout=WAIT)
+    script = (
+        "import can; bus = can.Bus(interface='rcm_virtual', channel='test', "
+        f"directory={channel_dir!r}); bus.send(can.Message(arbitration_id=0x123)); "
+        "raise RuntimeError('the script failed')"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", script], cwd=ROOT, capture_output=True, text=True, timeout=WAIT
+    )
     assert done.returncode == 1
     assert "RuntimeError: the script failed" in done.stderr
     assert done.stderr.count("Traceback") == 1, done.stderr
@@ -344,7 +377,8 @@ def test_a_script_that_raises_with_a_bus_open_exits_with_its_traceback(channel_d
 
 @pytest.mark.timeout(60)
 def test_a_member_killed_with_sigkill_blocks_nobody_and_the_next_joiner_removes_its_file(
-        make_bus, channel_dir: str, spawn) -> None:
+    make_bus, channel_dir: str, spawn
+) -> None:
     first, second = make_bus(), make_bus()
     victim = spawn(Member, channel_dir)
     assert peers(first) == 2 and peers(second) == 2
@@ -376,7 +410,8 @@ def test_a_member_killed_with_sigkill_blocks_nobody_and_the_next_joiner_removes_
 
 @pytest.mark.timeout(60)
 def test_a_member_joining_while_another_is_stopped_reaches_it_once_it_resumes(
-        make_bus, channel_dir: str, spawn) -> None:
+    make_bus, channel_dir: str, spawn
+) -> None:
     sleeper = spawn(Member, channel_dir)
     sigstop(sleeper)
 
@@ -385,8 +420,12 @@ def test_a_member_joining_while_another_is_stopped_reaches_it_once_it_resumes(
     assert sleeper.path in socket_files(channel_dir)  # a live member's file stays
     os.kill(sleeper.pid, signal.SIGCONT)
     # It reads again, and what the newcomer sends reaches it.
-    wait_until(lambda: sleeper.poll_line() == "probe", "the resumed member hears the newcomer",
-               timeout=10.0, step=lambda: newcomer.send(std(PROBE_ID)))
+    wait_until(
+        lambda: sleeper.poll_line() == "probe",
+        "the resumed member hears the newcomer",
+        timeout=10.0,
+        step=lambda: newcomer.send(std(PROBE_ID)),
+    )
     newcomer.send(std(STOP_ID))
     summary = sleeper.summary()
     assert summary["frames"][hex(PROBE_ID)] and summary["drops_seen"] == 0
@@ -394,7 +433,8 @@ def test_a_member_joining_while_another_is_stopped_reaches_it_once_it_resumes(
 
 @pytest.mark.timeout(60)
 def test_members_joining_together_while_two_others_are_stopped_all_join(
-        make_bus, channel_dir: str, spawn) -> None:
+    make_bus, channel_dir: str, spawn
+) -> None:
     sleepers = [spawn(Member, channel_dir) for _ in range(2)]
     for sleeper in sleepers:
         sigstop(sleeper)
@@ -420,7 +460,8 @@ def test_members_joining_together_while_two_others_are_stopped_all_join(
 
 @pytest.mark.timeout(120)
 def test_a_stalled_member_costs_only_its_own_frames_counted_on_both_sides(
-        make_bus, channel_dir: str, spawn, caplog: pytest.LogCaptureFixture) -> None:
+    make_bus, channel_dir: str, spawn, caplog: pytest.LogCaptureFixture
+) -> None:
     sender = make_bus()
     stalled, reader = spawn(Member, channel_dir), spawn(Member, channel_dir)
     assert peers(sender) == 2
@@ -439,8 +480,11 @@ def test_a_stalled_member_costs_only_its_own_frames_counted_on_both_sides(
         assert sender.stats.frames_undelivered > 0
 
         os.kill(stalled.pid, signal.SIGCONT)
-        wait_until(lambda: stalled.poll_line() == "probe", "the resumed member reads",
-                   step=lambda: sender.send_frames([(PROBE_ID, b"")]))
+        wait_until(
+            lambda: stalled.poll_line() == "probe",
+            "the resumed member reads",
+            step=lambda: sender.send_frames([(PROBE_ID, b"")]),
+        )
         assert sender._carrier.stalled == ()
         for n in range(after):
             sender.send_frames([(0x300, counter(n))])
@@ -461,20 +505,35 @@ def test_a_stalled_member_costs_only_its_own_frames_counted_on_both_sides(
 
 _PRINTED = re.compile(  # python-can's Message.__str__, e.g. "... ID: 185 S Rx DL: 1 37 '7'"
     r"ID:\s*(?P<id>[0-9a-f]+)\s+(?P<format>[SX])\s+Rx\s+(?P<flags>.*?)DL:\s*(?P<dlc>\d+)"
-    r"(?P<data>(?:\s+[0-9a-f]{2})*)(?:\s+'.*')?(?:\s+Channel: \S+)?\s*$")
+    r"(?P<data>(?:\s+[0-9a-f]{2})*)(?:\s+'.*')?(?:\s+Channel: \S+)?\s*$"
+)
 
 
 def printed_frame(line: str) -> tuple[int, bool, bool, int, bytes]:
     """(id, extended, remote, dlc, data) of a frame as ``can.Printer`` prints it."""
     match = _PRINTED.search(line)
     assert match, line
-    return (int(match["id"], 16), match["format"] == "X", "R" in match["flags"].split(),
-            int(match["dlc"]), bytes.fromhex(match["data"]))
+    return (
+        int(match["id"], 16),
+        match["format"] == "X",
+        "R" in match["flags"].split(),
+        int(match["dlc"]),
+        bytes.fromhex(match["data"]),
+    )
 
 
 def logger_command(channel_dir: str, *more: str) -> list[str]:
-    return ["-m", "can.logger", "-i", "rcm_virtual", "-c", "test",
-            "--bus-kwargs", f"directory={channel_dir}", *more]
+    return [
+        "-m",
+        "can.logger",
+        "-i",
+        "rcm_virtual",
+        "-c",
+        "test",
+        "--bus-kwargs",
+        f"directory={channel_dir}",
+        *more,
+    ]
 
 
 @pytest.mark.timeout(60)
@@ -482,17 +541,21 @@ def test_can_logger_prints_the_frames_a_bus_sends(make_bus, channel_dir: str, sp
     logger = spawn(Process, logger_command(channel_dir))
     logger.expect("Connected to VirtualCanBus")  # printed once its bus has joined
     bus = make_bus()
-    sent = [std(0x185, b"\x01\x02\x03\x04\x05\x06\x07\x08"),
-            can.Message(arbitration_id=0x1ABCDEF0, is_extended_id=True, data=b"\xaa"),
-            can.Message(arbitration_id=0x605, is_extended_id=False, is_remote_frame=True, dlc=8),
-            std(0x080)]
+    sent = [
+        std(0x185, b"\x01\x02\x03\x04\x05\x06\x07\x08"),
+        can.Message(arbitration_id=0x1ABCDEF0, is_extended_id=True, data=b"\xaa"),
+        can.Message(arbitration_id=0x605, is_extended_id=False, is_remote_frame=True, dlc=8),
+        std(0x080),
+    ]
     for msg in sent:
         bus.send(msg)
     printed = [printed_frame(logger.expect("Timestamp:")) for _ in sent]
-    assert printed == [(0x185, False, False, 8, b"\x01\x02\x03\x04\x05\x06\x07\x08"),
-                       (0x1ABCDEF0, True, False, 1, b"\xaa"),
-                       (0x605, False, True, 8, b""),
-                       (0x080, False, False, 0, b"")]
+    assert printed == [
+        (0x185, False, False, 8, b"\x01\x02\x03\x04\x05\x06\x07\x08"),
+        (0x1ABCDEF0, True, False, 1, b"\xaa"),
+        (0x605, False, True, 8, b""),
+        (0x080, False, False, 0, b""),
+    ]
     logger.popen.send_signal(signal.SIGINT)
     assert logger.popen.wait(WAIT) == 0
 
@@ -502,15 +565,21 @@ def replay_frames(count: int) -> list[can.Message]:
     frames = []
     for i in range(count):
         extended = i % 7 == 3
-        frames.append(can.Message(
-            timestamp=i * 1e-4, arbitration_id=(0x100000 + i) if extended else 0x100 + i % 0x600,
-            is_extended_id=extended, data=i.to_bytes(8, "little")[:i % 9]))
+        frames.append(
+            can.Message(
+                timestamp=i * 1e-4,
+                arbitration_id=(0x100000 + i) if extended else 0x100 + i % 0x600,
+                is_extended_id=extended,
+                data=i.to_bytes(8, "little")[: i % 9],
+            )
+        )
     return frames
 
 
 @pytest.mark.timeout(300)
 def test_can_player_of_a_30000_frame_log_at_full_speed_reaches_can_logger_whole(
-        channel_dir: str, tmp_path: Path, spawn) -> None:
+    channel_dir: str, tmp_path: Path, spawn
+) -> None:
     # 30,000 one-frame payloads: eleven times the ~2,700 a receiver's connection holds.
     frames = replay_frames(30_000)
     log = tmp_path / "replay.asc"
@@ -521,24 +590,50 @@ def test_can_player_of_a_30000_frame_log_at_full_speed_reaches_can_logger_whole(
     # counted while it runs, and nothing downstream of it can hold it up.
     printed = tmp_path / "logger.out"
     with open(printed, "w") as out:
-        logger = subprocess.Popen([sys.executable, *logger_command(channel_dir)], cwd=ROOT,
-                                  env={**os.environ, "PYTHONUNBUFFERED": "1"},
-                                  stdout=out, stderr=subprocess.PIPE, text=True)
+        logger = subprocess.Popen(
+            [sys.executable, *logger_command(channel_dir)],
+            cwd=ROOT,
+            env={**os.environ, "PYTHONUNBUFFERED": "1"},
+            stdout=out,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
     try:
-        wait_until(lambda: "Connected to VirtualCanBus" in printed.read_text(),
-                   "the logger joined")
+        wait_until(lambda: "Connected to VirtualCanBus" in printed.read_text(), "the logger joined")
         player = subprocess.run(
-            [sys.executable, "-m", "can.player", "-i", "rcm_virtual", "-c", "test",
-             "--bus-kwargs", f"directory={channel_dir}", "--ignore-timestamps", "-g", "0",
-             str(log)], cwd=ROOT, capture_output=True, text=True, timeout=240)
+            [
+                sys.executable,
+                "-m",
+                "can.player",
+                "-i",
+                "rcm_virtual",
+                "-c",
+                "test",
+                "--bus-kwargs",
+                f"directory={channel_dir}",
+                "--ignore-timestamps",
+                "-g",
+                "0",
+                str(log),
+            ],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            timeout=240,
+        )
         assert player.returncode == 0, player.stderr
 
         def frame_lines() -> list[str]:
-            return [line for line in printed.read_text().splitlines()
-                    if line.startswith("Timestamp:")]
+            return [
+                line for line in printed.read_text().splitlines() if line.startswith("Timestamp:")
+            ]
 
-        wait_until(lambda: printed.read_text().count("Timestamp:") >= len(frames),
-                   "every frame printed", timeout=120.0, interval=0.25)
+        wait_until(
+            lambda: printed.read_text().count("Timestamp:") >= len(frames),
+            "every frame printed",
+            timeout=120.0,
+            interval=0.25,
+        )
         logger.send_signal(signal.SIGINT)
         assert logger.wait(WAIT) == 0, logger.stderr.read()
     finally:
@@ -546,7 +641,8 @@ def test_can_player_of_a_30000_frame_log_at_full_speed_reaches_can_logger_whole(
             logger.kill()
             logger.wait()
     assert [printed_frame(line) for line in frame_lines()] == [
-        (m.arbitration_id, m.is_extended_id, False, m.dlc, bytes(m.data)) for m in frames]
+        (m.arbitration_id, m.is_extended_id, False, m.dlc, bytes(m.data)) for m in frames
+    ]
 
 
 NODE = 5
@@ -554,12 +650,24 @@ NODE = 5
 
 @pytest.mark.timeout(60)
 def test_canopen_master_reads_starts_and_syncs_the_emulator_on_the_local_carrier(
-        runtime_dir: Path, spawn) -> None:
+    runtime_dir: Path, spawn
+) -> None:
     # --mode auto and no endpoint: the emulator's bus is on the local carrier, in the default
     # directory of the (private) runtime directory.
-    emulator = spawn(Process, ["-m", "plant_emulator.runner", "--channel", "acceptance",
-                               "--mode", "auto", "--clock", "realtime"],
-                     env={"XDG_RUNTIME_DIR": str(runtime_dir)})
+    emulator = spawn(
+        Process,
+        [
+            "-m",
+            "plant_emulator.runner",
+            "--channel",
+            "acceptance",
+            "--mode",
+            "auto",
+            "--clock",
+            "realtime",
+        ],
+        env={"XDG_RUNTIME_DIR": str(runtime_dir)},
+    )
     assert "emulator ready" in emulator.line()
     channel = runtime_dir / "rcm-hil" / "can" / "acceptance"
     assert [p.name.split("-")[0] for p in socket_files(channel)] == [str(emulator.pid)]
@@ -610,7 +718,8 @@ def assert_this_process_can_take_the_lock(channel_dir: str) -> None:
 
 
 def test_a_second_master_on_a_channel_is_refused_naming_the_holders_pid(
-        channel_dir: str, spawn) -> None:
+    channel_dir: str, spawn
+) -> None:
     holder = lock_holder(channel_dir, spawn)
     with pytest.raises(ChannelError, match=rf"'test' already has a master \(pid {holder.pid}\)"):
         MasterLock("test", directory=channel_dir)

@@ -58,7 +58,11 @@ def test_frame_round_trip_with_receiver_and_sender_timestamps(connected_pair) ->
     msg = receiver.recv(2.0)
     assert isinstance(msg, ReceivedMessage)
     assert (msg.arbitration_id, msg.is_extended_id, msg.dlc, bytes(msg.data)) == (
-        0x185, False, 8, b"\x01\x02\x03\x04\x05\x06\x07\x08")
+        0x185,
+        False,
+        8,
+        b"\x01\x02\x03\x04\x05\x06\x07\x08",
+    )
     assert msg.is_rx and msg.channel == "test"
     assert before <= msg.sender_timestamp <= msg.timestamp <= time.time()
     assert msg.sender == sender.sender_id and msg.sequence == 0
@@ -66,11 +70,13 @@ def test_frame_round_trip_with_receiver_and_sender_timestamps(connected_pair) ->
 
 def test_extended_remote_and_error_frames_keep_their_flags(connected_pair) -> None:
     sender, receiver = connected_pair()
-    sender.send_burst([
-        can.Message(arbitration_id=0x1ABCDEF0, is_extended_id=True, data=b"\xaa"),
-        can.Message(arbitration_id=0x605, is_extended_id=False, is_remote_frame=True, dlc=8),
-        can.Message(arbitration_id=CAN_ERR_BUSOFF, is_error_frame=True, data=bytes(8)),
-    ])
+    sender.send_burst(
+        [
+            can.Message(arbitration_id=0x1ABCDEF0, is_extended_id=True, data=b"\xaa"),
+            can.Message(arbitration_id=0x605, is_extended_id=False, is_remote_frame=True, dlc=8),
+            can.Message(arbitration_id=CAN_ERR_BUSOFF, is_error_frame=True, data=bytes(8)),
+        ]
+    )
     ext, rtr, err = (receiver.recv(2.0) for _ in range(3))
     assert ext.is_extended_id and ext.arbitration_id == 0x1ABCDEF0 and bytes(ext.data) == b"\xaa"
     assert rtr.is_remote_frame and rtr.dlc == 8 and bytes(rtr.data) == b""
@@ -120,19 +126,33 @@ def test_every_other_bus_receives_every_frame(make_bus) -> None:
 
 
 def test_filters_select_by_id_mask_and_format(connected_pair) -> None:
-    filters = [{"can_id": 0x180, "can_mask": 0x780, "extended": False},
-               {"can_id": 0x1000, "can_mask": 0x1FFFFFFF, "extended": True}]
+    filters = [
+        {"can_id": 0x180, "can_mask": 0x780, "extended": False},
+        {"can_id": 0x1000, "can_mask": 0x1FFFFFFF, "extended": True},
+    ]
     sender, receiver = connected_pair(can_filters=filters)
-    sender.send_burst([
-        std(0x185), std(0x205), std(0x187),
-        can.Message(arbitration_id=0x185, is_extended_id=True),
-        can.Message(arbitration_id=0x1000, is_extended_id=True),
-        can.Message(arbitration_id=CAN_ERR_BUSOFF, is_error_frame=True, is_extended_id=False,
-                    data=bytes(8)),
-    ])
+    sender.send_burst(
+        [
+            std(0x185),
+            std(0x205),
+            std(0x187),
+            can.Message(arbitration_id=0x185, is_extended_id=True),
+            can.Message(arbitration_id=0x1000, is_extended_id=True),
+            can.Message(
+                arbitration_id=CAN_ERR_BUSOFF,
+                is_error_frame=True,
+                is_extended_id=False,
+                data=bytes(8),
+            ),
+        ]
+    )
     got = [(f.arbitration_id, f.is_extended_id, f.is_error_frame) for f in drain(receiver, 4)]
-    assert got == [(0x185, False, False), (0x187, False, False), (0x1000, True, False),
-                   (CAN_ERR_BUSOFF, False, True)]
+    assert got == [
+        (0x185, False, False),
+        (0x187, False, False),
+        (0x1000, True, False),
+        (CAN_ERR_BUSOFF, False, True),
+    ]
     assert receiver.stats.frames_received == 6 and receiver.stats.frames_filtered == 2
     receiver.set_filters(None)
     sender.send(std(0x205))
@@ -184,7 +204,10 @@ def test_in_bench_time_a_delay_counts_cycle_markers_not_the_clock(connected_pair
     got = drain(receiver, 3)
     # due at marker 12: it opens that cycle's burst
     assert [(f.arbitration_id, bytes(f.data)) for f in got] == [
-        (0x186, b"\x02"), (0x185, b"\x01"), (0x186, b"\x03")]
+        (0x186, b"\x02"),
+        (0x185, b"\x01"),
+        (0x186, b"\x03"),
+    ]
     assert got[1].sender_timestamp == got[2].sender_timestamp > got[0].sender_timestamp
     assert sender.stats.faults.delay == 1
 
@@ -195,8 +218,10 @@ def test_the_bus_journals_each_injected_fault_once_asked(connected_pair) -> None
     sender.send_burst([std(0x185), std(0x186)])
     assert sender.take_injected() == []  # the journal starts with the first question
     sender.send_burst([std(0x186), std(0x185), std(0x187)])
-    assert sender.take_injected() == [InjectedFault("duplicate", 0x186),
-                                      InjectedFault("drop", 0x185)]
+    assert sender.take_injected() == [
+        InjectedFault("duplicate", 0x186),
+        InjectedFault("drop", 0x185),
+    ]
     assert sender.take_injected() == []
     assert InjectedFault("bus_off", 0x206).describe() == "bus off of frame 0x206"
 
@@ -246,32 +271,37 @@ def test_frames_classical_can_cannot_carry_are_refused(make_bus) -> None:
     assert bus.stats.frames_sent == 0
 
 
-@pytest.mark.parametrize("kwargs, error", [
-    ({"mode": "peer"}, ValueError),
-    ({"bitrate": "fast"}, ValueError),
-    ({"receive_own_messages": "maybe"}, ValueError),
-    ({"fd": True}, ValueError),
-    ({"endpoint": "tcp/192.168.0.1:7447"}, ValueError),
-    ({"carrier": "pigeon"}, ValueError),
-])
+@pytest.mark.parametrize(
+    "kwargs, error",
+    [
+        ({"mode": "peer"}, ValueError),
+        ({"bitrate": "fast"}, ValueError),
+        ({"receive_own_messages": "maybe"}, ValueError),
+        ({"fd": True}, ValueError),
+        ({"endpoint": "tcp/192.168.0.1:7447"}, ValueError),
+        ({"carrier": "pigeon"}, ValueError),
+    ],
+)
 def test_bad_arguments_are_refused(make_zenoh_bus, kwargs: dict, error: type) -> None:
     with pytest.raises(error):
         make_zenoh_bus(**kwargs)
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    ({"carrier": "local", "endpoint": "unixsock-stream//tmp/x.sock"}, "only for carrier zenoh"),
-    ({"carrier": "local", "mode": "client"}, "only for carrier zenoh"),
-    ({"send_timeout": "0"}, "positive"),
-    ({"send_timeout": "soon"}, "send_timeout"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"carrier": "local", "endpoint": "unixsock-stream//tmp/x.sock"}, "only for carrier zenoh"),
+        ({"carrier": "local", "mode": "client"}, "only for carrier zenoh"),
+        ({"send_timeout": "0"}, "positive"),
+        ({"send_timeout": "soon"}, "send_timeout"),
+    ],
+)
 def test_bad_local_arguments_are_refused(channel_dir: str, kwargs: dict, match: str) -> None:
     with pytest.raises(ValueError, match=match):
         can.Bus(interface="rcm_virtual", channel="test", directory=channel_dir, **kwargs)
 
 
-def test_unknown_arguments_are_named_in_the_log(make_bus, caplog: pytest.LogCaptureFixture
-                                                ) -> None:
+def test_unknown_arguments_are_named_in_the_log(make_bus, caplog: pytest.LogCaptureFixture) -> None:
     with caplog.at_level("WARNING"):
         make_bus(endpont="typo", single_handle=True)
     # single_handle is python-can's own (its CLI tools always pass it): not worth a warning.
@@ -291,8 +321,9 @@ def test_shutdown_is_idempotent_and_final(make_bus) -> None:
         bus.send(std(0x1))
 
 
-def test_wait_before_drop_is_for_the_zenoh_carrier_and_positive(make_local_bus,
-                                                                 make_zenoh_bus) -> None:
+def test_wait_before_drop_is_for_the_zenoh_carrier_and_positive(
+    make_local_bus, make_zenoh_bus
+) -> None:
     with pytest.raises(ValueError, match="wait_before_drop: only for carrier zenoh"):
         make_local_bus(carrier="local", wait_before_drop="0.1")
     with pytest.raises(ValueError, match="wait_before_drop"):

@@ -13,7 +13,8 @@ OPENS = re.compile(r"\bzenoh\.open\(|from\s+zenoh\s+import\s[^\n]*\bopen\b")
 def test_zenoh_open_is_called_only_by_the_session_module() -> None:
     offenders = [
         str(path.relative_to(ROOT))
-        for package in SCANNED if (ROOT / package).is_dir()
+        for package in SCANNED
+        if (ROOT / package).is_dir()
         for path in (ROOT / package).rglob("*.py")
         if path != ALLOWED and OPENS.search(path.read_text(encoding="utf-8"))
     ]

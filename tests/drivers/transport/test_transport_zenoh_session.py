@@ -21,29 +21,35 @@ from drivers.transport.zenoh_session import (
 )
 
 
-@pytest.mark.parametrize("endpoint", [
-    "unixsock-stream//tmp/rcm/bus.sock",
-    "tcp/127.0.0.1:7447",
-    "tcp/127.8.9.10:7447",
-    "udp/127.0.0.1:7447",
-    "tcp/[::1]:7447",
-    "tcp/localhost:7447",
-    "tcp/127.0.0.1:7447#iface=lo",
-])
+@pytest.mark.parametrize(
+    "endpoint",
+    [
+        "unixsock-stream//tmp/rcm/bus.sock",
+        "tcp/127.0.0.1:7447",
+        "tcp/127.8.9.10:7447",
+        "udp/127.0.0.1:7447",
+        "tcp/[::1]:7447",
+        "tcp/localhost:7447",
+        "tcp/127.0.0.1:7447#iface=lo",
+    ],
+)
 def test_loopback_endpoints_are_accepted(endpoint: str) -> None:
     assert endpoint_problem(endpoint) is None
 
 
-@pytest.mark.parametrize("endpoint", [
-    "tcp/0.0.0.0:7447",
-    "tcp/[::]:7447",
-    "tcp/192.168.1.10:7447",
-    "tcp/example.com:7447",
-    "quic/127.0.0.1:7447",
-    "tls/localhost:7447",
-    "unixsock-stream/" + "/tmp/" + "x" * 120,
-    "no-slash",
-])
+@pytest.mark.parametrize(
+    "endpoint",
+    [
+        "tcp/0.0.0.0:7447",
+        "tcp/[::]:7447",
+        "tcp/192.168.1.10:7447",
+        "tcp/example.com:7447",
+        "quic/127.0.0.1:7447",
+        "tls/localhost:7447",
+        "unixsock-stream/" + "/tmp/" + "x" * 120,
+        "no-slash",
+    ],
+)
 def test_other_endpoints_are_refused_naming_key_and_reason(endpoint: str) -> None:
     with pytest.raises(ZenohConfigError, match="listen/endpoints: ") as info:
         build_config(listen=[endpoint], mode="router")
@@ -75,15 +81,21 @@ def write(tmp_path: Path, text: str) -> Path:
     return path
 
 
-@pytest.mark.parametrize("text, key", [
-    ('{ scouting: { multicast: { enabled: true }, gossip: { enabled: false } } }',
-     "scouting/multicast/enabled"),
-    ('{ scouting: { gossip: { enabled: true } } }', "scouting/gossip/enabled"),
-    ('{ listen: { endpoints: ["tcp/0.0.0.0:7447"] } }', "listen/endpoints"),
-    ('{ connect: { endpoints: ["tcp/10.0.0.2:7447"] } }', "connect/endpoints"),
-])
+@pytest.mark.parametrize(
+    "text, key",
+    [
+        (
+            "{ scouting: { multicast: { enabled: true }, gossip: { enabled: false } } }",
+            "scouting/multicast/enabled",
+        ),
+        ("{ scouting: { gossip: { enabled: true } } }", "scouting/gossip/enabled"),
+        ('{ listen: { endpoints: ["tcp/0.0.0.0:7447"] } }', "listen/endpoints"),
+        ('{ connect: { endpoints: ["tcp/10.0.0.2:7447"] } }', "connect/endpoints"),
+    ],
+)
 def test_config_files_that_scout_or_leave_loopback_are_refused(
-        tmp_path: Path, text: str, key: str) -> None:
+    tmp_path: Path, text: str, key: str
+) -> None:
     with pytest.raises(ZenohConfigError, match=key) as info:
         build_config(mode="router", config_file=write(tmp_path, text))
     assert str(tmp_path) in str(info.value)
@@ -95,8 +107,9 @@ def test_a_router_config_file_without_listen_inherits_the_wide_default(tmp_path:
 
 
 def test_unset_scouting_in_a_file_is_turned_off(tmp_path: Path) -> None:
-    config = build_config(mode="router", listen=["tcp/127.0.0.1:7447"],
-                          config_file=write(tmp_path, "{}"))
+    config = build_config(
+        mode="router", listen=["tcp/127.0.0.1:7447"], config_file=write(tmp_path, "{}")
+    )
     assert effective_config_problems(config) == []
 
 
@@ -123,8 +136,9 @@ def test_a_client_does_not_listen() -> None:
         build_config(listen=["tcp/127.0.0.1:7447"], mode="client")
 
 
-def test_default_endpoint_is_a_private_unix_socket(monkeypatch: pytest.MonkeyPatch,
-                                                    tmp_path: Path) -> None:
+def test_default_endpoint_is_a_private_unix_socket(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
     monkeypatch.setenv("XDG_RUNTIME_DIR", str(tmp_path))
     endpoint = default_endpoint("bench")
     assert endpoint == f"unixsock-stream/{tmp_path}/rcm-hil/bench.sock"

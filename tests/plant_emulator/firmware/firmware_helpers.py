@@ -87,5 +87,7 @@ def enable(drive: EmulatedDrive, now: float = 0.0) -> None:
 
 
 def rpdo1(drive: EmulatedDrive, controlword: int, torque_permille: int) -> Frame:
-    return Frame(0x200 + drive.node, controlword.to_bytes(2, "little")
-                 + torque_permille.to_bytes(2, "little", signed=True))
+    return Frame(
+        0x200 + drive.node,
+        controlword.to_bytes(2, "little") + torque_permille.to_bytes(2, "little", signed=True),
+    )

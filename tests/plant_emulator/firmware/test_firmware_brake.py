@@ -92,11 +92,17 @@ def test_quick_stop_keeps_the_torque_until_the_brake_has_closed_then_ramps() -> 
     assert statusword(drive) == 0x4240
 
 
-@pytest.mark.parametrize(("word", "end"), [(0x00, PowerState.SWITCH_ON_DISABLED),
-                                           (0x06, PowerState.READY_TO_SWITCH_ON),
-                                           (0x07, PowerState.SWITCHED_ON)])
+@pytest.mark.parametrize(
+    ("word", "end"),
+    [
+        (0x00, PowerState.SWITCH_ON_DISABLED),
+        (0x06, PowerState.READY_TO_SWITCH_ON),
+        (0x07, PowerState.SWITCHED_ON),
+    ],
+)
 def test_leaving_operation_enabled_waits_there_with_its_torque_until_the_brake_holds(
-        word: int, end: PowerState) -> None:
+    word: int, end: PowerState
+) -> None:
     drive = _released()
     _controlword(drive, word, 2.0)
     assert _state(drive) is PowerState.OPERATION_ENABLED

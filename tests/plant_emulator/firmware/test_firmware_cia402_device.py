@@ -161,4 +161,3 @@ def test_fault_reaction_ramps_torque_then_faults() -> None:
     assert drive.torque_command == pytest.approx(500 * 200e-6)
     drive.poll(0.011)
     assert _state(drive) is S.FAULT and drive.torque_command == 0.0
-

@@ -84,8 +84,10 @@ def test_rpdo_applied_on_sync_and_tpdos_answer() -> None:
     assert frames == [Frame(0x185, bytes(8))]
     sensed = AxisSensors(encoder_counts=-5, motor_velocity=0.0, motor_torque=0.05)
     frames = drive.on_sync(0.002, sensed)
-    assert frames == [Frame(0x185, bytes.fromhex("FBFFFFFF00000000")),
-                      Frame(0x285, bytes.fromhex("3712FA00"))]  # torque actual 250 ‰
+    assert frames == [
+        Frame(0x185, bytes.fromhex("FBFFFFFF00000000")),
+        Frame(0x285, bytes.fromhex("3712FA00")),
+    ]  # torque actual 250 ‰
 
 
 def test_a_command_clamped_to_max_torque_sets_bit_11_in_the_tpdo2_it_answers() -> None:
@@ -97,13 +99,15 @@ def test_a_command_clamped_to_max_torque_sets_bit_11_in_the_tpdo2_it_answers() -
     drive.on_frame(rpdo1(drive, 0x0F, 1800), 0.0)  # 0x0708 ‰, beyond 0x6072 = 0x05DC
     assert drive.on_sync(0.001, AT_REST) == [
         Frame(0x185, bytes(8)),
-        Frame(0x285, bytes.fromhex("371A0000"))]  # 0x1A37: bit 11, internal limit active
+        Frame(0x285, bytes.fromhex("371A0000")),
+    ]  # 0x1A37: bit 11, internal limit active
     assert drive.torque_command == 1500 * 200e-6
     drive.on_frame(rpdo1(drive, 0x0F, -1400), 0.001)  # within the limit: the bit clears
     sensed = AxisSensors(encoder_counts=0, motor_velocity=0.0, motor_torque=1500 * 200e-6)
     assert drive.on_sync(0.002, sensed) == [
         Frame(0x185, bytes(8)),
-        Frame(0x285, bytes.fromhex("3712DC05"))]  # torque actual 1500 ‰ of the last period
+        Frame(0x285, bytes.fromhex("3712DC05")),
+    ]  # torque actual 1500 ‰ of the last period
     assert drive.torque_command == -1400 * 200e-6
 
 
@@ -139,8 +143,7 @@ def test_sync_tpdo_every_nth_sync() -> None:
     write_u8(drive, 0x1800, 2, 3)
     write_u32(drive, 0x1800, 1, 0x185)
     nmt(drive, NmtCommand.START)
-    sent = [any(f.can_id == 0x185 for f in drive.on_sync(k * 0.001, AT_REST))
-            for k in range(1, 7)]
+    sent = [any(f.can_id == 0x185 for f in drive.on_sync(k * 0.001, AT_REST)) for k in range(1, 7)]
     assert sent == [False, False, True, False, False, True]
 
 

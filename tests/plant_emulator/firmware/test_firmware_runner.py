@@ -69,8 +69,7 @@ def test_realtime_plant_coasts_when_syncs_stop(brakes: bool) -> None:
     # A dead controller sends no SYNC: the joints move on under the drives' torques (zero
     # here) instead of freezing; joint 7's gravity load exceeds its breakaway, so it slides,
     # unless its drive's brake (closed in every state but operation enabled) holds it.
-    drives = [d if brakes else dataclasses.replace(d, brake=None)
-              for d in default_drive_params()]
+    drives = [d if brakes else dataclasses.replace(d, brake=None) for d in default_drive_params()]
     emulator = Emulator(RecordingPort(), drives, default_plant_params(), "realtime", 0.001)
     emulator.on_sync(1.0)
     q7 = emulator.state.q[2]
@@ -82,8 +81,9 @@ def test_realtime_plant_coasts_when_syncs_stop(brakes: bool) -> None:
 
 
 def test_lockstep_plant_never_moves_without_sync() -> None:
-    emulator = Emulator(RecordingPort(), default_drive_params(), default_plant_params(),
-                        "lockstep", 0.001)
+    emulator = Emulator(
+        RecordingPort(), default_drive_params(), default_plant_params(), "lockstep", 0.001
+    )
     emulator.on_sync(1.0)
     emulator.on_poll(2.0)
     assert emulator.state.t == pytest.approx(0.001)
@@ -95,8 +95,7 @@ SYNC = Frame(0x080, b"")
 def test_lockstep_answers_at_the_masters_marker_and_passes_a_cycle_whose_sync_was_lost():
     emulator, port = _emulator("lockstep")
     emulator.on_item(SYNC, 0.0)  # before the master has marked a burst: answered at once
-    assert port.markers[-1] == 1 and [f.can_id for f in port.bursts[-1]] == [0x185, 0x186,
-                                                                               0x187]
+    assert port.markers[-1] == 1 and [f.can_id for f in port.bursts[-1]] == [0x185, 0x186, 0x187]
     emulator.on_item(CycleMarker(1), 0.0)  # the same cycle's marker: nothing more
     assert len(port.bursts) == 1
     emulator.on_item(SYNC, 0.0)

@@ -40,8 +40,9 @@ def test_segmented_upload_of_device_name() -> None:
     assert first == bytes.fromhex("41081000") + len(name).to_bytes(4, "little")
     received, toggle = b"", 0
     while True:
-        segment = sdo.decode_response(Frame(0x585, _ask(drive, bytes((0x60 | toggle << 4,)) +
-                                                        bytes(7))))
+        segment = sdo.decode_response(
+            Frame(0x585, _ask(drive, bytes((0x60 | toggle << 4,)) + bytes(7)))
+        )
         assert isinstance(segment, sdo.Segment) and segment.toggle == toggle
         received += segment.data
         toggle ^= 1
@@ -116,5 +117,5 @@ def test_no_sdo_in_stopped() -> None:
     assert drive.on_frame(sdo.upload_request(5, 0x1000, 0), 0.0) == []
     drive.on_frame(encode_nmt(NmtCommand.ENTER_PRE_OPERATIONAL, 5), 0.0)
     assert sdo_response(drive, sdo.upload_request(5, 0x1000, 0)) == sdo.UploadExpedited(
-        0x1000, 0, bytes.fromhex("92010200"))
-
+        0x1000, 0, bytes.fromhex("92010200")
+    )

@@ -45,5 +45,7 @@ def test_an_overheated_drive_faults_with_emcy_0x4210():
         k += 1
     assert codes == [0x4210]
     assert (k - 1) * 0.001 == pytest.approx(0.1 * math.log(4 / 3), abs=0.0015)  # 28.8 ms
-    assert decode_statusword(int(drive.od.get(0x6041))) in (PowerState.FAULT_REACTION_ACTIVE,
-                                                           PowerState.FAULT)
+    assert decode_statusword(int(drive.od.get(0x6041))) in (
+        PowerState.FAULT_REACTION_ACTIVE,
+        PowerState.FAULT,
+    )

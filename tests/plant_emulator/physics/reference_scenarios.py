@@ -26,10 +26,23 @@ from plant_emulator.physics import plant
 
 PERIODS = 500
 STRIBECK = StribeckFriction(coulomb=6.0, static=8.0, stribeck_velocity=0.01, viscous=15.0)
-LUGRE = LuGreFriction(coulomb=6.0, static=8.0, stribeck_velocity=0.01, viscous=15.0,
-                      bristle_stiffness=1.0e4, bristle_damping=100.0)
-LUGRE_SLIDE = LuGreFriction(coulomb=0.5, static=0.8, stribeck_velocity=0.005, viscous=2.0,
-                            bristle_stiffness=2.0e3, bristle_damping=20.0, shape=1.5)
+LUGRE = LuGreFriction(
+    coulomb=6.0,
+    static=8.0,
+    stribeck_velocity=0.01,
+    viscous=15.0,
+    bristle_stiffness=1.0e4,
+    bristle_damping=100.0,
+)
+LUGRE_SLIDE = LuGreFriction(
+    coulomb=0.5,
+    static=0.8,
+    stribeck_velocity=0.005,
+    viscous=2.0,
+    bristle_stiffness=2.0e3,
+    bristle_damping=20.0,
+    shape=1.5,
+)
 
 
 class Scenario(NamedTuple):
@@ -53,50 +66,83 @@ def _free_range(params: PlantParams) -> PlantParams:
 
 def _paper() -> Scenario:
     params = default_plant_params()
-    return Scenario(params, 1.0e-3,
-                    lambda k: (0.2 * math.sin(k * 0.01), 0.1 * math.cos(k * 0.02), 0.05),
-                    (0.5, 0.0, 0.1), plant.initial_state(params))
+    return Scenario(
+        params,
+        1.0e-3,
+        lambda k: (0.2 * math.sin(k * 0.01), 0.1 * math.cos(k * 0.02), 0.05),
+        (0.5, 0.0, 0.1),
+        plant.initial_state(params),
+    )
 
 
 def _free_swing() -> Scenario:
     params = _free_range(lossless())
-    start = dataclasses.replace(plant.initial_state(params, (0.3, 0.4, 0.1)),
-                                dq=(0.8, -0.6, 0.02))
+    start = dataclasses.replace(plant.initial_state(params, (0.3, 0.4, 0.1)), dq=(0.8, -0.6, 0.02))
     return Scenario(params, 1.0e-3, lambda k: (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), start)
 
 
 def _stribeck_lugre_lossy() -> Scenario:
     params = with_friction(default_plant_params(), (STRIBECK, LUGRE, LUGRE_SLIDE))
     params = with_motor(params, viscous=2.0e-5)
-    params = dataclasses.replace(params, joints=tuple(
-        dataclasses.replace(j, reducer=dataclasses.replace(j.reducer, efficiency=0.8))
-        for j in params.joints))
-    ideal_slide = dataclasses.replace(params.joints[2], motor=dataclasses.replace(
-        params.joints[2].motor, current_time_constant=0.0))
-    params = dataclasses.replace(params, joints=(*params.joints[:2], ideal_slide),
-                                 substeps=7, velocity_filter_time_constant=0.0)
-    return Scenario(params, 1.0e-3,
-                    lambda k: (0.04 * math.sin(k * 0.03), 0.05 * math.sin(k * 0.017 + 1.0),
-                               0.01 * math.cos(k * 0.05)),
-                    (1.0, -0.5, 0.2), plant.initial_state(params, (0.2, -0.3, 0.12)))
+    params = dataclasses.replace(
+        params,
+        joints=tuple(
+            dataclasses.replace(j, reducer=dataclasses.replace(j.reducer, efficiency=0.8))
+            for j in params.joints
+        ),
+    )
+    ideal_slide = dataclasses.replace(
+        params.joints[2],
+        motor=dataclasses.replace(params.joints[2].motor, current_time_constant=0.0),
+    )
+    params = dataclasses.replace(
+        params,
+        joints=(*params.joints[:2], ideal_slide),
+        substeps=7,
+        velocity_filter_time_constant=0.0,
+    )
+    return Scenario(
+        params,
+        1.0e-3,
+        lambda k: (
+            0.04 * math.sin(k * 0.03),
+            0.05 * math.sin(k * 0.017 + 1.0),
+            0.01 * math.cos(k * 0.05),
+        ),
+        (1.0, -0.5, 0.2),
+        plant.initial_state(params, (0.2, -0.3, 0.12)),
+    )
 
 
 def _stribeck_short_period() -> Scenario:
-    params = with_friction(default_plant_params(), (STRIBECK, STRIBECK, CoulombViscousFriction(
-        coulomb=0.5, viscous=2.0)))
+    params = with_friction(
+        default_plant_params(),
+        (STRIBECK, STRIBECK, CoulombViscousFriction(coulomb=0.5, viscous=2.0)),
+    )
     params = dataclasses.replace(params, substeps=3)
-    return Scenario(params, 0.5e-3,
-                    lambda k: (0.03 * math.sin(k * 0.02), -0.03 * math.sin(k * 0.02), -0.02),
-                    (0.0, 0.0, 0.0), plant.initial_state(params, (-0.4, 0.5, 0.2)))
+    return Scenario(
+        params,
+        0.5e-3,
+        lambda k: (0.03 * math.sin(k * 0.02), -0.03 * math.sin(k * 0.02), -0.02),
+        (0.0, 0.0, 0.0),
+        plant.initial_state(params, (-0.4, 0.5, 0.2)),
+    )
 
 
 def _end_stops() -> Scenario:
     params = weightless(lossless())
     peak = tuple(j.motor.peak_torque for j in params.joints)
-    return Scenario(params, 2.0e-3,
-                    lambda k: (-peak[0] if k < 250 else peak[0], 0.3 * peak[1] * math.sin(k * 0.05),
-                               peak[2] if k < 300 else -peak[2]),
-                    (0.0, 0.0, 0.0), plant.initial_state(params, (-1.2, 0.0, 0.2)))
+    return Scenario(
+        params,
+        2.0e-3,
+        lambda k: (
+            -peak[0] if k < 250 else peak[0],
+            0.3 * peak[1] * math.sin(k * 0.05),
+            peak[2] if k < 300 else -peak[2],
+        ),
+        (0.0, 0.0, 0.0),
+        plant.initial_state(params, (-1.2, 0.0, 0.2)),
+    )
 
 
 SCENARIOS: dict[str, Callable[[], Scenario]] = {
@@ -113,6 +159,7 @@ def run_scenario(name: str) -> plant.PlantState:
     scenario = SCENARIOS[name]()
     state = scenario.start
     for k in range(PERIODS):
-        state = plant.step(state, scenario.command(k), scenario.dt, scenario.params,
-                           scenario.tau_ext)
+        state = plant.step(
+            state, scenario.command(k), scenario.dt, scenario.params, scenario.tau_ext
+        )
     return state

@@ -16,8 +16,14 @@ from plant_emulator.params import (
 from plant_emulator.physics import friction, plant
 
 STRIBECK = StribeckFriction(coulomb=6.0, static=8.0, stribeck_velocity=0.01, viscous=15.0)
-LUGRE = LuGreFriction(coulomb=6.0, static=8.0, stribeck_velocity=0.01, viscous=15.0,
-                      bristle_stiffness=1.0e4, bristle_damping=100.0)
+LUGRE = LuGreFriction(
+    coulomb=6.0,
+    static=8.0,
+    stribeck_velocity=0.01,
+    viscous=15.0,
+    bristle_stiffness=1.0e4,
+    bristle_damping=100.0,
+)
 DT = 1.0e-3
 
 
@@ -25,18 +31,22 @@ def test_paper_friction_is_15_qdot_plus_6_sign() -> None:
     paper = default_plant_params().joints[0].friction
     for v in (-0.5, -0.01, 0.02, 0.4):
         assert friction.steady_state_friction(paper, v) == pytest.approx(
-            15.0 * v + 6.0 * math.copysign(1.0, v), rel=1e-15)
+            15.0 * v + 6.0 * math.copysign(1.0, v), rel=1e-15
+        )
 
 
 def test_stribeck_curve_falls_from_static_to_coulomb_level() -> None:
     vs = STRIBECK.stribeck_velocity
     assert friction.steady_state_friction(STRIBECK, 1e-12) == pytest.approx(8.0, abs=1e-9)
     assert friction.steady_state_friction(STRIBECK, vs) == pytest.approx(
-        6.0 + 2.0 * math.exp(-1.0) + 15.0 * vs, rel=1e-14)
+        6.0 + 2.0 * math.exp(-1.0) + 15.0 * vs, rel=1e-14
+    )
     assert friction.steady_state_friction(STRIBECK, 10 * vs) == pytest.approx(
-        6.0 + 15.0 * 10 * vs, rel=1e-12)
+        6.0 + 15.0 * 10 * vs, rel=1e-12
+    )
     assert friction.steady_state_friction(STRIBECK, -vs) == -friction.steady_state_friction(
-        STRIBECK, vs)
+        STRIBECK, vs
+    )
 
 
 @pytest.mark.parametrize("velocity", [-0.3, -0.01, -0.002, 0.001, 0.01, 0.05, 0.5])
@@ -47,7 +57,8 @@ def test_lugre_steady_state_equals_stribeck(velocity: float) -> None:
         bristle = friction.lugre_bristle_step(LUGRE, bristle, velocity, 1.0)
     same_levels = StribeckFriction(coulomb=6.0, static=8.0, stribeck_velocity=0.01, viscous=15.0)
     assert friction.lugre_force(LUGRE, velocity, bristle) == pytest.approx(
-        friction.steady_state_friction(same_levels, velocity), rel=1e-9)
+        friction.steady_state_friction(same_levels, velocity), rel=1e-9
+    )
 
 
 def hold_test_params(model, gravity_free: bool = True):
@@ -69,10 +80,13 @@ def run(params, command, periods: int, state=None):
     return history
 
 
-@pytest.mark.parametrize(("model", "breakaway"), [
-    (CoulombViscousFriction(coulomb=6.0, viscous=15.0), 6.0),
-    (STRIBECK, 8.0),
-])
+@pytest.mark.parametrize(
+    ("model", "breakaway"),
+    [
+        (CoulombViscousFriction(coulomb=6.0, viscous=15.0), 6.0),
+        (STRIBECK, 8.0),
+    ],
+)
 def test_joint_below_breakaway_stays_exactly_at_rest(model, breakaway: float) -> None:
     params = hold_test_params(model)
     q0 = params.q0
@@ -83,10 +97,13 @@ def test_joint_below_breakaway_stays_exactly_at_rest(model, breakaway: float) ->
     assert history[-1].friction[0] == pytest.approx(0.95 * breakaway, rel=1e-9)
 
 
-@pytest.mark.parametrize(("model", "breakaway"), [
-    (CoulombViscousFriction(coulomb=6.0, viscous=15.0), 6.0),
-    (STRIBECK, 8.0),
-])
+@pytest.mark.parametrize(
+    ("model", "breakaway"),
+    [
+        (CoulombViscousFriction(coulomb=6.0, viscous=15.0), 6.0),
+        (STRIBECK, 8.0),
+    ],
+)
 def test_joint_above_breakaway_slides(model, breakaway: float) -> None:
     params = hold_test_params(model)
     history = run(params, joint5_motor_torque(1.05 * breakaway), 300)
@@ -100,7 +117,8 @@ def test_stribeck_friction_drops_once_sliding() -> None:
     v = history[-1].dq[0]
     assert v > 5 * STRIBECK.stribeck_velocity
     assert history[-1].friction[0] == pytest.approx(
-        friction.steady_state_friction(STRIBECK, v), rel=1e-2)
+        friction.steady_state_friction(STRIBECK, v), rel=1e-2
+    )
     assert history[-1].friction[0] - STRIBECK.viscous * v < 6.5
 
 

@@ -19,9 +19,7 @@ from rcm_hil.config.convert import from_data
 from rcm_hil.config.yaml_file import read_yaml
 
 YAML_FILE = pathlib.Path(__file__).parents[3] / "configs" / "plant" / "rcm_paper.yaml"
-FRICTION_TYPES = {
-    cls.TYPE: cls for cls in typing.get_args(plant_params.FrictionParams)
-}
+FRICTION_TYPES = {cls.TYPE: cls for cls in typing.get_args(plant_params.FrictionParams)}
 
 
 def all_dataclasses(cls, seen=None):
@@ -72,7 +70,8 @@ def test_paper_values() -> None:
     assert [j.reducer.ratio for j in p.joints] == [350.0, 370.0, 132.0]
     assert p.d5 == 0.9715
     assert p.gravity == pytest.approx(
-        (-9.8 * math.cos(math.pi / 6), 0.0, 9.8 * math.sin(math.pi / 6)), rel=1e-15)
+        (-9.8 * math.cos(math.pi / 6), 0.0, 9.8 * math.sin(math.pi / 6)), rel=1e-15
+    )
     assert p.joints[0].friction == CoulombViscousFriction(coulomb=6.0, viscous=15.0)
 
 

@@ -60,10 +60,13 @@ def test_energy_is_conserved_without_friction_and_damping() -> None:
     assert np.ptp(finer) < 0.55 * np.ptp(energy)  # first order: halves with the step
 
 
-@pytest.mark.parametrize("models", [
-    (CoulombViscousFriction(coulomb=0.0, viscous=15.0),) * 3,  # damping only
-    tuple(j.friction for j in default_plant_params().joints),  # the paper's friction
-])
+@pytest.mark.parametrize(
+    "models",
+    [
+        (CoulombViscousFriction(coulomb=0.0, viscous=15.0),) * 3,  # damping only
+        tuple(j.friction for j in default_plant_params().joints),  # the paper's friction
+    ],
+)
 def test_energy_is_dissipated_with_friction_on(models) -> None:
     params = free_range(with_friction(lossless(), models))
     history = run(params, ZERO, 1500, moving_start(params))
@@ -93,10 +96,13 @@ def test_efficiency_loses_torque_driving_and_gains_when_back_driven() -> None:
     assert reducer.joint_torque(0.02, -1.0, 100.0, lossy) == pytest.approx(2.5)
 
 
-@pytest.mark.parametrize(("joint_index", "viscous", "motor_torque"), [
-    (0, 30.0, 0.01), (1, 30.0, -0.008), (2, 3000.0, 0.002)])
+@pytest.mark.parametrize(
+    ("joint_index", "viscous", "motor_torque"),
+    [(0, 30.0, 0.01), (1, 30.0, -0.008), (2, 3000.0, 0.002)],
+)
 def test_steady_speed_and_friction_follow_the_transmission_ratio(
-        joint_index: int, viscous: float, motor_torque: float) -> None:
+    joint_index: int, viscous: float, motor_torque: float
+) -> None:
     """Weightless, viscous only, the other joints locked: the joint settles at N·τ_m/b and the
     drive measures N·q̇ at the motor."""
     locked = CoulombViscousFriction(coulomb=1e6, viscous=0.0)
@@ -124,7 +130,8 @@ def test_encoder_quantisation_matches_the_configured_resolution() -> None:
     encoder = EncoderParams(counts_per_rev=4096)
     step = 2 * math.pi / 4096
     assert [sensors.encoder_count(k * step + 1e-9, encoder) for k in range(-3, 4)] == list(
-        range(-3, 4))
+        range(-3, 4)
+    )
     assert sensors.encoder_count(step * 0.999, encoder) == 0
     assert sensors.encoder_count(-step * 0.001, encoder) == -1
     assert sensors.encoder_count(2 * math.pi * 1000 + 1e-7, encoder) == 4096 * 1000
@@ -156,12 +163,14 @@ def test_current_loop_is_a_first_order_lag_and_saturates() -> None:
 
 def test_runs_repeat_bit_for_bit() -> None:
     params = default_plant_params()
+
     def go():
         state = plant.initial_state(params)
         for k in range(300):
             command = (0.2 * math.sin(k * 0.01), 0.1 * math.cos(k * 0.02), 0.05)
             state = plant.step(state, command, DT, params, (0.5, 0.0, 0.1))
         return state
+
     assert go() == go()
 
 
@@ -171,7 +180,8 @@ def test_slide_falls_freely_along_the_instrument_axis() -> None:
     params = with_friction(lossless(), (locked, locked, NO_FRICTION))
     joints = list(params.joints)
     joints[2] = dataclasses.replace(
-        joints[2], motor=dataclasses.replace(joints[2].motor, rotor_inertia=0.0))
+        joints[2], motor=dataclasses.replace(joints[2].motor, rotor_inertia=0.0)
+    )
     params = dataclasses.replace(params, joints=tuple(joints))
     q = (0.2, 0.5, 0.05)
     history = run(params, ZERO, 150, plant.initial_state(params, q))
@@ -188,7 +198,8 @@ def test_released_arm_swings_with_the_acceleration_of_m_inverse_g() -> None:
     q = (0.3, 0.6, 0.1)
     first = run(params, ZERO, 1, plant.initial_state(params, q))[-1]
     inertia = np.array(rigid_body.inertia_matrix(q, params)) + np.diag(
-        [motor_to_joint_ratio(j) ** 2 * j.motor.rotor_inertia for j in params.joints])
+        [motor_to_joint_ratio(j) ** 2 * j.motor.rotor_inertia for j in params.joints]
+    )
     expected = np.linalg.solve(inertia, -np.array(rigid_body.gravity_vector(q, params)))
     assert np.array(first.dq) / DT == pytest.approx(expected, rel=1e-2)
 
@@ -215,14 +226,20 @@ def test_truth_reports_state_and_forces() -> None:
     state = run(params, (0.05, 0.0, 0.0), 20)[-1]
     truth = plant.truth(state)
     assert (truth.t, truth.q, truth.dq, truth.friction, truth.motor_torque) == (
-        state.t, state.q, state.dq, state.friction, state.motor_torque)
+        state.t,
+        state.q,
+        state.dq,
+        state.friction,
+        state.motor_torque,
+    )
     assert truth.t == pytest.approx(20 * DT)
 
 
 def test_compliant_reducer_is_refused_until_modelled() -> None:
     params = default_plant_params()
-    joint = dataclasses.replace(params.joints[0], reducer=dataclasses.replace(
-        params.joints[0].reducer, stiffness=1e4))
+    joint = dataclasses.replace(
+        params.joints[0], reducer=dataclasses.replace(params.joints[0].reducer, stiffness=1e4)
+    )
     with pytest.raises(ValueError, match="compliant"):
         plant.initial_state(dataclasses.replace(params, joints=(joint, *params.joints[1:])))
 
@@ -251,8 +268,10 @@ def test_a_closed_brake_holds_joint_6_against_gravity_and_stops_it_moving():
 
 def test_a_brake_of_no_holding_torque_changes_nothing_to_the_bit():
     base = default_plant_params()
-    joints = tuple(dataclasses.replace(j, motor=dataclasses.replace(
-        j.motor, brake_holding_torque=0.0)) for j in base.joints)
+    joints = tuple(
+        dataclasses.replace(j, motor=dataclasses.replace(j.motor, brake_holding_torque=0.0))
+        for j in base.joints
+    )
     params = dataclasses.replace(base, joints=joints)
     state = plant.initial_state(params)
     command = (0.1, -0.05, 0.02)

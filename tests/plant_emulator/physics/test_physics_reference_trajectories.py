@@ -79,7 +79,8 @@ def test_step_reproduces_the_recorded_trajectory(name: str) -> None:
     for f in dataclasses.fields(PlantState):
         if f.name != "encoder_counts":
             assert getattr(state, f.name) == pytest.approx(
-                getattr(expected, f.name), rel=1e-12, abs=1e-12), f.name
+                getattr(expected, f.name), rel=1e-12, abs=1e-12
+            ), f.name
 
 
 def test_interleaved_plants_keep_their_own_constants() -> None:

@@ -14,6 +14,7 @@ from plant_emulator.physics import rigid_body
 
 def random_links(rng: random.Random) -> tuple[LinkParams, LinkParams, LinkParams]:
     """Links with every centre-of-mass component non-zero, to exercise every term."""
+
     def link() -> LinkParams:
         a, b = rng.uniform(0.01, 0.1), rng.uniform(0.01, 0.1)
         return LinkParams(
@@ -21,6 +22,7 @@ def random_links(rng: random.Random) -> tuple[LinkParams, LinkParams, LinkParams
             com=tuple(rng.uniform(-0.4, 0.4) for _ in range(3)),
             inertia=(a, b, rng.uniform(abs(a - b), a + b)),
         )
+
     return (link(), link(), link())
 
 
@@ -60,13 +62,17 @@ def test_inertia_matrix_is_symmetric_positive_definite(params: PlantParams, q, d
 def test_gravity_is_gradient_of_potential(params: PlantParams, q, dq) -> None:
     eps = 1e-6
     numeric = [
-        (dh_reference.potential_energy(shifted(q, i, eps), params)
-         - dh_reference.potential_energy(shifted(q, i, -eps), params)) / (2 * eps)
+        (
+            dh_reference.potential_energy(shifted(q, i, eps), params)
+            - dh_reference.potential_energy(shifted(q, i, -eps), params)
+        )
+        / (2 * eps)
         for i in range(3)
     ]
     assert rigid_body.gravity_vector(q, params) == pytest.approx(numeric, abs=1e-7)
     assert rigid_body.potential_energy(q, params) == pytest.approx(
-        dh_reference.potential_energy(q, params), abs=1e-12)
+        dh_reference.potential_energy(q, params), abs=1e-12
+    )
 
 
 @pytest.mark.parametrize(("params", "q", "dq"), list(random_cases(8)))
@@ -88,8 +94,14 @@ def test_coriolis_matches_lagrange_equations_numerically(params: PlantParams, q,
     v = np.array(dq)
     h_dot_v = (ahead - behind) @ v / (2 * eps)
     grad_kinetic = [
-        0.5 * v @ (dh_reference.inertia_matrix(shifted(q, i, eps), params)
-                   - dh_reference.inertia_matrix(shifted(q, i, -eps), params)) @ v / (2 * eps)
+        0.5
+        * v
+        @ (
+            dh_reference.inertia_matrix(shifted(q, i, eps), params)
+            - dh_reference.inertia_matrix(shifted(q, i, -eps), params)
+        )
+        @ v
+        / (2 * eps)
         for i in range(3)
     ]
     expected = h_dot_v - np.array(grad_kinetic)
@@ -109,7 +121,8 @@ def test_dynamics_terms_equal_the_separate_functions(params: PlantParams, q, dq)
 def test_inertia_does_not_depend_on_joint_5() -> None:
     params = default_plant_params()
     assert np.array(rigid_body.inertia_matrix((0.0, 0.3, 0.1), params)) == pytest.approx(
-        np.array(rigid_body.inertia_matrix((1.1, 0.3, 0.1), params)), abs=1e-15)
+        np.array(rigid_body.inertia_matrix((1.1, 0.3, 0.1), params)), abs=1e-15
+    )
 
 
 def test_gravity_on_the_slide_is_its_weight_along_the_instrument_axis() -> None:

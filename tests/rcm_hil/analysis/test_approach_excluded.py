@@ -22,9 +22,11 @@ def test_approach_cycles_are_left_out_of_the_tracking_metrics(tmp_path):
     tau = np.zeros((n, 3))
     tau[:APPROACH, 1] = 50.0
     flags = [k < APPROACH for k in range(n)]
-    path = write_mcap(tmp_path / "approach.mcap",
-                      {"/controller/state": states(t, q, q_ref, tau, approach=flags)},
-                      run_metadata())
+    path = write_mcap(
+        tmp_path / "approach.mcap",
+        {"/controller/state": states(t, q, q_ref, tau, approach=flags)},
+        run_metadata(),
+    )
     analysis = analyze_run(load_run(path))
     assert np.isclose(analysis.value("rms_error.j5"), A / np.sqrt(2), rtol=1e-3)
     assert analysis.value("max_error.j5") <= A

@@ -21,8 +21,7 @@ BOUND = (0.3, 0.3, 0.015)
 @pytest.fixture(scope="module")
 def nominal(tmp_path_factory):
     out = tmp_path_factory.mktemp("campaign")
-    runs = [r for r in plan_runs(load_campaign(PAPER), PAPER, DURATION)
-            if r.condition == "nominal"]
+    runs = [r for r in plan_runs(load_campaign(PAPER), PAPER, DURATION) if r.condition == "nominal"]
     return {r.controller: execute(r, str(out), in_process=True) for r in runs}
 
 
@@ -36,8 +35,9 @@ def test_every_controller_keeps_the_error_bounded(nominal):
 
 def test_fsmcc_tracks_joints_5_and_6_better_than_smc(nominal):
     for joint in ("j5", "j6"):
-        assert nominal["fsmcc"].value(f"rms_error.{joint}") < \
-            nominal["smc"].value(f"rms_error.{joint}")
+        assert nominal["fsmcc"].value(f"rms_error.{joint}") < nominal["smc"].value(
+            f"rms_error.{joint}"
+        )
 
 
 def test_a_result_says_where_it_ran_and_what_it_clamped(nominal):

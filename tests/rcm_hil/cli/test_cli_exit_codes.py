@@ -13,8 +13,13 @@ pytestmark = pytest.mark.timeout(60)
 
 
 def rcm_hil(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "rcm_hil.cli.main", *args], capture_output=True,
-                          text=True, timeout=30, stdin=subprocess.DEVNULL)
+    return subprocess.run(
+        [sys.executable, "-m", "rcm_hil.cli.main", *args],
+        capture_output=True,
+        text=True,
+        timeout=30,
+        stdin=subprocess.DEVNULL,
+    )
 
 
 def assert_bad_input(result: subprocess.CompletedProcess, command: str) -> str:
@@ -53,8 +58,12 @@ def test_a_trajectory_beyond_the_envelope_names_the_joint(command, tmp_path):
 @pytest.mark.parametrize("command", ["validate", "run"])
 def test_a_trajectory_beyond_the_position_limits_names_the_joint(command, tmp_path):
     # 1.4 rad at 0.05 Hz on joint 6 (peak speed 0.44 rad/s): past safety.q_max's 1.2 rad
-    args = ["--set", "trajectory.params.amplitude=[0.3, 1.4, 0.015]",
-            "--set", "trajectory.params.frequency_hz=[0.25, 0.05, 0.25]"]
+    args = [
+        "--set",
+        "trajectory.params.amplitude=[0.3, 1.4, 0.015]",
+        "--set",
+        "trajectory.params.frequency_hz=[0.25, 0.05, 0.25]",
+    ]
     if command == "run":
         args += ["--out", str(tmp_path / "never.mcap")]
     stderr = assert_bad_input(rcm_hil(command, *args), command)
@@ -118,7 +127,11 @@ def test_run_refuses_a_duration_of_zero():
 def test_output_into_a_closed_pipe_ends_quietly(tmp_path):
     # `rcm-hil validate | head -0`: the reader is gone before the first line.
     reader_gone = subprocess.run(
-        f"{sys.executable} -m rcm_hil.cli.main validate | head -c 0", shell=True,
-        capture_output=True, text=True, timeout=30)
+        f"{sys.executable} -m rcm_hil.cli.main validate | head -c 0",
+        shell=True,
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
     assert reader_gone.returncode == 0
     assert "Traceback" not in reader_gone.stderr and "BrokenPipe" not in reader_gone.stderr

@@ -139,10 +139,10 @@ def test_a_missing_file_is_a_config_error(tmp_path):
 
 # 0 counts, and 1,000 m on joint 7: 5.4 · 10⁹ counts (5.4 million per m), beyond 0xFFFFFFFF.
 @pytest.mark.parametrize("window", ["0", "1000.0"])
-def test_a_following_error_window_that_switches_the_drives_check_off_is_refused(tmp_path,
-                                                                                window):
-    text = DEFAULT_CONFIG.read_text().replace("following_error: 0.015",
-                                              f"following_error: {window}")
+def test_a_following_error_window_that_switches_the_drives_check_off_is_refused(tmp_path, window):
+    text = DEFAULT_CONFIG.read_text().replace(
+        "following_error: 0.015", f"following_error: {window}"
+    )
     path = tmp_path / "bench.yaml"
     path.write_text(text)
     for include in DEFAULT_CONFIG.parent.iterdir():
@@ -165,17 +165,33 @@ def test_the_sync_source_is_periodic_in_realtime_off_the_bench_virtual_bus():
     from rcm_hil.config.bench import periodic_sync
 
     assert not periodic_sync(load_bench_config())  # rcm_virtual: the burst
-    assert periodic_sync(load_bench_config(overrides=("bus.interface=virtual",
-                                                      "bus.emulate=false")))
-    assert not periodic_sync(load_bench_config(overrides=(
-        "bus.interface=virtual", "bus.emulate=false", "clock.mode=lockstep")))
-    assert not periodic_sync(load_bench_config(overrides=(
-        "bus.interface=virtual", "bus.emulate=false", "clock.sync=burst")))
+    assert periodic_sync(
+        load_bench_config(overrides=("bus.interface=virtual", "bus.emulate=false"))
+    )
+    assert not periodic_sync(
+        load_bench_config(
+            overrides=("bus.interface=virtual", "bus.emulate=false", "clock.mode=lockstep")
+        )
+    )
+    assert not periodic_sync(
+        load_bench_config(
+            overrides=("bus.interface=virtual", "bus.emulate=false", "clock.sync=burst")
+        )
+    )
 
 
-@pytest.mark.parametrize("overrides", [("clock.sync=periodic",),
-                                       ("bus.interface=virtual", "bus.emulate=false",
-                                        "clock.mode=lockstep", "clock.sync=periodic")])
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        ("clock.sync=periodic",),
+        (
+            "bus.interface=virtual",
+            "bus.emulate=false",
+            "clock.mode=lockstep",
+            "clock.sync=periodic",
+        ),
+    ],
+)
 def test_a_periodic_sync_where_it_cannot_run_is_refused(overrides):
     with pytest.raises(ConfigError, match=r"clock\.sync: periodic needs the realtime clock"):
         load_bench_config(overrides=overrides)

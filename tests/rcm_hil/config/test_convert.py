@@ -131,11 +131,16 @@ def test_a_union_of_a_number_and_a_word_takes_either(value, expected):
     assert from_data(Method, {"method": value}, "f.yaml").method == expected
 
 
-@pytest.mark.parametrize("value, reason", [
-    ("relative", "expected an integer, got str 'relative'; or 'relative' is not one of "
-                 "'absolute'"),
-    (300, "300 is above the maximum 127; or 300 is not one of 'absolute'"),
-])
+@pytest.mark.parametrize(
+    "value, reason",
+    [
+        (
+            "relative",
+            "expected an integer, got str 'relative'; or 'relative' is not one of 'absolute'",
+        ),
+        (300, "300 is above the maximum 127; or 300 is not one of 'absolute'"),
+    ],
+)
 def test_a_union_of_a_number_and_a_word_names_both_refusals(value, reason):
     with pytest.raises(ConfigError) as refused:
         from_data(Method, {"method": value}, "f.yaml")

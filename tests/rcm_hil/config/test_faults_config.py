@@ -7,21 +7,30 @@ from rcm_hil.config.faults import FaultsConfig, describe_faults
 
 
 def test_each_rule_goes_to_the_sides_it_names_with_a_seed_per_side():
-    faults = FaultsConfig(("drop:probability=0.02,from=drives",
-                           "bus_off:after=5,count=1,from=controller", "duplicate"), seed=7)
+    faults = FaultsConfig(
+        (
+            "drop:probability=0.02,from=drives",
+            "bus_off:after=5,count=1,from=controller",
+            "duplicate",
+        ),
+        seed=7,
+    )
     controller, drives = faults.plan("controller"), faults.plan("drives")
     assert controller.rules == (FaultRule("bus_off", after=5, count=1), FaultRule("duplicate"))
     assert drives.rules == (FaultRule("drop", probability=0.02), FaultRule("duplicate"))
     assert (controller.seed, drives.seed) == (7, 8)
 
 
-@pytest.mark.parametrize(("rule", "reason"), [
-    ("nonsense", "unknown fault kind 'nonsense'"),
-    ("drop:x=1", "'x=1' is not one of"),
-    ("drop:from=nowhere", "from='nowhere' is not one of controller, drives"),
-    ("delay", "a positive delay"),
-    ("drop:probability=2", "probability 2.0 outside 0..1"),
-])
+@pytest.mark.parametrize(
+    ("rule", "reason"),
+    [
+        ("nonsense", "unknown fault kind 'nonsense'"),
+        ("drop:x=1", "'x=1' is not one of"),
+        ("drop:from=nowhere", "from='nowhere' is not one of controller, drives"),
+        ("delay", "a positive delay"),
+        ("drop:probability=2", "probability 2.0 outside 0..1"),
+    ],
+)
 def test_a_rule_that_cannot_be_injected_is_refused_naming_it(rule, reason):
     with pytest.raises(ValueError, match=reason) as refused:
         FaultsConfig((rule,))

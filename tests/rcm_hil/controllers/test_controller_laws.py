@@ -24,8 +24,9 @@ def _on_reference() -> Measurement:
 
 
 def _offset(de: tuple, e: tuple = (0.0, 0.0, 0.0)) -> Measurement:
-    return Measurement(q=tuple(REF.q[i] + e[i] for i in range(3)),
-                       dq=tuple(REF.dq[i] + de[i] for i in range(3)))
+    return Measurement(
+        q=tuple(REF.q[i] + e[i] for i in range(3)), dq=tuple(REF.dq[i] + de[i] for i in range(3))
+    )
 
 
 def _matvec_plus(m, a, c, v, g):
@@ -57,9 +58,14 @@ def test_registry_names_and_defaults_follow_table_ii():
             assert f.metadata.get("doc"), f"{name}.{f.name} lacks a doc"
     fsmcc = FsmccParams()
     assert (fsmcc.lam, fsmcc.a, fsmcc.w, fsmcc.gamma) == (
-        (10.0, 10.0, 10.0), (20.0, 20.0, 20.0), (1.5, 1.5, 1.5), 1e-4)
-    assert fsmcc.centres == pytest.approx((-math.pi / 6, -math.pi / 12, 0.0, math.pi / 12,
-                                           math.pi / 6))
+        (10.0, 10.0, 10.0),
+        (20.0, 20.0, 20.0),
+        (1.5, 1.5, 1.5),
+        1e-4,
+    )
+    assert fsmcc.centres == pytest.approx(
+        (-math.pi / 6, -math.pi / 12, 0.0, math.pi / 12, math.pi / 6)
+    )
     assert fsmcc.width == pytest.approx(math.pi / 2)
     assert (SmcParams().lam, SmcParams().a) == ((10.0, 10.0, 10.0), (20.0, 20.0, 20.0))
     assert isinstance(build_controller(SmcParams(), MODEL), SlidingModeController)
@@ -74,15 +80,17 @@ def test_wrong_vector_length_is_rejected():
 
 def test_smc_on_the_reference_is_inverse_dynamics():
     tau, _, internals = SlidingModeController(SmcParams(), MODEL).update(
-        0.0, None, REF, _on_reference(), DT)
+        0.0, None, REF, _on_reference(), DT
+    )
     assert internals.s == (0.0, 0.0, 0.0)
     assert tau == pytest.approx(_inverse_dynamics(REF.q, REF.dq, REF.ddq), rel=1e-12)
 
 
 @pytest.mark.parametrize("switching", ["sat", "sgn"])
 def test_smc_switching_term_inside_the_boundary_layer(switching):
-    params = SmcParams(switching=switching, a=(0.0, 0.0, 0.0), boundary_layer=(0.1, 0.1, 0.1),
-                       lam=(0.0, 0.0, 0.0))
+    params = SmcParams(
+        switching=switching, a=(0.0, 0.0, 0.0), boundary_layer=(0.1, 0.1, 0.1), lam=(0.0, 0.0, 0.0)
+    )
     controller = SlidingModeController(params, MODEL)
     # a velocity error only and λ = 0: s = ė, and q̇_r, q̈_r equal the set point's
     de = (0.02, -0.05, 0.0)
@@ -116,7 +124,8 @@ def test_fuzzy_basis_is_a_partition_of_unity():
         assert min(xi) > 0.0
         assert xi.index(max(xi)) == min(range(5), key=lambda k: abs(x - centres[k]))
     assert fuzzy_basis(0.2, centres, width) == pytest.approx(
-        tuple(reversed(fuzzy_basis(-0.2, centres, width))))
+        tuple(reversed(fuzzy_basis(-0.2, centres, width)))
+    )
 
 
 def test_fsmcc_adds_the_friction_estimate_on_joints_5_and_6_only():
@@ -134,8 +143,9 @@ def test_fsmcc_adds_the_friction_estimate_on_joints_5_and_6_only():
 
 
 def test_fsmcc_uses_gravity_at_the_set_point_as_in_eq_12():
-    controller = FuzzySlidingModeController(FsmccParams(w=(0.0, 0.0, 0.0), a=(0.0, 0.0, 0.0),
-                                                        lam=(0.0, 0.0, 0.0)), MODEL)
+    controller = FuzzySlidingModeController(
+        FsmccParams(w=(0.0, 0.0, 0.0), a=(0.0, 0.0, 0.0), lam=(0.0, 0.0, 0.0)), MODEL
+    )
     meas = Measurement(q=(0.25, -0.05, 0.12), dq=REF.dq)
     tau, _, _ = controller.update(0.0, controller.initial_state(), REF, meas, DT)
     assert tau == pytest.approx(_model_part(meas, q_gravity=REF.q), rel=1e-12)
@@ -177,8 +187,7 @@ def test_pid_filtered_derivative_is_a_first_order_lag():
 
 
 def test_pid_integrator_does_not_wind_up_in_saturation():
-    params = PidParams(kp=(10.0,) * 3, ki=(100.0,) * 3, kd=(0.0,) * 3,
-                       tau_max=(1.0, 1.0, 1.0))
+    params = PidParams(kp=(10.0,) * 3, ki=(100.0,) * 3, kd=(0.0,) * 3, tau_max=(1.0, 1.0, 1.0))
     controller = PidController(params, MODEL)
     state = controller.initial_state()
     error = _offset((0.0, 0.0, 0.0), (0.5, 0.5, 0.5))  # P alone asks −5, beyond the −1 limit

@@ -25,7 +25,7 @@ def _derived() -> dict[str, tuple[float, ...] | float]:
     p = lam[0] / math.sqrt(2.0 ** (1.0 / 3.0) - 1.0)
     return {
         "kp": tuple(3.0 * mi * p * p for mi in inertia),
-        "ki": tuple(mi * p ** 3 for mi in inertia),
+        "ki": tuple(mi * p**3 for mi in inertia),
         "kd": tuple(3.0 * mi * p for mi in inertia),
         "derivative_filter": 1.0 / (10.0 * p),
     }
@@ -51,8 +51,9 @@ def test_shipped_defaults_are_the_derivation(source):
     if source == "dataclass":
         params = PidParams()
     else:
-        params = load_bench_config(CONFIG, ("controller={include: controllers/pid.yaml}",)
-                                   ).controller
+        params = load_bench_config(
+            CONFIG, ("controller={include: controllers/pid.yaml}",)
+        ).controller
         assert isinstance(params, PidParams)
     assert params.gravity_compensation is False
     for name, value in _derived().items():

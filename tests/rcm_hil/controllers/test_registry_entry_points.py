@@ -14,7 +14,7 @@ from rcm_hil.model import ModelParams, NominalModel
 
 CONFIG = Path(__file__).parents[3] / "configs" / "bench.yaml"
 
-USER_MODULE = '''
+USER_MODULE = """
 from dataclasses import dataclass, field
 from typing import ClassVar
 
@@ -44,7 +44,7 @@ class PdController:
         de = tuple(meas.dq[i] - ref.dq[i] for i in range(3))
         tau = tuple(-self.params.kp[i] * e[i] - self.params.kd[i] * de[i] for i in range(3))
         return tau, None, Internals(e=e, s=de)
-'''
+"""
 
 
 def write_package(site: Path, name: str, entry_points: str, module: str = USER_MODULE) -> None:
@@ -86,27 +86,49 @@ def test_a_user_controller_is_configured_and_built(site):
 
 def test_an_unknown_controller_lists_the_installed_ones(site):
     write_package(site, "pd", "[rcm_hil.controllers]\npd = pd_ctl:PdController\n")
-    with pytest.raises(ConfigError, match=r"controller\.type: 'nope' is not one of fsmcc, pd, "
-                                          r"pid, smc"):
+    with pytest.raises(
+        ConfigError,
+        match=r"controller\.type: 'nope' is not one of fsmcc, pd, "
+        r"pid, smc",
+    ):
         load_bench_config(CONFIG, ("controller={type: nope}",))
 
 
-@pytest.mark.parametrize(("entry_points", "module", "reason"), [
-    ("[rcm_hil.controllers]\nbad = bad_ctl.missing:Nope\n", USER_MODULE,
-     r"entry point rcm_hil\.controllers: bad = bad_ctl\.missing:Nope \(from bad-ctl 1\.0\): "
-     r"cannot be loaded: ModuleNotFoundError"),
-    ("[rcm_hil.controllers]\nbad = bad_ctl:PdController\n", "raise RuntimeError('boom')\n",
-     r"bad = bad_ctl:PdController \(from bad-ctl 1\.0\): cannot be loaded: RuntimeError: boom"),
-    ("[rcm_hil.controllers]\nbad = bad_ctl:PdParams\n", USER_MODULE,
-     r"bad = bad_ctl:PdParams .*is not a controller class with a `Params` dataclass"),
-    ("[rcm_hil.controllers]\nother = bad_ctl:PdController\n", USER_MODULE,
-     r"other = bad_ctl:PdController .*Params\.TYPE is 'bad', not the entry point's name "
-     r"'other'"),
-    ("[rcm_hil.controllers]\npid = bad_ctl:PdController\n", USER_MODULE,
-     # which of the two is found first depends on sys.path: both are named
-     r"^(?=.*pid = bad_ctl:PdController)(?=.*pid = rcm_hil\.controllers\.pid:PidController)"
-     r".*conflicts with .*rename one of them"),
-])
+@pytest.mark.parametrize(
+    ("entry_points", "module", "reason"),
+    [
+        (
+            "[rcm_hil.controllers]\nbad = bad_ctl.missing:Nope\n",
+            USER_MODULE,
+            r"entry point rcm_hil\.controllers: bad = bad_ctl\.missing:Nope \(from bad-ctl 1\.0\): "
+            r"cannot be loaded: ModuleNotFoundError",
+        ),
+        (
+            "[rcm_hil.controllers]\nbad = bad_ctl:PdController\n",
+            "raise RuntimeError('boom')\n",
+            r"bad = bad_ctl:PdController \(from bad-ctl 1\.0\): "
+            r"cannot be loaded: RuntimeError: boom",
+        ),
+        (
+            "[rcm_hil.controllers]\nbad = bad_ctl:PdParams\n",
+            USER_MODULE,
+            r"bad = bad_ctl:PdParams .*is not a controller class with a `Params` dataclass",
+        ),
+        (
+            "[rcm_hil.controllers]\nother = bad_ctl:PdController\n",
+            USER_MODULE,
+            r"other = bad_ctl:PdController .*Params\.TYPE is 'bad', not the entry point's name "
+            r"'other'",
+        ),
+        (
+            "[rcm_hil.controllers]\npid = bad_ctl:PdController\n",
+            USER_MODULE,
+            # which of the two is found first depends on sys.path: both are named
+            r"^(?=.*pid = bad_ctl:PdController)(?=.*pid = rcm_hil\.controllers\.pid:PidController)"
+            r".*conflicts with .*rename one of them",
+        ),
+    ],
+)
 def test_an_entry_point_that_cannot_serve_is_named(site, entry_points, module, reason):
     write_package(site, "bad", entry_points, module)
     with pytest.raises(ConfigError, match=reason):

@@ -46,9 +46,11 @@ def heartbeat_fault() -> tuple[str, can.BusABC]:
     listener = can.Bus(interface="virtual", channel=channel)
     try:
         faults_on_loss = DriveProfile(abort_connection_option=od.ABORT_FAULT)
-        network = DriveNetwork(open_port("virtual", channel),
-                               [DriveConfig(node=n, profile=faults_on_loss) for n in NODES],
-                               0.001)
+        network = DriveNetwork(
+            open_port("virtual", channel),
+            [DriveConfig(node=n, profile=faults_on_loss) for n in NODES],
+            0.001,
+        )
         network.boot()
         # Long enough for heartbeats after the boot's 0x1016: a drive's consumer watches only
         # from the first one it hears.
@@ -68,6 +70,7 @@ def heartbeat_fault() -> tuple[str, can.BusABC]:
 def test_the_epos4_profile_resets_communication_before_the_fault_reset(heartbeat_fault):
     channel, listener = heartbeat_fault
     with DriveBus("virtual", channel) as bus:
+
         def faulted() -> bool:
             return decode_statusword(bus.sdo(5).read_u16(od.STATUSWORD, 0)) is PowerState.FAULT
 
@@ -79,9 +82,13 @@ def test_the_epos4_profile_resets_communication_before_the_fault_reset(heartbeat
     assert result.cleared and result.after == PowerState.SWITCH_ON_DISABLED.value
     sent = [m for m in iter(lambda: listener.recv(0.0), None)]
     nmt = [i for i, m in enumerate(sent) if m.arbitration_id == 0x000]
-    writes = [i for i, m in enumerate(sent)
-              if m.arbitration_id == 0x605 and m.data[0] & 0xE0 == 0x20
-              and int.from_bytes(m.data[1:3], "little") == od.CONTROLWORD]
+    writes = [
+        i
+        for i, m in enumerate(sent)
+        if m.arbitration_id == 0x605
+        and m.data[0] & 0xE0 == 0x20
+        and int.from_bytes(m.data[1:3], "little") == od.CONTROLWORD
+    ]
     assert [bytes(sent[i].data) for i in nmt] == [bytes([NmtCommand.RESET_COMMUNICATION, 5])]
     assert len(writes) == 2 and nmt[0] < writes[0]  # the reset came first
 
@@ -89,6 +96,7 @@ def test_the_epos4_profile_resets_communication_before_the_fault_reset(heartbeat
 def test_the_generic_profile_resets_the_fault_without_nmt(heartbeat_fault):
     channel, listener = heartbeat_fault
     with DriveBus("virtual", channel) as bus:
+
         def faulted() -> bool:
             return decode_statusword(bus.sdo(6).read_u16(od.STATUSWORD, 0)) is PowerState.FAULT
 

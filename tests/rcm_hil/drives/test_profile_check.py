@@ -29,7 +29,10 @@ def exported(tmp_path_factory) -> Path:
 
 def test_export_writes_one_eds_per_emulated_drive_that_canopen_reads_back(exported):
     assert sorted(p.name for p in exported.iterdir()) == [
-        "emulated_node5.eds", "emulated_node6.eds", "emulated_node7.eds"]
+        "emulated_node5.eds",
+        "emulated_node6.eds",
+        "emulated_node7.eds",
+    ]
     eds = canopen.import_od(str(exported / "emulated_node7.eds"))
     params = default_drive_params()[2]
     # Every object of the emulated dictionary, with its type, access, mapping and default.
@@ -63,9 +66,13 @@ def test_an_altered_profile_names_each_mismatch(exported):
         emulated,
         device_type=0x00020191,
         rated_torque_mnm=123,
-        pdo=PdoMapping(rpdo1=mapping.rpdo1, rpdo2=mapping.rpdo2,
-                       tpdo1=(mapping.tpdo1[0], MappedObject(0x606C, 16, True)),
-                       tpdo2=(MappedObject(0x6041, 16, True), mapping.tpdo2[1])))
+        pdo=PdoMapping(
+            rpdo1=mapping.rpdo1,
+            rpdo2=mapping.rpdo2,
+            tpdo1=(mapping.tpdo1[0], MappedObject(0x606C, 16, True)),
+            tpdo2=(MappedObject(0x6041, 16, True), mapping.tpdo2[1]),
+        ),
+    )
     found = names(check_profile(altered, read_eds(exported / "emulated_node5.eds")))
     assert found == [
         "0x606C:00 mapped in tpdo1: INTEGER32 in the EDS, the profile expects INTEGER16",
@@ -116,15 +123,18 @@ def test_every_shipped_profile_loads(profile):
 
 
 def test_check_profile_command_exits_0_when_it_fits_and_1_naming_each_mismatch(
-        exported, tmp_path, capsys):
+    exported, tmp_path, capsys
+):
     assert main(["drives", "check-profile", "cia402", str(GENERIC_EDS)]) == 0
     assert "fits" in capsys.readouterr().out
     broken = edited(GENERIC_EDS, tmp_path / "broken.eds", "6071", "DataType", "0x0006")
-    assert main(["drives", "check-profile", "configs/drives/profiles/cia402.yaml",
-                 str(broken)]) == 1
+    assert (
+        main(["drives", "check-profile", "configs/drives/profiles/cia402.yaml", str(broken)]) == 1
+    )
     out = capsys.readouterr().out
-    assert ("mismatch: 0x6071:00 mapped in rpdo1: UNSIGNED16 in the EDS, the profile expects "
-            "INTEGER16") in out
+    assert (
+        "mismatch: 0x6071:00 mapped in rpdo1: UNSIGNED16 in the EDS, the profile expects INTEGER16"
+    ) in out
     assert "does not fit" in out and "1 mismatch(es)" in out
 
 

@@ -15,8 +15,13 @@ MAX_PERMILLE = (2000, 2000, 1500)
 class FakeNetwork:
     """Records the ‰ it is sent and answers with the scripted wire values (counts, rpm units)."""
 
-    def __init__(self, positions=(0, 0, 0), velocities=(0, 0, 0), torques=(0, 0, 0),
-                 statuswords=(0x0237,) * 3) -> None:
+    def __init__(
+        self,
+        positions=(0, 0, 0),
+        velocities=(0, 0, 0),
+        torques=(0, 0, 0),
+        statuswords=(0x0237,) * 3,
+    ) -> None:
         self.sent: list[tuple[int, ...]] = []
         self.demands: list[tuple[int, ...] | None] = []
         self.positions, self.velocities = positions, velocities
@@ -28,8 +33,14 @@ class FakeNetwork:
         self.demands.append(demands)
         samples = tuple(
             DriveSample(node, p, v, t, w, PowerState.OPERATION_ENABLED, 0x000F, True, 0)
-            for node, p, v, t, w in zip((5, 6, 7), self.positions, self.velocities,
-                                        self.torques, self.statuswords, strict=True)
+            for node, p, v, t, w in zip(
+                (5, 6, 7),
+                self.positions,
+                self.velocities,
+                self.torques,
+                self.statuswords,
+                strict=True,
+            )
         )
         self.result = CycleResult(len(self.sent), 0.0, 1e-4, samples, (), (), ())
         return self.result
@@ -83,8 +94,9 @@ def test_torque_actual_becomes_joint_torque_through_the_transmission():
     # is −18.5 N·m; 100 ‰ of 0.05 N·m through 132·2π/0.1 m is 5 mN·m · 8293.8 /m = 41.469 N.
     network = FakeNetwork(torques=(500, -250, 100))
     sample = system(network).exchange((0.0, 0.0, 0.0))
-    assert sample.tau_actual == pytest.approx((35.0, -18.5, 0.005 * 132 * 2 * math.pi / 0.1),
-                                              rel=1e-12)
+    assert sample.tau_actual == pytest.approx(
+        (35.0, -18.5, 0.005 * 132 * 2 * math.pi / 0.1), rel=1e-12
+    )
     assert sample.torque_limited == (False, False, False)
 
 
@@ -105,15 +117,17 @@ def test_position_demands_become_encoder_counts_and_none_stays_none():
 
 def test_a_reversed_motor_flips_torque_position_and_velocity():
     base = default_transmissions()
-    flipped = TransmissionParams(counts_per_rev=4096, ratio=350.0, lead=0.0, rated_torque=0.2,
-                                 sign=-1)
+    flipped = TransmissionParams(
+        counts_per_rev=4096, ratio=350.0, lead=0.0, rated_torque=0.2, sign=-1
+    )
     network = FakeNetwork(positions=(4096 * 350 // 4, 0, 0), velocities=(350, 0, 0))
     sample = system(network, (flipped, base[1], base[2])).exchange((1.0, 0.0, 0.0))
     assert network.sent == [(-14, 0, 0)]
     assert sample.tau_actual == (0.0, 0.0, 0.0)
     network.torques = (-14, 0, 0)  # the drive reports what it was sent: 1 N·m at the joint
-    assert system(network, (flipped, base[1], base[2])).exchange(
-        (0.0, 0.0, 0.0)).tau_actual[0] == pytest.approx(14 * 0.2 / 1000 * 350)
+    assert system(network, (flipped, base[1], base[2])).exchange((0.0, 0.0, 0.0)).tau_actual[
+        0
+    ] == pytest.approx(14 * 0.2 / 1000 * 350)
     assert sample.measurement.q[0] == pytest.approx(-math.pi / 2, rel=1e-12)
     assert sample.measurement.dq[0] == pytest.approx(-2 * math.pi / 60, rel=1e-12)
 

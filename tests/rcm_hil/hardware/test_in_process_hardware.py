@@ -30,8 +30,7 @@ PERIOD = 0.001
 
 
 def lockstep(duration: float, *overrides: str):
-    return load_bench_config(overrides=("clock.mode=lockstep", f"duration={duration}",
-                                        *overrides))
+    return load_bench_config(overrides=("clock.mode=lockstep", f"duration={duration}", *overrides))
 
 
 class StepAt:
@@ -74,8 +73,9 @@ def step_run(controller: StepAt, cycles: int) -> Collect:
     emulator.on_sampled = TruthPublisher(emulator, telemetry)
     system.boot()
     hold = Quintic(QuinticParams(start=config.emulator.plant.q0, goal=config.emulator.plant.q0))
-    loop = ControlLoop(system, controller, hold, config.safety, LockstepPacer(), PERIOD,
-                       config.duration, telemetry)
+    loop = ControlLoop(
+        system, controller, hold, config.safety, LockstepPacer(), PERIOD, config.duration, telemetry
+    )
     outcome = loop.run(StopSignal())
     system.shut_down(0.5)
     system.close()
@@ -106,16 +106,25 @@ def test_a_command_acts_one_period_after_the_sample_it_came_from(k_on):
 def test_the_controller_sees_the_wire_quantisation():
     telemetry = step_run(StepAt(0, (0.123, 0.0, 10.0)), 50)
     config = lockstep(0.05)
-    quantum = np.array([j.transmission.rated_torque / 1000 * motor_per_joint(j.transmission)
-                        for j in config.joints])
+    quantum = np.array(
+        [
+            j.transmission.rated_torque / 1000 * motor_per_joint(j.transmission)
+            for j in config.joints
+        ]
+    )
     # the last ten samples of the tracking (the shut-down after it ends at zero torque)
     end = telemetry.states[-1][0]
     tracked = [s for t, s in telemetry.truth if t <= end]
     applied = np.array([s.motor_torque for s in tracked[-10:]])  # joint side
     np.testing.assert_allclose(applied / quantum, np.round(applied / quantum), atol=1e-6)
     assert round(applied[-1][0] / quantum[0]) == round(0.123 / quantum[0])
-    counts = 2 * np.pi / np.array([j.transmission.counts_per_rev
-                                   * motor_per_joint(j.transmission) for j in config.joints])
+    counts = (
+        2
+        * np.pi
+        / np.array(
+            [j.transmission.counts_per_rev * motor_per_joint(j.transmission) for j in config.joints]
+        )
+    )
     truth = {round(t / PERIOD): s.q for t, s in telemetry.truth}
     for t, state in telemetry.states:
         assert np.all(np.abs(np.subtract(state.q, truth[round(t / PERIOD)])) <= counts + 1e-12)
@@ -126,16 +135,25 @@ def test_runs_are_deterministic(tmp_path):
     second = run_in_process(lockstep(0.3, "controller={type: smc}"), tmp_path / "b.mcap")
     assert first.run_id != second.run_id
     assert state_values(tmp_path / "a.mcap") == state_values(tmp_path / "b.mcap")
-    assert read_run(tmp_path / "a.mcap").channels["/plant/truth"] == \
-        read_run(tmp_path / "b.mcap").channels["/plant/truth"]
+    assert (
+        read_run(tmp_path / "a.mcap").channels["/plant/truth"]
+        == read_run(tmp_path / "b.mcap").channels["/plant/truth"]
+    )
 
 
 def test_an_in_process_run_records_the_bench_channels_completely(tmp_path):
     report = run_in_process(lockstep(0.2), tmp_path / "run.mcap")
     log = read_run(tmp_path / "run.mcap")
     assert log.complete
-    assert {"/controller/state", "/plant/truth", "/events", "/drives/5/status",
-            "/drives/6/status", "/drives/7/status", "/can/frames"} <= set(log.channels)
+    assert {
+        "/controller/state",
+        "/plant/truth",
+        "/events",
+        "/drives/5/status",
+        "/drives/6/status",
+        "/drives/7/status",
+        "/can/frames",
+    } <= set(log.channels)
     syncs = [m for m in log.channels["/can/frames"] if m["id"] == 0x080]
     assert len(syncs) >= 200  # every cycle's SYNC, and the enable cycles'
     boot_ups = [m for m in log.channels["/can/frames"] if m["id"] == 0x705 and m["data"] == "00"]
@@ -150,8 +168,9 @@ def test_an_in_process_run_records_the_bench_channels_completely(tmp_path):
 def test_the_drives_power_on_before_the_master_is_there():
     config = lockstep(0.1)
     port = InProcessPort()
-    emulator = Emulator(port.drives_port, config.emulator.drives, config.emulator.plant,
-                        "lockstep", PERIOD)
+    emulator = Emulator(
+        port.drives_port, config.emulator.drives, config.emulator.plant, "lockstep", PERIOD
+    )
     port.attach(emulator)
     assert port.recv(0.0) is None  # their boot-ups went out before: nobody heard them
     port.send(Frame(0x000, b"\x82\x05"))  # NMT reset communication of node 5
@@ -162,11 +181,15 @@ def test_only_lockstep_runs_and_no_bus_or_process_faults(tmp_path):
     with pytest.raises(ConfigError, match=r"clock\.mode"):
         run_in_process(load_bench_config(overrides=("duration=0.1",)), tmp_path / "x.mcap")
     with pytest.raises(ConfigError, match="faults"):
-        run_in_process(lockstep(0.1, "faults.inject=[drop:probability=0.1]"),
-                       tmp_path / "x.mcap")
+        run_in_process(lockstep(0.1, "faults.inject=[drop:probability=0.1]"), tmp_path / "x.mcap")
     config = lockstep(0.1)
-    realtime = Emulator(InProcessPort().drives_port, config.emulator.drives,
-                        config.emulator.plant, "realtime", PERIOD)
+    realtime = Emulator(
+        InProcessPort().drives_port,
+        config.emulator.drives,
+        config.emulator.plant,
+        "realtime",
+        PERIOD,
+    )
     with pytest.raises(ValueError, match="lockstep"):
         InProcessPort().attach(realtime)
     assert not (tmp_path / "x.mcap").exists()
@@ -181,8 +204,10 @@ def test_the_system_is_the_loops_door_to_the_drives_state_and_log():
     assert state is PowerState.OPERATION_ENABLED
     assert statusword & 0x006F == 0x0027  # CiA 402: operation enabled
     log = system.take_log()
-    assert any(isinstance(e, PowerStateChanged) and e.node == 6
-               and e.state is PowerState.OPERATION_ENABLED for e in log)
+    assert any(
+        isinstance(e, PowerStateChanged) and e.node == 6 and e.state is PowerState.OPERATION_ENABLED
+        for e in log
+    )
     assert system.take_log() == []  # taken
     with pytest.raises(KeyError, match="node 9"):
         system.drive_state(9)
@@ -193,8 +218,9 @@ def test_the_system_is_the_loops_door_to_the_drives_state_and_log():
 
 def test_a_drive_that_never_boots_fails_the_run_with_its_node(tmp_path):
     # the boot keeps its wall-clock timeouts (DESIGN §7): a short one for the test
-    config = lockstep(0.1, "faults={include: faults/drive_never_boots.yaml}",
-                      "joints.1.drive.boot_timeout_s=0.2")
+    config = lockstep(
+        0.1, "faults={include: faults/drive_never_boots.yaml}", "joints.1.drive.boot_timeout_s=0.2"
+    )
     report = run_in_process(config, tmp_path / "run.mcap")
     assert report.outcome is None
     assert "node 6" in report.failure, report.failure

@@ -47,8 +47,9 @@ def test_torque_to_permille_as_sent_in_rpdo1():
     word = joint_torque_to_permille(70.0, J5, 2000)
     assert word == 1000
     assert word.to_bytes(2, "little", signed=True) == bytes.fromhex("e803")
-    assert joint_torque_to_permille(-70.0, J5, 2000).to_bytes(2, "little", signed=True) == \
-        bytes.fromhex("18fc")
+    assert joint_torque_to_permille(-70.0, J5, 2000).to_bytes(
+        2, "little", signed=True
+    ) == bytes.fromhex("18fc")
 
 
 def test_permille_rounds_half_away_from_zero_and_clamps():

@@ -85,8 +85,19 @@ class FakeHardware:
         samples = []
         for node in NODES:
             self.misses[node] = self.misses[node] + 1 if node in missing else 0
-            samples.append(DriveSample(node, 0, 0, 0, 0x0237, PowerState.OPERATION_ENABLED,
-                                       0x000F, node not in missing, self.misses[node]))
+            samples.append(
+                DriveSample(
+                    node,
+                    0,
+                    0,
+                    0,
+                    0x0237,
+                    PowerState.OPERATION_ENABLED,
+                    0x000F,
+                    node not in missing,
+                    self.misses[node],
+                )
+            )
         result = CycleResult(
             index=BOOT_CYCLES + k + 1,
             sync_time=float(k),
@@ -96,8 +107,12 @@ class FakeHardware:
             late=(),
             events=script.events.get(k, ()),
         )
-        return HardwareSample(Measurement(q, ref.dq), result, script.torque_actual,
-                              script.torque_limited.get(k, (False, False, False)))
+        return HardwareSample(
+            Measurement(q, ref.dq),
+            result,
+            script.torque_actual,
+            script.torque_limited.get(k, (False, False, False)),
+        )
 
 
 class RecordingTelemetry:
@@ -149,8 +164,16 @@ def run_loop(
 ) -> tuple[LoopOutcome, FakeHardware, RecordingTelemetry]:
     hardware = FakeHardware(script or Script())
     telemetry = RecordingTelemetry()
-    loop = ControlLoop(hardware, controller or pid(), TRAJECTORY, limits, LockstepPacer(),
-                       PERIOD, duration, telemetry)
+    loop = ControlLoop(
+        hardware,
+        controller or pid(),
+        TRAJECTORY,
+        limits,
+        LockstepPacer(),
+        PERIOD,
+        duration,
+        telemetry,
+    )
     outcome = loop.run(stop or StopSignal())
     return outcome, hardware, telemetry
 
@@ -202,14 +225,19 @@ def test_the_torque_the_drives_report_is_published_beside_the_command():
 
 def test_a_drive_limiting_its_torque_is_counted_and_recorded_on_each_transition():
     on = (False, True, False)
-    outcome, _, telemetry = run_loop(Script(torque_limited={2: on, 3: on, 4: on, 7: on}),
-                                     duration=0.01)
+    outcome, _, telemetry = run_loop(
+        Script(torque_limited={2: on, 3: on, 4: on, 7: on}), duration=0.01
+    )
     assert outcome.stop is None
     assert outcome.torque_limited == (0, 4, 0)
-    said = [(round(t / PERIOD) - BOOT_CYCLES, e.level, e.name, e.message)
-            for t, e in telemetry.events]
-    limited = ("warning", "torque limited",
-               "node 6: the drive limits its torque (statusword bit 11, internal limit active)")
+    said = [
+        (round(t / PERIOD) - BOOT_CYCLES, e.level, e.name, e.message) for t, e in telemetry.events
+    ]
+    limited = (
+        "warning",
+        "torque limited",
+        "node 6: the drive limits its torque (statusword bit 11, internal limit active)",
+    )
     cleared = ("info", "torque limit cleared", "node 6: internal limit no longer active")
     assert said == [(2, *limited), (5, *cleared), (7, *limited), (8, *cleared)]
 
@@ -339,8 +367,12 @@ class FollowingHardware(FakeHardware):
     def exchange(self, tau, q_demand=None):
         self.demands.append(q_demand)
         sample = super().exchange(tau, q_demand)
-        return HardwareSample(Measurement(q_demand, (0.0, 0.0, 0.0)), sample.result,
-                              sample.tau_actual, sample.torque_limited)
+        return HardwareSample(
+            Measurement(q_demand, (0.0, 0.0, 0.0)),
+            sample.result,
+            sample.tau_actual,
+            sample.torque_limited,
+        )
 
 
 def run_with_approach(start, duration=0.05):
@@ -349,8 +381,17 @@ def run_with_approach(start, duration=0.05):
     limits = ApproachLimits()
     hardware = FollowingHardware(start)
     telemetry = RecordingTelemetry()
-    loop = ControlLoop(hardware, pid(), TRAJECTORY, DEFAULT_LIMITS, LockstepPacer(), PERIOD,
-                       duration, telemetry, approach=limits)
+    loop = ControlLoop(
+        hardware,
+        pid(),
+        TRAJECTORY,
+        DEFAULT_LIMITS,
+        LockstepPacer(),
+        PERIOD,
+        duration,
+        telemetry,
+        approach=limits,
+    )
     outcome = loop.run(StopSignal())
     plan = plan_approach(start, TRAJECTORY.sample(0.0), limits, PERIOD)
     return outcome, hardware, telemetry, plan
@@ -382,8 +423,9 @@ def test_the_controller_output_is_blended_in_from_zero():
     state = full.initial_state()
     for i in range(ramp + 2):  # the same law unweighted: the weight is the only difference
         ref = plan.sample(i * PERIOD)
-        tau, state, _ = full.update((i - plan.cycles) * PERIOD, state, ref,
-                                    Measurement(ref.q, (0.0, 0.0, 0.0)), PERIOD)
+        tau, state, _ = full.update(
+            (i - plan.cycles) * PERIOD, state, ref, Measurement(ref.q, (0.0, 0.0, 0.0)), PERIOD
+        )
         weight = plan.gain(i * PERIOD)
         assert torques[i] == pytest.approx(tuple(weight * x for x in tau), abs=1e-12)
 

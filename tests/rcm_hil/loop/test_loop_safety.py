@@ -147,8 +147,10 @@ def test_events_that_are_only_recorded_are_not_stops(event):
 
 @pytest.mark.parametrize(
     ("dq", "e", "named"),
-    [((math.nan, 0.0, 0.0), ZERO, "joint 5 speed is nan"),
-     (ZERO, (0.0, 0.0, math.inf), "joint 7 tracking error is inf")],
+    [
+        ((math.nan, 0.0, 0.0), ZERO, "joint 5 speed is nan"),
+        (ZERO, (0.0, 0.0, math.inf), "joint 7 tracking error is inf"),
+    ],
 )
 def test_a_nan_speed_or_tracking_error_is_a_stop(dq, e, named):
     cause = check_motion(INSIDE, dq, e, LIMITS)

@@ -61,8 +61,11 @@ class Frames:
 
     def __init__(self, q: Vec3, d5: float) -> None:
         rotations, origins = [_IDENTITY], [ZERO3]
-        for theta, d, alpha in ((q[0], d5, _ALPHA[0]), (q[1], 0.0, _ALPHA[1]),
-                                (0.0, q[2], _ALPHA[2])):
+        for theta, d, alpha in (
+            (q[0], d5, _ALPHA[0]),
+            (q[1], 0.0, _ALPHA[1]),
+            (0.0, q[2], _ALPHA[2]),
+        ):
             # Rz(θ)·Tz(d)·Rx(α); a = 0 on every RCM link
             ct, st, ca, sa = math.cos(theta), math.sin(theta), math.cos(alpha), math.sin(alpha)
             rot = ((ct, -st * ca, st * sa), (st, ct * ca, -ct * sa), (0.0, sa, ca))
@@ -139,8 +142,10 @@ class DhReferenceModel:
 
     def _terms(self, q: Vec3):
         f = Frames(q, self.params.d5)
-        return [(m, inertia, *_link_jacobians(f, i, com))
-                for i, (m, com, inertia) in enumerate(self._links)]
+        return [
+            (m, inertia, *_link_jacobians(f, i, com))
+            for i, (m, com, inertia) in enumerate(self._links)
+        ]
 
     def M(self, q: Vec3, terms=None) -> Mat3:
         h = [[0.0] * 3 for _ in range(3)]
@@ -177,16 +182,16 @@ class DhReferenceModel:
         g = tuple(self.params.gravity)
         terms = terms or self._terms(q)
         return tuple(  # type: ignore[return-value]
-            -sum(m * dot(g, jv[k]) for m, _, jv, _, _, _ in terms if k < len(jv))
-            for k in range(3)
+            -sum(m * dot(g, jv[k]) for m, _, jv, _, _, _ in terms if k < len(jv)) for k in range(3)
         )
 
     def potential(self, q: Vec3) -> float:
         """U(q) = −Σ m_i g0·p_ci (J), for checking Ĝ = ∂U/∂q."""
         f = Frames(q, self.params.d5)
         g = tuple(self.params.gravity)
-        return -sum(m * dot(g, f.centre_of_mass(i, com))
-                    for i, (m, com, _) in enumerate(self._links))
+        return -sum(
+            m * dot(g, f.centre_of_mass(i, com)) for i, (m, com, _) in enumerate(self._links)
+        )
 
     def viscous(self) -> Vec3:
         return tuple(self.params.viscous)  # type: ignore[return-value]
@@ -194,11 +199,15 @@ class DhReferenceModel:
     def dynamics(self, q: Vec3, dq: Vec3, q_gravity: Vec3 | None = None):
         """(M, C, G) sharing one kinematics pass, as the first controller model did."""
         terms = self._terms(q)
-        return (self.M(q, terms), self.C(q, dq, terms),
-                self.G(q, terms) if q_gravity is None else self.G(q_gravity))
+        return (
+            self.M(q, terms),
+            self.C(q, dq, terms),
+            self.G(q, terms) if q_gravity is None else self.G(q_gravity),
+        )
 
-    def reference_torque(self, q: Vec3, dq: Vec3, dq_r: Vec3, ddq_r: Vec3,
-                         q_gravity: Vec3 | None = None) -> Vec3:
+    def reference_torque(
+        self, q: Vec3, dq: Vec3, dq_r: Vec3, ddq_r: Vec3, q_gravity: Vec3 | None = None
+    ) -> Vec3:
         """M q̈_r + (C + B) q̇_r + G(q_gravity or q), assembled from the matrices."""
         m, c, g = self.dynamics(q, dq, q_gravity)
         damping = tuple(b * v for b, v in zip(self.params.viscous, dq_r, strict=True))

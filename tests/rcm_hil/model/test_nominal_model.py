@@ -63,8 +63,9 @@ def test_model_agrees_with_plant_truth_for_equal_parameters(case):
     plant, model = _equal_pair(links, 0.9715)
     for q, dq in _configurations(rng, 25):
         np.testing.assert_allclose(model.M(q), inertia_matrix(q, plant), rtol=1e-10, atol=1e-12)
-        np.testing.assert_allclose(model.C(q, dq), coriolis_matrix(q, dq, plant),
-                                   rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(
+            model.C(q, dq), coriolis_matrix(q, dq, plant), rtol=1e-10, atol=1e-12
+        )
         np.testing.assert_allclose(model.G(q), gravity_vector(q, plant), rtol=1e-10, atol=1e-12)
 
 
@@ -146,8 +147,7 @@ def _random_params(rng: random.Random) -> ModelParams:
 def _wide_configurations(rng: random.Random, n: int):
     """Angles over full turns and either sign of q₇: the closed form has no special region."""
     for _ in range(n):
-        q = (rng.uniform(-math.pi, math.pi), rng.uniform(-math.pi, math.pi),
-             rng.uniform(-0.3, 0.3))
+        q = (rng.uniform(-math.pi, math.pi), rng.uniform(-math.pi, math.pi), rng.uniform(-0.3, 0.3))
         dq = (rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0), rng.uniform(-0.1, 0.1))
         yield q, dq
 
@@ -172,9 +172,12 @@ def test_reference_torque_is_the_matrix_form(gravity_at_setpoint):
         (q, dq), (q_d, dq_r) = _wide_configurations(rng, 2)
         ddq_r = tuple(rng.uniform(-5.0, 5.0) for _ in range(3))
         q_gravity = q_d if gravity_at_setpoint else None
-        np.testing.assert_allclose(model.reference_torque(q, dq, dq_r, ddq_r, q_gravity),
-                                   oracle.reference_torque(q, dq, dq_r, ddq_r, q_gravity),
-                                   rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(
+            model.reference_torque(q, dq, dq_r, ddq_r, q_gravity),
+            oracle.reference_torque(q, dq, dq_r, ddq_r, q_gravity),
+            rtol=1e-10,
+            atol=1e-12,
+        )
 
 
 def test_mass_scale_scales_links_but_not_drive_inertia():
@@ -182,10 +185,15 @@ def test_mass_scale_scales_links_but_not_drive_inertia():
     light = NominalModel(ModelParams(mass_scale=0.8))
     true = NominalModel(ModelParams())
     reflected = np.diag(ModelParams().reflected_inertia)
-    np.testing.assert_allclose(np.array(light.M(q)) - reflected,
-                               0.8 * (np.array(true.M(q)) - reflected), rtol=1e-12, atol=1e-15)
-    np.testing.assert_allclose(light.C(q, dq), 0.8 * np.array(true.C(q, dq)), rtol=1e-12,
-                               atol=1e-15)
+    np.testing.assert_allclose(
+        np.array(light.M(q)) - reflected,
+        0.8 * (np.array(true.M(q)) - reflected),
+        rtol=1e-12,
+        atol=1e-15,
+    )
+    np.testing.assert_allclose(
+        light.C(q, dq), 0.8 * np.array(true.C(q, dq)), rtol=1e-12, atol=1e-15
+    )
     np.testing.assert_allclose(light.G(q), 0.8 * np.array(true.G(q)), rtol=1e-12)
 
 

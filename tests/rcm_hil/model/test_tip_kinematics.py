@@ -13,8 +13,10 @@ D5 = 0.9715
 
 def test_the_tip_is_the_origin_of_frame_3_of_the_dh_chain():
     rng = random.Random(3)
-    samples = [(rng.uniform(-math.pi, math.pi), rng.uniform(-math.pi, math.pi),
-                rng.uniform(-0.2, 0.3)) for _ in range(50)]
+    samples = [
+        (rng.uniform(-math.pi, math.pi), rng.uniform(-math.pi, math.pi), rng.uniform(-0.2, 0.3))
+        for _ in range(50)
+    ]
     expected = np.array([Frames(q, D5).origin[3] for q in samples])
     np.testing.assert_allclose(tip_position(np.array(samples), D5), expected, atol=1e-12)
 

@@ -24,8 +24,11 @@ def test_run_recorder_taps_a_python_can_bus(router, endpoint, run_dir):
         # the recorder declares its token once its tap has opened the bus
         wait_alive(router, "tap-run", ["recorder"], timeout=10)
         for n in range(5):
-            sender.send(can.Message(arbitration_id=0x185, is_extended_id=False,
-                                    data=n.to_bytes(8, "little")))
+            sender.send(
+                can.Message(
+                    arbitration_id=0x185, is_extended_id=False, data=n.to_bytes(8, "little")
+                )
+            )
         # No wait: a tap hands on at its close what its bus received before, and python-can's
         # virtual bus has delivered a frame when send() returns.
     finally:

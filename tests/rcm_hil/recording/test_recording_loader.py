@@ -28,12 +28,32 @@ def _topics():
     latency = [None if k % 100 == 7 else 1e-4 * (k % 5) for k in range(N)]
     f_hat = None
     controller = states(t, q, q_ref, tau, latency=latency, f_hat=f_hat)
-    truth = [{"seq": k, "t": float(t[k]), "q": q[k].tolist(), "dq": [0.0] * 3,
-              "friction": [1.0, 2.0, 3.0], "motor_torque": tau[k].tolist()} for k in range(N)]
-    frames = [{"seq": k, "t": float(t[k // 2]), "channel": "bench", "sender": 12761950183147485884,
-               "id": 0x80 if k % 2 else 0x185, "extended": False, "remote": False,
-               "error": False, "dlc": 0 if k % 2 else 8, "data": "" if k % 2 else "00" * 8}
-              for k in range(2 * N)]
+    truth = [
+        {
+            "seq": k,
+            "t": float(t[k]),
+            "q": q[k].tolist(),
+            "dq": [0.0] * 3,
+            "friction": [1.0, 2.0, 3.0],
+            "motor_torque": tau[k].tolist(),
+        }
+        for k in range(N)
+    ]
+    frames = [
+        {
+            "seq": k,
+            "t": float(t[k // 2]),
+            "channel": "bench",
+            "sender": 12761950183147485884,
+            "id": 0x80 if k % 2 else 0x185,
+            "extended": False,
+            "remote": False,
+            "error": False,
+            "dlc": 0 if k % 2 else 8,
+            "data": "" if k % 2 else "00" * 8,
+        }
+        for k in range(2 * N)
+    ]
     return {"/controller/state": controller, "/plant/truth": truth, "/can/frames": frames}
 
 
@@ -41,8 +61,12 @@ def _topics():
 def recording(tmp_path_factory):
     """A complete synthetic run in many small chunks, its messages and its chunk spans."""
     topics = _topics()
-    path = write_mcap(tmp_path_factory.mktemp("loader") / "run.mcap", topics,
-                      run_metadata(controller="smc"), chunk_size=8192)
+    path = write_mcap(
+        tmp_path_factory.mktemp("loader") / "run.mcap",
+        topics,
+        run_metadata(controller="smc"),
+        chunk_size=8192,
+    )
     with open(path, "rb") as stream:
         summary = make_reader(stream).get_summary()
     chunks = sorted((c.chunk_start_offset, c.chunk_length) for c in summary.chunk_indexes)
@@ -59,8 +83,9 @@ def test_every_field_of_every_topic_is_an_array_of_the_recorded_values(recording
     np.testing.assert_array_equal(state["seq"], np.arange(N))
     np.testing.assert_array_equal(state["q"], [m["q"] for m in topics["/controller/state"]])
     assert state["tau"].shape == (N, 3) and state["t"].dtype == np.float64
-    latency = [np.nan if m["latency"] is None else m["latency"]
-               for m in topics["/controller/state"]]
+    latency = [
+        np.nan if m["latency"] is None else m["latency"] for m in topics["/controller/state"]
+    ]
     np.testing.assert_array_equal(state["latency"], latency)
     assert np.isnan(state["f_hat"]).all()  # null under SMC
     frames = run["/can/frames"]
@@ -89,7 +114,7 @@ def test_a_cut_file_gives_its_complete_chunks_and_says_what_is_missing(recording
     path, _, chunks = recording
     start, length = chunks[len(chunks) // 2]
     cut = tmp_path / "cut.mcap"
-    cut.write_bytes(path.read_bytes()[:start + length // 2])  # inside a chunk
+    cut.write_bytes(path.read_bytes()[: start + length // 2])  # inside a chunk
     run = load_run(cut)
     assert not run.complete
     seq = run["/controller/state"]["seq"]
@@ -99,8 +124,9 @@ def test_a_cut_file_gives_its_complete_chunks_and_says_what_is_missing(recording
     lines = run.describe_loss()
     assert any("runs past the end of the file" in line for line in lines)
     last_t = run["/controller/state"]["t"][-1]
-    assert f"/controller/state: {len(seq)} messages to bench time {last_t:.3f} s" in \
-        "\n".join(lines)
+    assert f"/controller/state: {len(seq)} messages to bench time {last_t:.3f} s" in "\n".join(
+        lines
+    )
     assert "configured for 2 s" in lines[-1]
 
 
@@ -118,11 +144,14 @@ def test_a_damaged_chunk_in_the_middle_is_counted_as_missing_messages(recording,
     assert f"/controller/state: {lost.missing} of {N} messages missing" in run.describe_loss()
 
 
-@pytest.mark.parametrize(("data", "reason"), [
-    (b"", "MCAP magic"),
-    (b"t,q5\n0,0\n", "MCAP magic"),
-    (b"\x89MCAP0\r\n\x01", "cut before the header"),
-])
+@pytest.mark.parametrize(
+    ("data", "reason"),
+    [
+        (b"", "MCAP magic"),
+        (b"t,q5\n0,0\n", "MCAP magic"),
+        (b"\x89MCAP0\r\n\x01", "cut before the header"),
+    ],
+)
 def test_a_file_that_is_not_mcap_is_refused_naming_it(tmp_path, data, reason):
     bad = tmp_path / "bad.mcap"
     bad.write_bytes(data)
@@ -136,10 +165,10 @@ def test_an_mcap_file_of_another_tool_is_refused(tmp_path):
     with open(other, "wb") as stream:
         writer = Writer(stream)
         writer.start()
-        channel = writer.register_channel(topic="/chatter", message_encoding="json",
-                                          schema_id=0)
-        writer.add_message(channel_id=channel, log_time=1, data=json.dumps({"a": 1}).encode(),
-                           publish_time=1)
+        channel = writer.register_channel(topic="/chatter", message_encoding="json", schema_id=0)
+        writer.add_message(
+            channel_id=channel, log_time=1, data=json.dumps({"a": 1}).encode(), publish_time=1
+        )
         writer.finish()
     with pytest.raises(RecordingError, match="not a recording of the bench"):
         load_run(other)

@@ -21,8 +21,10 @@ def test_ranges_count_every_frame_and_streams_are_separate():
     counter.add("/can/frames/can0/1", 0, 3)
     counter.add("/can/frames/can0/1", 5, 2)
     counter.add("/can/frames/can0/2", 0, 1)
-    assert counter.counts() == {"/can/frames/can0/1": StreamCount(5, 2),
-                                "/can/frames/can0/2": StreamCount(1, 0)}
+    assert counter.counts() == {
+        "/can/frames/can0/1": StreamCount(5, 2),
+        "/can/frames/can0/2": StreamCount(1, 0),
+    }
     assert counter.total_lost() == 2
 
 

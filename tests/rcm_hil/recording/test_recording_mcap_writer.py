@@ -31,8 +31,10 @@ def a_recording(writer) -> None:
     rng = random.Random(7)
     writer.add_metadata("recorder", {"run_id": "r1", "host": "bench"})
     state = writer.register_channel(
-        "/controller/state", "json",
-        writer.register_schema("rcm_hil.ControllerState", "jsonschema", b'{"type":"object"}'))
+        "/controller/state",
+        "json",
+        writer.register_schema("rcm_hil.ControllerState", "jsonschema", b'{"type":"object"}'),
+    )
     frames = None
     for n in range(3000):
         log_time = 1_000_000_000 + n * 1000 - rng.randrange(5000)
@@ -40,8 +42,13 @@ def a_recording(writer) -> None:
         if n == 500:
             frames = writer.register_channel("/can/frames", "json", 0)
         if frames is not None:
-            writer.add_message(frames, log_time - 7, bytes(rng.randrange(40)), publish_time=0,
-                               sequence=n & 0xFFFFFFFF)
+            writer.add_message(
+                frames,
+                log_time - 7,
+                bytes(rng.randrange(40)),
+                publish_time=0,
+                sequence=n & 0xFFFFFFFF,
+            )
         if n % 997 == 0:
             writer.flush()
         if n == 2000:

@@ -19,8 +19,10 @@ from rcm_hil.telemetry.publisher import TelemetryPublisher
 RUN = "proc"
 V = (0.1, 0.2, 0.3)
 STATE = ControllerState(V, V, V, V, V, V, V, V, None, None, 0.001, 0.0002, 0.00005, False)
-RECORDER = ("import sys\nfrom rcm_hil.recording.recorder import run_recorder\n"
-            "run_recorder(sys.argv[1], sys.argv[2], sys.argv[3])")
+RECORDER = (
+    "import sys\nfrom rcm_hil.recording.recorder import run_recorder\n"
+    "run_recorder(sys.argv[1], sys.argv[2], sys.argv[3])"
+)
 
 
 @pytest.fixture
@@ -72,7 +74,9 @@ def test_sigterm_ends_the_file_with_a_valid_summary_and_exact_counts(router, rec
     assert [m["seq"] for m in log.channels["/controller/state"]] == list(range(300))
     assert orjson.loads(log.metadata["run"]["pids"]) == {"recorder": process.pid}
     assert orjson.loads(log.metadata["recorder.loss"]["streams"])["/controller/state"] == {
-        "received": 300, "lost": 0}
+        "received": 300,
+        "lost": 0,
+    }
 
 
 def test_signals_in_a_row_end_the_file_and_the_recorder_for_good(router, recorder_process):

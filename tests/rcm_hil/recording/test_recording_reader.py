@@ -38,8 +38,12 @@ def recording():
     publisher = TelemetryPublisher(router, "r1")
     publisher.publish_run_metadata(0.0, {"run_id": "r1"})
     for i in range(MESSAGES):
-        publisher.publish_controller_state(i * 0.001, ControllerState(
-            V, V, (i * 1e-3, 0.0, 0.0), V, V, V, V, V, None, None, 0.001, 0.0, 0.0, False))
+        publisher.publish_controller_state(
+            i * 0.001,
+            ControllerState(
+                V, V, (i * 1e-3, 0.0, 0.0), V, V, V, V, V, None, None, 0.001, 0.0, 0.0, False
+            ),
+        )
     publisher.publish_run_end(MESSAGES * 0.001, "controller")  # the run's normal end
     assert wait_for(lambda: recorder.stats().messages == MESSAGES and ended == ["controller"])
     recorder.close()
@@ -89,7 +93,7 @@ def test_cut_inside_a_chunk_drops_only_that_chunk(recording):
     data = path.read_bytes()
     start, length = chunks[3]
     at_boundary = read_run(variant(path, "b.mcap", data[:start]))
-    inside = read_run(variant(path, "cut-chunk.mcap", data[:start + length // 2]))
+    inside = read_run(variant(path, "cut-chunk.mcap", data[: start + length // 2]))
     assert seqs(inside) == seqs(at_boundary) and len(seqs(inside)) > 0
     [damage] = inside.loss.damage
     assert damage.offset == start and damage.length == length // 2
@@ -117,20 +121,23 @@ def test_a_corrupted_record_length_is_checked_against_the_file_size(recording):
     path, chunks = recording
     data = bytearray(path.read_bytes())
     start, _ = chunks[2]
-    data[start + 1:start + 9] = struct.pack("<Q", 1 << 62)  # 4 EiB claimed
+    data[start + 1 : start + 9] = struct.pack("<Q", 1 << 62)  # 4 EiB claimed
     log = read_run(variant(path, "huge.mcap", bytes(data)))
     assert len(seqs(log)) > 0 and log.loss.damage[0].offset == start
     assert "runs past the end of the file" in log.loss.damage[0].reason
 
 
-@pytest.mark.parametrize(("data", "reason"), [
-    (b"", "MCAP magic"),
-    (b"garbage, not an mcap file at all" * 10, "MCAP magic"),
-    (b"\x89MCAP0\r\n", "cut before the header record"),
-    (b"\x89MCAP0\r\n\x01\x30\x00", "cut before the header record"),
-    (b"\x89MCAP0\r\n\x01\x30\x00\x00\x00\x00\x00\x00\x00\x00\x00", "cut inside the header"),
-    (b"\x89MCAP0\r\n\x05" + bytes(8), "not a header"),
-])
+@pytest.mark.parametrize(
+    ("data", "reason"),
+    [
+        (b"", "MCAP magic"),
+        (b"garbage, not an mcap file at all" * 10, "MCAP magic"),
+        (b"\x89MCAP0\r\n", "cut before the header record"),
+        (b"\x89MCAP0\r\n\x01\x30\x00", "cut before the header record"),
+        (b"\x89MCAP0\r\n\x01\x30\x00\x00\x00\x00\x00\x00\x00\x00\x00", "cut inside the header"),
+        (b"\x89MCAP0\r\n\x05" + bytes(8), "not a header"),
+    ],
+)
 def test_files_without_a_readable_header_raise_a_clear_error(recording, data, reason):
     path, _ = recording
     bad = variant(path, "bad.mcap", data)
@@ -159,7 +166,7 @@ def test_random_damage_never_escapes_as_anything_but_a_prefix_or_recording_error
     for trial in range(150):
         data = bytearray(original)
         if trial % 3 == 0:
-            data = data[:rng.randrange(len(data))]
+            data = data[: rng.randrange(len(data))]
         else:
             for _ in range(rng.randint(1, 8)):
                 data[rng.randrange(len(data))] = rng.randrange(256)

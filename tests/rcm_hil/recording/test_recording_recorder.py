@@ -31,12 +31,16 @@ def test_what_is_published_is_what_is_read_back(router, client, run_dir):
     for i in range(50):
         publisher.publish_controller_state(i * 0.001, STATE)
     publisher.flush()
-    publisher.publish_drive_status(0.05, DriveStatus(5, "fault", 0x0218,
-                                                     Emcy(0x2310, 3, "over-current")))
+    publisher.publish_drive_status(
+        0.05, DriveStatus(5, "fault", 0x0218, Emcy(0x2310, 3, "over-current"))
+    )
     publisher.publish_event(0.05, Event("error", "controller", "protective stop"))
     bus = router.declare_publisher(keys.can_channel("r1", "vcan0"))
-    bus.put(encode_burst(9, 0, 100.0, [can.Message(arbitration_id=0x80, is_extended_id=False,
-                                                   dlc=0)] * 3))
+    bus.put(
+        encode_burst(
+            9, 0, 100.0, [can.Message(arbitration_id=0x80, is_extended_id=False, dlc=0)] * 3
+        )
+    )
     publisher.publish_run_end(0.06, "controller")  # the run's normal end
     assert wait_for(lambda: recorder.stats().messages == 55 and ended == ["controller"])
     stats = recorder.close()
@@ -46,10 +50,29 @@ def test_what_is_published_is_what_is_read_back(router, client, run_dir):
     assert log.complete and log.loss is None
     states = log.channels["/controller/state"]
     assert [m["seq"] for m in states] == list(range(50))
-    assert states[3] == orjson.loads(orjson.dumps({
-        "seq": 3, "t": 0.003, "q_ref": V, "dq_ref": V, "q": V, "dq": V, "e": V, "s": V,
-        "tau": V, "tau_actual": V, "f_hat": None, "theta": None, "period": 0.001,
-        "latency": 0.0002, "compute": 0.00005, "late": False, "approach": False}))
+    assert states[3] == orjson.loads(
+        orjson.dumps(
+            {
+                "seq": 3,
+                "t": 0.003,
+                "q_ref": V,
+                "dq_ref": V,
+                "q": V,
+                "dq": V,
+                "e": V,
+                "s": V,
+                "tau": V,
+                "tau_actual": V,
+                "f_hat": None,
+                "theta": None,
+                "period": 0.001,
+                "latency": 0.0002,
+                "compute": 0.00005,
+                "late": False,
+                "approach": False,
+            }
+        )
+    )
     assert log.channels["/drives/5/status"][0]["emcy"]["code"] == 0x2310
     assert log.channels["/events"][0]["message"] == "protective stop"
     assert [m["seq"] for m in log.channels["/can/frames"]] == [0, 1, 2]
@@ -89,7 +112,8 @@ def test_payloads_are_written_unchanged(router, client, run_dir):
 
 
 def test_times_are_the_runs_start_plus_bench_time_and_the_senders_wall_clock(
-        router, client, run_dir):
+    router, client, run_dir
+):
     path = run_dir / "times.mcap"
     ended: list[str] = []
     recorder = Recorder(client, "r1", path, time_base=TIME_BASE, on_end=ended.append)
@@ -100,15 +124,23 @@ def test_times_are_the_runs_start_plus_bench_time_and_the_senders_wall_clock(
         publisher.publish_controller_state(k * 0.001, STATE)
     publisher.publish_event(0.0295, Event("info", "bench", "half way"))
     bus = router.declare_publisher(keys.can_channel("r1", "bench"))
-    bus.put(encode_burst(9, 0, 1_700_000_000.25, [
-        can.Message(arbitration_id=0x080, is_extended_id=False, dlc=0)] * 2))
+    bus.put(
+        encode_burst(
+            9,
+            0,
+            1_700_000_000.25,
+            [can.Message(arbitration_id=0x080, is_extended_id=False, dlc=0)] * 2,
+        )
+    )
     publisher.publish_run_end(0.03, "controller")
     assert wait_for(lambda: ended == ["controller"])
     recorder.close()
     after = time.time_ns()
     with open(path, "rb") as stream:
-        written = [(channel.topic, orjson.loads(message.data), message)
-                   for _, channel, message in make_reader(stream).iter_messages()]
+        written = [
+            (channel.topic, orjson.loads(message.data), message)
+            for _, channel, message in make_reader(stream).iter_messages()
+        ]
     assert len(written) == 33
     for topic, data, message in written:
         assert message.log_time == START_NS + round(data["t"] * 1e9), topic
@@ -127,22 +159,30 @@ def test_without_a_time_base_the_runs_metadata_gives_it(router, client, run_dir)
     recorder = Recorder(client, "r1", path)
     wait_subscribed(router, keys.controller_state("r1"))
     publisher = TelemetryPublisher(router, "r1", nodes=())
-    publisher.publish_run_metadata(0.0, {"start_ns": START_NS,
-                                         "config": {"clock": {"period": 0.002}}})
+    publisher.publish_run_metadata(
+        0.0, {"start_ns": START_NS, "config": {"clock": {"period": 0.002}}}
+    )
     publisher.publish_controller_state(0.25, STATE)
     publisher.flush()
     bus = router.declare_publisher(keys.can_channel("r1", "bench"))
-    bus.put(encode_burst(9, 0, 1.0, [can.Message(arbitration_id=0x080, is_extended_id=False,
-                                                 dlc=0)] * 3))
+    bus.put(
+        encode_burst(
+            9, 0, 1.0, [can.Message(arbitration_id=0x080, is_extended_id=False, dlc=0)] * 3
+        )
+    )
     assert wait_for(lambda: recorder.stats().messages == 4)
     recorder.close()
     with open(path, "rb") as stream:
-        times = sorted((channel.topic, message.log_time)
-                       for _, channel, message in make_reader(stream).iter_messages())
-    assert times == [*[("/can/frames", START_NS + k * 2_000_000) for k in range(3)],
-                     ("/controller/state", START_NS + 250_000_000),
-                     # "recorder stopped" (no end-of-run record), when the controller was last seen
-                     ("/events", START_NS + 250_000_000)]
+        times = sorted(
+            (channel.topic, message.log_time)
+            for _, channel, message in make_reader(stream).iter_messages()
+        )
+    assert times == [
+        *[("/can/frames", START_NS + k * 2_000_000) for k in range(3)],
+        ("/controller/state", START_NS + 250_000_000),
+        # "recorder stopped" (no end-of-run record), when the controller was last seen
+        ("/events", START_NS + 250_000_000),
+    ]
 
 
 def test_sequence_gaps_are_counted_as_lost_per_topic(router, client, run_dir):
@@ -188,8 +228,7 @@ def test_bursts_on_an_extra_can_key_are_recorded_under_their_channel(router, cli
     assert (frame["channel"], frame["sender"], frame["id"]) == ("can1", 3, 0x701)
 
 
-def test_a_batch_is_written_as_one_message_per_sample_with_its_own_bytes(router, client,
-                                                                          run_dir):
+def test_a_batch_is_written_as_one_message_per_sample_with_its_own_bytes(router, client, run_dir):
     path = run_dir / "batch.mcap"
     recorder = Recorder(client, "r1", path, time_base=TIME_BASE)
     key = keys.plant_truth("r1")
@@ -200,8 +239,11 @@ def test_a_batch_is_written_as_one_message_per_sample_with_its_own_bytes(router,
     assert wait_for(lambda: recorder.stats().messages == 4)
     recorder.close()
     with open(path, "rb") as stream:
-        written = [message for _, channel, message in make_reader(stream).iter_messages()
-                   if channel.topic == "/plant/truth"]
+        written = [
+            message
+            for _, channel, message in make_reader(stream).iter_messages()
+            if channel.topic == "/plant/truth"
+        ]
     assert [message.data for message in written[:3]] == lines
     assert [message.sequence for message in written] == [0, 1, 2, 3]
     # Each sample at its bench time; one send: one publish time for the whole batch.
@@ -225,8 +267,11 @@ def test_publisher_batches_arrive_complete_and_counted_at_the_run_end(router, cl
     assert stats.streams["/controller/state"] == StreamCount(123, 0)
     assert stats.streams["/plant/truth"] == StreamCount(123, 0)
     with open(path, "rb") as stream:
-        states = [message.data for _, channel, message in make_reader(stream).iter_messages()
-                  if channel.topic == "/controller/state"]
+        states = [
+            message.data
+            for _, channel, message in make_reader(stream).iter_messages()
+            if channel.topic == "/controller/state"
+        ]
     assert states == [encode_controller_state(k, k * 0.001, STATE) for k in range(123)]
 
 
@@ -236,8 +281,13 @@ def test_a_lost_batch_counts_each_of_its_samples(router, client, run_dir):
     key = keys.controller_state("r1")
     wait_subscribed(router, key)
     for first in (0, 6):  # the batch of seq 3 … 5 never came
-        router.put(key, b"".join(orjson.dumps({"seq": seq, "t": seq * 0.001}) + b"\n"
-                                 for seq in range(first, first + 3)))
+        router.put(
+            key,
+            b"".join(
+                orjson.dumps({"seq": seq, "t": seq * 0.001}) + b"\n"
+                for seq in range(first, first + 3)
+            ),
+        )
     assert wait_for(lambda: recorder.stats().messages == 6)
     stats = recorder.close()
     assert stats.streams["/controller/state"] == StreamCount(received=6, lost=3)

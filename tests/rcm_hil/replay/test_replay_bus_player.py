@@ -14,9 +14,18 @@ MASTER, DRIVE = 7, 9
 
 
 def frame(seq: int, t: float, sender: int, can_id: int, data: str, sent: int) -> Recorded:
-    message = {"seq": seq, "t": t, "channel": "c", "sender": sender, "id": can_id,
-               "extended": False, "remote": False, "error": False, "dlc": len(data) // 2,
-               "data": data}
+    message = {
+        "seq": seq,
+        "t": t,
+        "channel": "c",
+        "sender": sender,
+        "id": can_id,
+        "extended": False,
+        "remote": False,
+        "error": False,
+        "dlc": len(data) // 2,
+        "data": data,
+    }
     return Recorded("/can/frames", round(t * 1e9), sent, orjson.dumps(message))
 
 
@@ -41,12 +50,15 @@ def test_the_masters_frames_go_in_its_own_bursts_in_its_send_order():
         (0, False, (Frame(0x000, b"\x82\x05"),)),
         (100, False, (Frame(0x605, bytes.fromhex("4000100000000000")),)),
         (200, True, (Frame(0x205, bytes.fromhex("06000000")), Frame(0x080, b""))),
-        (300, True, (Frame(0x205, bytes.fromhex("07000000")), Frame(0x080, b"")))]
+        (300, True, (Frame(0x205, bytes.fromhex("07000000")), Frame(0x080, b""))),
+    ]
 
 
 def test_on_a_real_bus_whose_tap_gives_every_frame_one_sender_the_cob_ids_tell_them():
-    tapped = [frame(n, 0.0, 0, orjson.loads(r.data)["id"], orjson.loads(r.data)["data"],
-                    sent=n) for n, r in enumerate(RECORDED)]
+    tapped = [
+        frame(n, 0.0, 0, orjson.loads(r.data)["id"], orjson.loads(r.data)["data"], sent=n)
+        for n, r in enumerate(RECORDED)
+    ]
     # a drive's TPDO2 (0x285) lies between the master's RPDO1 and RPDO2 ids: not the master's
     tapped.append(frame(len(tapped), 0.001, 0, 0x285, "37020000", sent=len(tapped)))
     sent = [f for b in master_frames(tapped).bursts for f in b.frames]
@@ -79,8 +91,9 @@ class Port:
 
 def test_lockstep_sends_each_cycle_with_its_marker_after_the_previous_ones_answer():
     port = Port()
-    report = BusPlayer(port, lockstep=True).play(master_frames(RECORDED).bursts,
-                                                 Pacer(0, 0.0), lambda: False)
+    report = BusPlayer(port, lockstep=True).play(
+        master_frames(RECORDED).bursts, Pacer(0, 0.0), lambda: False
+    )
     assert [marker for _, marker in port.sent] == [0, 0, 1, 2]
     assert (report.frames, report.bursts, report.cycles, report.clamped) == (6, 4, 2, 0)
 
@@ -92,12 +105,17 @@ def test_lockstep_without_an_emulators_answer_fails_at_the_hang_check():
 
 
 def test_a_torque_limit_holds_rpdo1_and_counts_the_frames_it_changed():
-    recorded = [frame(0, 0.0, MASTER, 0x080, "", sent=1),
-                frame(1, 0.0, MASTER, 0x205, "0f00e803", sent=2),
-                frame(2, 0.0, MASTER, 0x206, "0f000a00", sent=2)]
+    recorded = [
+        frame(0, 0.0, MASTER, 0x080, "", sent=1),
+        frame(1, 0.0, MASTER, 0x205, "0f00e803", sent=2),
+        frame(2, 0.0, MASTER, 0x206, "0f000a00", sent=2),
+    ]
     port = Port()
     report = BusPlayer(port, lockstep=False, torque_limit=100).play(
-        master_frames(recorded).bursts, Pacer(0, 0.0), lambda: False)
-    assert port.sent[1] == ((Frame(0x205, bytes.fromhex("0f006400")),
-                             Frame(0x206, bytes.fromhex("0f000a00"))), 0)
+        master_frames(recorded).bursts, Pacer(0, 0.0), lambda: False
+    )
+    assert port.sent[1] == (
+        (Frame(0x205, bytes.fromhex("0f006400")), Frame(0x206, bytes.fromhex("0f000a00"))),
+        0,
+    )
     assert report.clamped == 1

@@ -26,11 +26,21 @@ def state(seq: int, t: float) -> Recorded:
     return Recorded("/controller/state", START + round(t * 1e9), 0, data)
 
 
-def frame(seq: int, t: float, sender: int, can_id: int, data: str, sent: int,
-          error: bool = False) -> Recorded:
-    message = {"seq": seq, "t": t, "channel": "bench-1", "sender": sender, "id": can_id,
-               "extended": False, "remote": False, "error": error, "dlc": len(data) // 2,
-               "data": data}
+def frame(
+    seq: int, t: float, sender: int, can_id: int, data: str, sent: int, error: bool = False
+) -> Recorded:
+    message = {
+        "seq": seq,
+        "t": t,
+        "channel": "bench-1",
+        "sender": sender,
+        "id": can_id,
+        "extended": False,
+        "remote": False,
+        "error": error,
+        "dlc": len(data) // 2,
+        "data": data,
+    }
     return Recorded("/can/frames", START + round(t * 1e9), sent, orjson.dumps(message))
 
 
@@ -45,11 +55,21 @@ def test_per_cycle_samples_go_in_batches_of_10_ms_at_their_last_samples_time():
 
 
 def test_an_event_goes_out_with_its_live_timestamp_its_bench_time():
-    recorded = {"seq": 0, "t": 0.25, "timestamp": {"sec": 1_797_000_000, "nsec": 250_000_000},
-                "level": 2, "name": "n", "message": "m", "file": "", "line": 0}
+    recorded = {
+        "seq": 0,
+        "t": 0.25,
+        "timestamp": {"sec": 1_797_000_000, "nsec": 250_000_000},
+        "level": 2,
+        "name": "n",
+        "message": "m",
+        "file": "",
+        "line": 0,
+    }
     payload = live_event(orjson.dumps(recorded))
-    assert payload == (b'{"seq":0,"t":0.25,"timestamp":{"sec":0,"nsec":250000000},"level":2,'
-                       b'"name":"n","message":"m","file":"","line":0}')
+    assert payload == (
+        b'{"seq":0,"t":0.25,"timestamp":{"sec":0,"nsec":250000000},"level":2,'
+        b'"name":"n","message":"m","file":"","line":0}'
+    )
 
 
 def test_frames_of_one_recorded_burst_go_as_one_burst_with_their_cycles_marker():
@@ -63,17 +83,24 @@ def test_frames_of_one_recorded_burst_go_as_one_burst_with_their_cycles_marker()
     ]
     sends = build_schedule(messages, START, period=PERIOD).sends
     assert [(s.sender, s.first_seq, len(s.frames), s.marker, s.due) for s in sends] == [
-        (master, 40, 2, 3, 2 * MS), (drive, 90, 2, 3, 2 * MS), (master, 42, 1, 4, 3 * MS)]
-    assert sends[0].frames == ((0x205, 0, 4, bytes.fromhex("0f000a00") + bytes(4)),
-                               (0x080, 0, 0, bytes(8)))
+        (master, 40, 2, 3, 2 * MS),
+        (drive, 90, 2, 3, 2 * MS),
+        (master, 42, 1, 4, 3 * MS),
+    ]
+    assert sends[0].frames == (
+        (0x205, 0, 4, bytes.fromhex("0f000a00") + bytes(4)),
+        (0x080, 0, 0, bytes(8)),
+    )
     assert sends[1].frames[1][1] == FLAG_ERROR
     assert sent_counts(sends) == {"/can/frames/bench-1/11": 43, "/can/frames/bench-1/22": 92}
 
 
 def test_a_recorder_gives_each_replayed_frame_the_bench_time_and_bytes_it_had():
-    messages = [frame(5, 0.0, 3, 0x605, "4000100000000000", sent=1),
-                frame(6, 0.0, 3, 0x080, "", sent=2),
-                frame(7, 0.041, 3, 0x205, "0f00f4ff", sent=3)]
+    messages = [
+        frame(5, 0.0, 3, 0x605, "4000100000000000", sent=1),
+        frame(6, 0.0, 3, 0x080, "", sent=2),
+        frame(7, 0.041, 3, 0x205, "0f00f4ff", sent=3),
+    ]
     channel = CanChannel("bench-1")
     clock = TimeBase(START, PERIOD)
     for send in build_schedule(messages, START, period=PERIOD).sends:
@@ -100,12 +127,15 @@ def test_topics_not_asked_for_are_left_out():
 
 
 def test_end_counts_are_the_recorded_ones_capped_at_what_the_replay_sent():
-    ends = {"controller": {"/controller/state": 1000, "/events": 3, "/can/frames/c/1": 4529},
-            "emulator": {"/plant/truth": 1004}}
+    ends = {
+        "controller": {"/controller/state": 1000, "/events": 3, "/can/frames/c/1": 4529},
+        "emulator": {"/plant/truth": 1004},
+    }
     sent = {"/controller/state": 500, "/events": 3, "/can/frames/c/1": 4529}
     assert end_counts(ends, sent) == {
         "controller": {"/controller/state": 500, "/events": 3, "/can/frames/c/1": 4529},
-        "emulator": {}}
+        "emulator": {},
+    }
 
 
 def test_the_marker_of_a_cycle_is_its_syncs_number():

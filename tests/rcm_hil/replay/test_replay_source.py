@@ -5,8 +5,19 @@ import pytest
 from rcm_hil.recording.recorder import _as_metadata
 from rcm_hil.replay.source import published_value
 
-SENT = ["lockstep", "20261216T151927Z-c55909", "", " 12", "1.0e3",
-        1797461024332753368, 0.001, True, None, {"clock": {"period": 0.001}}, [1, "a"]]
+SENT = [
+    "lockstep",
+    "20261216T151927Z-c55909",
+    "",
+    " 12",
+    "1.0e3",
+    1797461024332753368,
+    0.001,
+    True,
+    None,
+    {"clock": {"period": 0.001}},
+    [1, "a"],
+]
 # A string that is itself JSON text as orjson writes it: the record cannot tell it from the
 # value it spells, and either writes the same record.
 AMBIGUOUS = {"1234": 1234, "true": True, "[1]": [1]}

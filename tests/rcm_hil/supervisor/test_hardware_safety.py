@@ -40,8 +40,15 @@ def channel() -> str:
 
 def stand_in(ch: str, *more: str) -> BenchConfig:
     """The bench on python-can's `virtual` interface (hardware), no emulator process."""
-    return load_bench_config(overrides=("bus.interface=virtual", f"bus.channel={ch}",
-                                        "bus.emulate=false", "duration=0.05", *more))
+    return load_bench_config(
+        overrides=(
+            "bus.interface=virtual",
+            f"bus.channel={ch}",
+            "bus.emulate=false",
+            "duration=0.05",
+            *more,
+        )
+    )
 
 
 def frames_on(bus: can.BusABC) -> list[can.Message]:
@@ -62,8 +69,9 @@ def listener() -> Iterator[tuple[str, can.BusABC]]:
 class EmulatorThread:
     def __init__(self, config: BenchConfig) -> None:
         self.port = open_port("virtual", config.bus.channel)
-        self.emulator = Emulator(self.port, config.emulator.drives, config.emulator.plant,
-                                 "realtime", PERIOD)
+        self.emulator = Emulator(
+            self.port, config.emulator.drives, config.emulator.plant, "realtime", PERIOD
+        )
         self.stop = threading.Event()
         self.thread = threading.Thread(target=self.emulator.run, args=(self.stop,), daemon=True)
 
@@ -92,8 +100,19 @@ def test_run_on_hardware_without_allow_hardware_is_refused_before_any_frame(list
 
 def test_the_cli_refuses_with_exit_2_and_one_line(listener, capsys):
     ch, bus = listener
-    status = main(["run", "--set", "bus.interface=virtual", "--set", f"bus.channel={ch}",
-                   "--set", "bus.emulate=false", "--duration", "0.05"])
+    status = main(
+        [
+            "run",
+            "--set",
+            "bus.interface=virtual",
+            "--set",
+            f"bus.channel={ch}",
+            "--set",
+            "bus.emulate=false",
+            "--duration",
+            "0.05",
+        ]
+    )
     err = capsys.readouterr().err
     assert status == 2
     assert err.count("\n") == 1 and "--allow-hardware" in err and "Traceback" not in err
@@ -123,8 +142,12 @@ def boot(config: BenchConfig) -> DriveNetwork:
 def enable_operation_sent(frames: list[can.Message], config: BenchConfig) -> list[int]:
     """Nodes that got a controlword with enable operation (0x0F) in an RPDO1."""
     cob_ids = {rpdo_cob_id(1, j.drive.node): j.drive.node for j in config.joints}
-    return [cob_ids[m.arbitration_id] for m in frames if m.arbitration_id in cob_ids
-            and int.from_bytes(m.data[:2], "little") & ENABLE_OPERATION == ENABLE_OPERATION]
+    return [
+        cob_ids[m.arbitration_id]
+        for m in frames
+        if m.arbitration_id in cob_ids
+        and int.from_bytes(m.data[:2], "little") & ENABLE_OPERATION == ENABLE_OPERATION
+    ]
 
 
 def test_a_joint_outside_its_limits_at_boot_is_refused_and_nothing_enabled(listener):

@@ -21,7 +21,8 @@ from tests.rcm_hil.telemetry.test_telemetry_publisher import wait_for
 
 def test_the_payload_says_who_stops_and_an_empty_one_names_the_key():
     assert stop_cause(b"alice at the console\n", "rcm/r1/stop") == StopCause(
-        "operator stop", "alice at the console")
+        "operator stop", "alice at the console"
+    )
     assert stop_cause(b"", "rcm/r1/stop") == StopCause("operator stop", "a put on rcm/r1/stop")
     assert stop_cause(b"\xffbad\x07" + b"x" * 500, "k").detail == "\ufffdbad " + "x" * 195
 
@@ -81,8 +82,10 @@ def test_local_endpoints_are_the_router_sockets_of_the_runtime_dir(tmp_path, mon
         sockets.append(listener)
     (runtime / "rcm-hil" / "not-a-run").mkdir()
     base = runtime / "rcm-hil"
-    assert local_endpoints() == [f"unixsock-stream/{base}/a-run/zenoh.sock",
-                                 f"unixsock-stream/{base}/b-run/zenoh.sock"]
+    assert local_endpoints() == [
+        f"unixsock-stream/{base}/a-run/zenoh.sock",
+        f"unixsock-stream/{base}/b-run/zenoh.sock",
+    ]
     assert local_endpoints("b-run") == [f"unixsock-stream/{base}/b-run/zenoh.sock"]
     assert local_endpoints("c-run") == []
     for listener in sockets:

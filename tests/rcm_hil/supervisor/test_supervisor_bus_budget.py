@@ -13,7 +13,10 @@ def test_cyclic_frames_are_sync_and_one_rpdo1_and_tpdo1_per_drive():
     assert cyclic_frames(3) == [FrameShape(0), *[FrameShape(4)] * 3, *[FrameShape(8)] * 3]
     # with following-error windows, one position demand (RPDO2, 4 bytes) a cycle on top
     assert cyclic_frames(3, demands=True) == [
-        FrameShape(0), *[FrameShape(4)] * 4, *[FrameShape(8)] * 3]
+        FrameShape(0),
+        *[FrameShape(4)] * 4,
+        *[FrameShape(8)] * 3,
+    ]
 
 
 def test_default_configuration_uses_84_percent_of_its_busiest_cycle():

@@ -54,14 +54,16 @@ def test_a_failed_child_is_one_line_with_its_own_message_once_and_its_log(tmp_pa
     assert child.failure("before it was ready") == (
         "emulator process exited with status 2 before it was ready: rcm-hil emulate: error: "
         "--channel: rcm_virtual channel 'no/such': must be a plain name (no '/') "
-        f"(log: {log})")
+        f"(log: {log})"
+    )
 
 
 def test_stop_escalates_to_sigkill_when_sigterm_is_ignored(tmp_path):
-    stubborn = "import signal, time; signal.signal(signal.SIGTERM, signal.SIG_IGN); " \
-               "print('ready', flush=True); time.sleep(30)"
-    process = AccountedPopen([sys.executable, "-c", stubborn], stdout=subprocess.PIPE,
-                             text=True)
+    stubborn = (
+        "import signal, time; signal.signal(signal.SIGTERM, signal.SIG_IGN); "
+        "print('ready', flush=True); time.sleep(30)"
+    )
+    process = AccountedPopen([sys.executable, "-c", stubborn], stdout=subprocess.PIPE, text=True)
     try:
         assert process.stdout.readline() == "ready\n"  # SIGTERM is ignored from here on
         child = Child("stubborn", process, tmp_path / "none.log")
@@ -118,8 +120,11 @@ def test_wait_with_a_timeout_leaves_a_running_child_running(tmp_path):
 
 
 def test_a_child_killed_with_sigkill_reports_its_exit_and_cpu_time(tmp_path):
-    process = AccountedPopen([sys.executable, "-c", "print('ready', flush=True); "
-                              "import time; time.sleep(30)"], stdout=subprocess.PIPE, text=True)
+    process = AccountedPopen(
+        [sys.executable, "-c", "print('ready', flush=True); import time; time.sleep(30)"],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     child = Child("emulator", process, tmp_path / "none.log")
     try:
         assert process.stdout.readline() == "ready\n"
@@ -172,12 +177,15 @@ def test_a_spawned_child_dies_when_its_parent_dies(tmp_path):
     # either ends at once or needs a bus, so the stand-in logs its argv and sleeps (exec keeps
     # the pid and the parent-death signal).
     stand_in = tmp_path / "python"
-    stand_in.write_text('#!/bin/sh\necho "argv: $* unbuffered=$PYTHONUNBUFFERED"\n'
-                        "exec sleep 30\n")
+    stand_in.write_text('#!/bin/sh\necho "argv: $* unbuffered=$PYTHONUNBUFFERED"\nexec sleep 30\n')
     stand_in.chmod(0o755)
     log = tmp_path / "sleeper.log"
-    parent = subprocess.run([sys.executable, "-c", _PARENT, str(stand_in), str(log)],
-                            capture_output=True, text=True, timeout=20)
+    parent = subprocess.run(
+        [sys.executable, "-c", _PARENT, str(stand_in), str(log)],
+        capture_output=True,
+        text=True,
+        timeout=20,
+    )
     assert parent.returncode == 0, parent.stderr
     pid = int(parent.stdout)
     try:

@@ -17,8 +17,9 @@ from rcm_hil.telemetry.publisher import SENT_AT, TelemetryPublisher
 
 ZERO = (0.0, 0.0, 0.0)
 TRUTH = PlantTruth(ZERO, ZERO, ZERO, ZERO)
-STATE = ControllerState(ZERO, ZERO, ZERO, ZERO, ZERO, ZERO, ZERO, ZERO, None, None, 0.001,
-                        None, 0.0, False)
+STATE = ControllerState(
+    ZERO, ZERO, ZERO, ZERO, ZERO, ZERO, ZERO, ZERO, None, None, 0.001, None, 0.0, False
+)
 SETTLE = 5.0  # s: upper bound for a sample to cross a local socket (never reached when passing)
 
 
@@ -63,8 +64,9 @@ def collect(session, key_expr):
 
     def on_sample(sample):
         with lock:
-            received.extend((str(sample.key_expr), message)
-                            for message in samples(sample.payload.to_bytes()))
+            received.extend(
+                (str(sample.key_expr), message) for message in samples(sample.payload.to_bytes())
+            )
 
     return received, session.declare_subscriber(key_expr, on_sample)
 
@@ -81,8 +83,7 @@ def test_each_topic_numbers_its_messages_from_zero(router, client):
     publisher = TelemetryPublisher(router, "r1", nodes=(5, 6))
     assert publisher.wait_subscribed(SETTLE) == []  # the subscription reached the router
     seqs = [publisher.publish_plant_truth(i * 0.001, TRUTH) for i in range(5)]
-    seqs += [publisher.publish_drive_status(0.0, DriveStatus(6, "switch on disabled", 0x40,
-                                                             None))]
+    seqs += [publisher.publish_drive_status(0.0, DriveStatus(6, "switch on disabled", 0x40, None))]
     seqs += [publisher.publish_event(0.5, Event("info", "test", "hello")) for _ in range(2)]
     assert seqs == [0, 1, 2, 3, 4, 0, 0, 1]
     publisher.flush()
@@ -90,8 +91,11 @@ def test_each_topic_numbers_its_messages_from_zero(router, client):
     by_key: dict[str, list[int]] = {}
     for key, message in received:
         by_key.setdefault(key, []).append(message["seq"])
-    assert by_key == {"rcm/r1/plant/truth": [0, 1, 2, 3, 4], "rcm/r1/drives/6/status": [0],
-                      "rcm/r1/events": [0, 1]}
+    assert by_key == {
+        "rcm/r1/plant/truth": [0, 1, 2, 3, 4],
+        "rcm/r1/drives/6/status": [0],
+        "rcm/r1/events": [0, 1],
+    }
     times = [message["t"] for key, message in received if key.endswith("plant/truth")]
     assert times == [0.0, 0.001, 0.002, 0.003, 0.004]
     publisher.close()
@@ -111,7 +115,8 @@ def test_per_cycle_samples_go_out_in_batches_spanning_the_interval():
     assert [len(samples(batch)) for batch in batches] == [11, 11, 3]
     # Each sample's bytes are the encoder's, each followed by a newline.
     assert b"".join(batches) == b"".join(
-        encode_controller_state(k, k * 0.001, STATE) + b"\n" for k in range(25))
+        encode_controller_state(k, k * 0.001, STATE) + b"\n" for k in range(25)
+    )
     publisher.flush()  # nothing pending: nothing sent
     assert len(session.on(keys.controller_state("r1"))) == 3
 
@@ -135,7 +140,8 @@ def test_an_interval_of_zero_sends_every_sample_at_once():
     for k in range(3):
         publisher.publish_plant_truth(k * 0.001, TRUTH)
     assert session.on(keys.plant_truth("r1")) == [
-        encode_plant_truth(k, k * 0.001, TRUTH) + b"\n" for k in range(3)]
+        encode_plant_truth(k, k * 0.001, TRUTH) + b"\n" for k in range(3)
+    ]
 
 
 def test_rare_topics_go_out_at_once_while_a_batch_waits():
@@ -156,7 +162,10 @@ def test_run_end_sends_the_pending_batches_first_and_counts_samples():
         publisher.publish_plant_truth(k * 0.001, TRUTH)
     publisher.publish_run_end(0.004, "controller")
     assert [key for key, _ in session.puts] == [
-        keys.controller_state("r1"), keys.plant_truth("r1"), keys.run_end("r1", "controller")]
+        keys.controller_state("r1"),
+        keys.plant_truth("r1"),
+        keys.run_end("r1", "controller"),
+    ]
     end = orjson.loads(session.puts[-1][1])
     assert end["sent"] == {"/controller/state": 4, "/plant/truth": 4}
 
@@ -179,8 +188,7 @@ def test_event_numbers_stay_distinct_across_threads(router):
     numbers: list[int] = []
 
     def emit():
-        numbers.extend(publisher.publish_event(0.0, Event("debug", "t", "m"))
-                       for _ in range(500))
+        numbers.extend(publisher.publish_event(0.0, Event("debug", "t", "m")) for _ in range(500))
 
     threads = [threading.Thread(target=emit) for _ in range(4)]
     for thread in threads:

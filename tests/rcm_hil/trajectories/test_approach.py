@@ -26,16 +26,17 @@ def test_a_segment_meets_its_six_boundary_conditions():
 
 
 def test_a_rest_to_rest_segment_is_the_quintic_trajectory():
-    move = Quintic(QuinticParams(start=(0.0, 0.0, 0.1), goal=(0.3, -0.3, 0.12), duration=2.0,
-                                 start_time=0.0))
+    move = Quintic(
+        QuinticParams(start=(0.0, 0.0, 0.1), goal=(0.3, -0.3, 0.12), duration=2.0, start_time=0.0)
+    )
     segment = QuinticSegment.between((0.0, 0.0, 0.0), (0.3, 0.0, 0.0), 2.0)
     for t in (0.1, 0.7, 1.0, 1.9):
         assert segment.at(t) == pytest.approx(
-            (move.sample(t).q[0], move.sample(t).dq[0], move.sample(t).ddq[0]), abs=1e-12)
+            (move.sample(t).q[0], move.sample(t).dq[0], move.sample(t).ddq[0]), abs=1e-12
+        )
 
 
-@pytest.mark.parametrize("start", [(0.135, 0.135, 0.1068), (-0.3, 0.2, 0.09),
-                                   (0.0, -0.15, 0.1)])
+@pytest.mark.parametrize("start", [(0.135, 0.135, 0.1068), (-0.3, 0.2, 0.09), (0.0, -0.15, 0.1)])
 def test_the_plan_ends_on_the_first_point_within_the_limits(start):
     plan = plan_approach(start, FIRST, LIMITS, PERIOD)
     assert plan.duration == pytest.approx(plan.cycles * PERIOD)

@@ -50,29 +50,32 @@ def test_velocity_and_acceleration_are_the_derivatives(name, csv_path):
 
 
 def test_quintic_starts_and_ends_at_rest_with_the_known_peak_speed():
-    p = QuinticParams(start=(0.0, 0.0, 0.1), goal=(0.4, -0.2, 0.12), duration=2.0,
-                      start_time=0.5)
+    p = QuinticParams(start=(0.0, 0.0, 0.1), goal=(0.4, -0.2, 0.12), duration=2.0, start_time=0.5)
     traj = build_trajectory(p)
     for t in (0.0, 0.5, 2.5, 9.0):
         s = traj.sample(t)
         assert s.dq == (0.0, 0.0, 0.0) and s.ddq == (0.0, 0.0, 0.0)
     assert traj.sample(9.0).q == pytest.approx(p.goal)
-    assert traj.sample(1.5).dq == pytest.approx((1.875 * 0.4 / 2, -1.875 * 0.2 / 2,
-                                                  1.875 * 0.02 / 2))
+    assert traj.sample(1.5).dq == pytest.approx(
+        (1.875 * 0.4 / 2, -1.875 * 0.2 / 2, 1.875 * 0.02 / 2)
+    )
 
 
 def test_csv_passes_through_its_samples(csv_path):
     traj = build_trajectory(CsvParams(path=str(csv_path)))
-    assert traj.sample(0.5).q == pytest.approx((0.2 * math.sin(0.5), -0.05, 0.1 + 0.01 *
-                                                math.sin(1.0)), abs=1e-12)
+    assert traj.sample(0.5).q == pytest.approx(
+        (0.2 * math.sin(0.5), -0.05, 0.1 + 0.01 * math.sin(1.0)), abs=1e-12
+    )
     assert traj.sample(-1.0).dq == (0.0, 0.0, 0.0)
-    assert traj.sample(10.0).q == pytest.approx((0.2 * math.sin(2.0), -0.2, 0.1 + 0.01 *
-                                                 math.sin(4.0)))
+    assert traj.sample(10.0).q == pytest.approx(
+        (0.2 * math.sin(2.0), -0.2, 0.1 + 0.01 * math.sin(4.0))
+    )
 
 
 def test_csv_uses_given_velocities():
-    samples = TrajectorySamples(t=(0.0, 1.0), q=((0.0,) * 3, (1.0,) * 3),
-                                dq=((0.0,) * 3, (0.0,) * 3))
+    samples = TrajectorySamples(
+        t=(0.0, 1.0), q=((0.0,) * 3, (1.0,) * 3), dq=((0.0,) * 3, (0.0,) * 3)
+    )
     mid = CsvTrajectory(samples).sample(0.5)
     assert mid.q == pytest.approx((0.5,) * 3)
     assert mid.dq == pytest.approx((1.5,) * 3)  # Hermite with zero end slopes: 1.5·Δq/T
@@ -112,8 +115,9 @@ def test_joint_7_too_fast_is_named_with_time_value_and_limit():
 
 def test_rotary_speed_violation_reports_the_first_instant():
     # quintic peak 1.875·1.2/2 = 1.125 rad/s > π/3 on joint 6, first exceeded after mid-move
-    traj = build_trajectory(QuinticParams(start=(0.0, 0.0, 0.1), goal=(0.0, 1.2, 0.1),
-                                          duration=2.0, start_time=0.0))
+    traj = build_trajectory(
+        QuinticParams(start=(0.0, 0.0, 0.1), goal=(0.0, 1.2, 0.1), duration=2.0, start_time=0.0)
+    )
     with pytest.raises(TrajectoryEnvelopeError) as info:
         check_envelope(traj, 3.0, EnvelopeLimits())
     err = info.value
@@ -123,8 +127,9 @@ def test_rotary_speed_violation_reports_the_first_instant():
 
 
 def test_frequency_above_3_hz_is_rejected():
-    traj = build_trajectory(SinusoidParams(amplitude=(0.01, 0.0, 0.0),
-                                           frequency_hz=(4.0, 0.25, 0.25)))
+    traj = build_trajectory(
+        SinusoidParams(amplitude=(0.01, 0.0, 0.0), frequency_hz=(4.0, 0.25, 0.25))
+    )
     with pytest.raises(TrajectoryEnvelopeError, match="joint 5: frequency 4 Hz"):
         check_envelope(traj, 1.0, EnvelopeLimits())
 
@@ -132,8 +137,9 @@ def test_frequency_above_3_hz_is_rejected():
 def test_a_reference_beyond_the_position_limits_is_refused_at_its_first_instant():
     # 0.5 rad of amplitude on joint 5 against a range of ±0.4 rad: above first, at
     # sin(2π·0.25·t) = 0.8, t = asin(0.8) / (π/2) = 0.5903 s
-    traj = build_trajectory(SinusoidParams(amplitude=(0.5, 0.0, 0.0),
-                                           frequency_hz=(0.25, 0.25, 0.25)))
+    traj = build_trajectory(
+        SinusoidParams(amplitude=(0.5, 0.0, 0.0), frequency_hz=(0.25, 0.25, 0.25))
+    )
     limits = ((-0.4, -1.0, -0.05), (0.4, 1.0, 0.25))
     with pytest.raises(TrajectoryEnvelopeError) as info:
         check_envelope(traj, 4.0, EnvelopeLimits(max_rotary_speed=1.0), limits)
@@ -144,5 +150,6 @@ def test_a_reference_beyond_the_position_limits_is_refused_at_its_first_instant(
     with pytest.raises(TrajectoryEnvelopeError) as info:
         check_envelope(traj, 4.0, EnvelopeLimits(max_rotary_speed=1.0), below)
     assert (info.value.joint, info.value.limit, info.value.time) == (7, 0.2, 0.0)
-    check_envelope(traj, 4.0, EnvelopeLimits(max_rotary_speed=1.0),
-                   ((-0.6, -1.0, 0.0), (0.6, 1.0, 0.25)))  # inside: no error
+    check_envelope(
+        traj, 4.0, EnvelopeLimits(max_rotary_speed=1.0), ((-0.6, -1.0, 0.0), (0.6, 1.0, 0.25))
+    )  # inside: no error

@@ -23,11 +23,11 @@ _NAME = r"[A-Za-z_][A-Za-z0-9_]*"
 REFERENCE = re.compile(rf"`([A-Za-z0-9_./-]+\.py):({_NAME}(?:\.{_NAME})*)`")
 PLAIN_PATH = re.compile(r"`([A-Za-z0-9_.-]+(?:/[A-Za-z0-9_.-]+)*(?:\.py|/))`")
 MARKDOWN_LINK = re.compile(r"\[[^\]\n]*\]\(([^)\s]+)(?:\s+\"[^\"]*\")?\)")
-BACKTICKED_MD = re.compile(r"([^\s]+\.md)(?:#\S*)?")
+MD_PATH = re.compile(r"(\S+\.md)(?:#\S*)?")  # a document, maybe with an anchor
 BACKTICKED = re.compile(r"`([^`\n]+)`")
 _URL = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]*:")  # http:, https:, mailto: …
 
-# The questions issue 13 asks the page to answer, each in a row of its table of behaviours.
+# What a newcomer asks first, each answered by a row of the page's "Where each behaviour lives".
 REQUIRED_ROWS = (
     "where the SYNC is sent",
     "where the statusword is decoded",
@@ -79,6 +79,13 @@ def test_the_architecture_names_enough_places_for_the_check_to_mean_something():
     assert len(references()) >= 40, "the reference syntax of docs/architecture.md changed?"
 
 
+def test_every_backticked_code_place_is_written_in_the_reference_syntax():
+    """A `file.py:...` the syntax does not take (``f.py:g()``, ``f.py::g``) would go unchecked."""
+    spans = BACKTICKED.findall(ARCHITECTURE.read_text(encoding="utf-8"))
+    odd = [s for s in spans if ".py:" in s and not REFERENCE.fullmatch(f"`{s}`")]
+    assert not odd, f"not in the form path/to/file.py:Name or :Class.method: {odd}"
+
+
 def test_every_place_the_architecture_names_exists():
     problems = [p for path, name in references() if (p := _problem(path, name)) is not None]
     assert not problems, "docs/architecture.md names what is not there:\n" + "\n".join(problems)
@@ -114,13 +121,13 @@ def _link_problems(doc: Path) -> list[str]:
         if _URL.match(target) or target.startswith("#"):
             continue
         path = target.split("#", 1)[0]
-        resolved = (ROOT / path.lstrip("/")) if path.startswith("/") else doc.parent / path
+        resolved = doc.parent / path
         if path.startswith("/") or not _inside(resolved):
             problems.append(f"{name}: link {target!r} leaves the repository")
         elif not resolved.exists():
             problems.append(f"{name}: link {target!r} resolves to nothing")
     for span in BACKTICKED.findall(text):
-        document = BACKTICKED_MD.fullmatch(span)
+        document = MD_PATH.fullmatch(span)
         if span.startswith("../") or "/../" in span:
             problems.append(f"{name}: `{span}` leaves the repository")
         elif document is not None:

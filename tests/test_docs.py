@@ -24,7 +24,9 @@ REFERENCE = re.compile(rf"`([A-Za-z0-9_./-]+\.py):({_NAME}(?:\.{_NAME})*)`")
 PLAIN_PATH = re.compile(r"`([A-Za-z0-9_.-]+(?:/[A-Za-z0-9_.-]+)*(?:\.py|/))`")
 MARKDOWN_LINK = re.compile(r"\[[^\]\n]*\]\(([^)\s]+)(?:\s+\"[^\"]*\")?\)")
 MD_PATH = re.compile(r"(\S+\.md)(?:#\S*)?")  # a document, maybe with an anchor
-BACKTICKED = re.compile(r"`([^`\n]+)`")
+# An inline code span (it may wrap over lines), outside fenced code blocks.
+BACKTICKED = re.compile(r"(?<!`)`([^`]+)`(?!`)")
+FENCED = re.compile(r"^```.*?^```", re.DOTALL | re.MULTILINE)
 _URL = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]*:")  # http:, https:, mailto: …
 
 # What a newcomer asks first, each answered by a row of the page's "Where each behaviour lives".
@@ -36,6 +38,11 @@ REQUIRED_ROWS = (
     "where a protective stop starts",
     "where MCAP channels are named",
 )
+
+
+def code_spans(text: str) -> list[str]:
+    """The inline code spans of Markdown ``text``, whitespace runs made one space."""
+    return [" ".join(span.split()) for span in BACKTICKED.findall(FENCED.sub("", text))]
 
 
 def _defined(body: list[ast.stmt]) -> dict[str, ast.AST]:
@@ -81,7 +88,7 @@ def test_the_architecture_names_enough_places_for_the_check_to_mean_something():
 
 def test_every_backticked_code_place_is_written_in_the_reference_syntax():
     """A `file.py:...` the syntax does not take (``f.py:g()``, ``f.py::g``) would go unchecked."""
-    spans = BACKTICKED.findall(ARCHITECTURE.read_text(encoding="utf-8"))
+    spans = code_spans(ARCHITECTURE.read_text(encoding="utf-8"))
     odd = [s for s in spans if ".py:" in s and not REFERENCE.fullmatch(f"`{s}`")]
     assert not odd, f"not in the form path/to/file.py:Name or :Class.method: {odd}"
 
@@ -126,7 +133,7 @@ def _link_problems(doc: Path) -> list[str]:
             problems.append(f"{name}: link {target!r} leaves the repository")
         elif not resolved.exists():
             problems.append(f"{name}: link {target!r} resolves to nothing")
-    for span in BACKTICKED.findall(text):
+    for span in code_spans(text):
         document = MD_PATH.fullmatch(span)
         if span.startswith("../") or "/../" in span:
             problems.append(f"{name}: `{span}` leaves the repository")

@@ -13,22 +13,19 @@ import math
 from dataclasses import dataclass, field
 from typing import ClassVar
 
+from bench_common.config_fields import field_doc
+
 Vec3 = tuple[float, float, float]
-
-
-def _doc(text: str, **limits: float) -> dict[str, object]:
-    """Field metadata: the documentation string plus optional "min"/"max" limits."""
-    return {"doc": text, **limits}
 
 
 @dataclass(frozen=True, slots=True)
 class LinkParams:
     """Inertial parameters of one link, expressed in its DH frame (frame i after A_1 … A_i)."""
 
-    mass: float = field(metadata=_doc("link mass, kg", min=0.0))
-    com: Vec3 = field(metadata=_doc("centre of mass in frame i, m"))
+    mass: float = field(metadata=field_doc("link mass, kg", low=0.0))
+    com: Vec3 = field(metadata=field_doc("centre of mass in frame i, m"))
     inertia: Vec3 = field(
-        metadata=_doc(
+        metadata=field_doc(
             "principal moments (Ixx, Iyy, Izz) about the centre of mass along the axes"
             " of frame i, kg·m²"
         )
@@ -48,23 +45,23 @@ class LinkParams:
 class MotorParams:
     """Servo motor with its drive's current loop (motor side)."""
 
-    torque_constant: float = field(metadata=_doc("torque constant k_t, N·m/A", min=1e-6))
-    rotor_inertia: float = field(metadata=_doc("rotor inertia J_m, kg·m²", min=0.0))
-    viscous: float = field(metadata=_doc("rotor viscous friction B_m, N·m·s/rad", min=0.0))
+    torque_constant: float = field(metadata=field_doc("torque constant k_t, N·m/A", low=1e-6))
+    rotor_inertia: float = field(metadata=field_doc("rotor inertia J_m, kg·m²", low=0.0))
+    viscous: float = field(metadata=field_doc("rotor viscous friction B_m, N·m·s/rad", low=0.0))
     current_time_constant: float = field(
-        metadata=_doc(
-            "first-order lag of the current (torque) loop, s; 0 = ideal", min=0.0, max=0.1
+        metadata=field_doc(
+            "first-order lag of the current (torque) loop, s; 0 = ideal", low=0.0, high=0.1
         )
     )
     peak_torque: float = field(
-        metadata=_doc("peak motor torque the current loop can produce, N·m", min=1e-9)
+        metadata=field_doc("peak motor torque the current loop can produce, N·m", low=1e-9)
     )
     brake_holding_torque: float = field(
         default=0.0,
-        metadata=_doc(
+        metadata=field_doc(
             "static torque the motor's spring-applied holding brake holds once its "
             "drive has closed it, motor N·m; 0 = no brake",
-            min=0.0,
+            low=0.0,
         ),
     )
 
@@ -73,25 +70,25 @@ class MotorParams:
 class ReducerParams:
     """Harmonic reducer, plus the screw of the prismatic joint."""
 
-    ratio: float = field(metadata=_doc("reduction ratio η, motor rad per output rad", min=1.0))
+    ratio: float = field(metadata=field_doc("reduction ratio η, motor rad per output rad", low=1.0))
     efficiency: float = field(
-        metadata=_doc(
-            "mechanical efficiency when the motor drives the load, 1 = lossless", min=0.01, max=1.0
+        metadata=field_doc(
+            "mechanical efficiency when the motor drives the load, 1 = lossless", low=0.01, high=1.0
         )
     )
     lead: float = field(
-        metadata=_doc(
-            "joint travel per reducer output revolution, m; 0 for a rotary joint", min=0.0
+        metadata=field_doc(
+            "joint travel per reducer output revolution, m; 0 for a rotary joint", low=0.0
         )
     )
     stiffness: float = field(
-        metadata=_doc(
-            "torsional stiffness at the output, N·m/rad (N/m for joint 7); 0 = rigid", min=0.0
+        metadata=field_doc(
+            "torsional stiffness at the output, N·m/rad (N/m for joint 7); 0 = rigid", low=0.0
         )
     )
     backlash: float = field(
-        metadata=_doc(
-            "total play at the output, rad (m for joint 7); only with stiffness > 0", min=0.0
+        metadata=field_doc(
+            "total play at the output, rad (m for joint 7); only with stiffness > 0", low=0.0
         )
     )
 
@@ -105,9 +102,9 @@ class CoulombViscousFriction:
     """The paper's friction: F = viscous·q̇ + coulomb·sgn(q̇); at rest it holds up to coulomb."""
 
     TYPE: ClassVar[str] = "coulomb_viscous"
-    coulomb: float = field(metadata=_doc("Coulomb level F_c, N·m (N for joint 7)", min=0.0))
+    coulomb: float = field(metadata=field_doc("Coulomb level F_c, N·m (N for joint 7)", low=0.0))
     viscous: float = field(
-        metadata=_doc("viscous coefficient, N·m·s/rad (N·s/m for joint 7)", min=0.0)
+        metadata=field_doc("viscous coefficient, N·m·s/rad (N·s/m for joint 7)", low=0.0)
     )
 
 
@@ -116,15 +113,19 @@ class StribeckFriction:
     """F = (F_c + (F_s − F_c)·exp(−|q̇/v_s|^δ))·sgn(q̇) + viscous·q̇; holds up to F_s at rest."""
 
     TYPE: ClassVar[str] = "stribeck"
-    coulomb: float = field(metadata=_doc("Coulomb level F_c, N·m (N for joint 7)", min=0.0))
-    static: float = field(metadata=_doc("breakaway (static) level F_s ≥ F_c, N·m (N)", min=0.0))
+    coulomb: float = field(metadata=field_doc("Coulomb level F_c, N·m (N for joint 7)", low=0.0))
+    static: float = field(
+        metadata=field_doc("breakaway (static) level F_s ≥ F_c, N·m (N)", low=0.0)
+    )
     stribeck_velocity: float = field(
-        metadata=_doc("Stribeck velocity v_s, rad/s (m/s for joint 7)", min=1e-9)
+        metadata=field_doc("Stribeck velocity v_s, rad/s (m/s for joint 7)", low=1e-9)
     )
     viscous: float = field(
-        metadata=_doc("viscous coefficient, N·m·s/rad (N·s/m for joint 7)", min=0.0)
+        metadata=field_doc("viscous coefficient, N·m·s/rad (N·s/m for joint 7)", low=0.0)
     )
-    shape: float = field(default=2.0, metadata=_doc("Stribeck exponent δ, 1", min=0.1, max=10.0))
+    shape: float = field(
+        default=2.0, metadata=field_doc("Stribeck exponent δ, 1", low=0.1, high=10.0)
+    )
 
     def __post_init__(self) -> None:
         if self.static < self.coulomb:
@@ -136,21 +137,25 @@ class LuGreFriction:
     """LuGre bristle model; its steady state equals StribeckFriction with the same levels."""
 
     TYPE: ClassVar[str] = "lugre"
-    coulomb: float = field(metadata=_doc("Coulomb level F_c, N·m (N for joint 7)", min=0.0))
-    static: float = field(metadata=_doc("breakaway (static) level F_s ≥ F_c, N·m (N)", min=0.0))
+    coulomb: float = field(metadata=field_doc("Coulomb level F_c, N·m (N for joint 7)", low=0.0))
+    static: float = field(
+        metadata=field_doc("breakaway (static) level F_s ≥ F_c, N·m (N)", low=0.0)
+    )
     stribeck_velocity: float = field(
-        metadata=_doc("Stribeck velocity v_s, rad/s (m/s for joint 7)", min=1e-9)
+        metadata=field_doc("Stribeck velocity v_s, rad/s (m/s for joint 7)", low=1e-9)
     )
     viscous: float = field(
-        metadata=_doc("viscous coefficient σ2, N·m·s/rad (N·s/m for joint 7)", min=0.0)
+        metadata=field_doc("viscous coefficient σ2, N·m·s/rad (N·s/m for joint 7)", low=0.0)
     )
     bristle_stiffness: float = field(
-        metadata=_doc("bristle stiffness σ0, N·m/rad (N/m for joint 7)", min=1e-9)
+        metadata=field_doc("bristle stiffness σ0, N·m/rad (N/m for joint 7)", low=1e-9)
     )
     bristle_damping: float = field(
-        metadata=_doc("bristle damping σ1, N·m·s/rad (N·s/m for joint 7)", min=0.0)
+        metadata=field_doc("bristle damping σ1, N·m·s/rad (N·s/m for joint 7)", low=0.0)
     )
-    shape: float = field(default=2.0, metadata=_doc("Stribeck exponent δ, 1", min=0.1, max=10.0))
+    shape: float = field(
+        default=2.0, metadata=field_doc("Stribeck exponent δ, 1", low=0.1, high=10.0)
+    )
 
     def __post_init__(self) -> None:
         if self.static < self.coulomb:
@@ -165,7 +170,7 @@ class EncoderParams:
     """Incremental encoder on the motor shaft."""
 
     counts_per_rev: int = field(
-        metadata=_doc("counts per motor revolution after quadrature decoding, 1", min=1)
+        metadata=field_doc("counts per motor revolution after quadrature decoding, 1", low=1)
     )
 
 
@@ -173,12 +178,12 @@ class EncoderParams:
 class JointParams:
     """One joint: motor, reducer, joint-side friction, encoder and mechanical range."""
 
-    motor: MotorParams = field(metadata=_doc("servo motor and current loop"))
-    reducer: ReducerParams = field(metadata=_doc("harmonic reducer (and screw for joint 7)"))
-    friction: FrictionParams = field(metadata=_doc("joint-side friction model"))
-    encoder: EncoderParams = field(metadata=_doc("motor-side incremental encoder"))
-    q_min: float = field(metadata=_doc("lower mechanical end stop, rad (m for joint 7)"))
-    q_max: float = field(metadata=_doc("upper mechanical end stop, rad (m for joint 7)"))
+    motor: MotorParams = field(metadata=field_doc("servo motor and current loop"))
+    reducer: ReducerParams = field(metadata=field_doc("harmonic reducer (and screw for joint 7)"))
+    friction: FrictionParams = field(metadata=field_doc("joint-side friction model"))
+    encoder: EncoderParams = field(metadata=field_doc("motor-side incremental encoder"))
+    q_min: float = field(metadata=field_doc("lower mechanical end stop, rad (m for joint 7)"))
+    q_max: float = field(metadata=field_doc("upper mechanical end stop, rad (m for joint 7)"))
 
     def __post_init__(self) -> None:
         if not self.q_min < self.q_max:
@@ -190,22 +195,24 @@ class PlantParams:
     """The whole emulated RCM: rigid body (Table I), drives, integration and sensing settings."""
 
     links: tuple[LinkParams, LinkParams, LinkParams] = field(
-        metadata=_doc("links 1, 2, 3 (joints 5, 6, 7)")
+        metadata=field_doc("links 1, 2, 3 (joints 5, 6, 7)")
     )
-    d5: float = field(metadata=_doc("DH offset d of joint 5 (Table I), m", min=0.0))
-    gravity: Vec3 = field(metadata=_doc("gravity acceleration in the base frame, m/s²"))
-    joints: tuple[JointParams, JointParams, JointParams] = field(metadata=_doc("joints 5, 6, 7"))
+    d5: float = field(metadata=field_doc("DH offset d of joint 5 (Table I), m", low=0.0))
+    gravity: Vec3 = field(metadata=field_doc("gravity acceleration in the base frame, m/s²"))
+    joints: tuple[JointParams, JointParams, JointParams] = field(
+        metadata=field_doc("joints 5, 6, 7")
+    )
     substeps: int = field(
-        metadata=_doc("fixed integration sub-steps per control period, 1", min=1, max=1000)
+        metadata=field_doc("fixed integration sub-steps per control period, 1", low=1, high=1000)
     )
     velocity_filter_time_constant: float = field(
-        metadata=_doc(
+        metadata=field_doc(
             "first-order filter on the drive's measured motor velocity, s; 0 = off",
-            min=0.0,
-            max=1.0,
+            low=0.0,
+            high=1.0,
         )
     )
-    q0: Vec3 = field(metadata=_doc("initial joint position, rad, rad, m"))
+    q0: Vec3 = field(metadata=field_doc("initial joint position, rad, rad, m"))
 
     def __post_init__(self) -> None:
         for index, (q, joint) in enumerate(zip(self.q0, self.joints, strict=True)):

@@ -24,8 +24,8 @@ import time
 import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Literal
 
+from bench_common.clock import CLOCK_MODES, ClockMode
 from drivers.cia402.objects import MAX_TORQUE
 from drivers.codec.frame import Frame
 from drivers.codec.sdo import SDO_RESPONSE_BASE
@@ -37,7 +37,6 @@ from plant_emulator.firmware.params import DriveParams, default_drive_params
 from plant_emulator.params import PlantParams, default_plant_params
 from plant_emulator.physics.plant import initial_state, sense, step
 
-ClockMode = Literal["lockstep", "realtime"]
 POLL_INTERVAL_S = 0.002  # resolution of heartbeats, event timers and timeouts
 MAX_CATCH_UP_PERIODS = 100  # realtime: a longer gap (a paused process) is not integrated
 COAST_AFTER_PERIODS = 5  # realtime: no SYNC for this long and the plant moves on without one
@@ -92,7 +91,7 @@ class Emulator:
         drive faults to inject (:mod:`plant_emulator.faults`), at the bench time of a cycle."""
         if len(drives) != 3:
             raise ValueError(f"the RCM has 3 joints, got {len(drives)} drives")
-        if clock not in ("lockstep", "realtime"):
+        if clock not in CLOCK_MODES:
             raise ValueError(f"clock must be lockstep or realtime, got {clock!r}")
         if not period > 0.0:
             raise ValueError(f"period must be positive, got {period}")
@@ -398,7 +397,7 @@ def _parser() -> argparse.ArgumentParser:
         default="auto",
         help="Zenoh role with --endpoint (router listens)",
     )
-    parser.add_argument("--clock", choices=("lockstep", "realtime"), default="lockstep")
+    parser.add_argument("--clock", choices=CLOCK_MODES, default="lockstep")
     parser.add_argument("--period", type=float, default=0.001, help="SYNC period, s")
     return parser
 

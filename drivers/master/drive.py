@@ -12,6 +12,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from enum import Enum
 
+from bench_common.config_fields import field_doc as _doc
 from drivers.cia402 import objects as od
 from drivers.cia402.states import (
     Controlword,
@@ -36,7 +37,6 @@ from drivers.master.errors import BootError, SdoError, object_name
 from drivers.master.events import LeftOperation, NetworkEvent, PowerStateChanged
 from drivers.master.homing import select_cst, write_reference
 from drivers.master.profile import DriveProfile
-from drivers.master.profile import field_doc as _doc
 from drivers.master.remap import PdoSetup, RemapMismatch, verify_pdo, write_pdo
 from drivers.master.sdo_client import SdoClient
 

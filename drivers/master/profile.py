@@ -10,21 +10,12 @@ handles the holding brake `brake` describes (drivers.master.brake). The values a
 
 from dataclasses import dataclass, field
 
+from bench_common.config_fields import field_doc
 from drivers.cia402 import objects as od
 from drivers.cia402.drive_options import BrakeParams, HomingParams
 from drivers.codec.pdo import PdoEntry
 
 _BITS = (8, 16, 32)
-
-
-def field_doc(text: str, low: float | None = None, high: float | None = None) -> dict[str, object]:
-    """A configuration field's metadata: its doc and its range (rcm_hil.config reads them)."""
-    meta: dict[str, object] = {"doc": text}
-    if low is not None:
-        meta["min"] = low
-    if high is not None:
-        meta["max"] = high
-    return meta
 
 
 @dataclass(frozen=True, slots=True)

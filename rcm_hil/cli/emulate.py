@@ -11,6 +11,7 @@ import signal
 from collections.abc import Callable
 from pathlib import Path
 
+from bench_common.clock import CLOCK_MODES
 from drivers.transport.can_port import channel_problem, interface_problem, open_port
 from drivers.transport.faults import FaultPlan
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
@@ -37,9 +38,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--bus", default=VIRTUAL, help="'virtual' or a python-can interface (e.g. socketcan)"
     )
     parser.add_argument("--channel", help="CAN channel (default: the configuration's)")
-    parser.add_argument(
-        "--clock", choices=("realtime", "lockstep"), help="default: the configuration's"
-    )
+    parser.add_argument("--clock", choices=CLOCK_MODES, help="default: the configuration's")
     parser.add_argument(
         "--endpoint",
         help="the run's Zenoh endpoint (with --run-id); alone: "

@@ -4,6 +4,7 @@ import argparse
 import dataclasses
 from pathlib import Path
 
+from bench_common.clock import CLOCK_MODES
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from rcm_hil.cli.common import add_config_arguments, component_override, load_config
 from rcm_hil.cli.progress import ProgressBar
@@ -37,7 +38,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="run on an interface other than the bench's virtual bus (real "
         "drives; vcan too), at the profiles' commissioning torque limit",
     )
-    parser.add_argument("--clock", choices=("realtime", "lockstep"))
+    parser.add_argument("--clock", choices=CLOCK_MODES)
     parser.add_argument("--duration", type=float, metavar="S", help="run length, s")
     parser.add_argument(
         "--controller",

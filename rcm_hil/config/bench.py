@@ -4,6 +4,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
+from bench_common.clock import ClockMode
 from drivers.cia402.objects import FOLLOWING_ERROR_OFF
 from drivers.master.drive import DriveConfig
 from drivers.master.profile import DriveProfile
@@ -24,7 +25,6 @@ from rcm_hil.trajectories.envelope import EnvelopeLimits
 from rcm_hil.trajectories.registry import TrajectoryParams
 
 DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "configs" / "bench.yaml"
-ClockMode = Literal["realtime", "lockstep"]
 SyncSource = Literal["auto", "burst", "periodic"]
 
 

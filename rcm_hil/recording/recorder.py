@@ -19,9 +19,7 @@ for a sample without one). A ``/events`` message's ``foxglove.Log.timestamp`` is
 
 import collections
 import os
-import platform
 import signal
-import socket
 import threading
 import time
 from collections.abc import Callable, Iterable, Mapping
@@ -37,6 +35,7 @@ from mcap.writer import LIBRARY_IDENTIFIER
 from drivers.transport.burst_codec import BurstDecodeError
 from drivers.transport.bus_tap import BusTap
 from drivers.transport.zenoh_session import ZenohMode, open_session
+from rcm_hil.provenance import provenance
 from rcm_hil.recording.can_frames import CanChannel
 from rcm_hil.recording.errors import RecordingError
 from rcm_hil.recording.loss import SeqGapCounter, StreamCount
@@ -216,15 +215,11 @@ class Recorder:
             _as_metadata(
                 {
                     "run_id": run_id,
-                    "host": socket.gethostname(),
+                    **provenance(),
                     "pid": os.getpid(),
                     "started_utc": _utc_now(),
                     "key_exprs": list(key_exprs),
                     "flush_interval_s": config.flush_interval,
-                    "python": platform.python_version(),
-                    "rcm_hil": version("rcm-hil"),
-                    "eclipse_zenoh": version("eclipse-zenoh"),
-                    "mcap": version("mcap"),
                     **(
                         {"time_base_ns": time_base.start_ns, "period_s": time_base.period}
                         if time_base is not None

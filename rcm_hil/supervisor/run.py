@@ -8,14 +8,11 @@ stopped (the recorder last, so the MCAP gets its summary) and the cause is repor
 
 import dataclasses
 import getpass
-import importlib.metadata
 import json
 import os
-import platform
 import secrets
 import shutil
 import signal
-import socket
 import subprocess
 import threading
 import time
@@ -51,6 +48,7 @@ from rcm_hil.loop.pacer import BusSyncPacer, LockstepPacer, RealtimePacer
 from rcm_hil.loop.safety import StopCause
 from rcm_hil.loop.stats import SyncSummary
 from rcm_hil.model.nominal import NominalModel
+from rcm_hil.provenance import provenance
 from rcm_hil.recording.output import check_output
 from rcm_hil.recording.reader import read_metadata
 from rcm_hil.recording.topics import FAULTS_METADATA, LOSS_METADATA, LOST_METADATA, frames_sent
@@ -185,17 +183,6 @@ def default_mcap_path(config: BenchConfig, now: datetime) -> Path:
     return Path(config.recording.out_dir) / name
 
 
-def _versions() -> dict[str, str]:
-    names = ("rcm-hil", "python-can", "eclipse-zenoh", "mcap", "numpy", "canopen", "pyyaml")
-    versions = {"python": platform.python_version()}
-    for name in names:
-        try:
-            versions[name] = importlib.metadata.version(name)
-        except importlib.metadata.PackageNotFoundError:
-            versions[name] = "not installed"
-    return versions
-
-
 _PROJECT_ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -233,9 +220,8 @@ def run_metadata(
         "run_id": run_id,
         "clock": config.clock.mode,
         "config": to_data(config),
-        "versions": _versions(),
+        **provenance(),
         **_git_state(),
-        "host": socket.gethostname(),
         "user": getpass.getuser(),
         "pids": pids,
         "started": datetime.fromtimestamp(start_ns / 1e9, UTC).isoformat(),

@@ -50,26 +50,10 @@ def implicit_damping(model: FrictionParams) -> float:
     return model.viscous
 
 
-def steady_state_friction(model: FrictionParams, velocity: float) -> float:
-    """Friction while sliding at a constant velocity (the Stribeck curve); 0 at q̇ = 0."""
-    if velocity == 0.0:
-        return 0.0
-    if isinstance(model, CoulombViscousFriction):
-        level = model.coulomb
-    else:
-        level = _stribeck_level(model, abs(velocity))
-    return math.copysign(level, velocity) + model.viscous * velocity
-
-
 def lugre_bristle_explicit(model: LuGreFriction, velocity: float, bristle: float) -> float:
     """The part of the LuGre force not linear in q̇: σ0·z − σ1·σ0·|q̇|·z/g(q̇)."""
     decay = model.bristle_stiffness * abs(velocity) / _stribeck_level(model, abs(velocity))
     return model.bristle_stiffness * bristle - model.bristle_damping * decay * bristle
-
-
-def lugre_force(model: LuGreFriction, velocity: float, bristle: float) -> float:
-    """F = σ0·z + σ1·ż + σ2·q̇ at the given velocity and bristle deflection."""
-    return lugre_bristle_explicit(model, velocity, bristle) + implicit_damping(model) * velocity
 
 
 def lugre_bristle_step(model: LuGreFriction, bristle: float, velocity: float, h: float) -> float:

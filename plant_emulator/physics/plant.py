@@ -23,7 +23,7 @@ in the joint's friction.
 from dataclasses import dataclass
 
 from plant_emulator.params import PlantParams, Vec3, motor_to_joint_ratio
-from plant_emulator.physics import friction, motor, reducer, rigid_body, sensors
+from plant_emulator.physics import friction, motor, reducer, sensors
 from plant_emulator.physics.dry_friction import solve_velocity
 from plant_emulator.physics.rigid_body import dynamics_terms_flat
 from plant_emulator.physics.sensors import Sensors
@@ -133,8 +133,8 @@ def step(
     # The sub-step loop below runs at ≥ 10 kHz: it works on local scalars, one name per joint
     # (suffix 5, 6, 7), reads constants precomputed per parameter set and period, and builds
     # no matrix, tuple of joints or dataclass per sub-step. The current loop (see
-    # motor.CurrentLoopStep), reducer.joint_torque and the end stops are written out; only the
-    # speed-dependent Stribeck and LuGre friction call into friction.py.
+    # motor.CurrentLoopStep), the reducer's torque map (reducer.py) and the end stops are written
+    # out; only the speed-dependent Stribeck and LuGre friction call into friction.py.
     constants = substep_constants(params, dt)
     h = constants.h
     rb = constants.rigid_body
@@ -296,18 +296,4 @@ def truth(state: PlantState) -> Truth:
     """The true joint state and forces for telemetry."""
     return Truth(
         t=state.t, q=state.q, dq=state.dq, friction=state.friction, motor_torque=state.motor_torque
-    )
-
-
-def mechanical_energy(state: PlantState, params: PlantParams) -> float:
-    """Kinetic energy of links and rotors plus gravitational potential, J."""
-    ratios = _ratios(params)
-    rotors = sum(
-        0.5 * ratios[i] ** 2 * params.joints[i].motor.rotor_inertia * state.dq[i] ** 2
-        for i in range(3)
-    )
-    return (
-        rigid_body.kinetic_energy(state.q, state.dq, params)
-        + rotors
-        + rigid_body.potential_energy(state.q, params)
     )

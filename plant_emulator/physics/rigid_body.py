@@ -174,10 +174,6 @@ def _matvec(a: Mat3, v: Vec3) -> Vec3:
     )
 
 
-def _dot(a: Vec3, b: Vec3) -> float:
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
 def coriolis_matrix(q: Vec3, dq: Vec3, p: RigidBodyParams) -> Mat3:
     """C(q, q̇) from the Christoffel symbols of H: C_kj = ½(Ḣ_kj + (∂_j H q̇)_k − (∂_k H q̇)_j).
 
@@ -215,29 +211,6 @@ def gravity_vector(q: Vec3, p: RigidBodyParams) -> Vec3:
         -w * horizontal + k.gz * a_distal,
         k.neg_m3 * (s1 * horizontal + k.gz * c1),
     )
-
-
-def potential_energy(q: Vec3, p: RigidBodyParams) -> float:
-    """U(q) = −Σ m_k g₀·p_ck, J, with p_ck the centre of mass k in the base frame."""
-    gx, gy, gz = p.gravity
-    link1, link2, link3 = p.links
-    m1, m2, m3 = link1.mass, link2.mass, link3.mass
-    x1, y1, z1 = link1.com
-    x2, y2, z2 = link2.com
-    x3, y3, z3 = link3.com
-    s0, c0 = math.sin(q[0]), math.cos(q[0])
-    s1, c1 = math.sin(q[1]), math.cos(q[1])
-    big_z = z3 + q[2]
-    a = m1 * x1 + m2 * (c1 * x2 + s1 * z2) + m3 * (c1 * x3 + s1 * big_z)
-    b = m1 * z1 + m2 * y2 + m3 * y3
-    w = m2 * (-s1 * x2 + c1 * z2) + m3 * (-s1 * x3 + c1 * big_z)
-    moment = (c0 * a - s0 * b, s0 * a + c0 * b, (m1 + m2 + m3) * p.d5 - m1 * y1 + w)
-    return -(gx * moment[0] + gy * moment[1] + gz * moment[2])
-
-
-def kinetic_energy(q: Vec3, dq: Vec3, p: RigidBodyParams) -> float:
-    """½ q̇ᵀ H(q) q̇ of the links alone (no rotor), J."""
-    return 0.5 * _dot(dq, _matvec(inertia_matrix(q, p), dq))
 
 
 def dynamics_terms(q: Vec3, dq: Vec3, p: RigidBodyParams) -> tuple[Mat3, Vec3]:

@@ -3,6 +3,7 @@
 import dataclasses
 import math
 
+import plant_reference
 import pytest
 from physics_variants import NO_FRICTION, weightless, with_friction
 
@@ -30,23 +31,23 @@ DT = 1.0e-3
 def test_paper_friction_is_15_qdot_plus_6_sign() -> None:
     paper = default_plant_params().joints[0].friction
     for v in (-0.5, -0.01, 0.02, 0.4):
-        assert friction.steady_state_friction(paper, v) == pytest.approx(
+        assert plant_reference.steady_state_friction(paper, v) == pytest.approx(
             15.0 * v + 6.0 * math.copysign(1.0, v), rel=1e-15
         )
 
 
 def test_stribeck_curve_falls_from_static_to_coulomb_level() -> None:
     vs = STRIBECK.stribeck_velocity
-    assert friction.steady_state_friction(STRIBECK, 1e-12) == pytest.approx(8.0, abs=1e-9)
-    assert friction.steady_state_friction(STRIBECK, vs) == pytest.approx(
+    assert plant_reference.steady_state_friction(STRIBECK, 1e-12) == pytest.approx(8.0, abs=1e-9)
+    assert plant_reference.steady_state_friction(STRIBECK, vs) == pytest.approx(
         6.0 + 2.0 * math.exp(-1.0) + 15.0 * vs, rel=1e-14
     )
-    assert friction.steady_state_friction(STRIBECK, 10 * vs) == pytest.approx(
+    assert plant_reference.steady_state_friction(STRIBECK, 10 * vs) == pytest.approx(
         6.0 + 15.0 * 10 * vs, rel=1e-12
     )
-    assert friction.steady_state_friction(STRIBECK, -vs) == -friction.steady_state_friction(
-        STRIBECK, vs
-    )
+    assert plant_reference.steady_state_friction(
+        STRIBECK, -vs
+    ) == -plant_reference.steady_state_friction(STRIBECK, vs)
 
 
 @pytest.mark.parametrize("velocity", [-0.3, -0.01, -0.002, 0.001, 0.01, 0.05, 0.5])
@@ -56,8 +57,8 @@ def test_lugre_steady_state_equals_stribeck(velocity: float) -> None:
     for _ in range(60):
         bristle = friction.lugre_bristle_step(LUGRE, bristle, velocity, 1.0)
     same_levels = StribeckFriction(coulomb=6.0, static=8.0, stribeck_velocity=0.01, viscous=15.0)
-    assert friction.lugre_force(LUGRE, velocity, bristle) == pytest.approx(
-        friction.steady_state_friction(same_levels, velocity), rel=1e-9
+    assert plant_reference.lugre_force(LUGRE, velocity, bristle) == pytest.approx(
+        plant_reference.steady_state_friction(same_levels, velocity), rel=1e-9
     )
 
 
@@ -117,7 +118,7 @@ def test_stribeck_friction_drops_once_sliding() -> None:
     v = history[-1].dq[0]
     assert v > 5 * STRIBECK.stribeck_velocity
     assert history[-1].friction[0] == pytest.approx(
-        friction.steady_state_friction(STRIBECK, v), rel=1e-2
+        plant_reference.steady_state_friction(STRIBECK, v), rel=1e-2
     )
     assert history[-1].friction[0] - STRIBECK.viscous * v < 6.5
 

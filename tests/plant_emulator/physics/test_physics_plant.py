@@ -3,14 +3,15 @@
 import dataclasses
 import math
 
+import dh_reference
 import numpy as np
+import plant_reference
 import pytest
 from physics_variants import NO_FRICTION, lossless, weightless, with_friction, with_motor
 
 from plant_emulator.params import (
     CoulombViscousFriction,
     EncoderParams,
-    ReducerParams,
     default_plant_params,
     motor_to_joint_ratio,
 )
@@ -45,14 +46,14 @@ def moving_start(params, dq=(0.8, -0.6, 0.02), q=(0.3, 0.4, 0.1)):
 def swing_energy(params, substeps: int):
     params = dataclasses.replace(params, substeps=substeps)
     history = run(params, ZERO, 2000, moving_start(params))
-    return history, np.array([plant.mechanical_energy(s, params) for s in history])
+    return history, np.array([plant_reference.mechanical_energy(s, params) for s in history])
 
 
 def test_energy_is_conserved_without_friction_and_damping() -> None:
     """2 s of free swinging under gravity: energy only wobbles by the integrator's O(h) error."""
     params = free_range(lossless())
     history, energy = swing_energy(params, 10)
-    kinetic0 = energy[0] - rigid_body.potential_energy(history[0].q, params)
+    kinetic0 = energy[0] - dh_reference.potential_energy(history[0].q, params)
     assert max(abs(s.q[1] - history[0].q[1]) for s in history) > 0.3  # it really did swing
     assert np.ptp(energy) < 1e-2 * kinetic0
     assert abs(energy[-1] - energy[0]) < 2e-4 * kinetic0  # no secular drift
@@ -70,8 +71,8 @@ def test_energy_is_conserved_without_friction_and_damping() -> None:
 def test_energy_is_dissipated_with_friction_on(models) -> None:
     params = free_range(with_friction(lossless(), models))
     history = run(params, ZERO, 1500, moving_start(params))
-    energy = np.array([plant.mechanical_energy(s, params) for s in history])
-    kinetic0 = energy[0] - rigid_body.potential_energy(history[0].q, params)
+    energy = np.array([plant_reference.mechanical_energy(s, params) for s in history])
+    kinetic0 = energy[0] - dh_reference.potential_energy(history[0].q, params)
     assert np.diff(energy).max() < 1e-4 * kinetic0  # never gains more than integrator noise
     assert energy[0] - energy[-1] > 0.5 * kinetic0
 
@@ -79,21 +80,40 @@ def test_energy_is_dissipated_with_friction_on(models) -> None:
 def test_motor_viscous_damping_dissipates() -> None:
     params = free_range(with_motor(lossless(), viscous=2e-5))
     history = run(params, ZERO, 500, moving_start(params))
-    energy = [plant.mechanical_energy(s, params) for s in history]
+    energy = [plant_reference.mechanical_energy(s, params) for s in history]
     assert energy[-1] < energy[0]
 
 
-def test_reducer_maps_torque_and_speed_by_ratio() -> None:
-    ratio = ReducerParams(ratio=100.0, efficiency=1.0, lead=0.0, stiffness=0.0, backlash=0.0)
-    assert reducer.joint_torque(0.02, 1.0, 100.0, ratio) == pytest.approx(2.0)
-    assert reducer.motor_velocity(0.5, 100.0) == 50.0
+def test_reducer_maps_angle_by_ratio() -> None:
     assert reducer.motor_angle(-0.25, 100.0) == -25.0
 
 
-def test_efficiency_loses_torque_driving_and_gains_when_back_driven() -> None:
-    lossy = ReducerParams(ratio=100.0, efficiency=0.8, lead=0.0, stiffness=0.0, backlash=0.0)
-    assert reducer.joint_torque(0.02, 1.0, 100.0, lossy) == pytest.approx(1.6)
-    assert reducer.joint_torque(0.02, -1.0, 100.0, lossy) == pytest.approx(2.5)
+@pytest.mark.parametrize(
+    ("motor_torque", "load"),
+    [(0.01, 0.0), (-0.01, -10.0)],
+    ids=["driving", "back-driven"],
+)
+def test_reducer_losses_act_in_the_direction_power_flows(motor_torque: float, load: float) -> None:
+    """Joint 5 alone, weightless, viscous only, with a lossy reducer: it settles where the
+    reducer's joint torque (e·N·τ_m driving, N·τ_m/e back-driven by a load τ_ext < 0) meets
+    the viscous friction and the load."""
+    viscous, locked = 30.0, CoulombViscousFriction(coulomb=1e6, viscous=0.0)
+    params = weightless(
+        with_friction(
+            lossless(), (CoulombViscousFriction(coulomb=0.0, viscous=viscous), locked, locked)
+        )
+    )
+    joint = dataclasses.replace(
+        params.joints[0], reducer=dataclasses.replace(params.joints[0].reducer, efficiency=0.8)
+    )
+    params = dataclasses.replace(params, joints=(joint, *params.joints[1:]))
+    last = run(params, (motor_torque, 0.0, 0.0), 1000, tau_ext=(load, 0.0, 0.0))[-1]
+    v = last.dq[0]
+    assert v > 0.0  # driving: τ_m·q̇ > 0; back-driven: the load moves it against τ_m
+    n = motor_to_joint_ratio(joint)
+    torque = plant_reference.joint_torque(motor_torque, v, n, joint.reducer)
+    assert torque == pytest.approx(n * motor_torque * (0.8 if load == 0.0 else 1.25))
+    assert v == pytest.approx((torque - load) / viscous, rel=1e-9)
 
 
 @pytest.mark.parametrize(

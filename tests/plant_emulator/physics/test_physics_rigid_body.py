@@ -70,9 +70,6 @@ def test_gravity_is_gradient_of_potential(params: PlantParams, q, dq) -> None:
         for i in range(3)
     ]
     assert rigid_body.gravity_vector(q, params) == pytest.approx(numeric, abs=1e-7)
-    assert rigid_body.potential_energy(q, params) == pytest.approx(
-        dh_reference.potential_energy(q, params), abs=1e-12
-    )
 
 
 @pytest.mark.parametrize(("params", "q", "dq"), list(random_cases(8)))

@@ -5,18 +5,9 @@ import argparse
 import sys
 from pathlib import Path
 
+from rcm_hil.cli.common import number
+
 REPORT_PAGE = "report.html"
-
-
-def seconds(text: str) -> float:
-    """An argparse type: a finite number of seconds, 0 or more."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not 0.0 <= value < float("inf"):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number of seconds, >= 0")
-    return value
 
 
 def add_report_arguments(parser: argparse.ArgumentParser) -> None:
@@ -29,7 +20,7 @@ def add_report_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--skip",
-        type=seconds,
+        type=number(what="a finite number of seconds, >= 0"),
         default=0.0,
         metavar="S",
         help="leave the cycles before bench time S (s) out of the tracking, "

@@ -11,7 +11,7 @@ import time
 from datetime import UTC, datetime
 from pathlib import Path
 
-from rcm_hil.cli.common import positive
+from rcm_hil.cli.common import number
 from rcm_hil.config.errors import ConfigError
 
 DEFAULT_OUT = Path("logs")
@@ -24,7 +24,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--jobs",
-        type=positive(int),
+        type=number(int, above_zero=True),
         default=os.cpu_count() or 1,
         metavar="N",
         help="runs at the same time, each in its own worker process (default: "
@@ -50,7 +50,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--duration",
-        type=positive(float),
+        type=number(float, above_zero=True),
         metavar="S",
         help="bench time of every run, s (default: the file's)",
     )

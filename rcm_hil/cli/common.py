@@ -1,10 +1,12 @@
-"""Arguments several subcommands share: the configuration file and its overrides."""
+"""What several subcommands share: the configuration file and its overrides, number
+options, the bus options' checks, the run id's."""
 
 import argparse
 import math
 from collections.abc import Callable
 from pathlib import Path
 
+from drivers.transport.can_port import channel_problem, interface_problem
 from rcm_hil.config.bench import DEFAULT_CONFIG, BenchConfig, load_bench_config
 from rcm_hil.config.errors import ConfigError
 from rcm_hil.telemetry import keys
@@ -41,8 +43,14 @@ def load_config(args: argparse.Namespace, extra: list[str] | None = None) -> Ben
     return load_bench_config(args.config, tuple([*(extra or []), *args.overrides]))
 
 
-def positive(kind: type[int] | type[float]) -> Callable[[str], int | float]:
-    """An argparse type: a finite number of ``kind`` above 0 (argparse names the option)."""
+def number(
+    kind: type[int] | type[float] = float, what: str | None = None, *, above_zero: bool = False
+) -> Callable[[str], int | float]:
+    """An argparse type: a finite number of ``kind``, 0 or more (above 0 with ``above_zero``);
+    one outside gets "must be ``what``" (default: the range said plainly). argparse names the
+    option."""
+    if what is None:
+        what = "a finite number above 0" if above_zero else "a finite number ≥ 0"
 
     def parse(text: str) -> int | float:
         try:
@@ -51,12 +59,27 @@ def positive(kind: type[int] | type[float]) -> Callable[[str], int | float]:
             raise argparse.ArgumentTypeError(
                 f"{text!r} is not {'an integer' if kind is int else 'a number'}"
             ) from None
-        if not (math.isfinite(value) and value > 0):
-            raise argparse.ArgumentTypeError(f"{text!r} must be a finite number above 0")
+        if not (math.isfinite(value) and (value > 0 if above_zero else value >= 0)):
+            raise argparse.ArgumentTypeError(f"{text!r} must be {what}")
         return value
 
     parse.__name__ = kind.__name__  # argparse's "invalid <name> value" messages
     return parse
+
+
+def check_bus(
+    interface: str, channel: str | None, options: tuple[str, str] = ("--bus", "--channel")
+) -> None:
+    """:raises ConfigError: an ``interface`` python-can does not have, no ``channel``, or one
+    that interface cannot take, naming the option (``options``: the interface's, the
+    channel's) that gave it."""
+    interface_option, channel_option = options
+    if (problem := interface_problem(interface)) is not None:
+        raise ConfigError(interface_option, "", problem)
+    if channel is None:
+        raise ConfigError(interface_option, "", f"needs {channel_option}")
+    if (problem := channel_problem(interface, channel)) is not None:
+        raise ConfigError(channel_option, "", problem)
 
 
 def check_run_id(run_id: str) -> str:

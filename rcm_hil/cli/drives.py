@@ -14,10 +14,9 @@ from pathlib import Path
 
 from drivers.master.errors import SdoError
 from drivers.master.profile import DriveProfile
-from drivers.transport.can_port import channel_problem, interface_problem
 from drivers.transport.local_carrier import ChannelError, MasterLock
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
-from rcm_hil.cli.common import add_config_arguments, load_config
+from rcm_hil.cli.common import add_config_arguments, check_bus, load_config
 from rcm_hil.cli.run import VIRTUAL
 from rcm_hil.config.errors import ConfigError
 from rcm_hil.config.profile import load_drive_profile
@@ -170,10 +169,7 @@ class _Context:
         self.interface = VIRTUAL_INTERFACE if args.bus == VIRTUAL else args.bus
         self.channel = args.channel or config.bus.channel
         self.bitrate = args.bitrate or config.bus.bitrate
-        if (problem := interface_problem(self.interface)) is not None:
-            raise ConfigError("--bus", "", problem)
-        if (problem := channel_problem(self.interface, self.channel)) is not None:
-            raise ConfigError("--channel", "", problem)
+        check_bus(self.interface, self.channel)
         self.writes = getattr(args, "allow_hardware", None) is not None
         if self.writes:
             refuse_hardware(

@@ -12,12 +12,12 @@ from collections.abc import Callable
 from pathlib import Path
 
 from bench_common.clock import CLOCK_MODES
-from drivers.transport.can_port import channel_problem, interface_problem, open_port
+from drivers.transport.can_port import open_port
 from drivers.transport.faults import FaultPlan
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from drivers.transport.zenoh_session import open_session
 from plant_emulator.runner import Emulator, StopFlag
-from rcm_hil.cli.common import add_config_arguments, check_run_id, load_config
+from rcm_hil.cli.common import add_config_arguments, check_bus, check_run_id, load_config
 from rcm_hil.cli.run import VIRTUAL
 from rcm_hil.config.errors import ConfigError
 from rcm_hil.config.faults import describe_faults, injected
@@ -137,11 +137,8 @@ def main(args: argparse.Namespace) -> int:
             print(f"node {params.node}: {export_eds_file(params, args.export_eds)}")
         return 0
     interface = VIRTUAL_INTERFACE if args.bus == VIRTUAL else args.bus
-    if (problem := interface_problem(interface)) is not None:
-        raise ConfigError("--bus", "", problem)
     channel = args.channel or config.bus.channel
-    if (problem := channel_problem(interface, channel)) is not None:
-        raise ConfigError("--channel", "", problem)
+    check_bus(interface, channel)
     if args.run_id:
         check_run_id(args.run_id)
         if not args.endpoint:

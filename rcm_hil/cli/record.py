@@ -5,12 +5,11 @@ import shutil
 import time
 from pathlib import Path
 
-from drivers.transport.can_port import channel_problem, interface_problem
 from drivers.transport.local_carrier import remove_if_unused
 from drivers.transport.runtime_dir import socket_dir
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from drivers.transport.zenoh_session import endpoint_is_live, unix_socket_path
-from rcm_hil.cli.common import check_run_id, positive
+from rcm_hil.cli.common import check_bus, check_run_id, number
 from rcm_hil.config.convert import from_data
 from rcm_hil.config.errors import ConfigError
 from rcm_hil.recording.output import check_output
@@ -49,14 +48,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--start-ns",
-        type=positive(int),
+        type=number(int, above_zero=True),
         metavar="NS",
         help="the run's UTC start (bench time 0), ns since the epoch; default: "
         "from the run's metadata (every log_time is start + bench time)",
     )
     parser.add_argument(
         "--period",
-        type=positive(float),
+        type=number(float, above_zero=True),
         metavar="S",
         help="the run's control period, s (a CAN frame's bench time counts "
         "SYNCs); default: from the run's metadata",
@@ -69,12 +68,7 @@ def main(args: argparse.Namespace) -> int:
     check_output(args.out, "--out")
     config = from_data(RecorderConfig, {"flush_interval": args.flush_interval}, "--flush-interval")
     if args.can_interface is not None:
-        if (problem := interface_problem(args.can_interface)) is not None:
-            raise ConfigError("--can-interface", "", problem)
-        if args.can_channel is None:
-            raise ConfigError("--can-interface", "", "needs --can-channel")
-        if (problem := channel_problem(args.can_interface, args.can_channel)) is not None:
-            raise ConfigError("--can-channel", "", problem)
+        check_bus(args.can_interface, args.can_channel, ("--can-interface", "--can-channel"))
     elif args.can_channel is not None:
         raise ConfigError("--can-channel", "", "needs --can-interface")
     if args.period is not None and args.start_ns is None:

@@ -7,11 +7,12 @@ import signal
 import time
 from pathlib import Path
 
-from drivers.transport.can_port import channel_problem, interface_problem, open_port
+from drivers.transport.can_port import open_port
 from drivers.transport.hardware import VIRTUAL_INTERFACE, is_hardware
 from drivers.transport.zenoh_session import endpoint_problem, open_session
-from rcm_hil.cli.common import check_run_id
+from rcm_hil.cli.common import check_bus, check_run_id, number
 from rcm_hil.config.errors import ConfigError
+from rcm_hil.hardware.commissioning import refuse_hardware
 from rcm_hil.recording.errors import RecordingError
 from rcm_hil.recording.topics import CAN_TOPIC
 from rcm_hil.replay.bus_player import BusPlayer, master_frames
@@ -28,22 +29,6 @@ MARKER_TIMEOUT_S = 5.0  # as clock.lockstep_timeout: a hang check only
 _NS_PER_S = 1_000_000_000
 
 
-def _number(low: float, what: str, kind: type = float):
-    """An argparse type: a finite ``kind`` ≥ ``low``."""
-
-    def parse(text: str):
-        try:
-            value = kind(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-        if not (math.isfinite(value) and value >= low):
-            raise argparse.ArgumentTypeError(f"{text!r} must be {what}")
-        return value
-
-    parse.__name__ = kind.__name__
-    return parse
-
-
 def _topic(text: str) -> str:
     if not text.startswith("/") or text.endswith("/") or " " in text:
         raise argparse.ArgumentTypeError(f"{text!r} is not a topic name (e.g. /controller/state)")
@@ -57,7 +42,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("log", type=Path, help="the recording (MCAP) to replay")
     parser.add_argument(
         "--rate",
-        type=_number(0.0, "a finite number ≥ 0"),
+        type=number(),
         default=1.0,
         help="timeline speed: 1 as recorded, 2 twice as fast, 0 as fast as "
         "possible (--to-bus in lockstep: the emulator's answers pace it)",
@@ -77,14 +62,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--start",
-        type=_number(0.0, "≥ 0 s of bench time"),
+        type=number(what="≥ 0 s of bench time"),
         default=0.0,
         metavar="S",
         help="from this bench time, s",
     )
     parser.add_argument(
         "--end",
-        type=_number(0.0, "≥ 0 s of bench time"),
+        type=number(what="≥ 0 s of bench time"),
         default=math.inf,
         metavar="S",
         help="to this bench time, s",
@@ -101,7 +86,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--run-id", help="replay as this run id (default: the recording's)")
     parser.add_argument(
         "--wait",
-        type=_number(0.0, "≥ 0 s"),
+        type=number(what="≥ 0 s"),
         default=SUBSCRIBER_WAIT_S,
         metavar="S",
         help="longest wait for a subscriber before the first message, s",
@@ -121,7 +106,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--max-torque-permille",
-        type=_number(0, "0 … 1000 ‰", int),
+        type=number(int, "0 … 1000 ‰"),
         metavar="PERMILLE",
         help=f"hold every RPDO1 target torque to ± this, ‰ of rated torque "
         f"(default on hardware {SAFE_TORQUE_PERMILLE}; on rcm_virtual: "
@@ -191,20 +176,14 @@ def _check_options(args: argparse.Namespace) -> None:
     ):
         if given is not None:
             raise ConfigError(option, "", "only for a Zenoh replay, not with --to-bus")
-    if (problem := interface_problem(args.to_bus)) is not None:
-        raise ConfigError("--to-bus", "", problem)
-    if is_hardware(args.to_bus) and not args.allow_hardware:
-        raise ConfigError(
-            "--to-bus",
-            "",
-            f"{args.to_bus!r} counts as hardware (every "
-            f"interface but {VIRTUAL_INTERFACE}): refused without "
-            f"--allow-hardware",
-        )
-    if args.channel is None:
-        raise ConfigError("--to-bus", "", "needs --channel")
-    if (problem := channel_problem(args.to_bus, args.channel)) is not None:
-        raise ConfigError("--channel", "", problem)
+    check_bus(args.to_bus, args.channel, ("--to-bus", "--channel"))
+    refuse_hardware(
+        args.to_bus,
+        args.channel,
+        args.allow_hardware,
+        "replay the master's frames on it, every RPDO1 torque held to --max-torque-permille",
+        where=("--to-bus", ""),
+    )
 
 
 def _read(args: argparse.Namespace) -> Recording:

@@ -3,7 +3,7 @@ in the run's own terminal)."""
 
 import argparse
 
-from rcm_hil.cli.common import check_run_id, positive
+from rcm_hil.cli.common import check_run_id, number
 from rcm_hil.config.errors import ConfigError
 from rcm_hil.supervisor.operator_stop import local_endpoints, requester, search_place, stop_runs
 
@@ -24,7 +24,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--wait",
-        type=positive(float),
+        type=number(float, above_zero=True),
         default=30.0,
         metavar="S",
         help="how long to wait for the run to end, s (default 30)",

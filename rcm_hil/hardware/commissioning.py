@@ -56,14 +56,15 @@ def refuse_hardware(
     channel: str,
     allow_hardware: bool,
     remedy: str = "run on it, at the drive profiles' commissioning torque limit",
+    where: tuple[str, str] = ("configuration", "bus.interface"),
 ) -> None:
-    """ConfigError (option key bus.interface) unless the bus is the virtual one or hardware is
-    allowed: called before the bus is opened, so that a refused command sends no frame.
-    `remedy` says what --allow-hardware would let happen."""
+    """ConfigError (at `where`: source, key path; by default the option key bus.interface)
+    unless the bus is the virtual one or hardware is allowed: called before the bus is opened,
+    so that a refused command sends no frame. `remedy` says what --allow-hardware would let
+    happen."""
     if is_hardware(interface) and not allow_hardware:
         raise ConfigError(
-            "configuration",
-            "bus.interface",
+            *where,
             f"{interface} channel {channel!r} may reach real drives (every interface but "
             f"{VIRTUAL_INTERFACE} counts as hardware, vcan included): give --allow-hardware to "
             f"{remedy}",

@@ -13,7 +13,12 @@ from html import escape
 
 from rcm_hil.analysis.comparison import Comparison
 from rcm_hil.analysis.events import RunEvent
-from rcm_hil.analysis.metric_table import JOINT_NAMES, SECTIONS, Metric, format_value, rows
+from rcm_hil.analysis.metric_table import (
+    JOINT_NAMES,
+    Metric,
+    format_value,
+    section_tables,
+)
 from rcm_hil.analysis.run_analysis import RunAnalysis, RunInfo
 
 #: Events listed on the page; a run with more says how many it leaves out.
@@ -71,16 +76,12 @@ def _number(metric: Metric | None, extra: str = "") -> str:
 
 
 def _metric_tables(metrics: Iterable[Metric]) -> list[str]:
-    by_section: dict[str, list[Metric]] = {}
-    for metric in metrics:
-        by_section.setdefault(metric.section, []).append(metric)
     out = []
-    for section, members in by_section.items():
-        table_rows = rows(members)
-        joints = any(row.per_joint for row in table_rows)
+    for table in section_tables(metrics):
+        joints = table.per_joint
         head = ["metric", *JOINT_NAMES, "unit"] if joints else ["metric", "value", "unit"]
         body = []
-        for row in table_rows:
+        for row in table.rows:
             cells = row.metrics if row.per_joint or not joints else (*row.metrics, None, None)
             body.append(
                 f"<tr><th>{escape(row.label)}</th>"
@@ -88,7 +89,7 @@ def _metric_tables(metrics: Iterable[Metric]) -> list[str]:
                 + f"<td>{escape(row.unit)}</td></tr>"
             )
         out.append(
-            f"<h3>{escape(SECTIONS.get(section, section))}</h3>\n<table>"
+            f"<h3>{escape(table.heading)}</h3>\n<table>"
             "<tr>"
             + "".join(f"<th>{escape(h)}</th>" for h in head)
             + "</tr>"

@@ -101,6 +101,31 @@ def rows(metrics: Iterable[Metric]) -> list[MetricRow]:
     return out
 
 
+@dataclass(frozen=True, slots=True)
+class SectionTable:
+    """One section of a report as a table: its heading, its rows, and whether it has a column
+    per joint (else one value per row)."""
+
+    heading: str
+    rows: tuple[MetricRow, ...]
+    per_joint: bool
+
+
+def section_tables(metrics: Iterable[Metric]) -> list[SectionTable]:
+    """The metrics by report section, sections in their first order: what the text and the
+    HTML report print."""
+    by_section: dict[str, list[Metric]] = {}
+    for metric in metrics:
+        by_section.setdefault(metric.section, []).append(metric)
+    tables = []
+    for section, members in by_section.items():
+        table = tuple(rows(members))
+        tables.append(
+            SectionTable(SECTIONS.get(section, section), table, any(r.per_joint for r in table))
+        )
+    return tables
+
+
 def format_value(value: float) -> str:
     """A value as the tables print it: counts as integers, the rest to 4 significant digits."""
     if not np.isfinite(value):

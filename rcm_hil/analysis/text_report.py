@@ -3,7 +3,7 @@
 from collections.abc import Sequence
 
 from rcm_hil.analysis.comparison import Comparison
-from rcm_hil.analysis.metric_table import JOINT_NAMES, SECTIONS, format_value, rows
+from rcm_hil.analysis.metric_table import JOINT_NAMES, format_value, section_tables
 from rcm_hil.analysis.run_analysis import RunAnalysis, RunInfo
 
 _LABEL, _CELL = 44, 12
@@ -29,20 +29,13 @@ def analysis_text(analysis: RunAnalysis) -> str:
     approach = int(analysis.series.control.approach.sum())
     left_out = f", without the approach's {approach} cycles" if approach else ""
     lines.append(f"  tracking, tip and friction from bench time {analysis.info.skip:g} s{left_out}")
-    section = None
-    for metric in analysis.metrics:
-        if metric.section == section:
-            continue
-        section = metric.section
-        members = [m for m in analysis.metrics if m.section == section]
-        table = rows(members)
-        joints = any(row.per_joint for row in table)
+    for table in section_tables(analysis.metrics):
         lines.append("")
         lines.append(
-            f"{SECTIONS.get(section, section):<{_LABEL + 2}}"
-            + ("".join(f"{name:>{_CELL}}" for name in JOINT_NAMES) if joints else "")
+            f"{table.heading:<{_LABEL + 2}}"
+            + ("".join(f"{name:>{_CELL}}" for name in JOINT_NAMES) if table.per_joint else "")
         )
-        for row in table:
+        for row in table.rows:
             cells = "".join(
                 f"{'–' if m is None else format_value(m.value):>{_CELL}}" for m in row.metrics
             )

@@ -2,9 +2,13 @@
 as the paper's Figs. 2–7 and 9–14), tracking and tip error, torque, FSMCC's adaptive
 parameters θ and F̂ against the true friction, and the cycle timing."""
 
-import numpy as np
+from collections.abc import Callable
 
-from rcm_hil.analysis.metric_table import JOINT_NAMES, POSITION, TORQUE, VELOCITY
+import numpy as np
+from matplotlib.axes import Axes
+
+from rcm_hil.analysis import panels
+from rcm_hil.analysis.metric_table import TORQUE
 from rcm_hil.analysis.plot_style import (
     REFERENCE,
     TRUTH,
@@ -34,42 +38,45 @@ def _label(analysis: RunAnalysis) -> str:
     return analysis.info.controller or "measured"
 
 
+def _curves(analysis: RunAnalysis, label: str) -> panels.Curves:
+    """The run's curves in its controller's colour, labelled ``label``."""
+    t, colour = analysis.series.control.t, controller_colour(analysis.info.controller)
+
+    def draw(ax: Axes, values: Callable[[RunAnalysis], np.ndarray], **line: object) -> None:
+        ax.plot(t, values(analysis), **{"color": colour, "label": label, **line})
+
+    return draw
+
+
 def _tracking(analysis: RunAnalysis, joint: int) -> bytes:
-    series, colour = analysis.series.control, controller_colour(analysis.info.controller)
-    figure, (position, velocity) = stacked(
-        2, f"{JOINT_NAMES[joint]}: position and velocity tracking — {analysis.info.title}"
+    figure, axes = panels.tracking(
+        joint,
+        f" — {analysis.info.title}",
+        analysis.series.control,
+        _curves(analysis, _label(analysis)),
     )
-    position.plot(series.t, series.q_ref[:, joint], color=REFERENCE, label="reference")
-    position.plot(series.t, series.q[:, joint], color=colour, label=_label(analysis))
-    position.set_ylabel(f"q{joint + 5} ({POSITION[joint]})")
-    velocity.plot(series.t, series.dq_ref[:, joint], color=REFERENCE, label="reference")
-    velocity.plot(series.t, series.dq[:, joint], color=colour, label=_label(analysis))
-    velocity.set_ylabel(f"q̇{joint + 5} ({VELOCITY[joint]})")
-    position.legend(loc="upper right")
-    mark_skip([position, velocity], analysis.series.skip)
+    axes[0].legend(loc="upper right")
+    mark_skip(axes, analysis.series.skip)
     return png(figure)
 
 
 def _error(analysis: RunAnalysis) -> bytes:
-    series, colour = analysis.series.control, controller_colour(analysis.info.controller)
-    figure, axes = stacked(4, f"tracking error q − q_ref and tip error — {analysis.info.title}")
-    for joint, ax in enumerate(axes[:3]):
-        ax.plot(series.t, series.q[:, joint] - series.q_ref[:, joint], color=colour)
-        ax.set_ylabel(f"e{joint + 5} ({POSITION[joint]})")
-    axes[3].plot(series.t, analysis.series.tip_error_mm, color=colour)
-    axes[3].set_ylabel("tip error (mm)")
+    figure, axes = panels.tracking_error(
+        f" — {analysis.info.title}", _curves(analysis, _label(analysis))
+    )
     mark_skip(axes, analysis.series.skip)
     return png(figure)
 
 
 def _torque(analysis: RunAnalysis) -> bytes:
-    series, colour = analysis.series.control, controller_colour(analysis.info.controller)
+    series = analysis.series.control
     actual = series.tau_actual
     what = "commanded and actual (drive)" if actual is not None else "commanded"
-    figure, axes = stacked(3, f"{what} torque and force — {analysis.info.title}")
-    for joint, ax in enumerate(axes):
-        ax.plot(series.t, series.tau[:, joint], color=colour, linewidth=0.6, label="command")
-        if actual is not None:
+    figure, axes = panels.torque(
+        f"{what} torque and force — {analysis.info.title}", _curves(analysis, "command")
+    )
+    if actual is not None:
+        for joint, ax in enumerate(axes):
             ax.plot(
                 series.t,
                 actual[:, joint],
@@ -79,7 +86,6 @@ def _torque(analysis: RunAnalysis) -> bytes:
                 label="torque actual 0x6077",
             )
             ax.legend(loc="upper right", fontsize="small")
-        ax.set_ylabel(f"τ{joint + 5} ({TORQUE[joint]})")
     mark_skip(axes, analysis.series.skip)
     return png(figure)
 

@@ -1,12 +1,13 @@
 """The figures of a comparison, as PNG bytes: every run's curves over the same axes, the
 reference of the first run in green, SMC blue, FSMCC red (the paper's convention)."""
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
+import numpy as np
 from matplotlib.axes import Axes
 
-from rcm_hil.analysis.metric_table import JOINT_NAMES, POSITION, TORQUE, VELOCITY
-from rcm_hil.analysis.plot_style import LINE_STYLES, REFERENCE, controller_colour, png, stacked
+from rcm_hil.analysis import panels
+from rcm_hil.analysis.plot_style import LINE_STYLES, controller_colour, png
 from rcm_hil.analysis.run_analysis import RunAnalysis
 
 
@@ -35,53 +36,45 @@ def _styles(runs: Sequence[RunAnalysis]) -> list[dict]:
     return styles
 
 
-def _each(
-    ax: Axes, runs: Sequence[RunAnalysis], names: Sequence[str], values, linewidth: float = 1.2
-) -> None:
-    """Plot ``values(run)`` of every run against its bench time."""
-    for run, name, style in zip(runs, names, _styles(runs), strict=True):
-        controller = run.info.controller
-        label = name if controller is None or controller in name else f"{name} ({controller})"
-        ax.plot(run.series.control.t, values(run), label=label, linewidth=linewidth, **style)
+def _curves(runs: Sequence[RunAnalysis], names: Sequence[str]) -> panels.Curves:
+    """Every run's curves, each in its style, labelled by its name (and its controller where
+    the name does not say it); lines 1.2 wide unless told."""
+    styles = _styles(runs)
+
+    def draw(ax: Axes, values: Callable[[RunAnalysis], np.ndarray], **line: object) -> None:
+        for run, name, style in zip(runs, names, styles, strict=True):
+            controller = run.info.controller
+            label = name if controller is None or controller in name else f"{name} ({controller})"
+            ax.plot(
+                run.series.control.t,
+                values(run),
+                **{"label": label, "linewidth": 1.2, **style, **line},
+            )
+
+    return draw
 
 
 def _tracking(runs: Sequence[RunAnalysis], names: Sequence[str], joint: int) -> bytes:
-    figure, (position, velocity) = stacked(
-        2, f"{JOINT_NAMES[joint]}: position and velocity tracking, {len(runs)} runs"
+    figure, axes = panels.tracking(
+        joint,
+        f", {len(runs)} runs",
+        runs[0].series.control,
+        _curves(runs, names),
+        {"linewidth": 2.0},
     )
-    first = runs[0].series.control
-    position.plot(first.t, first.q_ref[:, joint], color=REFERENCE, label="reference", linewidth=2.0)
-    _each(position, runs, names, lambda run: run.series.control.q[:, joint])
-    position.set_ylabel(f"q{joint + 5} ({POSITION[joint]})")
-    velocity.plot(
-        first.t, first.dq_ref[:, joint], color=REFERENCE, label="reference", linewidth=2.0
-    )
-    _each(velocity, runs, names, lambda run: run.series.control.dq[:, joint])
-    velocity.set_ylabel(f"q̇{joint + 5} ({VELOCITY[joint]})")
-    position.legend(loc="upper right", fontsize="small")
+    axes[0].legend(loc="upper right", fontsize="small")
     return png(figure)
 
 
 def _error(runs: Sequence[RunAnalysis], names: Sequence[str]) -> bytes:
-    figure, axes = stacked(4, f"tracking error q − q_ref and tip error, {len(runs)} runs")
-    for joint, ax in enumerate(axes[:3]):
-        _each(
-            ax,
-            runs,
-            names,
-            lambda run, j=joint: run.series.control.q[:, j] - run.series.control.q_ref[:, j],
-        )
-        ax.set_ylabel(f"e{joint + 5} ({POSITION[joint]})")
-    _each(axes[3], runs, names, lambda run: run.series.tip_error_mm)
-    axes[3].set_ylabel("tip error (mm)")
+    figure, axes = panels.tracking_error(f", {len(runs)} runs", _curves(runs, names))
     axes[0].legend(loc="upper right", fontsize="small")
     return png(figure)
 
 
 def _torque(runs: Sequence[RunAnalysis], names: Sequence[str]) -> bytes:
-    figure, axes = stacked(3, f"commanded torque and force, {len(runs)} runs")
-    for joint, ax in enumerate(axes):
-        _each(ax, runs, names, lambda run, j=joint: run.series.control.tau[:, j], 0.6)
-        ax.set_ylabel(f"τ{joint + 5} ({TORQUE[joint]})")
+    figure, axes = panels.torque(
+        f"commanded torque and force, {len(runs)} runs", _curves(runs, names)
+    )
     axes[0].legend(loc="upper right", fontsize="small")
     return png(figure)

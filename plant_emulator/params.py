@@ -109,10 +109,11 @@ class CoulombViscousFriction:
 
 
 @dataclass(frozen=True, slots=True)
-class StribeckFriction:
-    """F = (F_c + (F_s − F_c)·exp(−|q̇/v_s|^δ))·sgn(q̇) + viscous·q̇; holds up to F_s at rest."""
+class _StribeckLevels:
+    """The levels of the Stribeck curve F_c + (F_s − F_c)·exp(−|q̇/v_s|^δ) and the viscous
+    coefficient: what StribeckFriction and LuGre's steady state share."""
 
-    TYPE: ClassVar[str] = "stribeck"
+    _MODEL: ClassVar[str]
     coulomb: float = field(metadata=field_doc("Coulomb level F_c, N·m (N for joint 7)", low=0.0))
     static: float = field(
         metadata=field_doc("breakaway (static) level F_s ≥ F_c, N·m (N)", low=0.0)
@@ -121,45 +122,41 @@ class StribeckFriction:
         metadata=field_doc("Stribeck velocity v_s, rad/s (m/s for joint 7)", low=1e-9)
     )
     viscous: float = field(
-        metadata=field_doc("viscous coefficient, N·m·s/rad (N·s/m for joint 7)", low=0.0)
-    )
-    shape: float = field(
-        default=2.0, metadata=field_doc("Stribeck exponent δ, 1", low=0.1, high=10.0)
+        metadata=field_doc(
+            "viscous coefficient (LuGre's σ2), N·m·s/rad (N·s/m for joint 7)", low=0.0
+        )
     )
 
     def __post_init__(self) -> None:
         if self.static < self.coulomb:
-            raise ValueError("Stribeck static level must be at least the Coulomb level")
+            raise ValueError(f"{self._MODEL} static level must be at least the Coulomb level")
+
+
+_SHAPE_DOC = field_doc("Stribeck exponent δ, 1", low=0.1, high=10.0)
 
 
 @dataclass(frozen=True, slots=True)
-class LuGreFriction:
+class StribeckFriction(_StribeckLevels):
+    """F = (F_c + (F_s − F_c)·exp(−|q̇/v_s|^δ))·sgn(q̇) + viscous·q̇; holds up to F_s at rest."""
+
+    TYPE: ClassVar[str] = "stribeck"
+    _MODEL: ClassVar[str] = "Stribeck"
+    shape: float = field(default=2.0, metadata=_SHAPE_DOC)
+
+
+@dataclass(frozen=True, slots=True)
+class LuGreFriction(_StribeckLevels):
     """LuGre bristle model; its steady state equals StribeckFriction with the same levels."""
 
     TYPE: ClassVar[str] = "lugre"
-    coulomb: float = field(metadata=field_doc("Coulomb level F_c, N·m (N for joint 7)", low=0.0))
-    static: float = field(
-        metadata=field_doc("breakaway (static) level F_s ≥ F_c, N·m (N)", low=0.0)
-    )
-    stribeck_velocity: float = field(
-        metadata=field_doc("Stribeck velocity v_s, rad/s (m/s for joint 7)", low=1e-9)
-    )
-    viscous: float = field(
-        metadata=field_doc("viscous coefficient σ2, N·m·s/rad (N·s/m for joint 7)", low=0.0)
-    )
+    _MODEL: ClassVar[str] = "LuGre"
     bristle_stiffness: float = field(
         metadata=field_doc("bristle stiffness σ0, N·m/rad (N/m for joint 7)", low=1e-9)
     )
     bristle_damping: float = field(
         metadata=field_doc("bristle damping σ1, N·m·s/rad (N·s/m for joint 7)", low=0.0)
     )
-    shape: float = field(
-        default=2.0, metadata=field_doc("Stribeck exponent δ, 1", low=0.1, high=10.0)
-    )
-
-    def __post_init__(self) -> None:
-        if self.static < self.coulomb:
-            raise ValueError("LuGre static level must be at least the Coulomb level")
+    shape: float = field(default=2.0, metadata=_SHAPE_DOC)
 
 
 FrictionParams = CoulombViscousFriction | StribeckFriction | LuGreFriction

@@ -21,7 +21,16 @@ from rcm_hil.cli.run import VIRTUAL
 from rcm_hil.config.errors import ConfigError
 from rcm_hil.config.profile import load_drive_profile
 from rcm_hil.drives import inspection, maintenance
-from rcm_hil.drives.objects import TYPES, Address, decode, encode, parse_address, show, type_of
+from rcm_hil.drives.objects import (
+    TYPES,
+    Address,
+    Value,
+    decode,
+    encode,
+    parse_address,
+    show,
+    type_of,
+)
 from rcm_hil.drives.profile_check import check_profile, read_eds
 from rcm_hil.drives.session import DriveBus
 from rcm_hil.hardware.commissioning import refuse_hardware
@@ -220,6 +229,24 @@ def _print(context_json: bool, data: object, plain: Callable[[], list[str]]) -> 
         print("\n".join(plain()))
 
 
+def _print_object(
+    context: _Context, node: int, address: Address, kind: str | None, value: Value, sign: str
+) -> None:
+    """An object's value read (``sign`` "=") or written (":="), as JSON or one line; ``kind``
+    None: raw bytes."""
+    shown = kind or "bytes"
+    _print(
+        context.json,
+        {
+            "node": node,
+            "object": str(address),
+            "type": shown,
+            "value": value.hex() if isinstance(value, bytes) else value,
+        },
+        lambda: [f"node {node} {address} {shown} {sign} {show(value, kind)}"],
+    )
+
+
 def _failed(message: str) -> int:
     print(message, file=sys.stderr)
     return EXIT_FAILED
@@ -346,17 +373,7 @@ def _sdo_read(args: argparse.Namespace) -> int:
         value = decode(data, kind)
     except ValueError as bad:
         return _failed(f"node {args.node}: SDO {address}: {bad}")
-    shown = kind or "bytes"
-    _print(
-        context.json,
-        {
-            "node": args.node,
-            "object": str(address),
-            "type": shown,
-            "value": value.hex() if isinstance(value, bytes) else value,
-        },
-        lambda: [f"node {args.node} {address} {shown} = {show(value, kind)}"],
-    )
+    _print_object(context, args.node, address, kind, value, "=")
     return EXIT_OK
 
 
@@ -379,17 +396,7 @@ def _sdo_write(args: argparse.Namespace) -> int:
             bus.sdo(args.node).download(address.index, address.subindex, data)
         except SdoError as failed:
             return _failed(str(failed))
-    value = decode(data, kind)
-    _print(
-        context.json,
-        {
-            "node": args.node,
-            "object": str(address),
-            "type": kind,
-            "value": value.hex() if isinstance(value, bytes) else value,
-        },
-        lambda: [f"node {args.node} {address} {kind} := {show(value, kind)}"],
-    )
+    _print_object(context, args.node, address, kind, decode(data, kind), ":=")
     return EXIT_OK
 
 

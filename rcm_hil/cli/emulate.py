@@ -11,12 +11,13 @@ import signal
 from collections.abc import Callable
 from pathlib import Path
 
-from drivers.transport.can_port import channel_problem, interface_problem, open_port
+from bench_common.clock import CLOCK_MODES
+from drivers.transport.can_port import open_port
 from drivers.transport.faults import FaultPlan
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 from drivers.transport.zenoh_session import open_session
 from plant_emulator.runner import Emulator, StopFlag
-from rcm_hil.cli.common import add_config_arguments, check_run_id, load_config
+from rcm_hil.cli.common import add_config_arguments, check_bus, check_run_id, load_config
 from rcm_hil.cli.run import VIRTUAL
 from rcm_hil.config.errors import ConfigError
 from rcm_hil.config.faults import describe_faults, injected
@@ -37,9 +38,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--bus", default=VIRTUAL, help="'virtual' or a python-can interface (e.g. socketcan)"
     )
     parser.add_argument("--channel", help="CAN channel (default: the configuration's)")
-    parser.add_argument(
-        "--clock", choices=("realtime", "lockstep"), help="default: the configuration's"
-    )
+    parser.add_argument("--clock", choices=CLOCK_MODES, help="default: the configuration's")
     parser.add_argument(
         "--endpoint",
         help="the run's Zenoh endpoint (with --run-id); alone: "
@@ -138,11 +137,8 @@ def main(args: argparse.Namespace) -> int:
             print(f"node {params.node}: {export_eds_file(params, args.export_eds)}")
         return 0
     interface = VIRTUAL_INTERFACE if args.bus == VIRTUAL else args.bus
-    if (problem := interface_problem(interface)) is not None:
-        raise ConfigError("--bus", "", problem)
     channel = args.channel or config.bus.channel
-    if (problem := channel_problem(interface, channel)) is not None:
-        raise ConfigError("--channel", "", problem)
+    check_bus(interface, channel)
     if args.run_id:
         check_run_id(args.run_id)
         if not args.endpoint:

@@ -26,7 +26,9 @@ import tempfile
 import time
 from pathlib import Path
 
-TOPIC = "/controller/state"
+from rcm_hil.telemetry import keys
+
+TOPIC = keys.CONTROLLER_STATE.channel
 TARGET = 0.5
 CHILD_FLAG = "--child"
 ROOT = Path(__file__).resolve().parents[1]

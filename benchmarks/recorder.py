@@ -87,7 +87,7 @@ def recorder_child(endpoint: str, run_id: str, path: str, bus_directory: str) ->
     counts."""
     session = open_session(connect=[endpoint], mode="client")
     recorder = Recorder(session, run_id, path)
-    key = keys.can_channel(run_id, CHANNEL)
+    key = keys.CAN.key(run_id, CHANNEL)
     tap = (
         None
         if not bus_directory
@@ -180,7 +180,7 @@ def record_round(
             send_burst = bus.send_burst
         else:
             publisher = TelemetryPublisher(router, run_id, batch_interval=0.0)
-            put = router.declare_publisher(keys.can_channel(run_id, CHANNEL)).put
+            put = router.declare_publisher(keys.CAN.key(run_id, CHANNEL)).put
             sent = 0
 
             def send_burst(frames: list[can.Message]) -> None:
@@ -285,7 +285,7 @@ def main() -> None:
     size = len(encoding.encode_controller_state(0, 0.0, STATE))
     orjson_us = per_call_us(lambda i: encoding.encode_controller_state(i, i * 1e-3, STATE), 50_000)
     json_us = per_call_us(lambda i: json_encode(i, i * 1e-3, STATE), 50_000)
-    print(f"/controller/state message: {size} B")
+    print(f"{keys.CONTROLLER_STATE.channel} message: {size} B")
     print(
         f"encode   orjson {orjson_us:6.2f} us   json {json_us:6.2f} us   "
         f"ratio json/orjson {json_us / orjson_us:5.1f}"

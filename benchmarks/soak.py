@@ -29,6 +29,7 @@ import time
 from pathlib import Path
 
 from rcm_hil.recording.reader import read_run
+from rcm_hil.telemetry import keys
 
 FAULTS = "drop:probability=0.02;delay:delay=0.002,probability=0.01;seed=11"
 PERIOD = 0.001  # s: configs/bench.yaml's clock.period
@@ -77,7 +78,7 @@ def verdict(stdout: str) -> str:
 def recorded_drops(path: Path) -> collections.Counter:
     """(direction, COB-ID) → drops in the run's `/events`."""
     drops: collections.Counter = collections.Counter()
-    for event in read_run(path).channels.get("/events", []):
+    for event in read_run(path).channels.get(keys.EVENTS.channel, []):
         what = re.fullmatch(
             r"drop of frame 0x(\w+), (.+) at bench time [0-9.]+ s", event["message"]
         )
@@ -90,7 +91,7 @@ def missing_per_id(path: Path, period: float) -> dict[int, int]:
     """Frames of each once-per-cycle COB-ID that are not in the recording: SYNC and RPDO1 once
     per cycle of the run (cycles counted from the frames' bench times), TPDO1 once per cycle
     with a SYNC on the wire."""
-    frames = [f for f in read_run(path).channels["/can/frames"] if not f["error"]]
+    frames = [f for f in read_run(path).channels[keys.CAN.channel] if not f["error"]]
     seen = collections.Counter(f["id"] for f in frames)
     cycles = round(max(f["t"] for f in frames) / period) + 1
     # A drive answers each cycle in which a SYNC reached it; a SYNC delayed into a later

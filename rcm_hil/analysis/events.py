@@ -1,7 +1,6 @@
 """What happened in a run besides the cycles: its ``/events``, the drives' state changes and
 emergencies, and the faults injected on each side of the bus."""
 
-import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -9,10 +8,10 @@ import numpy as np
 
 from rcm_hil.analysis.metric_table import Metric
 from rcm_hil.recording.loader import RunData, TopicArrays
-from rcm_hil.recording.topics import EVENTS_TOPIC, FAULTS_METADATA
+from rcm_hil.recording.topics import FAULTS_METADATA
+from rcm_hil.telemetry import keys
 from rcm_hil.telemetry.messages import LOG_LEVELS, PROTECTIVE_STOP
 
-_DRIVE_STATUS = re.compile(r"/drives/(\d+)/status")
 _LEVEL_NAMES = {number: name for name, number in LOG_LEVELS.items()}
 
 
@@ -29,8 +28,8 @@ class RunEvent:
 def run_events(run: RunData) -> tuple[RunEvent, ...]:
     """The run's events and its drives' state changes and EMCYs, in bench-time order."""
     events: list[RunEvent] = []
-    if EVENTS_TOPIC in run:
-        log = run[EVENTS_TOPIC]
+    if keys.EVENTS.channel in run:
+        log = run[keys.EVENTS.channel]
         for t, level, name, message in zip(
             _field(log, "t", np.nan),
             _field(log, "level", 0),
@@ -40,9 +39,9 @@ def run_events(run: RunData) -> tuple[RunEvent, ...]:
         ):
             events.append(RunEvent(float(t), _level_name(level), str(name), str(message)))
     for topic, table in run.topics.items():
-        match = _DRIVE_STATUS.fullmatch(topic)
-        if match is not None:
-            events.extend(_drive_changes(f"drive {match[1]}", table))
+        parsed = keys.parse_channel(topic)
+        if parsed is not None and parsed[0] is keys.DRIVE_STATUS:
+            events.extend(_drive_changes(f"drive {parsed[1]}", table))
     events.sort(key=lambda event: event.t)
     return tuple(events)
 

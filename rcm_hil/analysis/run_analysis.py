@@ -26,7 +26,11 @@ from rcm_hil.controllers.fsmcc import COMPENSATED_JOINTS
 from rcm_hil.model.params import ModelParams
 from rcm_hil.recording.errors import RecordingError
 from rcm_hil.recording.loader import RunData
-from rcm_hil.recording.topics import CAN_TOPIC, CONTROLLER_TOPIC, RUN_METADATA
+from rcm_hil.recording.topics import RUN_METADATA
+from rcm_hil.telemetry import keys
+
+_STATE = keys.CONTROLLER_STATE.channel
+_CAN = keys.CAN.channel
 
 
 @dataclass(frozen=True, slots=True)
@@ -127,7 +131,7 @@ def analyze_run(run: RunData, skip: float = 0.0) -> RunAnalysis:
             f"(they end at bench time {control.t[-1]:.3f} s)",
         )
     if not kept.t[-1] > kept.t[0]:
-        raise RecordingError(run.path, f"the bench time of {CONTROLLER_TOPIC} does not advance")
+        raise RecordingError(run.path, f"the bench time of {_STATE} does not advance")
     tip = tip_error_mm(control.q, control.q_ref, _d5(config))
     friction = truth_at(run, control.t, period, "friction") if control.f_hat is not None else None
     metrics = _tracking(kept)
@@ -135,15 +139,15 @@ def analyze_run(run: RunData, skip: float = 0.0) -> RunAnalysis:
     if friction is not None:
         metrics += friction_metrics(kept.f_hat, friction[after], COMPENSATED_JOINTS)
     missing = run.missing
-    lost_states = missing[CONTROLLER_TOPIC].missing if CONTROLLER_TOPIC in missing else 0
+    lost_states = missing[_STATE].missing if _STATE in missing else 0
     metrics += timing_metrics(control, period, lost_states)
     injected = faults_injected(run.metadata)
-    if CAN_TOPIC in run and frames_usable(run[CAN_TOPIC]):
+    if _CAN in run and frames_usable(run[_CAN]):
         bus = config.get("bus")
         bitrate = bus.get("bitrate") if isinstance(bus, dict) else None
         bitrate = float(bitrate) if isinstance(bitrate, int | float) and bitrate > 0 else None
-        lost_frames = missing[CAN_TOPIC].missing if CAN_TOPIC in missing else 0
-        metrics += can_metrics(run[CAN_TOPIC], period, bitrate, lost_frames, injected)
+        lost_frames = missing[_CAN].missing if _CAN in missing else 0
+        metrics += can_metrics(run[_CAN], period, bitrate, lost_frames, injected)
     events = run_events(run)
     metrics += event_metrics(events)
     return RunAnalysis(

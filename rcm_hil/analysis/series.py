@@ -7,7 +7,11 @@ import numpy as np
 
 from rcm_hil.recording.errors import RecordingError
 from rcm_hil.recording.loader import RunData, TopicArrays
-from rcm_hil.recording.topics import CONTROLLER_TOPIC, RECORDER_METADATA, TRUTH_TOPIC
+from rcm_hil.recording.topics import RECORDER_METADATA
+from rcm_hil.telemetry import keys
+
+_STATE = keys.CONTROLLER_STATE.channel
+_TRUTH = keys.PLANT_TRUTH.channel
 
 _VECTORS = ("q", "q_ref", "dq", "dq_ref", "tau")
 
@@ -60,19 +64,16 @@ def control_series(run: RunData) -> ControlSeries:
     :raises RecordingError: the file holds no control cycle, or one without a field the
         analysis needs (not a bench controller's state).
     """
-    if CONTROLLER_TOPIC not in run or len(run[CONTROLLER_TOPIC]) == 0:
-        raise RecordingError(
-            run.path, f"no {CONTROLLER_TOPIC} messages: no control cycle to analyse"
-        )
-    state = run[CONTROLLER_TOPIC]
+    if _STATE not in run or len(run[_STATE]) == 0:
+        raise RecordingError(run.path, f"no {_STATE} messages: no control cycle to analyse")
+    state = run[_STATE]
     for name in ("t", *_VECTORS):
         values = state.fields.get(name)
         shape = (len(state),) if name == "t" else (len(state), 3)
         if values is None or values.dtype.kind != "f" or values.shape != shape:
             raise RecordingError(
                 run.path,
-                f"{CONTROLLER_TOPIC} has no numeric field {name!r}"
-                f"{'' if name == 't' else ' of 3-vectors'}",
+                f"{_STATE} has no numeric field {name!r}{'' if name == 't' else ' of 3-vectors'}",
             )
     late, approach = state.fields.get("late"), state.fields.get("approach")
     series = ControlSeries(
@@ -136,9 +137,9 @@ def truth_at(run: RunData, t: np.ndarray, period: float, name: str) -> np.ndarra
     """The plant's true ``name`` (an (N, 3) field of ``/plant/truth``) at the bench times
     ``t`` (s), matched by cycle (``period``, s); NaN where the truth has no sample;
     ``None`` when the file holds none."""
-    if TRUTH_TOPIC not in run or name not in run[TRUTH_TOPIC]:
+    if _TRUTH not in run or name not in run[_TRUTH]:
         return None
-    truth = run[TRUTH_TOPIC]
+    truth = run[_TRUTH]
     values = truth[name]
     if values.dtype.kind != "f" or values.ndim != 2 or "t" not in truth:
         return None

@@ -22,7 +22,7 @@ from rcm_hil.hardware.in_process import check_in_process, in_process_system
 from rcm_hil.loop.control_loop import ControlLoop, LoopOutcome, StopSignal
 from rcm_hil.loop.pacer import LockstepPacer
 from rcm_hil.model.nominal import NominalModel
-from rcm_hil.recording.direct_telemetry import DirectCanFrames, DirectTelemetry
+from rcm_hil.recording.direct_telemetry import DirectCanFrames, direct_telemetry
 from rcm_hil.recording.output import check_output
 from rcm_hil.recording.recorder import Recorder, RecorderConfig
 from rcm_hil.recording.time_base import TimeBase
@@ -76,8 +76,8 @@ def run_in_process(
     frames = DirectCanFrames(recorder, run_id, CHANNEL)
     system, emulator = in_process_system(config, frames)
     nodes = [j.drive.node for j in config.joints]
-    telemetry = DirectTelemetry(recorder, run_id, nodes)  # the controller's, as in a run
-    drives_telemetry = DirectTelemetry(recorder, run_id, ())  # the emulator's
+    telemetry = direct_telemetry(recorder, run_id, nodes)  # the controller's, as in a run
+    drives_telemetry = direct_telemetry(recorder, run_id, ())  # the emulator's
     emulator.on_sampled = TruthPublisher(emulator, drives_telemetry)
     emulator.on_fault = FaultEvents(drives_telemetry)
     telemetry.publish_run_metadata(

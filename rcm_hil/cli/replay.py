@@ -13,13 +13,13 @@ from drivers.transport.zenoh_session import endpoint_problem, open_session
 from rcm_hil.cli.common import check_run_id
 from rcm_hil.config.errors import ConfigError
 from rcm_hil.recording.errors import RecordingError
-from rcm_hil.recording.topics import CAN_TOPIC
 from rcm_hil.replay.bus_player import BusPlayer, master_frames
 from rcm_hil.replay.errors import ReplayError
 from rcm_hil.replay.pacing import Pacer
 from rcm_hil.replay.schedule import build_schedule
 from rcm_hil.replay.source import Recording, read_recording
 from rcm_hil.replay.zenoh_replay import ZenohReplay
+from rcm_hil.telemetry import keys
 
 #: The target torque a replay onto hardware holds every RPDO1 to by default, ‰ of rated.
 SAFE_TORQUE_PERMILLE = 100
@@ -46,7 +46,9 @@ def _number(low: float, what: str, kind: type = float):
 
 def _topic(text: str) -> str:
     if not text.startswith("/") or text.endswith("/") or " " in text:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a topic name (e.g. /controller/state)")
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not a topic name (e.g. {keys.CONTROLLER_STATE.channel})"
+        )
     return text
 
 
@@ -238,13 +240,13 @@ def _to_zenoh(args: argparse.Namespace, recording: Recording, stop: _Stop) -> in
     topics = frozenset(args.topics) if args.topics else None
     if (
         recording.period is None
-        and (topics is None or CAN_TOPIC in topics)
-        and CAN_TOPIC in recording.topics
+        and (topics is None or keys.CAN.channel in topics)
+        and keys.CAN.channel in recording.topics
     ):
         raise RecordingError(
             recording.path,
             f"its metadata gives no control period: the "
-            f"cycles of its {CAN_TOPIC} cannot be replayed (leave them out "
+            f"cycles of its {keys.CAN.channel} cannot be replayed (leave them out "
             f"with --topics)",
         )
     schedule = build_schedule(

@@ -1,109 +1,67 @@
-"""The telemetry publisher's interface written straight into a :class:`Recorder`, no Zenoh: the
+"""The bench's telemetry publisher writing straight into a :class:`Recorder`, no Zenoh: the
 MCAP of an in-process run (``rcm-hil campaign --in-process``).
 
-Each sample is encoded by :mod:`rcm_hil.telemetry.encoding`, as the publisher encodes it, and
-handed to :meth:`Recorder.ingest` under the key it would have on Zenoh, so that the file has the
-channels, schemas, bytes, ``log_time`` and loss report of a bench run's and the analysis reads
-both alike. One message per sample (no batches: nothing travels). :class:`DirectCanFrames`
-does the same for the CAN frames of an in-process run, as the recorder's bus tap hands it a
-bus's bursts.
+:func:`direct_telemetry` is :class:`~rcm_hil.telemetry.publisher.TelemetryPublisher` itself
+(its topics, encoders and counts) over outlets that hand each payload to
+:meth:`Recorder.ingest` under the key it would have on Zenoh, with its send time, so that the
+file has the channels, schemas, bytes, ``log_time`` and loss report of a bench run's and the
+analysis reads both alike. One message per sample (a batch interval of 0: nothing travels).
+:class:`DirectCanFrames` does the same for the CAN frames of an in-process run, as the
+recorder's bus tap hands it a bus's bursts.
 """
 
-import itertools
 import os
 import time
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Sequence
+
+import zenoh
 
 from drivers.codec.frame import Frame
 from drivers.transport.burst_codec import encode_data_frames
 from rcm_hil.recording.recorder import Recorder
 from rcm_hil.recording.topics import can_stream
 from rcm_hil.telemetry import keys
-from rcm_hil.telemetry.encoding import (
-    encode_controller_state,
-    encode_drive_status,
-    encode_event,
-    encode_plant_truth,
-    encode_run_end,
-    encode_run_metadata,
-)
-from rcm_hil.telemetry.messages import ControllerState, DriveStatus, Event, PlantTruth
-from rcm_hil.telemetry.publisher import DEFAULT_NODES, Encode
+from rcm_hil.telemetry.publisher import DEFAULT_NODES, SENT_AT, TelemetryPublisher
 
 
-class _Stream:
-    """One topic: its key, its MCAP channel name and its seq counter (thread-safe: `next` of
-    an itertools.count is atomic)."""
+class _Ingest:
+    """One key's outlet into the recorder: what Zenoh would deliver to its subscriber."""
 
-    __slots__ = ("_seq", "key", "sent", "topic")
+    __slots__ = ("_key", "_recorder")
 
-    def __init__(self, key: str, topic: str) -> None:
-        self.key, self.topic = key, topic
-        self._seq = itertools.count()
-        self.sent = 0
+    def __init__(self, recorder: Recorder, key: str) -> None:
+        self._recorder, self._key = recorder, key
 
-    def put(self, recorder: Recorder, encode: Encode, t: float, value: object) -> int:
-        seq = next(self._seq)
-        self.sent = seq + 1
-        recorder.ingest(self.key, encode(seq, t, value))
-        return seq
+    def put(self, payload: bytes, *, attachment: bytes) -> None:
+        self._recorder.ingest(self._key, payload, SENT_AT.unpack(attachment)[0])
+
+    def undeclare(self) -> None:
+        """Nothing was declared."""
 
 
-class DirectTelemetry:
-    """:class:`~rcm_hil.telemetry.publisher.TelemetryPublisher`'s methods for run ``run_id``,
-    writing into ``recorder`` (which the caller closes after :meth:`publish_run_end`)."""
+class _RecorderOutlets:
+    """:class:`~rcm_hil.telemetry.publisher.Outlets` into ``recorder``: every key's payloads
+    arrive, none is dropped (the recorder's inbox counts its own overflow)."""
 
-    def __init__(
-        self, recorder: Recorder, run_id: str, nodes: Iterable[int] = DEFAULT_NODES
-    ) -> None:
-        self.run_id = run_id
+    def __init__(self, recorder: Recorder) -> None:
         self._recorder = recorder
-        self._controller_state = _Stream(keys.controller_state(run_id), "/controller/state")
-        self._plant_truth = _Stream(keys.plant_truth(run_id), "/plant/truth")
-        self._events = _Stream(keys.events(run_id), "/events")
-        self._run_metadata = _Stream(keys.run_metadata(run_id), "/run/metadata")
-        self._drives = {
-            node: _Stream(keys.drive_status(run_id, node), f"/drives/{node}/status")
-            for node in nodes
-        }
-        self._streams = (
-            self._controller_state,
-            self._plant_truth,
-            self._events,
-            *self._drives.values(),
-        )
 
-    def publish_controller_state(self, t: float, state: ControllerState) -> int:
-        return self._controller_state.put(self._recorder, encode_controller_state, t, state)
-
-    def publish_plant_truth(self, t: float, truth: PlantTruth) -> int:
-        return self._plant_truth.put(self._recorder, encode_plant_truth, t, truth)
-
-    def publish_drive_status(self, t: float, status: DriveStatus) -> int:
-        """:raises KeyError: for a node that was not declared at construction."""
-        return self._drives[status.node].put(self._recorder, encode_drive_status, t, status)
-
-    def publish_event(self, t: float, event: Event) -> int:
-        return self._events.put(self._recorder, encode_event, t, event)
-
-    def publish_run_metadata(self, t: float, metadata: Mapping[str, object]) -> int:
-        return self._run_metadata.put(self._recorder, encode_run_metadata, t, metadata)
-
-    def flush(self) -> None:
-        """Nothing waits here: every sample went to the recorder as it came."""
-
-    def publish_run_end(
+    def declare_publisher(
         self,
-        t: float,
-        role: str,
-        faults: Mapping[str, int] | None = None,
-        frames: Mapping[str, int] | None = None,
-    ) -> None:
-        """Process ``role``'s end-of-run count per topic, as the publisher's."""
-        sent = {s.topic: s.sent for s in self._streams if s.sent} | dict(frames or {})
-        _Stream(keys.run_end(self.run_id, role), f"/run/end/{role}").put(
-            self._recorder, encode_run_end, t, (role, sent, faults)
-        )
+        key_expr: str,
+        *,
+        encoding: zenoh.Encoding,
+        congestion_control: zenoh.CongestionControl,
+    ) -> _Ingest:
+        return _Ingest(self._recorder, key_expr)
+
+
+def direct_telemetry(
+    recorder: Recorder, run_id: str, nodes: Iterable[int] = DEFAULT_NODES
+) -> TelemetryPublisher:
+    """The telemetry publisher of run ``run_id`` writing into ``recorder`` (which the caller
+    closes after :meth:`~TelemetryPublisher.publish_run_end`)."""
+    return TelemetryPublisher(_RecorderOutlets(recorder), run_id, nodes, batch_interval=0.0)
 
 
 class DirectCanFrames:
@@ -115,7 +73,7 @@ class DirectCanFrames:
 
     def __init__(self, recorder: Recorder, run_id: str, channel: str) -> None:
         self._recorder = recorder
-        self._key = keys.can_channel(run_id, channel)
+        self._key = keys.CAN.key(run_id, channel)
         self.channel = channel
         # side → [sender id (random, as each bus member's), frames sent so far]
         self._senders = {

@@ -27,12 +27,8 @@ from rcm_hil.recording.errors import RecordingError
 from rcm_hil.recording.file_records import FileRecords, LossReport, gather
 from rcm_hil.recording.mcap_scan import Damage
 from rcm_hil.recording.schemas import MESSAGE_ENCODING, SCHEMAS
-from rcm_hil.recording.topics import (
-    CAN_TOPIC,
-    END_METADATA,
-    RECORDER_METADATA,
-    RUN_METADATA,
-)
+from rcm_hil.recording.topics import END_METADATA, RECORDER_METADATA, RUN_METADATA
+from rcm_hil.telemetry import keys
 
 
 @dataclass(frozen=True, slots=True)
@@ -209,7 +205,7 @@ def _missing(
         if "seq" not in table or table["seq"].dtype.kind not in "iu":
             continue
         last_t = float(table["t"][-1]) if "t" in table and table["t"].dtype.kind == "f" else 0.0
-        if topic == CAN_TOPIC and "sender" in table:
+        if topic == keys.CAN.channel and "sender" in table:
             # a frame's seq is its sender's, counted from the first the recorder saw (it joins
             # the bus as one more member after the drives booted)
             missing = sum(

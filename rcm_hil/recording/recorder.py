@@ -41,16 +41,9 @@ from rcm_hil.recording.can_frames import CanChannel
 from rcm_hil.recording.errors import RecordingError
 from rcm_hil.recording.loss import SeqGapCounter, StreamCount
 from rcm_hil.recording.mcap_writer import McapWriter
-from rcm_hil.recording.schemas import (
-    CAN_FRAME,
-    LOG,
-    MESSAGE_ENCODING,
-    SCHEMA_ENCODING,
-    schema_bytes,
-)
+from rcm_hil.recording.schemas import MESSAGE_ENCODING, SCHEMA_ENCODING, schema_bytes
 from rcm_hil.recording.time_base import TimeBase
 from rcm_hil.recording.topics import (
-    CAN_TOPIC,
     END_METADATA,
     FAULTS_METADATA,
     LOSS_METADATA,
@@ -76,7 +69,8 @@ ORPHAN_GRACE_S = 1.0  # s to tell a dying supervisor from an ordinary stop
 # s the bus is still tapped once the controller is lost: the drives' reaction (their RPDO and
 # heartbeat timeouts, 100 and 300 ms by default, faults.md's first row) belongs in the file.
 CONTROLLER_LOSS_TAIL_S = 1.0
-_EVENTS = "/events"
+_EVENTS = keys.EVENTS.channel
+_CAN = keys.CAN.channel
 
 _NS_PER_S = 1_000_000_000
 # s between the writer's passes over the inbox. A wake-up per payload cost more than writing
@@ -192,7 +186,7 @@ class Recorder:
         self._messages = 0
         self._malformed = 0
         self._failure: BaseException | None = None
-        self._routes: dict[str, tuple[Route, str]] = {}
+        self._routes: dict[str, Route] = {}
         self._channels: dict[str, int] = {}
         self._schemas: dict[str, int] = {}
         self._last_seen: dict[str, tuple[int, float]] = {}  # topic → (seq, bench time)
@@ -203,7 +197,6 @@ class Recorder:
         self._time_base_given = time_base is not None
         self._latest_t = 0.0  # the newest bench time of any sample, s
         self._can: dict[str, CanChannel] = {}
-        self._prefix = keys.run_prefix(run_id) + "/"
         self._file = open(self.path, "wb")  # noqa: SIM115 - open until close()
         self._writer = McapWriter(
             self._file,
@@ -292,17 +285,15 @@ class Recorder:
         self._writer.flush()  # closes the open chunk: a complete, indexed chunk on disk
         os.fsync(self._file.fileno())
 
-    def _route(self, key: str) -> tuple[Route, str]:
-        """The route of ``key`` and its stream name (the relative key or the CAN channel)."""
+    def _route(self, key: str) -> Route:
+        """The route of ``key``: a key of the run's, or one of ``can_keys`` (a CAN channel
+        named by its last chunk)."""
         known = self._routes.get(key)
-        if known is not None:
-            return known
-        if key.startswith(self._prefix):
-            relative = key[len(self._prefix) :]
-            known = route(relative), relative.rpartition("/")[2]
-        else:
-            known = route(f"can/{key.rpartition('/')[2]}"), key.rpartition("/")[2]
-        self._routes[key] = known
+        if known is None:
+            relative = keys.relative(self.run_id, key)
+            if relative is None:
+                relative = keys.CAN.relative(key.rpartition("/")[2])
+            known = self._routes[key] = route(relative)
         return known
 
     def _channel(self, topic: str, schema: str | None) -> int:
@@ -319,11 +310,11 @@ class Recorder:
         return channel_id
 
     def _write_payload(self, key: str, payload: bytes, sent: int) -> None:
-        target, name = self._route(key)
+        target = self._route(key)
         if target.kind == "ignore":
             return
-        if target.kind == "can":
-            self._write_burst(target, name, payload)
+        if target.kind == "can" and target.part is not None:  # a CAN route names its channel
+            self._write_burst(target.part, payload)
         elif payload.endswith(SAMPLE_END):  # a batch (rcm_hil.telemetry.publisher)
             for sample in payload[:-1].split(SAMPLE_END):
                 self._write_sample(target, sample, sent)
@@ -410,7 +401,7 @@ class Recorder:
             (
                 t
                 for topic, (_, t) in self._last_seen.items()
-                if topic in ("/controller/state", _EVENTS)
+                if topic in (keys.CONTROLLER_STATE.channel, _EVENTS)
             ),
             default=0.0,
         )
@@ -422,7 +413,7 @@ class Recorder:
         log_time = self._log_time(_EVENTS, last)
         event = orjson.loads(encode_event(seq, last, Event("error", cause, text)))
         self._writer.add_message(
-            self._channel(_EVENTS, LOG["title"]),
+            self._channel(_EVENTS, keys.EVENTS.schema),
             log_time,
             _stamped(event, log_time),
             publish_time=time.time_ns(),
@@ -433,7 +424,7 @@ class Recorder:
             LOST_METADATA, _as_metadata({"cause": cause, "last_bench_time": last, "message": text})
         )
 
-    def _write_burst(self, target: Route, channel: str, payload: bytes) -> None:
+    def _write_burst(self, channel: str, payload: bytes) -> None:
         can = self._can.get(channel)
         if can is None:
             can = self._can[channel] = CanChannel(channel)
@@ -453,12 +444,12 @@ class Recorder:
             frames = can.release(self._time_base, final)
             if not frames:
                 continue
-            channel_id = self._channel(CAN_TOPIC, CAN_FRAME["title"])
+            channel_id = self._channel(_CAN, keys.CAN.schema)
             add_message, log_time = self._writer.add_message, self._log_time
             for t, sender_time, seq, message in frames:
                 add_message(
                     channel_id,
-                    log_time(CAN_TOPIC, t),
+                    log_time(_CAN, t),
                     message,
                     publish_time=round(sender_time * _NS_PER_S),
                     sequence=seq & 0xFFFFFFFF,
@@ -591,7 +582,7 @@ def run_recorder(
         tap = None
         if can_bus is not None:
             interface, channel = can_bus
-            key = keys.can_channel(run_id, channel)
+            key = keys.CAN.key(run_id, channel)
             tap = BusTap.open(interface, channel, lambda payload: recorder.ingest(key, payload))
         token = declare_alive(session, run_id, RECORDER_ROLE)
         try:

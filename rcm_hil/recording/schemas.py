@@ -10,6 +10,8 @@ from types import MappingProxyType
 
 import orjson
 
+from rcm_hil.telemetry import keys
+
 SCHEMA_ENCODING = "jsonschema"
 MESSAGE_ENCODING = "json"
 
@@ -31,7 +33,8 @@ def _nullable(schema: dict) -> dict:
     return {**schema, "type": [schema["type"], "null"]}
 
 
-def _object(title: str, description: str, properties: dict) -> dict:
+def _object(title: str | None, description: str, properties: dict) -> dict:
+    """The schema named ``title`` (a topic's, :mod:`rcm_hil.telemetry.keys`) of a message."""
     return {
         "title": title,
         "description": description,
@@ -42,7 +45,7 @@ def _object(title: str, description: str, properties: dict) -> dict:
 
 
 CONTROLLER_STATE = _object(
-    "rcm_hil.ControllerState",
+    keys.CONTROLLER_STATE.schema,
     "one control cycle",
     {
         "q_ref": _vec3("reference position, rad, rad, m"),
@@ -77,7 +80,7 @@ CONTROLLER_STATE = _object(
 )
 
 PLANT_TRUTH = _object(
-    "rcm_hil.PlantTruth",
+    keys.PLANT_TRUTH.schema,
     "the emulator's true joint state",
     {
         "q": _vec3("position, rad, rad, m"),
@@ -88,7 +91,7 @@ PLANT_TRUTH = _object(
 )
 
 DRIVE_STATUS = _object(
-    "rcm_hil.DriveStatus",
+    keys.DRIVE_STATUS.schema,
     "one CiA 402 drive's state",
     {
         "node": {"type": "integer", "minimum": 1, "maximum": 127, "description": "node id"},
@@ -113,7 +116,7 @@ DRIVE_STATUS = _object(
 
 # foxglove.Log as published by foxglove/schemas, with the bench's seq and t added.
 LOG = _object(
-    "foxglove.Log",
+    keys.EVENTS.schema,
     "A log message",
     {
         "timestamp": {
@@ -143,7 +146,7 @@ LOG = _object(
 )
 
 CAN_FRAME = _object(
-    "rcm_hil.CanFrame",
+    keys.CAN.schema,
     "one classical CAN frame as its sender sent it",
     {
         "channel": {"type": "string", "description": "CAN channel name"},

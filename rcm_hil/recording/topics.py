@@ -1,20 +1,19 @@
-"""Which MCAP channel a Zenoh key of a run is recorded on, and how."""
+"""How the recorder writes each topic of a run (their names, channels and schemas:
+:mod:`rcm_hil.telemetry.keys`), and the names of the recording's metadata records and loss
+streams."""
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Literal
 
-from rcm_hil.recording.schemas import CAN_FRAME, CONTROLLER_STATE, DRIVE_STATUS, LOG, PLANT_TRUTH
-
-CAN_TOPIC = "/can/frames"
-CONTROLLER_TOPIC = "/controller/state"
-TRUTH_TOPIC = "/plant/truth"
-EVENTS_TOPIC = "/events"
+from rcm_hil.telemetry import keys
 
 
 def can_stream(channel: str, sender: int) -> str:
     """The loss-counting stream of one sender's frames on a CAN channel (its sequence numbers
     are the virtual bus's), as in the recorder's ``recorder.loss`` report."""
-    return f"{CAN_TOPIC}/{channel}/{sender}"
+    return f"{keys.CAN.channel}/{channel}/{sender}"
 
 
 def frames_sent(bus: object, channel: str) -> dict[str, int]:
@@ -50,33 +49,31 @@ class Route:
     as an MCAP metadata record; ``end``: a process's last message (how many it sent per
     topic); ``ignore``: a command to the run (its ``stop``), not telemetry. ``schema`` is a
     name of :data:`schemas.SCHEMAS`, or ``None`` for a key the bench does not know (recorded
-    schemaless, so nothing published is lost).
+    schemaless, so nothing published is lost). ``part``: the varying chunk of the key (the CAN
+    channel of a burst), None for a topic without one.
     """
 
     kind: RouteKind
     topic: str
     schema: str | None
+    part: str | None = None
 
 
-_FIXED: dict[str, Route] = {
-    "controller/state": Route("json", CONTROLLER_TOPIC, CONTROLLER_STATE["title"]),
-    "plant/truth": Route("json", TRUTH_TOPIC, PLANT_TRUTH["title"]),
-    "events": Route("json", EVENTS_TOPIC, LOG["title"]),
-    "run/metadata": Route("metadata", "/run/metadata", None),
-    "stop": Route("ignore", "", None),  # the run records the stop it causes in /events
-}
+#: How each topic that is not written as it comes is written.
+_KINDS: Mapping[keys.Topic, RouteKind] = MappingProxyType(
+    {
+        keys.RUN_METADATA: "metadata",
+        keys.RUN_END: "end",
+        keys.CAN: "can",
+        keys.STOP: "ignore",  # the run records the stop it causes in /events
+    }
+)
 
 
 def route(relative_key: str) -> Route:
     """The route of a key relative to ``rcm/<run-id>/`` (e.g. ``drives/5/status``)."""
-    fixed = _FIXED.get(relative_key)
-    if fixed is not None:
-        return fixed
-    parts = relative_key.split("/")
-    if len(parts) == 3 and parts[0] == "drives" and parts[2] == "status" and parts[1].isdigit():
-        return Route("json", f"/{relative_key}", DRIVE_STATUS["title"])
-    if len(parts) == 3 and parts[:2] == ["run", "end"]:
-        return Route("end", f"/{relative_key}", None)
-    if len(parts) == 2 and parts[0] == "can":
-        return Route("can", CAN_TOPIC, CAN_FRAME["title"])
-    return Route("json", f"/{relative_key}", None)
+    parsed = keys.parse(relative_key)
+    if parsed is None:
+        return Route("json", keys.channel_of(relative_key), None)
+    topic, part = parsed
+    return Route(_KINDS.get(topic, "json"), topic.channel_of(part), topic.schema, part)

@@ -31,11 +31,11 @@ from drivers.codec.sdo import SDO_REQUEST_BASE
 from drivers.codec.sync import SYNC_COB_ID
 from drivers.master.network import MasterConfig
 from drivers.transport.can_port import CanPort, CycleMarker
-from rcm_hil.recording.topics import CAN_TOPIC
 from rcm_hil.replay.errors import ReplayError
 from rcm_hil.replay.pacing import Pacer
 from rcm_hil.replay.source import Recorded
 from rcm_hil.replay.torque_limit import is_rpdo1, limit_torque
+from rcm_hil.telemetry import keys
 
 _WAIT_SLICE = 0.1  # s: the longest single receive while a cycle waits for its marker
 
@@ -69,7 +69,7 @@ def master_frames(
     frames = [
         (message.publish_time, orjson.loads(message.data))
         for message in messages
-        if message.topic == CAN_TOPIC
+        if message.topic == keys.CAN.channel
     ]
     master = next(
         (

@@ -26,19 +26,14 @@ from dataclasses import dataclass
 import orjson
 
 from drivers.transport.burst_codec import FLAG_ERROR, FLAG_EXTENDED, FLAG_REMOTE
-from rcm_hil.recording.topics import (
-    CAN_TOPIC,
-    CONTROLLER_TOPIC,
-    EVENTS_TOPIC,
-    TRUTH_TOPIC,
-    can_stream,
-)
+from rcm_hil.recording.topics import can_stream
 from rcm_hil.replay.source import Recorded
+from rcm_hil.telemetry import keys
 from rcm_hil.telemetry.publisher import BATCH_INTERVAL, SAMPLE_END, batch_deadline
 
 _NS_PER_S = 1_000_000_000
-#: The topics the publisher batches (one producer each, every cycle).
-BATCHED_TOPICS = frozenset((CONTROLLER_TOPIC, TRUTH_TOPIC))
+#: The channels of the topics the publisher batches (one producer each, every cycle).
+BATCHED_TOPICS = frozenset(topic.channel for topic in keys.TOPICS if topic.batched)
 
 FrameRecord = tuple[int, int, int, bytes]  # arbitration id, flags, dlc, data (8 bytes)
 
@@ -203,7 +198,7 @@ def build_schedule(
         due = last_due = message.log_time - origin
         sample = orjson.loads(message.data)
         seq, t = sample.get("seq"), sample.get("t")
-        if topic == CAN_TOPIC:
+        if topic == keys.CAN.channel:
             channel, sender = sample["channel"], sample["sender"]
             key = (channel, sender, message.publish_time, t)
             if key != burst_key or seq != burst_seq + len(burst):
@@ -218,7 +213,7 @@ def build_schedule(
             if batch.add(t, message.data, batch_interval, next_seq):
                 sends.append(Put(due, topic, batch.take(), batch.next_seq))
             continue
-        payload = live_event(message.data) if topic == EVENTS_TOPIC else message.data
+        payload = live_event(message.data) if topic == keys.EVENTS.channel else message.data
         sends.append(Put(due, topic, payload, next_seq))
     close_burst()
     # what is pending goes out at the end, as the publisher flushes before its end of run

@@ -38,12 +38,6 @@ from rcm_hil.telemetry.publisher import SENT_AT, wait_matched
 RECORDER_FINISH_S = 10.0
 
 
-def topic_key(run_id: str, topic: str) -> str:
-    """The Zenoh key of MCAP topic ``topic`` of run ``run_id``: ``rcm/<run-id>`` + topic, the
-    inverse of :func:`rcm_hil.recording.topics.route` for JSON topics."""
-    return keys.run_prefix(run_id) + topic
-
-
 def _publisher(session: zenoh.Session, key: str) -> zenoh.Publisher:
     """A replay's publisher: BLOCK (never drop) and express. Batched (not express), BLOCK puts
     in a row lost a payload in about one replay of ten at ``--rate 0`` here (zenoh 1.10, a
@@ -64,7 +58,7 @@ class _Recorders:
         self._seen = False
         self._gone = threading.Event()
         self._subscriber = session.liveliness().declare_subscriber(
-            keys.alive(run_id, RECORDER_ROLE), self._on_sample, history=True
+            keys.ALIVE.key(run_id, RECORDER_ROLE), self._on_sample, history=True
         )
 
     def _on_sample(self, sample: zenoh.Sample) -> None:
@@ -96,15 +90,15 @@ class ZenohReplay:
         targets = []  # each send's publisher, built here, off the timed path of `play`
         for send in schedule.sends:
             key = (
-                keys.can_channel(run_id, send.channel)
+                keys.CAN.key(run_id, send.channel)
                 if isinstance(send, Burst)
-                else topic_key(run_id, send.topic)
+                else keys.key_of_channel(run_id, send.topic)
             )
             if key not in self._publishers:
                 self._publishers[key] = _publisher(session, key)
             targets.append(self._publishers[key])
         self._targets = tuple(targets)
-        self._metadata = _publisher(session, keys.run_metadata(run_id))
+        self._metadata = _publisher(session, keys.RUN_METADATA.key(run_id))
         self._recorders = _Recorders(session, run_id)
         self._token = declare_alive(session, run_id, SUPERVISOR_ROLE)
         self.made = 0  # sends of the schedule made in the latest pass (all in an earlier one)
@@ -184,7 +178,7 @@ class ZenohReplay:
         )
         for role in roles:
             faults = recording.faults.get(role)
-            end = _publisher(self._session, keys.run_end(self.run_id, role))
+            end = _publisher(self._session, keys.RUN_END.key(self.run_id, role))
             end.put(
                 encode_run_end(0, t, (role, counts[role], faults)),
                 attachment=SENT_AT.pack(time.time_ns()),

@@ -40,7 +40,7 @@ def listen_for_stop(
 ) -> zenoh.Subscriber:
     """Call ``on_stop(cause)`` (on a Zenoh thread: it should only latch) for every put on the
     run's stop key. Keep the subscriber referenced for as long as the run listens."""
-    key = keys.stop(run_id)
+    key = keys.STOP.key(run_id)
     return session.declare_subscriber(
         key, lambda sample: on_stop(stop_cause(sample.payload.to_bytes(), key))
     )
@@ -106,7 +106,7 @@ def stop_runs(
             deadline = time.monotonic() + wait
             while runs:
                 for run in runs:
-                    session.put(keys.stop(run), who.encode())
+                    session.put(keys.STOP.key(run), who.encode())
                 time.sleep(RESEND_S)
                 still = set(runs_alive(session))
                 for run in runs:

@@ -25,11 +25,12 @@ def declare_alive(session: zenoh.Session, run_id: str, role: str) -> zenoh.Livel
     Zenoh undeclares a token that is garbage collected: keep it, and undeclare it (or exit) to
     go away.
     """
-    return session.liveliness().declare_token(keys.alive(run_id, role))
+    return session.liveliness().declare_token(keys.ALIVE.key(run_id, role))
 
 
-def _role_of(sample: zenoh.Sample, run_id: str) -> str:
-    return str(sample.key_expr).removeprefix(f"{keys.run_prefix(run_id)}/alive/")
+def _role_of(sample: zenoh.Sample, run_id: str) -> str | None:
+    parsed = keys.parse(keys.relative(run_id, str(sample.key_expr)) or "")
+    return parsed[1] if parsed is not None and parsed[0] is keys.ALIVE else None
 
 
 def watch_alive(
@@ -47,7 +48,7 @@ def watch_alive(
         if sample.kind == zenoh.SampleKind.DELETE and role in watched:
             on_lost(role)
 
-    return session.liveliness().declare_subscriber(keys.all_alive(run_id), on_sample)
+    return session.liveliness().declare_subscriber(keys.ALIVE.key_expr(run_id), on_sample)
 
 
 def wait_alive(session: zenoh.Session, run_id: str, roles: Iterable[str], timeout: float) -> None:
@@ -73,7 +74,7 @@ def wait_alive(session: zenoh.Session, run_id: str, roles: Iterable[str], timeou
     # history=True replays the tokens already declared, so a role that came up before this
     # call counts at once.
     subscriber = session.liveliness().declare_subscriber(
-        keys.all_alive(run_id), on_sample, history=True
+        keys.ALIVE.key_expr(run_id), on_sample, history=True
     )
     try:
         if not all_there.wait(timeout):

@@ -22,6 +22,7 @@ import struct
 import threading
 import time
 from collections.abc import Callable, Iterable, Mapping
+from typing import Protocol
 
 import zenoh
 
@@ -85,35 +86,66 @@ def _sent_now() -> bytes:
     return SENT_AT.pack(time.time_ns())
 
 
+class Outlet(Protocol):
+    """One topic's way out, as a :class:`zenoh.Publisher` is one."""
+
+    def put(self, payload: bytes, *, attachment: bytes) -> object: ...
+
+    def undeclare(self) -> object: ...
+
+
+class Outlets(Protocol):
+    """What the publisher declares its topics on: a :class:`zenoh.Session`, or a recorder's
+    inbox (:mod:`rcm_hil.recording.direct_telemetry`, an in-process run)."""
+
+    def declare_publisher(
+        self,
+        key_expr: str,
+        *,
+        encoding: zenoh.Encoding,
+        congestion_control: zenoh.CongestionControl,
+    ) -> Outlet: ...
+
+
 class _Topic:
-    """One declared Zenoh publisher and the sequence counter of its topic; one message per
+    """One declared outlet of a topic, its encoder and its sequence counter; one message per
     sample."""
 
-    __slots__ = ("_lock", "_publisher", "sent", "topic")
+    __slots__ = ("_encode", "_lock", "_publisher", "sent", "topic")
 
     def __init__(
-        self, session: zenoh.Session, key: str, topic: str, congestion: zenoh.CongestionControl
+        self,
+        session: Outlets,
+        key: str,
+        channel: str,
+        congestion: zenoh.CongestionControl,
+        encode: Encode,
     ) -> None:
         self._publisher = session.declare_publisher(
             key, encoding=zenoh.Encoding.APPLICATION_JSON, congestion_control=congestion
         )
-        self.topic = topic  # its MCAP channel name
+        self._encode = encode
+        self.topic = channel  # its MCAP channel name
         self.sent = 0  # samples published so far = the next seq
         # Events come from several threads: each must get a distinct, consecutive number.
         self._lock = threading.Lock()
 
-    def put(self, encode: Encode, t: float, value: object) -> int:
+    def put(self, t: float, value: object) -> int:
+        """Publish sample ``value`` at bench time ``t`` (s); returns its seq."""
         with self._lock:
             seq = self.sent
             self.sent = seq + 1
-        self._publisher.put(encode(seq, t, value), attachment=_sent_now())
+        self._publisher.put(self._encode(seq, t, value), attachment=_sent_now())
         return seq
+
+    def flush(self) -> None:
+        """Nothing waits here: every sample went out as it came."""
 
     def undeclare(self) -> None:
         self._publisher.undeclare()
 
     @property
-    def publisher(self) -> zenoh.Publisher:
+    def publisher(self) -> Outlet:
         return self._publisher
 
 
@@ -125,25 +157,24 @@ class _BatchedTopic(_Topic):
     between only append, and encoding warm costs less than once per cycle after its wake-up.
     """
 
-    __slots__ = ("_deadline", "_encode", "_interval", "_pending")
+    __slots__ = ("_deadline", "_interval", "_pending")
 
     def __init__(
         self,
-        session: zenoh.Session,
+        session: Outlets,
         key: str,
-        topic: str,
+        channel: str,
         congestion: zenoh.CongestionControl,
         encode: Encode,
         interval: float,
     ) -> None:
-        super().__init__(session, key, topic, congestion)
-        self._encode = encode
+        super().__init__(session, key, channel, congestion, encode)
         self._interval = interval
         self._pending: list[tuple[int, float, object]] = []  # (seq, t, value) per sample
         self._deadline = 0.0  # bench time (s) at which the pending batch is due
 
-    def add(self, t: float, value: object) -> int:
-        """Append sample ``value`` at bench time ``t`` (s); returns its seq."""
+    def put(self, t: float, value: object) -> int:
+        """Append sample ``value`` at bench time ``t`` (s) to the batch; returns its seq."""
         # The lock is uncontended on the control path (one producer); it lets flush() come
         # from another thread.
         with self._lock:
@@ -171,9 +202,26 @@ class _BatchedTopic(_Topic):
         self._pending.clear()
 
 
+def _declare(
+    session: Outlets,
+    run_id: str,
+    topic: keys.Topic,
+    encode: Encode,
+    congestion: zenoh.CongestionControl,
+    interval: float,
+    part: int | str | None = None,
+) -> _Topic:
+    """``topic`` of run ``run_id`` (for ``part``) declared on ``session``: batched if the
+    topic is (:attr:`keys.Topic.batched`), over ``interval`` (s)."""
+    key, channel = topic.key(run_id, part), topic.channel_of(part)
+    if topic.batched:
+        return _BatchedTopic(session, key, channel, congestion, encode, interval)
+    return _Topic(session, key, channel, congestion, encode)
+
+
 class TelemetryPublisher:
-    """One declared publisher per telemetry topic of run ``run_id``; ``seq`` counts samples
-    from 0 on every topic.
+    """One declared publisher per telemetry topic of run ``run_id`` (their names:
+    :mod:`rcm_hil.telemetry.keys`); ``seq`` counts samples from 0 on every topic.
 
     The control loop's topics use congestion control DROP: when the link to a subscriber is
     full, Zenoh drops the message (a whole batch) instead of waiting, and the recorder sees the
@@ -189,12 +237,13 @@ class TelemetryPublisher:
 
     def __init__(
         self,
-        session: zenoh.Session,
+        session: Outlets,
         run_id: str,
         nodes: Iterable[int] = DEFAULT_NODES,
         batch_interval: float = BATCH_INTERVAL,
     ) -> None:
-        """:param nodes: CANopen node ids whose ``/drives/<node>/status`` topic is declared.
+        """:param session: a Zenoh session, or other :class:`Outlets`.
+        :param nodes: CANopen node ids whose ``/drives/<node>/status`` topic is declared.
         :param batch_interval: bench time a batch of ``/controller/state`` or ``/plant/truth``
             spans before it is published, s; 0 publishes every sample at once (a batch of one).
         :raises ValueError: a negative ``batch_interval``.
@@ -202,29 +251,24 @@ class TelemetryPublisher:
         if not batch_interval >= 0.0:
             raise ValueError(f"batch_interval {batch_interval} s: must be ≥ 0")
         drop, block = zenoh.CongestionControl.DROP, zenoh.CongestionControl.BLOCK
+
+        def declare(
+            topic: keys.Topic,
+            encode: Encode,
+            congestion: zenoh.CongestionControl = drop,
+            part: int | None = None,
+        ) -> _Topic:
+            return _declare(session, run_id, topic, encode, congestion, batch_interval, part)
+
         self.run_id = run_id
-        self._controller_state = _BatchedTopic(
-            session,
-            keys.controller_state(run_id),
-            "/controller/state",
-            drop,
-            encode_controller_state,
-            batch_interval,
-        )
-        self._plant_truth = _BatchedTopic(
-            session,
-            keys.plant_truth(run_id),
-            "/plant/truth",
-            drop,
-            encode_plant_truth,
-            batch_interval,
-        )
-        self._events = _Topic(session, keys.events(run_id), "/events", drop)
-        self._run_metadata = _Topic(session, keys.run_metadata(run_id), "/run/metadata", block)
+        self._controller_state = declare(keys.CONTROLLER_STATE, encode_controller_state)
+        self._plant_truth = declare(keys.PLANT_TRUTH, encode_plant_truth)
+        self._events = declare(keys.EVENTS, encode_event)
+        self._run_metadata = declare(keys.RUN_METADATA, encode_run_metadata, block)
         self._drives = {
-            node: _Topic(session, keys.drive_status(run_id, node), f"/drives/{node}/status", drop)
-            for node in nodes
+            node: declare(keys.DRIVE_STATUS, encode_drive_status, part=node) for node in nodes
         }
+        self._batch_interval = batch_interval
         self._session = session
         self._topics: tuple[_Topic, ...] = (
             self._controller_state,
@@ -238,14 +282,15 @@ class TelemetryPublisher:
         """Wait until every topic of this publisher has a subscriber (the recorder) that Zenoh
         routes to: a live token says a process is there, this says its subscription arrived,
         so that nothing published next is lost to start-up. The topics still without one
-        after ``timeout`` s (a hang check)."""
+        after ``timeout`` s (a hang check). On a Zenoh session only: another
+        :class:`Outlets` has no subscribers to wait for."""
         return wait_matched({t.topic: t.publisher for t in self._topics}, timeout)
 
     def publish_controller_state(self, t: float, state: ControllerState) -> int:
-        return self._controller_state.add(t, state)
+        return self._controller_state.put(t, state)
 
     def publish_plant_truth(self, t: float, truth: PlantTruth) -> int:
-        return self._plant_truth.add(t, truth)
+        return self._plant_truth.put(t, truth)
 
     def publish_drive_status(self, t: float, status: DriveStatus) -> int:
         """:raises KeyError: for a node that was not declared at construction."""
@@ -254,19 +299,19 @@ class TelemetryPublisher:
             raise KeyError(
                 f"node {status.node}: no status topic declared (declared: {sorted(self._drives)})"
             )
-        return topic.put(encode_drive_status, t, status)
+        return topic.put(t, status)
 
     def publish_event(self, t: float, event: Event) -> int:
-        return self._events.put(encode_event, t, event)
+        return self._events.put(t, event)
 
     def publish_run_metadata(self, t: float, metadata: Mapping[str, object]) -> int:
         """Publish the run's metadata (resolved configuration, versions, host, PIDs …)."""
-        return self._run_metadata.put(encode_run_metadata, t, metadata)
+        return self._run_metadata.put(t, metadata)
 
     def flush(self) -> None:
         """Publish the pending batches now, whatever they span."""
-        self._controller_state.flush()
-        self._plant_truth.flush()
+        for topic in self._topics:
+            topic.flush()
 
     def publish_run_end(
         self,
@@ -287,13 +332,17 @@ class TelemetryPublisher:
             for topic in self._topics
             if topic.sent and topic is not self._run_metadata
         } | dict(frames or {})
-        end = _Topic(
+        end = _declare(
             self._session,
-            keys.run_end(self.run_id, role),
-            f"/run/end/{role}",
+            self.run_id,
+            keys.RUN_END,
+            encode_run_end,
             zenoh.CongestionControl.BLOCK,
+            self._batch_interval,
+            role,
         )
-        end.put(encode_run_end, t, (role, sent, faults))
+        end.put(t, (role, sent, faults))
+        end.flush()
         end.undeclare()
 
     def close(self) -> None:

@@ -34,7 +34,7 @@ def recording():
     path = run_dir / "full.mcap"
     ended: list[str] = []
     recorder = Recorder(client, "r1", path, RecorderConfig(chunk_size=4096), on_end=ended.append)
-    wait_subscribed(router, keys.controller_state("r1"))
+    wait_subscribed(router, keys.CONTROLLER_STATE.key("r1"))
     publisher = TelemetryPublisher(router, "r1")
     publisher.publish_run_metadata(0.0, {"run_id": "r1"})
     for i in range(MESSAGES):

@@ -25,7 +25,7 @@ def test_what_is_published_is_what_is_read_back(router, client, run_dir):
     path = run_dir / "run.mcap"
     ended: list[str] = []
     recorder = Recorder(client, "r1", path, on_end=ended.append)
-    wait_subscribed(router, keys.controller_state("r1"))
+    wait_subscribed(router, keys.CONTROLLER_STATE.key("r1"))
     publisher = TelemetryPublisher(router, "r1")
     publisher.publish_run_metadata(0.0, {"run_id": "r1", "config": {"period": 0.001}})
     for i in range(50):
@@ -35,7 +35,7 @@ def test_what_is_published_is_what_is_read_back(router, client, run_dir):
         0.05, DriveStatus(5, "fault", 0x0218, Emcy(0x2310, 3, "over-current"))
     )
     publisher.publish_event(0.05, Event("error", "controller", "protective stop"))
-    bus = router.declare_publisher(keys.can_channel("r1", "vcan0"))
+    bus = router.declare_publisher(keys.CAN.key("r1", "vcan0"))
     bus.put(
         encode_burst(
             9, 0, 100.0, [can.Message(arbitration_id=0x80, is_extended_id=False, dlc=0)] * 3
@@ -96,7 +96,7 @@ TIME_BASE = TimeBase(START_NS, 0.001)
 def test_payloads_are_written_unchanged(router, client, run_dir):
     path = run_dir / "raw.mcap"
     recorder = Recorder(client, "r1", path, time_base=TIME_BASE)
-    key = keys.controller_state("r1")
+    key = keys.CONTROLLER_STATE.key("r1")
     wait_subscribed(router, key)
     # Unusual but valid JSON spacing and key order: re-encoding would normalise it.
     payload = b'{ "t": 0.5,  "seq": 0, "extra": [1, 2] }'
@@ -117,13 +117,13 @@ def test_times_are_the_runs_start_plus_bench_time_and_the_senders_wall_clock(
     path = run_dir / "times.mcap"
     ended: list[str] = []
     recorder = Recorder(client, "r1", path, time_base=TIME_BASE, on_end=ended.append)
-    wait_subscribed(router, keys.run_end("r1", "controller"))
+    wait_subscribed(router, keys.RUN_END.key("r1", "controller"))
     publisher = TelemetryPublisher(router, "r1", nodes=())
     before = time.time_ns()
     for k in range(30):
         publisher.publish_controller_state(k * 0.001, STATE)
     publisher.publish_event(0.0295, Event("info", "bench", "half way"))
-    bus = router.declare_publisher(keys.can_channel("r1", "bench"))
+    bus = router.declare_publisher(keys.CAN.key("r1", "bench"))
     bus.put(
         encode_burst(
             9,
@@ -157,14 +157,14 @@ def test_times_are_the_runs_start_plus_bench_time_and_the_senders_wall_clock(
 def test_without_a_time_base_the_runs_metadata_gives_it(router, client, run_dir):
     path = run_dir / "metadata-clock.mcap"
     recorder = Recorder(client, "r1", path)
-    wait_subscribed(router, keys.controller_state("r1"))
+    wait_subscribed(router, keys.CONTROLLER_STATE.key("r1"))
     publisher = TelemetryPublisher(router, "r1", nodes=())
     publisher.publish_run_metadata(
         0.0, {"start_ns": START_NS, "config": {"clock": {"period": 0.002}}}
     )
     publisher.publish_controller_state(0.25, STATE)
     publisher.flush()
-    bus = router.declare_publisher(keys.can_channel("r1", "bench"))
+    bus = router.declare_publisher(keys.CAN.key("r1", "bench"))
     bus.put(
         encode_burst(
             9, 0, 1.0, [can.Message(arbitration_id=0x080, is_extended_id=False, dlc=0)] * 3
@@ -188,11 +188,11 @@ def test_without_a_time_base_the_runs_metadata_gives_it(router, client, run_dir)
 def test_sequence_gaps_are_counted_as_lost_per_topic(router, client, run_dir):
     path = run_dir / "gaps.mcap"
     recorder = Recorder(client, "r1", path)
-    key = keys.controller_state("r1")
+    key = keys.CONTROLLER_STATE.key("r1")
     wait_subscribed(router, key)
     for seq in (0, 1, 2, 5, 6, 9):
         router.put(key, orjson.dumps({"seq": seq, "t": seq * 0.001}))
-    bus = keys.can_channel("r1", "can0")
+    bus = keys.CAN.key("r1", "can0")
     router.put(bus, encode_burst(1, 0, 0.0, [can.Message(arbitration_id=0x181)] * 2))
     router.put(bus, encode_burst(1, 4, 0.0, [can.Message(arbitration_id=0x181)]))
     assert wait_for(lambda: recorder.stats().messages == 9)
@@ -206,10 +206,10 @@ def test_sequence_gaps_are_counted_as_lost_per_topic(router, client, run_dir):
 def test_malformed_payloads_are_counted_and_not_written(router, client, run_dir):
     path = run_dir / "bad.mcap"
     recorder = Recorder(client, "r1", path)
-    wait_subscribed(router, keys.events("r1"))
-    router.put(keys.events("r1"), b"not json")
-    router.put(keys.events("r1"), b"[1, 2]")
-    router.put(keys.can_channel("r1", "can0"), b"\x00" * 10)
+    wait_subscribed(router, keys.EVENTS.key("r1"))
+    router.put(keys.EVENTS.key("r1"), b"not json")
+    router.put(keys.EVENTS.key("r1"), b"[1, 2]")
+    router.put(keys.CAN.key("r1", "can0"), b"\x00" * 10)
     router.put(keys.run_prefix("r1") + "/custom/probe", b'{"seq": 0, "t": 0.0, "x": 1}')
     assert wait_for(lambda: recorder.stats().malformed == 3 and recorder.stats().messages == 1)
     recorder.close()
@@ -231,7 +231,7 @@ def test_bursts_on_an_extra_can_key_are_recorded_under_their_channel(router, cli
 def test_a_batch_is_written_as_one_message_per_sample_with_its_own_bytes(router, client, run_dir):
     path = run_dir / "batch.mcap"
     recorder = Recorder(client, "r1", path, time_base=TIME_BASE)
-    key = keys.plant_truth("r1")
+    key = keys.PLANT_TRUTH.key("r1")
     wait_subscribed(router, key)
     lines = [orjson.dumps({"seq": seq, "t": seq * 0.001, "q": V}) for seq in range(3)]
     router.put(key, b"".join(line + b"\n" for line in lines))
@@ -255,7 +255,7 @@ def test_publisher_batches_arrive_complete_and_counted_at_the_run_end(router, cl
     path = run_dir / "batched.mcap"
     ended: list[str] = []
     recorder = Recorder(client, "r1", path, on_end=ended.append)
-    wait_subscribed(router, keys.run_end("r1", "controller"))
+    wait_subscribed(router, keys.RUN_END.key("r1", "controller"))
     publisher = TelemetryPublisher(router, "r1", nodes=())
     truth = PlantTruth(V, V, V, V)
     for k in range(123):
@@ -278,7 +278,7 @@ def test_publisher_batches_arrive_complete_and_counted_at_the_run_end(router, cl
 def test_a_lost_batch_counts_each_of_its_samples(router, client, run_dir):
     path = run_dir / "lost-batch.mcap"
     recorder = Recorder(client, "r1", path)
-    key = keys.controller_state("r1")
+    key = keys.CONTROLLER_STATE.key("r1")
     wait_subscribed(router, key)
     for first in (0, 6):  # the batch of seq 3 … 5 never came
         router.put(
@@ -296,7 +296,7 @@ def test_a_lost_batch_counts_each_of_its_samples(router, client, run_dir):
 def test_a_malformed_sample_of_a_batch_costs_only_itself(router, client, run_dir):
     path = run_dir / "bad-line.mcap"
     recorder = Recorder(client, "r1", path)
-    key = keys.controller_state("r1")
+    key = keys.CONTROLLER_STATE.key("r1")
     wait_subscribed(router, key)
     router.put(key, b'{"seq":0,"t":0.0}\n{"seq":1,"t":\n{"seq":2,"t":0.002}\n')
     assert wait_for(lambda: recorder.stats().messages == 2)
@@ -310,7 +310,7 @@ def test_log_time_never_decreases_within_a_channel(client, run_dir):
     recorder = Recorder(client, "r1", path, time_base=TimeBase(1_000_000, 0.001))
     # Bench times that step back, as from two publishers on one topic.
     for seq, t in enumerate((0.005, 0.003, 0.009)):
-        recorder.ingest(keys.events("r1"), orjson.dumps({"seq": seq, "t": t}))
+        recorder.ingest(keys.EVENTS.key("r1"), orjson.dumps({"seq": seq, "t": t}))
     assert wait_for(lambda: recorder.stats().messages == 3)
     recorder.close()
     with open(path, "rb") as stream:
@@ -322,7 +322,7 @@ def test_log_time_never_decreases_within_a_channel(client, run_dir):
 def test_a_run_without_the_controllers_end_is_recorded_as_such(router, client, run_dir):
     path = run_dir / "lost.mcap"
     recorder = Recorder(client, "r1", path)
-    wait_subscribed(router, keys.controller_state("r1"))
+    wait_subscribed(router, keys.CONTROLLER_STATE.key("r1"))
     publisher = TelemetryPublisher(router, "r1")
     publisher.publish_run_metadata(0.0, {"run_id": "r1"})
     for i in range(20):

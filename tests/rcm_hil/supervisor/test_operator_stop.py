@@ -30,8 +30,8 @@ def test_the_payload_says_who_stops_and_an_empty_one_names_the_key():
 def test_a_plain_put_on_the_stop_key_latches_the_run_stop(router, client):
     stop = StopSignal()
     listener = listen_for_stop(router, "r1", stop.set)
-    client.put(keys.stop("r2"), b"another run's")  # not this run's key
-    client.put(keys.stop("r1"), b"z_put by bob")
+    client.put(keys.STOP.key("r2"), b"another run's")  # not this run's key
+    client.put(keys.STOP.key("r1"), b"z_put by bob")
     assert wait_for(lambda: stop.cause is not None)
     assert stop.cause == StopCause("operator stop", "z_put by bob")
     listener.undeclare()

@@ -108,17 +108,17 @@ def test_per_cycle_samples_go_out_in_batches_spanning_the_interval():
     seqs = [publisher.publish_controller_state(k * 0.001, STATE) for k in range(25)]
     assert seqs == list(range(25))
     # 0 … 10 ms, then 11 … 21 ms; 22 … 24 ms do not span 10 ms yet and wait.
-    batches = session.on(keys.controller_state("r1"))
+    batches = session.on(keys.CONTROLLER_STATE.key("r1"))
     assert [len(samples(batch)) for batch in batches] == [11, 11]
     publisher.flush()
-    batches = session.on(keys.controller_state("r1"))
+    batches = session.on(keys.CONTROLLER_STATE.key("r1"))
     assert [len(samples(batch)) for batch in batches] == [11, 11, 3]
     # Each sample's bytes are the encoder's, each followed by a newline.
     assert b"".join(batches) == b"".join(
         encode_controller_state(k, k * 0.001, STATE) + b"\n" for k in range(25)
     )
     publisher.flush()  # nothing pending: nothing sent
-    assert len(session.on(keys.controller_state("r1"))) == 3
+    assert len(session.on(keys.CONTROLLER_STATE.key("r1"))) == 3
 
 
 def test_every_payload_carries_the_wall_clock_it_was_sent_at():
@@ -139,7 +139,7 @@ def test_an_interval_of_zero_sends_every_sample_at_once():
     publisher = TelemetryPublisher(session, "r1", batch_interval=0.0)
     for k in range(3):
         publisher.publish_plant_truth(k * 0.001, TRUTH)
-    assert session.on(keys.plant_truth("r1")) == [
+    assert session.on(keys.PLANT_TRUTH.key("r1")) == [
         encode_plant_truth(k, k * 0.001, TRUTH) + b"\n" for k in range(3)
     ]
 
@@ -150,7 +150,7 @@ def test_rare_topics_go_out_at_once_while_a_batch_waits():
     publisher.publish_controller_state(0.0, STATE)
     publisher.publish_event(0.0, Event("warning", "test", "now"))
     publisher.publish_drive_status(0.0, DriveStatus(5, "fault", 0x08, None))
-    assert [key for key, _ in session.puts] == [keys.events("r1"), keys.drive_status("r1", 5)]
+    assert [key for key, _ in session.puts] == [keys.EVENTS.key("r1"), keys.DRIVE_STATUS.key("r1", 5)]
     assert orjson.loads(session.puts[0][1])["message"] == "now"  # one message, no newline
 
 
@@ -162,9 +162,9 @@ def test_run_end_sends_the_pending_batches_first_and_counts_samples():
         publisher.publish_plant_truth(k * 0.001, TRUTH)
     publisher.publish_run_end(0.004, "controller")
     assert [key for key, _ in session.puts] == [
-        keys.controller_state("r1"),
-        keys.plant_truth("r1"),
-        keys.run_end("r1", "controller"),
+        keys.CONTROLLER_STATE.key("r1"),
+        keys.PLANT_TRUTH.key("r1"),
+        keys.RUN_END.key("r1", "controller"),
     ]
     end = orjson.loads(session.puts[-1][1])
     assert end["sent"] == {"/controller/state": 4, "/plant/truth": 4}
@@ -175,7 +175,7 @@ def test_close_sends_what_is_pending():
     publisher = TelemetryPublisher(session, "r1")
     publisher.publish_plant_truth(0.0, TRUTH)
     publisher.close()
-    assert [len(samples(batch)) for batch in session.on(keys.plant_truth("r1"))] == [1]
+    assert [len(samples(batch)) for batch in session.on(keys.PLANT_TRUTH.key("r1"))] == [1]
 
 
 def test_a_negative_batch_interval_is_refused():

@@ -150,7 +150,10 @@ def test_rare_topics_go_out_at_once_while_a_batch_waits():
     publisher.publish_controller_state(0.0, STATE)
     publisher.publish_event(0.0, Event("warning", "test", "now"))
     publisher.publish_drive_status(0.0, DriveStatus(5, "fault", 0x08, None))
-    assert [key for key, _ in session.puts] == [keys.EVENTS.key("r1"), keys.DRIVE_STATUS.key("r1", 5)]
+    assert [key for key, _ in session.puts] == [
+        keys.EVENTS.key("r1"),
+        keys.DRIVE_STATUS.key("r1", 5),
+    ]
     assert orjson.loads(session.puts[0][1])["message"] == "now"  # one message, no newline
 
 

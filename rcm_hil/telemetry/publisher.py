@@ -113,17 +113,8 @@ class _Topic:
 
     __slots__ = ("_encode", "_lock", "_publisher", "sent", "topic")
 
-    def __init__(
-        self,
-        session: Outlets,
-        key: str,
-        channel: str,
-        congestion: zenoh.CongestionControl,
-        encode: Encode,
-    ) -> None:
-        self._publisher = session.declare_publisher(
-            key, encoding=zenoh.Encoding.APPLICATION_JSON, congestion_control=congestion
-        )
+    def __init__(self, outlet: Outlet, channel: str, encode: Encode) -> None:
+        self._publisher = outlet
         self._encode = encode
         self.topic = channel  # its MCAP channel name
         self.sent = 0  # samples published so far = the next seq
@@ -159,16 +150,8 @@ class _BatchedTopic(_Topic):
 
     __slots__ = ("_deadline", "_interval", "_pending")
 
-    def __init__(
-        self,
-        session: Outlets,
-        key: str,
-        channel: str,
-        congestion: zenoh.CongestionControl,
-        encode: Encode,
-        interval: float,
-    ) -> None:
-        super().__init__(session, key, channel, congestion, encode)
+    def __init__(self, outlet: Outlet, channel: str, encode: Encode, interval: float) -> None:
+        super().__init__(outlet, channel, encode)
         self._interval = interval
         self._pending: list[tuple[int, float, object]] = []  # (seq, t, value) per sample
         self._deadline = 0.0  # bench time (s) at which the pending batch is due
@@ -213,10 +196,15 @@ def _declare(
 ) -> _Topic:
     """``topic`` of run ``run_id`` (for ``part``) declared on ``session``: batched if the
     topic is (:attr:`keys.Topic.batched`), over ``interval`` (s)."""
-    key, channel = topic.key(run_id, part), topic.channel_of(part)
+    outlet = session.declare_publisher(
+        topic.key(run_id, part),
+        encoding=zenoh.Encoding.APPLICATION_JSON,
+        congestion_control=congestion,
+    )
+    channel = topic.channel_of(part)
     if topic.batched:
-        return _BatchedTopic(session, key, channel, congestion, encode, interval)
-    return _Topic(session, key, channel, congestion, encode)
+        return _BatchedTopic(outlet, channel, encode, interval)
+    return _Topic(outlet, channel, encode)
 
 
 class TelemetryPublisher:

@@ -61,7 +61,7 @@ class Topic:
     the key expression of all its keys. schema: the name of the JSON schema its messages follow
     (:data:`rcm_hil.recording.schemas.SCHEMAS`), None for none of its own (recorded as
     metadata, or not recorded). batched: the publisher sends its samples in batches (the
-    per-cycle topics, one producer each). part: the varying chunk of a key from its value,
+    per-cycle topics, one producer each). chunk: the varying chunk of a key from its value,
     checked (raises ValueError). one_channel: the MCAP channel of all its keys, where it is not
     ``/`` + the key.
     """
@@ -69,7 +69,7 @@ class Topic:
     pattern: str
     schema: str | None = None
     batched: bool = False
-    part: Callable[..., str] | None = None
+    chunk: Callable[..., str] | None = None
     one_channel: str | None = None
 
     def relative(self, part: int | str | None = None) -> str:
@@ -78,13 +78,13 @@ class Topic:
 
         :raises ValueError: ``part`` missing, given to a topic without one, or no key chunk.
         """
-        if self.part is None:
+        if self.chunk is None:
             if part is not None:
                 raise ValueError(f"topic {self.pattern!r} has no varying chunk for {part!r}")
             return self.pattern
         if part is None:
             raise ValueError(f"topic {self.pattern!r}: which one? (its {_ANY} chunk)")
-        return self.pattern.replace(_ANY, self.part(part))
+        return self.pattern.replace(_ANY, self.chunk(part))
 
     def key(self, run_id: str, part: int | str | None = None) -> str:
         """Its Zenoh key in run ``run_id`` (:meth:`relative` for ``part``)."""
@@ -105,7 +105,7 @@ class Topic:
 
     def match(self, relative_key: str) -> tuple[bool, str | None]:
         """Whether ``relative_key`` is one of its keys, and its varying chunk if it has one
-        (a chunk that is not how :attr:`part` writes its value does not match)."""
+        (a chunk that is not how :attr:`chunk` writes its value does not match)."""
         chunks, wanted = relative_key.split("/"), self.pattern.split("/")
         if len(chunks) != len(wanted):
             return False, None
@@ -115,10 +115,10 @@ class Topic:
                 found = chunk
             elif chunk != want:
                 return False, None
-        if found is None or self.part is None:
+        if found is None or self.chunk is None:
             return found is None, found
         try:
-            return self.part(found) == found, found
+            return self.chunk(found) == found, found
         except ValueError:
             return False, None
 
@@ -128,17 +128,17 @@ CONTROLLER_STATE = Topic("controller/state", "rcm_hil.ControllerState", batched=
 #: The emulated plant's true state each cycle (``PlantTruth``).
 PLANT_TRUTH = Topic("plant/truth", "rcm_hil.PlantTruth", batched=True)
 #: One drive's CiA 402 state, by node id (``DriveStatus``).
-DRIVE_STATUS = Topic("drives/*/status", "rcm_hil.DriveStatus", part=_node_id)
+DRIVE_STATUS = Topic("drives/*/status", "rcm_hil.DriveStatus", chunk=_node_id)
 #: The run's log: events, faults, the protective stop (Foxglove's own log schema).
 EVENTS = Topic("events", "foxglove.Log")
 #: The run's metadata, published once by the supervisor; recorded as a metadata record.
 RUN_METADATA = Topic("run/metadata")
 #: A process's last message, by role: how many it sent per topic; recorded as metadata.
-RUN_END = Topic("run/end/*", part=_role)
+RUN_END = Topic("run/end/*", chunk=_role)
 #: The virtual bus's bursts, by CAN channel; recorded one message per frame on ``/can/frames``.
-CAN = Topic("can/*", "rcm_hil.CanFrame", part=_can_channel, one_channel="/can/frames")
+CAN = Topic("can/*", "rcm_hil.CanFrame", chunk=_can_channel, one_channel="/can/frames")
 #: Liveliness tokens, by process role (not recorded: tokens are no samples).
-ALIVE = Topic("alive/*", part=_role)
+ALIVE = Topic("alive/*", chunk=_role)
 #: A put here ends the run as a protective stop (``rcm-hil stop``); the payload, UTF-8 text,
 #: says who asks. A command, not telemetry: not recorded.
 STOP = Topic("stop")

@@ -1,6 +1,6 @@
 """Every file that names a topic names one of the names' home (rcm_hil.telemetry.keys): the
 Foxglove layout (each panel's topic, and the field its message path starts with in the
-topic's schema) and the documents (each topic, MCAP channel or run key they spell)."""
+topic's schema) and the documents (each topic, MCAP channel, run key or schema they spell)."""
 
 import json
 import re
@@ -88,6 +88,17 @@ def test_every_topic_a_document_names_is_a_topic_of_the_home(document, name):
     known = {topic.channel for topic in keys.TOPICS} | {
         f"/{topic.pattern}" for topic in keys.TOPICS
     }
+    known.add(keys.all_keys("r").removeprefix(keys.run_prefix("r")))  # every key of a run
     assert pattern in known or keys.parse_channel(name) is not None, (
         f"{document}: {name} is no topic of rcm_hil.telemetry.keys"
     )
+
+
+def test_every_schema_a_document_names_is_the_schema_of_a_topic_of_the_home():
+    schemas = {topic.schema for topic in keys.TOPICS}
+    named = [
+        (document.relative_to(ROOT).as_posix(), name)
+        for document in DOCUMENTS
+        for name in re.findall(r"`((?:rcm_hil|foxglove)\.[A-Z]\w*)`", document.read_text("utf-8"))
+    ]
+    assert [(document, name) for document, name in named if name not in schemas] == []

@@ -18,10 +18,10 @@ import numpy as np
 
 from plant_emulator.params import default_plant_params
 from plant_emulator.physics.plant import initial_state, step
-from rcm_hil.controllers.base import Measurement, Setpoint
 from rcm_hil.controllers.fsmcc import FsmccParams
 from rcm_hil.controllers.fuzzy import fuzzy_basis
 from rcm_hil.controllers.registry import CONTROLLER_TYPES, build_controller
+from rcm_hil.joint_values import Measurement, Setpoint
 from rcm_hil.model import ModelParams, NominalModel
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "rcm_hil" / "model"))

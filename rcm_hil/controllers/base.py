@@ -1,7 +1,7 @@
-"""The interface every joint-space controller implements, and the values it exchanges.
+"""The interface every joint-space controller implements, and what it computes on the way.
 
-Vectors are `Vec3` in joint order 5, 6, 7, SI units: q (rad, rad, m), q̇ (rad/s, rad/s, m/s),
-q̈ (rad/s², rad/s², m/s²), τ (N·m, N·m, N).
+It takes a `Setpoint` and a `Measurement` (:mod:`rcm_hil.joint_values`, in joint order 5, 6,
+7, SI units) and returns a torque command τ (N·m, N·m, N).
 """
 
 from __future__ import annotations
@@ -9,26 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Protocol, TypeVar
 
-from rcm_hil.model.linalg import Vec3
-
-__all__ = ["Controller", "Internals", "Measurement", "Setpoint", "Vec3"]
-
-
-@dataclass(frozen=True, slots=True)
-class Setpoint:
-    """Desired joint motion at one instant: q_d, q̇_d, q̈_d."""
-
-    q: Vec3
-    dq: Vec3
-    ddq: Vec3
-
-
-@dataclass(frozen=True, slots=True)
-class Measurement:
-    """Joint position and velocity as sensed through the transmission."""
-
-    q: Vec3
-    dq: Vec3
+from rcm_hil.joint_values import Measurement, Setpoint, Vec3
 
 
 @dataclass(frozen=True, slots=True)

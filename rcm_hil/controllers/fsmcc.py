@@ -29,10 +29,11 @@ import math
 from dataclasses import dataclass, field
 from typing import ClassVar
 
-from rcm_hil.controllers.base import Internals, Measurement, Setpoint
+from rcm_hil.controllers.base import Internals
 from rcm_hil.controllers.fuzzy import fuzzy_basis
 from rcm_hil.controllers.sliding import GravityAt, Switching, sliding_terms, switch
-from rcm_hil.model.linalg import Vec3, as_vec3
+from rcm_hil.joint_values import Measurement, Setpoint, Vec3
+from rcm_hil.model.linalg import as_vec3
 from rcm_hil.model.nominal import NominalModel
 
 COMPENSATED_JOINTS = (0, 1)

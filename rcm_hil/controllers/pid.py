@@ -10,8 +10,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import ClassVar
 
-from rcm_hil.controllers.base import Internals, Measurement, Setpoint
-from rcm_hil.model.linalg import ZERO3, Vec3, as_vec3
+from rcm_hil.controllers.base import Internals
+from rcm_hil.joint_values import Measurement, Setpoint, Vec3
+from rcm_hil.model.linalg import ZERO3, as_vec3
 from rcm_hil.model.nominal import NominalModel
 
 

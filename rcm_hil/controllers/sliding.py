@@ -7,8 +7,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from rcm_hil.controllers.base import Measurement, Setpoint
-from rcm_hil.model.linalg import Vec3
+from rcm_hil.joint_values import Measurement, Setpoint, Vec3
 
 Switching = Literal["sgn", "sat"]
 GravityAt = Literal["measured", "desired"]

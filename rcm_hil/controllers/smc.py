@@ -8,9 +8,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import ClassVar
 
-from rcm_hil.controllers.base import Internals, Measurement, Setpoint
+from rcm_hil.controllers.base import Internals
 from rcm_hil.controllers.sliding import GravityAt, Switching, sliding_terms, switch
-from rcm_hil.model.linalg import Vec3, as_vec3
+from rcm_hil.joint_values import Measurement, Setpoint, Vec3
+from rcm_hil.model.linalg import as_vec3
 from rcm_hil.model.nominal import NominalModel
 
 

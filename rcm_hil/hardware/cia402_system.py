@@ -10,7 +10,6 @@ from drivers.cia402.states import PowerState, Statusword
 from drivers.master.drive import Identity
 from drivers.master.events import NetworkEvent
 from drivers.master.network import CycleResult, DriveNetwork
-from rcm_hil.controllers.base import Measurement, Vec3
 from rcm_hil.hardware.transmission import (
     TransmissionParams,
     counts_to_position,
@@ -19,6 +18,7 @@ from rcm_hil.hardware.transmission import (
     position_to_counts,
     wire_velocity_to_joint,
 )
+from rcm_hil.joint_values import Measurement, Vec3
 
 BRAKE_CHECK_S = 0.2
 """After a protective stop the bench keeps SYNC going this long (s) with the drives disabled: the

@@ -11,8 +11,8 @@ from typing import Protocol, runtime_checkable
 from drivers.cia402.states import PowerState
 from drivers.master.drive import Identity
 from drivers.master.events import NetworkEvent
-from rcm_hil.controllers.base import Measurement, Vec3
 from rcm_hil.hardware.cia402_system import HardwareSample
+from rcm_hil.joint_values import Measurement, Vec3
 
 
 @runtime_checkable

@@ -18,7 +18,7 @@ from drivers.master.events import (
     NetworkEvent,
 )
 from drivers.transport.can_port import BusErrorKind
-from rcm_hil.controllers.base import Vec3
+from rcm_hil.joint_values import Vec3
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,4 +1,5 @@
-"""3-vectors and 3×3 matrices as plain float tuples, and the check that makes one.
+"""3×3 matrices of joint 3-vectors (`Vec3`, :mod:`rcm_hil.joint_values`) as plain float
+tuples, and the check that makes a 3-vector.
 
 The controller's hot path works on three joints; at this size tuple arithmetic is faster in
 CPython than numpy's per-call overhead (measured in ``benchmarks/control.py``), and the
@@ -7,7 +8,8 @@ closed-form model writes its few products out, so no generic vector algebra is n
 
 from __future__ import annotations
 
-Vec3 = tuple[float, float, float]
+from rcm_hil.joint_values import Vec3
+
 Mat3 = tuple[Vec3, Vec3, Vec3]
 
 ZERO3: Vec3 = (0.0, 0.0, 0.0)

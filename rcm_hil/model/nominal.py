@@ -26,7 +26,8 @@ from __future__ import annotations
 
 import math
 
-from rcm_hil.model.linalg import Mat3, Vec3
+from rcm_hil.joint_values import Vec3
+from rcm_hil.model.linalg import Mat3
 from rcm_hil.model.params import ModelParams
 
 

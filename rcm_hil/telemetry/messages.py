@@ -8,7 +8,7 @@ and the bench time ``t`` are not fields: the publisher adds them to every messag
 from dataclasses import dataclass
 from typing import Literal
 
-from rcm_hil.model.linalg import Vec3
+from rcm_hil.joint_values import Vec3
 
 #: Levels of ``foxglove.Log`` (its ``level`` enum), so Foxglove shows events as log lines.
 LOG_LEVELS: dict[str, int] = {"debug": 1, "info": 2, "warning": 3, "error": 4, "fatal": 5}

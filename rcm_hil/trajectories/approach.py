@@ -15,8 +15,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from rcm_hil.controllers.base import Setpoint
-from rcm_hil.model.linalg import Vec3, as_vec3
+from rcm_hil.joint_values import Setpoint, Vec3
+from rcm_hil.model.linalg import as_vec3
 from rcm_hil.trajectories.quintic import QuinticSegment
 
 _SAMPLES = 200  # points per segment at which the speed and acceleration limits are checked

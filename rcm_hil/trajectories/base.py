@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Protocol
 
-from rcm_hil.controllers.base import Setpoint
+from rcm_hil.joint_values import Setpoint
 
 
 class Trajectory(Protocol):

@@ -17,8 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import ClassVar
 
-from rcm_hil.controllers.base import Setpoint
-from rcm_hil.model.linalg import Vec3
+from rcm_hil.joint_values import Setpoint, Vec3
 
 _POSITION_COLUMNS = ("q5", "q6", "q7")
 _VELOCITY_COLUMNS = ("dq5", "dq6", "dq7")

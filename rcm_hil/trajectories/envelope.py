@@ -5,8 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from rcm_hil.joint_values import Vec3
 from rcm_hil.model.kinematics import REVOLUTE
-from rcm_hil.model.linalg import Vec3
 from rcm_hil.trajectories.base import Trajectory
 
 JOINT_NAMES = (5, 6, 7)

@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass, field
 from typing import ClassVar
 
-from rcm_hil.controllers.base import Setpoint
+from rcm_hil.joint_values import Setpoint
 from rcm_hil.model.linalg import as_vec3
 
 

@@ -6,12 +6,13 @@ import typing
 
 import pytest
 
-from rcm_hil.controllers.base import Internals, Measurement, Setpoint
+from rcm_hil.controllers.base import Internals
 from rcm_hil.controllers.fsmcc import FsmccParams, FsmccState, FuzzySlidingModeController
 from rcm_hil.controllers.fuzzy import fuzzy_basis
 from rcm_hil.controllers.pid import PidController, PidParams
 from rcm_hil.controllers.registry import CONTROLLER_TYPES, build_controller
 from rcm_hil.controllers.smc import SlidingModeController, SmcParams
+from rcm_hil.joint_values import Measurement, Setpoint
 from rcm_hil.model import ModelParams, NominalModel
 
 MODEL = NominalModel(ModelParams())

@@ -11,10 +11,10 @@ import math
 
 import pytest
 
-from rcm_hil.controllers.base import Measurement, Setpoint
 from rcm_hil.controllers.fsmcc import FsmccParams, FsmccState, FuzzySlidingModeController
 from rcm_hil.controllers.pid import PidController, PidParams, PidState
 from rcm_hil.controllers.smc import SlidingModeController, SmcParams
+from rcm_hil.joint_values import Measurement, Setpoint
 from rcm_hil.model import ModelParams, NominalModel
 
 DT = 1e-3

@@ -19,10 +19,10 @@ from drivers.master.events import (
 )
 from drivers.master.network import CycleResult, DriveSample
 from drivers.transport.can_port import BusError, BusErrorKind
-from rcm_hil.controllers.base import Measurement
 from rcm_hil.controllers.pid import PidParams
 from rcm_hil.controllers.registry import build_controller
 from rcm_hil.hardware.cia402_system import HardwareSample
+from rcm_hil.joint_values import Measurement
 from rcm_hil.loop.control_loop import ControlLoop, LoopOutcome, StopSignal
 from rcm_hil.loop.pacer import LockstepPacer
 from rcm_hil.loop.safety import SafetyLimits, StopCause

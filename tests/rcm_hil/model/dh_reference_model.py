@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import math
 
+from rcm_hil.joint_values import Vec3
 from rcm_hil.model import ModelParams
-from rcm_hil.model.linalg import ZERO3, Mat3, Vec3
+from rcm_hil.model.linalg import ZERO3, Mat3
 
 REVOLUTE = (True, True, False)
 _IDENTITY: Mat3 = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))

@@ -7,7 +7,7 @@ from drivers.cia402.states import PowerState
 from drivers.codec.emcy import Emcy
 from drivers.codec.frame import Frame
 from drivers.codec.nmt import NmtState
-from drivers.transport.can_port import BusError
+from drivers.transport.can_port import BusError, BusErrorKind
 from drivers.transport.faults import InjectedFault
 
 
@@ -79,6 +79,16 @@ class BusErrorSeen:
 
     error: BusError
     time: float  # monotonic s
+
+    @property
+    def bus_off(self) -> bool:
+        """The controller went bus-off: nothing it sends reaches the drives."""
+        return self.error.kind is BusErrorKind.BUS_OFF
+
+    @property
+    def send_failed(self) -> bool:
+        """The bus refused a frame (bus-off, link down): a command did not go out."""
+        return self.error.kind is BusErrorKind.SEND_FAILED
 
     def describe(self) -> str:
         if self.error.detail:

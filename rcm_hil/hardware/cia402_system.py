@@ -4,12 +4,11 @@ ros2_control's hardware part: it owns the drive network and the transmissions, a
 between the controller's joint quantities and the wire's units in one place.
 """
 
-from dataclasses import dataclass
-
 from drivers.cia402.states import PowerState, Statusword
 from drivers.master.drive import Identity
 from drivers.master.events import NetworkEvent
-from drivers.master.network import CycleResult, DriveNetwork
+from drivers.master.network import DriveNetwork
+from rcm_hil.hardware.interface import HardwareSample
 from rcm_hil.hardware.transmission import (
     TransmissionParams,
     counts_to_position,
@@ -25,21 +24,8 @@ BRAKE_CHECK_S = 0.2
 drives' positions, and the recording, show whether the brakes hold the joints."""
 
 
-@dataclass(frozen=True, slots=True)
-class HardwareSample:
-    """What one exchange brought back: the joint measurement, the torque the drives report
-    (torque actual 0x6077 through the transmissions: N·m, N·m, N), per joint whether its drive
-    limits its torque (statusword bit 11, internal limit active), and the network's raw
-    result."""
-
-    measurement: Measurement
-    result: CycleResult
-    tau_actual: Vec3
-    torque_limited: tuple[bool, bool, bool]
-
-
 class Cia402System:
-    """Drives of joints 5, 6, 7 behind one `DriveNetwork`."""
+    """Drives of joints 5, 6, 7 behind one `DriveNetwork`: the `Hardware` of every run."""
 
     def __init__(
         self,
@@ -50,6 +36,8 @@ class Cia402System:
         self.network = network
         self.transmissions = transmissions
         self.max_permille = max_permille
+        self.nodes = tuple(d.node for d in network.drives)
+        """The drives' node ids, joint order."""
         self.stop_drift: Vec3 | None = None
         """After a protective stop: how far each joint moved during the brake check, from
         where the stop left it (rad, rad, m); None before one or when no sample came."""
@@ -83,13 +71,18 @@ class Cia402System:
             bool((s.statusword or 0) & Statusword.INTERNAL_LIMIT) for s in result.samples
         )
         return HardwareSample(
+            result.index,
             self._measurement(
                 ((s0.position, s0.velocity), (s1.position, s1.velocity), (s2.position, s2.velocity))
             ),
-            result,
             tau_actual,
-            limited,
-        )  # type: ignore[arg-type]
+            limited,  # type: ignore[arg-type]
+            (s0.misses, s1.misses, s2.misses),
+            result.latency,
+            len(result.missing),
+            len(result.late),
+            result.events,
+        )
 
     @property
     def cycles(self) -> int:
@@ -105,6 +98,11 @@ class Cia402System:
     def sync_overdue(self) -> bool:
         """With the bus's SYNC: whether one came before this cycle's RPDOs were sent."""
         return self.network.sync_overdue()
+
+    @property
+    def sync_times(self) -> list[float]:
+        """With the bus's SYNC: the monotonic time (s) each was seen."""
+        return self.network.sync_times
 
     def measurement(self) -> Measurement:
         """The joints as the newest TPDO1s left them, without a cycle (q rad, rad, m; q̇
@@ -176,6 +174,12 @@ class Cia402System:
     def shut_down(self, wait: float) -> bool:
         """The end of a normal run: zero torque, disable voltage; whether all confirmed."""
         return self.network.disable_all(wait)
+
+    def give_up(self) -> None:
+        """The drives' side is gone (the emulator process lost): from now on a cycle waits for
+        nothing, so that the stop that follows takes its own time (network.give_up). Any
+        thread may call it."""
+        self.network.give_up()
 
     def close(self) -> None:
         """NMT stop to every drive, stop the master heartbeat, close the bus."""

@@ -15,14 +15,13 @@ import time
 from collections.abc import Callable, Sequence
 
 from drivers.codec.frame import Frame
-from drivers.master.network import DriveNetwork
 from drivers.transport.can_port import BusError, CycleMarker
 from drivers.transport.faults import InjectedFault
 from plant_emulator.runner import Emulator
 from rcm_hil.config.bench import BenchConfig
 from rcm_hil.config.errors import ConfigError
+from rcm_hil.hardware.bench_system import bench_system
 from rcm_hil.hardware.cia402_system import Cia402System
-from rcm_hil.hardware.commissioning import drive_configs
 
 Item = Frame | BusError | CycleMarker
 #: Sees every burst as it is sent: (side, frames, cycle marker), side "controller" (the
@@ -147,8 +146,8 @@ def check_in_process(config: BenchConfig) -> None:
 
 def in_process_system(config: BenchConfig, tap: Tap | None = None) -> tuple[Cia402System, Emulator]:
     """The run's hardware in this process, lockstep: the configured emulated drives and plant
-    (with the configuration's drive faults) behind the master `DriveNetwork` a bench run
-    builds, under a `Cia402System`; ``tap`` sees every burst (`InProcessPort`).
+    (with the configuration's drive faults) behind the `Cia402System` a bench run builds
+    (`bench_system`); ``tap`` sees every burst (`InProcessPort`).
 
     :raises ConfigError: what `check_in_process` refuses."""
     check_in_process(config)
@@ -163,13 +162,4 @@ def in_process_system(config: BenchConfig, tap: Tap | None = None) -> tuple[Cia4
         faults.drive_faults(),
     )
     port.attach(emulator)
-    drives = drive_configs(config, hardware=False)
-    network = DriveNetwork(
-        port, drives, clock.period, deadline=clock.lockstep_timeout, bench_time=True
-    )
-    system = Cia402System(
-        network,
-        tuple(j.transmission for j in config.joints),
-        tuple(d.max_torque_permille for d in drives),
-    )
-    return system, emulator
+    return bench_system(config, port, hardware=False), emulator

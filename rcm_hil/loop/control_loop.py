@@ -24,7 +24,6 @@ from drivers.master.events import (
     NetworkEvent,
     PowerStateChanged,
 )
-from drivers.master.network import CycleResult
 from rcm_hil.controllers.base import Controller
 from rcm_hil.hardware.interface import Hardware
 from rcm_hil.loop.pacer import Pacer
@@ -208,17 +207,15 @@ class ControlLoop:
         except ApproachError as exc:
             return StopCause("approach", str(exc))
 
-    def _torque_limit_changed(
-        self, t: float, result: CycleResult, before: Sequence[bool], now: Sequence[bool]
-    ) -> None:
+    def _torque_limit_changed(self, t: float, before: Sequence[bool], now: Sequence[bool]) -> None:
         """An event per drive that starts or stops limiting its torque (statusword bit 11)."""
-        for sample, was, limited in zip(result.samples, before, now, strict=True):
+        for node, was, limited in zip(self.system.nodes, before, now, strict=True):
             if limited and not was:
                 self._event(
                     t,
                     "warning",
                     "torque limited",
-                    f"node {sample.node}: the drive "
+                    f"node {node}: the drive "
                     "limits its torque (statusword bit 11, internal limit active)",
                 )
             elif was and not limited:
@@ -226,7 +223,7 @@ class ControlLoop:
                     t,
                     "info",
                     "torque limit cleared",
-                    f"node {sample.node}: internal limit no longer active",
+                    f"node {node}: internal limit no longer active",
                 )
 
     def run(self, stop: StopSignal) -> LoopOutcome:
@@ -234,6 +231,7 @@ class ControlLoop:
         were at the last cycle (the caller stops or shuts them down)."""
         period, limits = self.period, self.limits
         controller, trajectory, system = self.controller, self.trajectory, self.system
+        nodes = system.nodes
         publish = self.telemetry.publish_controller_state
         stats = CycleStats(period)
         state = controller.initial_state()
@@ -265,21 +263,20 @@ class ControlLoop:
             # where the joints should be at this SYNC
             ref = plan.sample(t_ref + plan.duration) if approaching else trajectory.sample(t_ref)
             sample = system.exchange(tau, ref.q)
-            result = sample.result
-            t = (result.index - 1) * period
+            t = (sample.cycle - 1) * period
             if self.on_cycle is not None:
                 self.on_cycle(t)
-            if result.events:
-                cause = self.record_events(t, result.events)
+            if sample.events:
+                cause = self.record_events(t, sample.events)
             if sample.torque_limited != limited:
-                self._torque_limit_changed(t, result, limited, sample.torque_limited)
+                self._torque_limit_changed(t, limited, sample.torque_limited)
                 limited = sample.torque_limited
             if any(limited):
                 limited_cycles = [n + d for n, d in zip(limited_cycles, limited, strict=True)]
-            for s in result.samples:
-                if s.misses >= limits.max_consecutive_missing:
+            for node, misses in zip(nodes, sample.misses, strict=True):
+                if misses >= limits.max_consecutive_missing:
                     cause = cause or StopCause(
-                        "TPDO missing", f"node {s.node}: {s.misses} cycles in a row without TPDO1"
+                        "TPDO missing", f"node {node}: {misses} cycles in a row without TPDO1"
                     )
             meas = sample.measurement
             compute_start = time.monotonic()
@@ -306,7 +303,7 @@ class ControlLoop:
                     max_e[j] = max(max_e[j], abs(e[j]))
             cause = cause or check_motion(meas.q, meas.dq, e, limits)
             cycle_period = None if previous_start is None else start - previous_start
-            latency = result.latency
+            latency = sample.latency
             publish(
                 t,
                 ControllerState(
@@ -327,7 +324,7 @@ class ControlLoop:
                     approaching,
                 ),
             )
-            stats.add(cycle_period, latency, compute, late, len(result.missing), len(result.late))
+            stats.add(cycle_period, latency, compute, late, sample.missing, sample.late)
             previous_start = start
             k += 1
             cause = cause or stop.cause

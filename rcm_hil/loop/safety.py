@@ -17,7 +17,6 @@ from drivers.master.events import (
     LeftOperation,
     NetworkEvent,
 )
-from drivers.transport.can_port import BusErrorKind
 from rcm_hil.joint_values import Vec3
 
 
@@ -132,8 +131,8 @@ def stop_cause_of(event: NetworkEvent) -> StopCause | None:
         return StopCause("drive rebooted", event.describe())
     if isinstance(event, LeftOperation):
         return StopCause("drive left operation", event.describe())
-    if isinstance(event, BusErrorSeen) and event.error.kind is BusErrorKind.BUS_OFF:
+    if isinstance(event, BusErrorSeen) and event.bus_off:
         return StopCause("bus-off", event.describe())
-    if isinstance(event, BusErrorSeen) and event.error.kind is BusErrorKind.SEND_FAILED:
+    if isinstance(event, BusErrorSeen) and event.send_failed:
         return StopCause("bus fault", event.describe())
     return None

@@ -27,7 +27,6 @@ from pathlib import Path
 import yaml
 
 from drivers.master.errors import BootError, SdoError
-from drivers.master.network import DriveNetwork
 from drivers.transport.can_port import (
     CanPort,
     channel_problem,
@@ -44,8 +43,9 @@ from rcm_hil.config.convert import to_data
 from rcm_hil.config.errors import ConfigError
 from rcm_hil.config.faults import injected
 from rcm_hil.controllers.registry import build_controller
+from rcm_hil.hardware.bench_system import bench_system
 from rcm_hil.hardware.cia402_system import Cia402System
-from rcm_hil.hardware.commissioning import drive_configs, refuse_hardware
+from rcm_hil.hardware.commissioning import refuse_hardware
 from rcm_hil.loop.control_loop import ControlLoop, LoopOutcome, StopSignal
 from rcm_hil.loop.pacer import BusSyncPacer, LockstepPacer, RealtimePacer
 from rcm_hil.loop.safety import StopCause
@@ -260,7 +260,7 @@ class _Run:
         self.session = None
         self.telemetry: TelemetryPublisher | None = None
         self.port: CanPort | None = None
-        self.network: DriveNetwork | None = None
+        self.system: Cia402System | None = None
         self.pids: dict[str, int] = {}
         self.links_lost: dict[str, float] = {}  # role → bench time its Zenoh link went (s)
         # Set before the emulator is stopped: its token going then is no lost link (a loaded
@@ -356,7 +356,7 @@ class _Run:
         if role == "emulator":
             if self.emulator_stopped:  # asked to stop: its token goes as it exits
                 return
-            at = (self.network.cycles - 1) * self.config.clock.period if self.network else 0.0
+            at = (self.system.cycles - 1) * self.config.clock.period if self.system else 0.0
             threading.Thread(target=self._judge_emulator_loss, args=(at,), daemon=True).start()
             return
         self.stop.set(StopCause("process lost", f"the {role} process disappeared"))
@@ -366,8 +366,8 @@ class _Run:
             self.links_lost["emulator"] = at  # alive: its Zenoh link went, not its drives
             return
         self.stop.set(StopCause("process lost", "the emulator process disappeared"))
-        if self.network is not None:
-            self.network.give_up()
+        if self.system is not None:
+            self.system.give_up()
 
     def check_recording(self) -> None:
         """Nothing is published before the recorder is subscribed to every topic."""
@@ -385,29 +385,11 @@ class _Run:
         )
 
     def open_system(self) -> Cia402System:
-        bus, clock = self.config.bus, self.config.clock
-        periodic = periodic_sync(self.config)
-        echo = periodic_echo_options(bus.interface) if periodic else {}
+        bus = self.config.bus
+        echo = periodic_echo_options(bus.interface) if periodic_sync(self.config) else {}
         self.port = open_port(bus.interface, self.channel, bitrate=bus.bitrate, **echo)
-        deadline = (
-            clock.lockstep_timeout
-            if clock.mode == "lockstep"
-            else clock.realtime_deadline * clock.period
-        )
-        drives = drive_configs(self.config, is_hardware(bus.interface))
-        network = self.network = DriveNetwork(
-            self.port,
-            drives,
-            clock.period,
-            deadline=deadline,
-            bench_time=clock.mode == "lockstep",
-            periodic_sync=periodic,
-        )
-        return Cia402System(
-            network,
-            tuple(j.transmission for j in self.config.joints),
-            tuple(d.max_torque_permille for d in drives),
-        )
+        self.system = bench_system(self.config, self.port, is_hardware(bus.interface))
+        return self.system
 
     def event(self, level: str, name: str, message: str, t: float = 0.0) -> None:
         if self.telemetry is not None:
@@ -598,10 +580,9 @@ def run_bench(
         for signum, handler in previous.items():
             signal.signal(signum, handler)
         bus_stats = getattr(run.port.bus, "stats", None) if run.port is not None else None
-        network = run.network
         sync = (
-            SyncSummary.of(network.sync_times)
-            if network is not None and network.periodic_sync
+            SyncSummary.of(system.sync_times)
+            if system is not None and system.periodic_sync
             else None
         )
         run.close()

@@ -5,11 +5,18 @@ import math
 import pytest
 
 from drivers.cia402.states import PowerState
+from drivers.master.events import BootUp
 from drivers.master.network import CycleResult, DriveSample
 from rcm_hil.hardware.cia402_system import Cia402System
 from rcm_hil.hardware.transmission import TransmissionParams, default_transmissions
 
 MAX_PERMILLE = (2000, 2000, 1500)
+NODES = (5, 6, 7)
+
+
+class FakeDrive:
+    def __init__(self, node: int) -> None:
+        self.node = node
 
 
 class FakeNetwork:
@@ -21,7 +28,12 @@ class FakeNetwork:
         velocities=(0, 0, 0),
         torques=(0, 0, 0),
         statuswords=(0x0237,) * 3,
+        misses=(0, 0, 0),
+        result: dict | None = None,  # the cycle's latency, missing, late, events
     ) -> None:
+        self.drives = tuple(FakeDrive(n) for n in NODES)
+        self.misses = misses
+        self.scripted = result or {"latency": 1e-4, "missing": (), "late": (), "events": ()}
         self.sent: list[tuple[int, ...]] = []
         self.demands: list[tuple[int, ...] | None] = []
         self.positions, self.velocities = positions, velocities
@@ -32,17 +44,21 @@ class FakeNetwork:
         self.sent.append(tuple(torques))
         self.demands.append(demands)
         samples = tuple(
-            DriveSample(node, p, v, t, w, PowerState.OPERATION_ENABLED, 0x000F, True, 0)
-            for node, p, v, t, w in zip(
-                (5, 6, 7),
+            DriveSample(node, p, v, t, w, PowerState.OPERATION_ENABLED, 0x000F, m == 0, m)
+            for node, p, v, t, w, m in zip(
+                NODES,
                 self.positions,
                 self.velocities,
                 self.torques,
                 self.statuswords,
+                self.misses,
                 strict=True,
             )
         )
-        self.result = CycleResult(len(self.sent), 0.0, 1e-4, samples, (), (), ())
+        # the network's cycles count boot and enable too: 36 before the first exchange here
+        self.result = CycleResult(
+            index=len(self.sent) + 36, sync_time=0.0, samples=samples, **self.scripted
+        )
         return self.result
 
 
@@ -86,7 +102,21 @@ def test_wire_position_and_velocity_become_joint_si():
     assert sample.measurement.dq == pytest.approx(
         (2 * math.pi / 60, -2 * 2 * math.pi / 60, 0.1), rel=1e-12
     )
-    assert sample.result is network.result
+
+
+def test_the_sample_carries_the_cycles_number_timing_losses_and_events():
+    boot_up = BootUp(6, 1.5)
+    network = FakeNetwork(
+        misses=(0, 3, 0),
+        result={"latency": None, "missing": (6,), "late": (5, 7), "events": (boot_up,)},
+    )
+    sys_ = system(network)
+    assert sys_.nodes == NODES
+    sample = sys_.exchange((0.0, 0.0, 0.0))
+    assert sample.cycle == 37  # the network's SYNC number, not the loop's count
+    assert sample.misses == (0, 3, 0)
+    assert (sample.latency, sample.missing, sample.late) == (None, 1, 2)
+    assert sample.events == (boot_up,)
 
 
 def test_torque_actual_becomes_joint_torque_through_the_transmission():

@@ -1,9 +1,10 @@
 """The control loop against a scripted drive network: cycle count, bench time, protective stops.
 
-The hardware is a fake with the duck type of `Cia402System` (`exchange`, `drive_state`); the
+The hardware is a fake `Hardware` (`exchange`, `nodes`, `drive_state`, `measurement`); the
 controller (PID), nominal model and trajectory are the real ones, paced in lockstep.
 """
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -17,11 +18,10 @@ from drivers.master.events import (
     HeartbeatLost,
     NetworkEvent,
 )
-from drivers.master.network import CycleResult, DriveSample
 from drivers.transport.can_port import BusError, BusErrorKind
 from rcm_hil.controllers.pid import PidParams
 from rcm_hil.controllers.registry import build_controller
-from rcm_hil.hardware.cia402_system import HardwareSample
+from rcm_hil.hardware.interface import HardwareSample
 from rcm_hil.joint_values import Measurement
 from rcm_hil.loop.control_loop import ControlLoop, LoopOutcome, StopSignal
 from rcm_hil.loop.pacer import LockstepPacer
@@ -61,6 +61,8 @@ class FakeHardware:
     """Measures the reference of cycle k (plus a scripted offset): a plant that tracks
     perfectly unless told otherwise; records every command it is sent."""
 
+    nodes = NODES
+
     def __init__(self, script: Script) -> None:
         self.script = script
         self.drives = {n: FakeDrive(n) for n in NODES}
@@ -82,36 +84,18 @@ class FakeHardware:
             k, tuple(r + o for r, o in zip(ref.q, script.q_offset, strict=True))
         )
         missing = script.missing.get(k, ())
-        samples = []
         for node in NODES:
             self.misses[node] = self.misses[node] + 1 if node in missing else 0
-            samples.append(
-                DriveSample(
-                    node,
-                    0,
-                    0,
-                    0,
-                    0x0237,
-                    PowerState.OPERATION_ENABLED,
-                    0x000F,
-                    node not in missing,
-                    self.misses[node],
-                )
-            )
-        result = CycleResult(
-            index=BOOT_CYCLES + k + 1,
-            sync_time=float(k),
-            latency=None if missing else 2e-4,
-            samples=tuple(samples),
-            missing=missing,
-            late=(),
-            events=script.events.get(k, ()),
-        )
         return HardwareSample(
-            Measurement(q, ref.dq),
-            result,
-            script.torque_actual,
-            script.torque_limited.get(k, (False, False, False)),
+            cycle=BOOT_CYCLES + k + 1,
+            measurement=Measurement(q, ref.dq),
+            tau_actual=script.torque_actual,
+            torque_limited=script.torque_limited.get(k, (False, False, False)),
+            misses=tuple(self.misses[n] for n in NODES),
+            latency=None if missing else 2e-4,
+            missing=len(missing),
+            late=0,
+            events=script.events.get(k, ()),
         )
 
 
@@ -367,12 +351,7 @@ class FollowingHardware(FakeHardware):
     def exchange(self, tau, q_demand=None):
         self.demands.append(q_demand)
         sample = super().exchange(tau, q_demand)
-        return HardwareSample(
-            Measurement(q_demand, (0.0, 0.0, 0.0)),
-            sample.result,
-            sample.tau_actual,
-            sample.torque_limited,
-        )
+        return dataclasses.replace(sample, measurement=Measurement(q_demand, (0.0, 0.0, 0.0)))
 
 
 def run_with_approach(start, duration=0.05):

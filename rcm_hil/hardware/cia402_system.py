@@ -33,7 +33,7 @@ class Cia402System:
         transmissions: tuple[TransmissionParams, TransmissionParams, TransmissionParams],
         max_permille: tuple[int, int, int],
     ) -> None:
-        self.network = network
+        self._network = network  # nobody else's: the loop and the supervisor use the methods
         self.transmissions = transmissions
         self.max_permille = max_permille
         self.nodes = tuple(d.node for d in network.drives)
@@ -44,7 +44,7 @@ class Cia402System:
 
     def boot(self) -> tuple[Identity, ...]:
         """Boot, configure and enable every drive (BootError names the node and object)."""
-        return self.network.boot()
+        return self._network.boot()
 
     def exchange(self, tau: Vec3, q_demand: Vec3 | None = None) -> HardwareSample:
         """Send joint torques τ (N·m, N·m, N) for this SYNC and read back the sampled state;
@@ -60,7 +60,7 @@ class Cia402System:
             if q_demand is None
             else tuple(position_to_counts(q, p) for q, p in zip(q_demand, tx, strict=True))
         )
-        result = self.network.cycle(permille, demands)
+        result = self._network.cycle(permille, demands)
         s0, s1, s2 = result.samples
         tau_actual = (
             permille_to_joint_torque(s0.torque, tx[0]),
@@ -88,26 +88,26 @@ class Cia402System:
     def cycles(self) -> int:
         """SYNC cycles the network has run, boot and enable included: the newest cycle's bench
         time is (cycles − 1) · period."""
-        return self.network.cycles
+        return self._network.cycles
 
     @property
     def periodic_sync(self) -> bool:
         """Whether the bus sends the SYNC itself (the loop waits for it in `exchange`)."""
-        return self.network.periodic_sync
+        return self._network.periodic_sync
 
     def sync_overdue(self) -> bool:
         """With the bus's SYNC: whether one came before this cycle's RPDOs were sent."""
-        return self.network.sync_overdue()
+        return self._network.sync_overdue()
 
     @property
     def sync_times(self) -> list[float]:
         """With the bus's SYNC: the monotonic time (s) each was seen."""
-        return self.network.sync_times
+        return self._network.sync_times
 
     def measurement(self) -> Measurement:
         """The joints as the newest TPDO1s left them, without a cycle (q rad, rad, m; q̇
         rad/s, rad/s, m/s): where they are after the enable cycles."""
-        return self._measurement(self.network.latest())
+        return self._measurement(self._network.latest())
 
     def _measurement(self, wire: tuple[tuple[int, int], ...]) -> Measurement:
         tx = self.transmissions
@@ -128,7 +128,7 @@ class Cia402System:
         """Drive `node`'s power state and statusword as last reported (None before any).
 
         :raises KeyError: a node that is not one of the network's drives."""
-        drive = next((d for d in self.network.drives if d.node == node), None)
+        drive = next((d for d in self._network.drives if d.node == node), None)
         if drive is None:
             raise KeyError(f"node {node} is not one of the network's drives")
         return drive.state, drive.statusword
@@ -136,7 +136,7 @@ class Cia402System:
     def take_log(self) -> list[NetworkEvent]:
         """The events of the network's own cycles (boot, enable, stops) since the previous
         call."""
-        log = self.network.log
+        log = self._network.log
         events = list(log)
         log.clear()
         return events
@@ -145,9 +145,9 @@ class Cia402System:
         """Quick stop every drive, wait for the brakes to close (network.quick_stop_all), then
         disable; whether all confirmed within `wait` s each. Then `check` s of cycles with
         the drives disabled measure `stop_drift`."""
-        stopped = self.network.quick_stop_all(wait)
-        disabled = self.network.disable_all(wait)
-        results = self.network.idle(round(check / self.network.period), check + wait)
+        stopped = self._network.quick_stop_all(wait)
+        disabled = self._network.disable_all(wait)
+        results = self._network.idle(round(check / self._network.period), check + wait)
         fresh = [r for r in results if not r.missing]
         if fresh:
             tx = self.transmissions
@@ -173,17 +173,17 @@ class Cia402System:
 
     def shut_down(self, wait: float) -> bool:
         """The end of a normal run: zero torque, disable voltage; whether all confirmed."""
-        return self.network.disable_all(wait)
+        return self._network.disable_all(wait)
 
     def give_up(self) -> None:
         """The drives' side is gone (the emulator process lost): from now on a cycle waits for
         nothing, so that the stop that follows takes its own time (network.give_up). Any
         thread may call it."""
-        self.network.give_up()
+        self._network.give_up()
 
     def close(self) -> None:
         """NMT stop to every drive, stop the master heartbeat, close the bus."""
         try:
-            self.network.stop()
+            self._network.stop()
         finally:
-            self.network.close()
+            self._network.close()

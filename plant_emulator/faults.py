@@ -28,6 +28,7 @@ Text form, the grammar of the bus faults (:mod:`drivers.transport.faults`):
 from dataclasses import dataclass, replace
 from typing import Literal, get_args
 
+from drivers.codec import emcy_codes
 from drivers.transport.faults import split_rule
 from plant_emulator.params import PlantParams
 
@@ -46,7 +47,6 @@ DriveFaultKind = Literal[
 DRIVE_FAULT_KINDS: tuple[str, ...] = get_args(DriveFaultKind)
 _LASTING = ("silent", "sync_lost", "encoder_frozen")
 FROM_POWER_ON = ("dead", "sdo_silent")
-OVER_CURRENT = 0x2310
 
 
 @dataclass(frozen=True, slots=True)
@@ -59,7 +59,7 @@ class DriveFault:
     node: int
     at: float = 0.0
     duration: float | None = None
-    code: int = OVER_CURRENT
+    code: int = emcy_codes.OVER_CURRENT
     counts: int = 0
     permille: int | None = None
 
@@ -79,7 +79,7 @@ class DriveFault:
                 f"{self.kind}: duration={self.duration} needs a kind that lasts "
                 f"({', '.join(_LASTING)}) and a value above 0 s"
             )
-        if not 0x1000 <= self.code <= 0xFFFF:
+        if not emcy_codes.GENERIC <= self.code <= 0xFFFF:
             raise ValueError(f"{self.kind}: code 0x{self.code:X} is not an EMCY error code")
         if (self.kind == "encoder_spike") != (self.counts != 0):
             raise ValueError(

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from drivers.cia402.objects import MAX_TORQUE
-from drivers.codec.frame import Frame
+from drivers.codec.frame import FUNCTION_CODE_MASK, NODE_ID_MASK, Frame
 from drivers.codec.sdo import SDO_RESPONSE_BASE
 from drivers.codec.sync import SYNC_COB_ID
 from drivers.transport.can_port import BusError, CanPort, CycleMarker, open_port
@@ -363,12 +363,13 @@ class Emulator:
         the master's cycle closes on a new one only, and a recording puts each frame in its
         cycle whatever order it reads them in."""
         if self._silent:  # a silent node's frames never reach the wire
-            frames = [f for f in frames if f.can_id & 0x7F not in self._silent]
+            frames = [f for f in frames if f.can_id & NODE_ID_MASK not in self._silent]
         if self._sdo_mute:  # nor the SDO answers of a node whose SDO server hangs
             frames = [
                 f
                 for f in frames
-                if f.can_id & 0x780 != SDO_RESPONSE_BASE or f.can_id & 0x7F not in self._sdo_mute
+                if f.can_id & FUNCTION_CODE_MASK != SDO_RESPONSE_BASE
+                or f.can_id & NODE_ID_MASK not in self._sdo_mute
             ]
         if marker is None:
             if not frames:

@@ -40,7 +40,6 @@ MODE_CST = 10  # cyclic synchronous torque
 HOMING_ON_POSITION = 37  # 0x6098: the current position becomes the home offset (CiA 402)
 HOMING_ON_POSITION_OLD = 35  # the same, its number before CiA 402-2 v4 (EPOS4 still takes it)
 SET_BRAKE = 0x00000001  # 0x60FE:01 bit 0
-CONTROLWORD_HOMING_START = 0x0010  # bit 4 in homing mode: homing operation start
 
 # Abort connection option 0x6007 values (cia402.md; the EPOS4 column is the default).
 ABORT_NO_ACTION, ABORT_FAULT, ABORT_DISABLE_VOLTAGE, ABORT_QUICK_STOP = 0, 1, 2, 3

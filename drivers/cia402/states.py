@@ -17,15 +17,30 @@ class PowerState(Enum):
 
 
 class Controlword(IntEnum):
-    """Device-control commands (controlword values with the other bits clear)."""
+    """Device-control commands (controlword values with the other bits clear); FAULT_RESET is
+    bit 7, whose rising edge resets a fault."""
 
     SHUTDOWN = 0x0006
     SWITCH_ON = 0x0007
     ENABLE_OPERATION = 0x000F
     DISABLE_VOLTAGE = 0x0000
     QUICK_STOP = 0x0002
-    DISABLE_OPERATION = 0x0007
+    DISABLE_OPERATION = 0x0007  # the same bits as switch on (from operation enabled)
     FAULT_RESET = 0x0080
+
+
+# Controlword bit 4 in homing mode: homing operation start (its rising edge starts the method).
+HOMING_OPERATION_START = 1 << 4
+
+# (mask, value) per command, checked in order (CiA 402 Table 27): bit 7 is in every mask, so a
+# controlword with fault reset set is no other command.
+_COMMANDS = (
+    (0x82, 0x00, Controlword.DISABLE_VOLTAGE),
+    (0x86, 0x02, Controlword.QUICK_STOP),
+    (0x87, 0x06, Controlword.SHUTDOWN),
+    (0x8F, 0x07, Controlword.SWITCH_ON),
+    (0x8F, 0x0F, Controlword.ENABLE_OPERATION),
+)
 
 
 class Statusword(IntEnum):
@@ -68,6 +83,15 @@ STATE_CODES: dict[PowerState, int] = {
     PowerState.FAULT_REACTION_ACTIVE: 0x0F,
     PowerState.FAULT: 0x08,
 }
+
+
+def decode_controlword(controlword: int) -> Controlword | None:
+    """The device-control command of a controlword (SWITCH_ON also stands for disable
+    operation); None when bit 7 (fault reset) is set or no command fits."""
+    for mask, value, command in _COMMANDS:
+        if controlword & mask == value:
+            return command
+    return None
 
 
 def decode_statusword(statusword: int) -> PowerState | None:

@@ -2,6 +2,11 @@
 
 from typing import NamedTuple
 
+# An 11-bit COB-ID of CiA 301's pre-defined connection set (§7.3.5) is a function code (bits
+# 7..10: NMT, SYNC/EMCY, PDO, SDO, heartbeat …) plus the node id (bits 0..6).
+FUNCTION_CODE_MASK = 0x780
+NODE_ID_MASK = 0x7F
+
 
 class Frame(NamedTuple):
     """A classical CAN data frame as CANopen sees it (11-bit identifier, 0..8 data bytes).

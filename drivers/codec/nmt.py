@@ -44,6 +44,17 @@ def decode_nmt(frame: Frame) -> tuple[NmtCommand, int]:
         raise FrameError(frame, f"unknown NMT command 0x{frame.data[0]:02X}") from None
 
 
+def pack_consumer_heartbeat(node: int, time_ms: int) -> int:
+    """The u32 of a consumer heartbeat entry (0x1016 sub 1..): producer node << 16 | its
+    timeout in ms (CiA 301 §7.5.2.19; node or time 0: the entry is not used)."""
+    return node << 16 | time_ms
+
+
+def unpack_consumer_heartbeat(value: int) -> tuple[int, int]:
+    """(producer node, timeout in ms) of a consumer heartbeat entry's u32."""
+    return (value >> 16) & 0x7F, value & 0xFFFF
+
+
 def encode_heartbeat(node: int, state: NmtState) -> Frame:
     """Heartbeat (or, with BOOTUP, the boot-up message) of a node."""
     return Frame(HEARTBEAT_BASE + node, bytes((state,)))

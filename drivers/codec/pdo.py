@@ -9,6 +9,7 @@ TPDO_BASES = (0x180, 0x280, 0x380, 0x480)
 RPDO_BASES = (0x200, 0x300, 0x400, 0x500)
 COB_ID_INVALID = 1 << 31  # PDO does not exist / is not valid (set while remapping)
 COB_ID_NO_RTR = 1 << 30
+COB_ID_EXTENDED = 1 << 29  # a 29-bit identifier (CAN extended frame)
 
 # Communication parameter 0x1400+n (RPDO) / 0x1800+n (TPDO), mapping 0x1600+n / 0x1A00+n.
 RPDO_COMM, RPDO_MAP, TPDO_COMM, TPDO_MAP = 0x1400, 0x1600, 0x1800, 0x1A00
@@ -48,6 +49,17 @@ def is_synchronous(transmission_type: int) -> bool:
     return 0 <= transmission_type <= 240
 
 
+def pack_mapping(index: int, subindex: int, bits: int) -> int:
+    """The u32 of a mapping-object entry (0x1600+n / 0x1A00+n sub 1..): index << 16 |
+    subindex << 8 | length in bits (CiA 301 §7.4.8.2)."""
+    return index << 16 | subindex << 8 | bits
+
+
+def unpack_mapping(value: int) -> tuple[int, int, int]:
+    """(index, subindex, length in bits) of a mapping-object entry's u32."""
+    return value >> 16, (value >> 8) & 0xFF, value & 0xFF
+
+
 @dataclass(frozen=True, slots=True)
 class PdoEntry:
     """One mapped object: index, subindex, length in bits and whether it is signed."""
@@ -58,13 +70,8 @@ class PdoEntry:
     signed: bool
 
     def mapping_value(self) -> int:
-        """The u32 written to the mapping object: index << 16 | subindex << 8 | bit length."""
-        return self.index << 16 | self.subindex << 8 | self.bits
-
-    @classmethod
-    def from_mapping_value(cls, value: int, signed: bool) -> "PdoEntry":
-        """The entry a mapping-object u32 describes (signedness from the object's type)."""
-        return cls(value >> 16, (value >> 8) & 0xFF, value & 0xFF, signed)
+        """The u32 written to the mapping object (`pack_mapping`)."""
+        return pack_mapping(self.index, self.subindex, self.bits)
 
 
 class PdoCodec:

@@ -1,12 +1,14 @@
-"""SDO expedited and segmented transfer frames (CiA 301 §7.2.4.3) and abort codes.
+"""SDO expedited and segmented transfer frames (CiA 301 §7.2.4.3); abort codes: `sdo_abort`.
 
 Request frames go client → server on 0x600 + node, responses server → client on 0x580 + node.
-Every frame is 8 bytes. Block transfer is not spoken: a server answers it with abort 0x05040001.
+Every frame is 8 bytes. Block transfer is not spoken: a server answers it with abort 0x05040001
+(`sdo_abort.UNKNOWN_COMMAND`).
 """
 
 import struct
 from dataclasses import dataclass
 
+from drivers.codec import sdo_abort
 from drivers.codec.frame import Frame, FrameError
 
 SDO_REQUEST_BASE = 0x600
@@ -16,46 +18,6 @@ SEGMENT_MAX = 7
 
 _HEAD = struct.Struct("<BHB")
 _HEAD_U32 = struct.Struct("<BHBI")
-
-ABORT_CODES: dict[int, str] = {
-    0x05030000: "toggle bit not alternated",
-    0x05040000: "SDO protocol timed out",
-    0x05040001: "client/server command specifier not valid or unknown",
-    0x05040002: "invalid block size",
-    0x05040003: "invalid sequence number",
-    0x05040004: "CRC error",
-    0x05040005: "out of memory",
-    0x06010000: "unsupported access to an object",
-    0x06010001: "attempt to read a write only object",
-    0x06010002: "attempt to write a read only object",
-    0x06020000: "object does not exist in the object dictionary",
-    0x06040041: "object cannot be mapped to the PDO",
-    0x06040042: "the number and length of the objects to be mapped would exceed PDO length",
-    0x06040043: "general parameter incompatibility reason",
-    0x06040047: "general internal incompatibility in the device",
-    0x06060000: "access failed due to a hardware error",
-    0x06070010: "data type does not match, length of service parameter does not match",
-    0x06070012: "data type does not match, length of service parameter too high",
-    0x06070013: "data type does not match, length of service parameter too low",
-    0x06090011: "sub-index does not exist",
-    0x06090030: "invalid value for parameter (download only)",
-    0x06090031: "value of parameter written too high (download only)",
-    0x06090032: "value of parameter written too low (download only)",
-    0x06090036: "maximum value is less than minimum value",
-    0x060A0023: "resource not available: SDO connection",
-    0x08000000: "general error",
-    0x08000020: "data cannot be transferred or stored to the application",
-    0x08000021: "data cannot be transferred or stored to the application because of local control",
-    0x08000022: "data cannot be transferred or stored to the application because of the "
-    "present device state",
-    0x08000023: "object dictionary dynamic generation fails or no object dictionary is present",
-    0x08000024: "no data available",
-}
-
-
-def describe_abort(code: int) -> str:
-    """Meaning of an SDO abort code (CiA 301 Table 22)."""
-    return ABORT_CODES.get(code, "unknown abort code")
 
 
 # --- the messages, as values -------------------------------------------------------------
@@ -145,7 +107,7 @@ class Abort:
 
     def describe(self) -> str:
         where = f"0x{self.index:04X}:{self.subindex:02X}"
-        return f"SDO abort 0x{self.code:08X} ({describe_abort(self.code)}) on {where}"
+        return f"SDO abort 0x{self.code:08X} ({sdo_abort.describe(self.code)}) on {where}"
 
 
 SdoRequest = InitiateUpload | InitiateDownload | Segment | SegmentRequest | BlockTransfer | Abort

@@ -14,12 +14,14 @@ from enum import Enum
 
 from drivers.cia402 import objects as od
 from drivers.cia402.states import (
+    HOMING_OPERATION_START,
     Controlword,
     PowerState,
     command_towards_enabled,
     decode_statusword,
 )
 from drivers.codec.frame import Frame
+from drivers.codec.nmt import pack_consumer_heartbeat
 from drivers.codec.pdo import (
     RPDO_COMM,
     RPDO_MAP,
@@ -42,7 +44,6 @@ from drivers.master.sdo_client import SdoClient
 
 # PDO transmission type 1: RPDO applied at, TPDO sampled at, every SYNC (DESIGN §3).
 TRANSMISSION_EVERY_SYNC = 1
-_FAULT_RESET_BIT = int(Controlword.FAULT_RESET)
 
 
 @dataclass(frozen=True, slots=True)
@@ -249,7 +250,9 @@ class Cia402Drive:
                 sdo.write_u16(od.FOLLOWING_ERROR_TIMEOUT, 0, cfg.following_error_timeout_ms)
             beat = profile.heartbeat
             sdo.write_u16(od.PRODUCER_HEARTBEAT, 0, beat.producer_ms)
-            sdo.write_u32(od.CONSUMER_HEARTBEAT, 1, master_node << 16 | beat.consumer_ms)
+            sdo.write_u32(
+                od.CONSUMER_HEARTBEAT, 1, pack_consumer_heartbeat(master_node, beat.consumer_ms)
+            )
             sdo.write_i16(od.ABORT_CONNECTION_OPTION, 0, profile.abort_connection_option)
             write_reference(sdo, profile.homing)
         return self.identity
@@ -345,15 +348,15 @@ class Cia402Drive:
 
     def next_controlword(self) -> int:
         """The controlword for this cycle (call once per cycle, it advances the fault reset)."""
-        if self._fault_reset_due and not self.controlword & _FAULT_RESET_BIT:
+        if self._fault_reset_due and not self.controlword & Controlword.FAULT_RESET:
             self._fault_reset_due = False
-            self.controlword = _FAULT_RESET_BIT
+            self.controlword = int(Controlword.FAULT_RESET)
             return self.controlword
         if self.target is Target.ENABLED:
             step = command_towards_enabled(self.state) if self.state else None
             command = step if step is not None else Controlword.DISABLE_VOLTAGE
             if self.homing_start and command is Controlword.ENABLE_OPERATION and self.enabled:
-                self.controlword = int(command) | od.CONTROLWORD_HOMING_START
+                self.controlword = int(command) | HOMING_OPERATION_START
                 return self.controlword
         elif self.target is Target.QUICK_STOP:
             command = Controlword.QUICK_STOP

@@ -11,16 +11,10 @@ import struct
 import time
 from collections.abc import Callable
 
-from drivers.codec import sdo
+from drivers.codec import sdo, sdo_abort
 from drivers.codec.frame import Frame, FrameError
 from drivers.master.errors import SdoError
 from drivers.transport.can_port import BusError, CanPort
-
-# Client-side abort codes (CiA 301 Table 22).
-ABORT_TOGGLE = 0x05030000
-ABORT_TIMEOUT = 0x05040000
-ABORT_COMMAND = 0x05040001
-ABORT_LENGTH = 0x06070010
 
 Dispatcher = Callable[[Frame | BusError], None]
 
@@ -46,12 +40,12 @@ class _Transfer:
     def client_abort(self, code: int, reason: str) -> Frame:
         """Fail with `reason` and return the abort frame (`code`) the client sends so that the
         server drops the transfer too."""
-        self._fail(f"{reason}; client aborted with 0x{code:08X} ({sdo.describe_abort(code)})", code)
+        self._fail(f"{reason}; client aborted with 0x{code:08X} ({sdo_abort.describe(code)})", code)
         return sdo.abort(self.node, self.index, self.subindex, code, from_server=False)
 
     def timed_out(self, timeout: float) -> Frame:
         """Fail on a missing response (after `timeout` s) and return the client's abort frame."""
-        return self.client_abort(ABORT_TIMEOUT, f"timeout: no response within {timeout:g} s")
+        return self.client_abort(sdo_abort.TIMED_OUT, f"timeout: no response within {timeout:g} s")
 
     def _server_abort(self, response: sdo.Abort) -> None:
         self._fail(response.describe(), response.code)
@@ -88,15 +82,20 @@ class UploadTransfer(_Transfer):
         if not self._segmented:
             return self._on_initiate(response)
         if not isinstance(response, sdo.Segment):
-            return self.client_abort(ABORT_COMMAND, f"expected an upload segment, got {response}")
+            return self.client_abort(
+                sdo_abort.UNKNOWN_COMMAND, f"expected an upload segment, got {response}"
+            )
         if not self._next_segment_toggle(response.toggle):
-            return self.client_abort(ABORT_TOGGLE, "upload segment toggle bit not alternated")
+            return self.client_abort(
+                sdo_abort.TOGGLE_NOT_ALTERNATED, "upload segment toggle bit not alternated"
+            )
         self.data += response.data
         if not response.last:
             return sdo.segment_request(self.node, self.toggle)
         if self._size is not None and len(self.data) != self._size:
             return self.client_abort(
-                ABORT_LENGTH, f"server announced {self._size} bytes, sent {len(self.data)}"
+                sdo_abort.LENGTH_MISMATCH,
+                f"server announced {self._size} bytes, sent {len(self.data)}",
             )
         self.done = True
         return None
@@ -114,7 +113,9 @@ class UploadTransfer(_Transfer):
             self._segmented = True
             self._size = response.size
             return sdo.segment_request(self.node, self.toggle)
-        return self.client_abort(ABORT_COMMAND, f"unexpected answer to an upload: {response}")
+        return self.client_abort(
+            sdo_abort.UNKNOWN_COMMAND, f"unexpected answer to an upload: {response}"
+        )
 
 
 class DownloadTransfer(_Transfer):
@@ -143,7 +144,7 @@ class DownloadTransfer(_Transfer):
                 and self._addressed(response.index, response.subindex)
             ):
                 return self.client_abort(
-                    ABORT_COMMAND, f"unexpected answer to a download: {response}"
+                    sdo_abort.UNKNOWN_COMMAND, f"unexpected answer to a download: {response}"
                 )
             self._initiated = True
             if len(self._data) <= sdo.EXPEDITED_MAX:
@@ -151,9 +152,13 @@ class DownloadTransfer(_Transfer):
                 return None
             return self._next_segment()
         if not isinstance(response, sdo.SegmentAck):
-            return self.client_abort(ABORT_COMMAND, f"expected a segment ack, got {response}")
+            return self.client_abort(
+                sdo_abort.UNKNOWN_COMMAND, f"expected a segment ack, got {response}"
+            )
         if not self._next_segment_toggle(response.toggle):
-            return self.client_abort(ABORT_TOGGLE, "download ack toggle bit not alternated")
+            return self.client_abort(
+                sdo_abort.TOGGLE_NOT_ALTERNATED, "download ack toggle bit not alternated"
+            )
         if self._sent == len(self._data):
             self.done = True
             return None
@@ -207,7 +212,9 @@ class SdoClient:
             try:
                 response = sdo.decode_response(self._await_response())
             except FrameError as bad:
-                reply = transfer.client_abort(ABORT_COMMAND, f"malformed response: {bad}")
+                reply = transfer.client_abort(
+                    sdo_abort.UNKNOWN_COMMAND, f"malformed response: {bad}"
+                )
             except TimeoutError:
                 reply = transfer.timed_out(self.timeout)
             else:

@@ -18,16 +18,20 @@ import can
 from drivers.codec.frame import Frame
 from drivers.transport import local_carrier
 from drivers.transport.burst_codec import FLAG_ERROR, FLAG_MARKER
+from drivers.transport.can_errors import (
+    CAN_ERR_BUSOFF,
+    CAN_ERR_CRTL,
+    CAN_ERR_CRTL_RX_PASSIVE,
+    CAN_ERR_CRTL_RX_WARNING,
+    CAN_ERR_CRTL_TX_PASSIVE,
+    CAN_ERR_CRTL_TX_WARNING,
+    CAN_ERR_RESTARTED,
+)
 from drivers.transport.faults import InjectedFault
 from drivers.transport.virtual_bus import INTERFACE_NAME as VIRTUAL_INTERFACE
 
-# SocketCAN error-frame classes (linux/can/error.h), as python-can reports them in the id.
-_CAN_ERR_CRTL = 0x00000004
-_CAN_ERR_BUSOFF = 0x00000040
-_CAN_ERR_RESTARTED = 0x00000100
-# data[1] of a controller-problem error frame
-_CRTL_WARNING = 0x04 | 0x08
-_CRTL_PASSIVE = 0x10 | 0x20
+_CRTL_WARNING = CAN_ERR_CRTL_RX_WARNING | CAN_ERR_CRTL_TX_WARNING
+_CRTL_PASSIVE = CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE
 
 
 class BusErrorKind(Enum):
@@ -55,13 +59,13 @@ class BusError:
 def classify_error_frame(msg: can.Message) -> BusError:
     """The kind of a python-can error frame (SocketCAN error classes)."""
     error_class = msg.arbitration_id
-    if error_class & _CAN_ERR_BUSOFF:
+    if error_class & CAN_ERR_BUSOFF:
         kind = BusErrorKind.BUS_OFF
-    elif error_class & _CAN_ERR_RESTARTED:
+    elif error_class & CAN_ERR_RESTARTED:
         kind = BusErrorKind.RESTARTED
-    elif error_class & _CAN_ERR_CRTL and len(msg.data) > 1 and msg.data[1] & _CRTL_PASSIVE:
+    elif error_class & CAN_ERR_CRTL and len(msg.data) > 1 and msg.data[1] & _CRTL_PASSIVE:
         kind = BusErrorKind.ERROR_PASSIVE
-    elif error_class & _CAN_ERR_CRTL and len(msg.data) > 1 and msg.data[1] & _CRTL_WARNING:
+    elif error_class & CAN_ERR_CRTL and len(msg.data) > 1 and msg.data[1] & _CRTL_WARNING:
         kind = BusErrorKind.ERROR_WARNING
     else:
         kind = BusErrorKind.OTHER

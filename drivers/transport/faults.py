@@ -42,17 +42,15 @@ from typing import Literal, get_args
 
 import can
 
+from drivers.transport.can_errors import (
+    CAN_ERR_BUSERROR,
+    CAN_ERR_DLC,
+    CAN_ERR_PROT,
+    CAN_ERR_PROT_STUFF,
+)
+
 FaultKind = Literal["drop", "delay", "duplicate", "corrupt", "truncate", "error_frame", "bus_off"]
 FAULT_KINDS: tuple[str, ...] = get_args(FaultKind)
-
-# Error classes and details of Linux <linux/can/error.h>, which python-can's SocketCAN
-# interface passes through as the arbitration id and data of an error frame.
-CAN_ERR_PROT = 0x00000008
-CAN_ERR_BUSOFF = 0x00000040
-CAN_ERR_BUSERROR = 0x00000080
-CAN_ERR_RESTARTED = 0x00000100
-CAN_ERR_PROT_STUFF = 0x04
-CAN_ERR_DLC = 8
 
 
 class FaultPlanError(ValueError):

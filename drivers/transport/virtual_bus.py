@@ -42,10 +42,9 @@ from drivers.transport.burst_codec import (
     HEADER,
     BurstHeader,
 )
+from drivers.transport.can_errors import CAN_ERR_BUSOFF, CAN_ERR_RESTARTED
 from drivers.transport.delay_line import DelayLine
 from drivers.transport.faults import (
-    CAN_ERR_BUSOFF,
-    CAN_ERR_RESTARTED,
     FaultCounts,
     FaultInjector,
     FaultPlan,

@@ -21,24 +21,26 @@ sample (`homing_due`, `homing_done`): statusword bits 12 and 10. Another method 
 error (bit 13): the emulated drive cannot move on its own. No torque in homing mode.
 """
 
-from enum import Enum
-
 from drivers.cia402 import objects as obj
-from drivers.cia402.states import STATE_CODES, PowerState, Statusword
+from drivers.cia402.states import (
+    HOMING_OPERATION_START,
+    STATE_CODES,
+    Controlword,
+    PowerState,
+    Statusword,
+    decode_controlword,
+)
+from drivers.codec import sdo_abort
 from plant_emulator.firmware.brake import HoldingBrake
 from plant_emulator.firmware.drive_objects import SUPPORTED_MODES
 from plant_emulator.firmware.emcy import EmcyProducer
 from plant_emulator.firmware.object_dictionary import (
-    ABORT_DEVICE_STATE,
-    ABORT_INVALID_VALUE,
     ObjectDictionary,
     SdoAbortError,
     Value,
 )
 from plant_emulator.firmware.params import DriveParams
 
-CONNECTION_LOST = 0x8100  # EMCY code of a fault by 0x6007 = 1 after an NMT stop or reset
-_FAULT_RESET_BIT = 0x0080
 _TARGET_TORQUE, _TORQUE_OFFSET, _MAX_TORQUE = (
     (obj.TARGET_TORQUE, 0),
     (obj.TORQUE_OFFSET, 0),
@@ -46,35 +48,10 @@ _TARGET_TORQUE, _TORQUE_OFFSET, _MAX_TORQUE = (
 )
 
 
-class Command(Enum):
-    """Device-control commands a controlword encodes (CiA 402 Table 27)."""
-
-    SHUTDOWN = "shutdown"
-    SWITCH_ON = "switch on / disable operation"
-    ENABLE_OPERATION = "enable operation"
-    DISABLE_VOLTAGE = "disable voltage"
-    QUICK_STOP = "quick stop"
-
-
-def decode_command(controlword: int) -> Command | None:
-    """The command of a controlword; None when bit 7 (fault reset) is set or no command fits."""
-    if controlword & 0x82 == 0x00:
-        return Command.DISABLE_VOLTAGE
-    if controlword & 0x86 == 0x02:
-        return Command.QUICK_STOP
-    if controlword & 0x87 == 0x06:
-        return Command.SHUTDOWN
-    if controlword & 0x8F == 0x07:
-        return Command.SWITCH_ON
-    if controlword & 0x8F == 0x0F:
-        return Command.ENABLE_OPERATION
-    return None
-
-
 _S = PowerState
-_C = Command
+_C = Controlword
 # (state, command) → next state, for the transitions a command causes directly.
-_TRANSITIONS: dict[tuple[PowerState, Command], PowerState] = {
+_TRANSITIONS: dict[tuple[PowerState, Controlword], PowerState] = {
     (_S.SWITCH_ON_DISABLED, _C.SHUTDOWN): _S.READY_TO_SWITCH_ON,  # 2
     (_S.READY_TO_SWITCH_ON, _C.SWITCH_ON): _S.SWITCHED_ON,  # 3
     (_S.READY_TO_SWITCH_ON, _C.ENABLE_OPERATION): _S.OPERATION_ENABLED,  # 3 + 4
@@ -84,7 +61,7 @@ _TRANSITIONS: dict[tuple[PowerState, Command], PowerState] = {
     (_S.SWITCHED_ON, _C.SHUTDOWN): _S.READY_TO_SWITCH_ON,  # 6
     (_S.SWITCHED_ON, _C.DISABLE_VOLTAGE): _S.SWITCH_ON_DISABLED,  # 10
     (_S.SWITCHED_ON, _C.QUICK_STOP): _S.SWITCH_ON_DISABLED,  # 10
-    (_S.OPERATION_ENABLED, _C.SWITCH_ON): _S.SWITCHED_ON,  # 5
+    (_S.OPERATION_ENABLED, _C.DISABLE_OPERATION): _S.SWITCHED_ON,  # 5
     (_S.OPERATION_ENABLED, _C.SHUTDOWN): _S.READY_TO_SWITCH_ON,  # 8
     (_S.OPERATION_ENABLED, _C.DISABLE_VOLTAGE): _S.SWITCH_ON_DISABLED,  # 9
     (_S.OPERATION_ENABLED, _C.QUICK_STOP): _S.QUICK_STOP_ACTIVE,  # 11
@@ -99,7 +76,6 @@ _ACTIVE = frozenset(
 _RAMPING = frozenset({_S.QUICK_STOP_ACTIVE, _S.FAULT_REACTION_ACTIVE})
 _TORQUE_STATES = _RAMPING | {_S.OPERATION_ENABLED}
 _HOMING_METHODS = frozenset({obj.HOMING_ON_POSITION, obj.HOMING_ON_POSITION_OLD})
-_HOMING_START = obj.CONTROLWORD_HOMING_START
 _SET_BRAKE = obj.SET_BRAKE
 _STAY_IN_QUICK_STOP = frozenset({5, 6, 7, 8})  # 0x605A codes that do not leave quick stop
 
@@ -228,9 +204,9 @@ class Cia402Device:
             return True
         self._emcy.report(code, fault=False)
         if option == obj.ABORT_DISABLE_VOLTAGE:
-            self._command(Command.DISABLE_VOLTAGE)
+            self._command(Controlword.DISABLE_VOLTAGE)
         elif option == obj.ABORT_QUICK_STOP:
-            self._command(Command.QUICK_STOP)
+            self._command(Controlword.QUICK_STOP)
         return True
 
     def _on_controlword(self, _subindex: int, value: Value) -> None:
@@ -238,14 +214,14 @@ class Cia402Device:
         rising = controlword & ~self._previous_controlword
         self._previous_controlword = controlword
         if self.state is PowerState.FAULT:
-            if rising & _FAULT_RESET_BIT:
+            if rising & Controlword.FAULT_RESET:
                 self._emcy.reset()
                 self._enter(PowerState.SWITCH_ON_DISABLED)  # 15
             return
-        command = decode_command(controlword)
+        command = decode_controlword(controlword)
         if command is not None:
             self._command(command)
-        if rising & _HOMING_START and self._homing_mode() and self._operating():
+        if rising & HOMING_OPERATION_START and self._homing_mode() and self._operating():
             self._start_homing()
 
     def _start_homing(self) -> None:
@@ -261,8 +237,8 @@ class Cia402Device:
         self._homing = Statusword.HOMING_ATTAINED | Statusword.TARGET_REACHED
         self._publish()
 
-    def _command(self, command: Command) -> None:
-        if self.state is PowerState.QUICK_STOP_ACTIVE and command is Command.ENABLE_OPERATION:
+    def _command(self, command: Controlword) -> None:
+        if self.state is PowerState.QUICK_STOP_ACTIVE and command is Controlword.ENABLE_OPERATION:
             if int(self._od.get(obj.QUICK_STOP_OPTION)) in _STAY_IN_QUICK_STOP:
                 self._enter(PowerState.OPERATION_ENABLED)  # 16
             return
@@ -281,9 +257,9 @@ class Cia402Device:
 
     def _check_mode(self, _subindex: int, value: Value) -> None:
         if self.state is PowerState.OPERATION_ENABLED:
-            raise SdoAbortError(ABORT_DEVICE_STATE, "mode change while operation enabled")
+            raise SdoAbortError(sdo_abort.DEVICE_STATE, "mode change while operation enabled")
         if value not in SUPPORTED_MODES:
-            raise SdoAbortError(ABORT_INVALID_VALUE, f"mode {value} not supported")
+            raise SdoAbortError(sdo_abort.INVALID_VALUE, f"mode {value} not supported")
 
     def _on_mode(self, _subindex: int, value: Value) -> None:
         self._od.set(obj.MODES_OF_OPERATION_DISPLAY, 0, value)

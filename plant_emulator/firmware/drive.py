@@ -16,21 +16,21 @@ import math
 from dataclasses import dataclass
 
 from drivers.cia402 import objects as obj
-from drivers.codec.frame import Frame, FrameError
+from drivers.codec import emcy_codes
+from drivers.codec.frame import FUNCTION_CODE_MASK, Frame, FrameError
 from drivers.codec.nmt import HEARTBEAT_BASE, NMT_COB_ID, NmtState, decode_nmt
 from drivers.codec.pdo import wrap_i32
-from plant_emulator.firmware.cia402_device import CONNECTION_LOST, Cia402Device
+from plant_emulator.firmware.cia402_device import Cia402Device
 from plant_emulator.firmware.drive_objects import build_drive_dictionary
 from plant_emulator.firmware.emcy import EmcyProducer
-from plant_emulator.firmware.following_error import EMCY_FOLLOWING_ERROR, FollowingErrorCheck
+from plant_emulator.firmware.following_error import FollowingErrorCheck
 from plant_emulator.firmware.heartbeat_consumer import HeartbeatConsumer
 from plant_emulator.firmware.nmt_slave import NmtSlave, Reset
 from plant_emulator.firmware.params import DriveParams
-from plant_emulator.firmware.pdo import EMCY_RPDO_TIMEOUT, PdoSet
+from plant_emulator.firmware.pdo import PdoSet
 from plant_emulator.firmware.sdo_server import SdoServer
-from plant_emulator.firmware.thermal import EMCY_OVER_TEMPERATURE, ThermalModel
+from plant_emulator.firmware.thermal import ThermalModel
 
-EMCY_HEARTBEAT = 0x8130
 _SDO_STATES = frozenset({NmtState.PRE_OPERATIONAL, NmtState.OPERATIONAL})
 _I16_MIN, _I16_MAX = -0x8000, 0x7FFF
 _I32_MIN, _I32_MAX = -0x80000000, 0x7FFFFFFF
@@ -118,7 +118,7 @@ class EmulatedDrive:
             return self._outputs(now)
         if can_id == NMT_COB_ID:
             return self._on_nmt(frame, now)
-        if can_id & 0x780 == HEARTBEAT_BASE:
+        if can_id & FUNCTION_CODE_MASK == HEARTBEAT_BASE:
             self.heartbeat.on_heartbeat(can_id, now)
         return []
 
@@ -139,9 +139,9 @@ class EmulatedDrive:
             return self._outputs(now)
         enabled = device.enabled_since is not None
         if self.following.exceeded(now, position, enabled):
-            device.fault(EMCY_FOLLOWING_ERROR)
+            device.fault(emcy_codes.FOLLOWING_ERROR)
         elif hot and enabled:
-            device.fault(EMCY_OVER_TEMPERATURE)
+            device.fault(emcy_codes.OVER_TEMPERATURE)
         frames = self.emcy.take() if self.emcy.pending else []
         frames += self.pdos.sync_frames(now)
         return frames
@@ -172,11 +172,11 @@ class EmulatedDrive:
         device = self.device
         device.update(now)
         for _node in self.heartbeat.expired(now):
-            if not device.lose_connection(EMCY_HEARTBEAT):
-                self.emcy.report(EMCY_HEARTBEAT, fault=False)  # reported even when idle
+            if not device.lose_connection(emcy_codes.HEARTBEAT):
+                self.emcy.report(emcy_codes.HEARTBEAT, fault=False)  # reported even when idle
         enabled_since = device.enabled_since
         if enabled_since is not None and self.pdos.timed_out(now, enabled_since):
-            device.fault(EMCY_RPDO_TIMEOUT)
+            device.fault(emcy_codes.RPDO_TIMEOUT)
         heartbeat = self.nmt.poll(now)
         if heartbeat is not None:
             out.append(heartbeat)
@@ -201,7 +201,7 @@ class EmulatedDrive:
         if reset is not None:
             return self._reset(reset, now)
         if self.nmt.state is NmtState.STOPPED:
-            self.device.lose_connection(CONNECTION_LOST)
+            self.device.lose_connection(emcy_codes.COMMUNICATION)
         elif self.nmt.state is NmtState.OPERATIONAL and not was_operational:
             self.pdos.request_events()
         return self._outputs(now)
@@ -214,7 +214,7 @@ class EmulatedDrive:
             self._homed_shift = None  # an incremental encoder forgets its reference
         else:
             self.od.restore_defaults(0x1000, 0x1FFF)
-            self.device.lose_connection(CONNECTION_LOST)
+            self.device.lose_connection(emcy_codes.COMMUNICATION)
         self.pdos.reload()
         self.heartbeat.reload()
         self.following.reset()

@@ -36,7 +36,7 @@ _RO, _RW, _CONST = Access.RO, Access.RW, Access.CONST
 
 def _map(entries: tuple[tuple[int, int], ...]) -> tuple[int, ...]:
     """Mapping-object values for (index, bits) pairs, subindex 0 of each object."""
-    return tuple(index << 16 | bits for index, bits in entries)
+    return tuple(pdo.pack_mapping(index, 0, bits) for index, bits in entries)
 
 
 # EPOS4 defaults (cia402.md "maxon EPOS4 defaults").

@@ -8,6 +8,7 @@ seen, the state machine says whether the drive still refuses to run.
 """
 
 from drivers.cia402 import objects as obj
+from drivers.codec import emcy_codes
 from drivers.codec.emcy import Emcy, encode_emcy
 from drivers.codec.frame import Frame
 from plant_emulator.firmware.drive_objects import ERROR_FIELD_SIZE
@@ -69,7 +70,7 @@ class EmcyProducer:
         """Clear 0x1001 and 0x603F and queue the error-reset EMCY (code 0x0000)."""
         self._od.set(obj.ERROR_REGISTER, 0, 0)
         self._od.set(obj.ERROR_CODE, 0, 0)
-        self.pending.append(encode_emcy(self.node, Emcy(0x0000, 0)))
+        self.pending.append(encode_emcy(self.node, Emcy(emcy_codes.NO_ERROR, 0)))
 
     def take(self) -> list[Frame]:
         """The queued frames, removed from the queue."""

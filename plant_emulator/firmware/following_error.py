@@ -11,7 +11,6 @@ from drivers.cia402 import objects as obj
 from drivers.codec.pdo import wrap_i32
 from plant_emulator.firmware.object_dictionary import ObjectDictionary, Value
 
-EMCY_FOLLOWING_ERROR = 0x8611
 _DEMAND = (obj.TARGET_POSITION, 0)
 _WINDOW = (obj.FOLLOWING_ERROR_WINDOW, 0)
 _TIMEOUT = (obj.FOLLOWING_ERROR_TIMEOUT, 0)

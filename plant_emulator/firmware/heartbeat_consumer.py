@@ -1,12 +1,12 @@
 """The heartbeat consumer of one node: watches the master's heartbeat as 0x1016 configures it.
 
-Each 0x1016 entry is `node << 16 | time in ms` (0 or a time of 0 = not used). A producer is
-watched only after its first heartbeat (CiA 301), and a timeout is reported once: watching
-starts again with the producer's next heartbeat.
+Each 0x1016 entry is `node << 16 | time in ms` (drivers.codec.nmt; 0 or a time of 0 = not used).
+A producer is watched only after its first heartbeat (CiA 301), and a timeout is reported once:
+watching starts again with the producer's next heartbeat.
 """
 
 from drivers.cia402 import objects as obj
-from drivers.codec.nmt import HEARTBEAT_BASE
+from drivers.codec.nmt import HEARTBEAT_BASE, unpack_consumer_heartbeat
 from plant_emulator.firmware.object_dictionary import ObjectDictionary, Value
 
 TIME_TOLERANCE = 1e-6  # s: far below a period, far above floating-point error
@@ -28,7 +28,7 @@ class HeartbeatConsumer:
         subs = int(self._od.get(obj.CONSUMER_HEARTBEAT, 0))
         for subindex in range(1, subs + 1):
             value = int(self._od.get(obj.CONSUMER_HEARTBEAT, subindex))
-            node, time_ms = (value >> 16) & 0x7F, value & 0xFFFF
+            node, time_ms = unpack_consumer_heartbeat(value)
             if node and time_ms:
                 self._timeouts[node] = time_ms / 1000.0
         self._deadlines = {}

@@ -13,20 +13,13 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from enum import Enum
 
+from drivers.codec import sdo_abort
+
 Value = int | str
 Guard = Callable[[int, Value], None]
 """Called with (subindex, value) before a write is stored; raises SdoAbortError to refuse it."""
 Observer = Callable[[int, Value], None]
 """Called with (subindex, value) after a write was stored."""
-
-ABORT_NO_OBJECT = 0x06020000
-ABORT_NO_SUBINDEX = 0x06090011
-ABORT_READ_ONLY = 0x06010002
-ABORT_LENGTH = 0x06070010
-ABORT_INVALID_VALUE = 0x06090030
-ABORT_VALUE_TOO_HIGH = 0x06090031
-ABORT_VALUE_TOO_LOW = 0x06090032
-ABORT_DEVICE_STATE = 0x08000022
 
 
 class SdoAbortError(Exception):
@@ -93,10 +86,10 @@ class ObjectEntry:
             try:
                 return data.decode("ascii")
             except UnicodeDecodeError:
-                raise SdoAbortError(ABORT_INVALID_VALUE, "not a visible string") from None
+                raise SdoAbortError(sdo_abort.INVALID_VALUE, "not a visible string") from None
         if len(data) != self.dtype.struct.size:
             raise SdoAbortError(
-                ABORT_LENGTH, f"{len(data)} bytes for a {self.dtype.bits}-bit object"
+                sdo_abort.LENGTH_MISMATCH, f"{len(data)} bytes for a {self.dtype.bits}-bit object"
             )
         return self.dtype.struct.unpack(data)[0]
 
@@ -107,9 +100,9 @@ class ObjectEntry:
         high = self.dtype.maximum if self.maximum is None else self.maximum
         low = self.dtype.minimum if self.minimum is None else self.minimum
         if value > high:
-            raise SdoAbortError(ABORT_VALUE_TOO_HIGH, f"{value} > {high}")
+            raise SdoAbortError(sdo_abort.VALUE_TOO_HIGH, f"{value} > {high}")
         if value < low:
-            raise SdoAbortError(ABORT_VALUE_TOO_LOW, f"{value} < {low}")
+            raise SdoAbortError(sdo_abort.VALUE_TOO_LOW, f"{value} < {low}")
 
 
 class ObjectDictionary:
@@ -139,8 +132,8 @@ class ObjectDictionary:
         entry = self._entries.get((index, subindex))
         if entry is None:
             if index in self._indices:
-                raise SdoAbortError(ABORT_NO_SUBINDEX, f"0x{index:04X}:{subindex}")
-            raise SdoAbortError(ABORT_NO_OBJECT, f"0x{index:04X}")
+                raise SdoAbortError(sdo_abort.NO_SUBINDEX, f"0x{index:04X}:{subindex}")
+            raise SdoAbortError(sdo_abort.NO_OBJECT, f"0x{index:04X}")
         return entry
 
     def get(self, index: int, subindex: int = 0) -> Value:
@@ -164,7 +157,9 @@ class ObjectDictionary:
         """A write from the bus: access, range and guards checked, then stored and observed."""
         entry = self.entry(index, subindex)
         if entry.access is not Access.RW:
-            raise SdoAbortError(ABORT_READ_ONLY, f"0x{index:04X}:{subindex} {entry.access.value}")
+            raise SdoAbortError(
+                sdo_abort.READ_ONLY, f"0x{index:04X}:{subindex} {entry.access.value}"
+            )
         entry.check_range(value)
         for guard in self._guards.get(index, ()):
             guard(subindex, value)
@@ -181,7 +176,9 @@ class ObjectDictionary:
         """An SDO download: decode `data` by the entry's type, then `write`."""
         entry = self.entry(index, subindex)
         if entry.access is not Access.RW:
-            raise SdoAbortError(ABORT_READ_ONLY, f"0x{index:04X}:{subindex} {entry.access.value}")
+            raise SdoAbortError(
+                sdo_abort.READ_ONLY, f"0x{index:04X}:{subindex} {entry.access.value}"
+            )
         self.write(index, subindex, entry.decode(data))
 
     def restore_defaults(self, first_index: int, last_index: int) -> None:

@@ -13,23 +13,15 @@ TPDOs of type 1..240 go out on every n-th SYNC, type 0 at a SYNC when their data
 254/255 when their data changed (inhibit time permitting) or their event timer ran out.
 """
 
-from drivers.codec import pdo
+from drivers.codec import emcy_codes, pdo, sdo_abort
 from drivers.codec.frame import Frame
 from drivers.codec.pdo import PdoCodec, PdoEntry
 from plant_emulator.firmware.object_dictionary import (
-    ABORT_DEVICE_STATE,
-    ABORT_INVALID_VALUE,
     Access,
     ObjectDictionary,
     SdoAbortError,
     Value,
 )
-
-ABORT_NOT_MAPPABLE = 0x06040041
-ABORT_PDO_TOO_LONG = 0x06040042
-EMCY_PDO_TOO_SHORT = 0x8210
-EMCY_PDO_TOO_LONG = 0x8220
-EMCY_RPDO_TIMEOUT = 0x8250
 
 _VALID_TYPES = frozenset(range(241)) | {
     pdo.TRANSMISSION_EVENT_MANUFACTURER,
@@ -78,9 +70,8 @@ class _Channel:
         self.transmission_type = int(od.get(self.comm_index, pdo.SUB_TRANSMISSION_TYPE))
         entries = []
         for subindex in range(1, int(od.get(self.map_index, 0)) + 1):
-            value = int(od.get(self.map_index, subindex))
-            index, sub = value >> 16, (value >> 8) & 0xFF
-            entries.append(PdoEntry.from_mapping_value(value, od.entry(index, sub).dtype.signed))
+            index, sub, bits = pdo.unpack_mapping(int(od.get(self.map_index, subindex)))
+            entries.append(PdoEntry(index, sub, bits, od.entry(index, sub).dtype.signed))
         self.codec = PdoCodec(tuple(entries))
         self.keys = tuple((e.index, e.subindex) for e in entries)
 
@@ -91,48 +82,53 @@ class _Channel:
         value = int(value)
         current = int(self._od.get(self.comm_index, pdo.SUB_COB_ID))
         if subindex == pdo.SUB_COB_ID:
-            if value & (1 << 29):
-                raise SdoAbortError(ABORT_INVALID_VALUE, "29-bit PDO identifiers not supported")
+            if value & pdo.COB_ID_EXTENDED:
+                raise SdoAbortError(sdo_abort.INVALID_VALUE, "29-bit PDO identifiers not supported")
             cob_id = value & 0x7FF
             if _is_valid(value):
                 if _is_valid(current) and cob_id != current & 0x7FF:
-                    raise SdoAbortError(ABORT_DEVICE_STATE, "COB-ID of a valid PDO")
+                    raise SdoAbortError(sdo_abort.DEVICE_STATE, "COB-ID of a valid PDO")
                 if any(low <= cob_id <= high for low, high in _RESTRICTED_IDS):
-                    raise SdoAbortError(ABORT_INVALID_VALUE, f"restricted COB-ID 0x{cob_id:03X}")
+                    raise SdoAbortError(
+                        sdo_abort.INVALID_VALUE, f"restricted COB-ID 0x{cob_id:03X}"
+                    )
         elif subindex == pdo.SUB_TRANSMISSION_TYPE:
             if value not in _VALID_TYPES:
-                raise SdoAbortError(ABORT_INVALID_VALUE, f"transmission type {value}")
+                raise SdoAbortError(sdo_abort.INVALID_VALUE, f"transmission type {value}")
         elif subindex == pdo.SUB_INHIBIT_TIME and _is_valid(current):
-            raise SdoAbortError(ABORT_DEVICE_STATE, "inhibit time of a valid PDO")
+            raise SdoAbortError(sdo_abort.DEVICE_STATE, "inhibit time of a valid PDO")
 
     def _check_map(self, subindex: int, value: Value) -> None:
         value = int(value)
         if _is_valid(int(self._od.get(self.comm_index, pdo.SUB_COB_ID))):
-            raise SdoAbortError(ABORT_DEVICE_STATE, "mapping of a valid PDO")
+            raise SdoAbortError(sdo_abort.DEVICE_STATE, "mapping of a valid PDO")
         if subindex == 0:
             bits = 0
             for entry_sub in range(1, value + 1):
                 mapped = int(self._od.get(self.map_index, entry_sub))
-                self._check_mappable(mapped)
-                bits += mapped & 0xFF
+                bits += self._check_mappable(mapped)
             if bits > 64:
-                raise SdoAbortError(ABORT_PDO_TOO_LONG, f"{bits} bits mapped")
+                raise SdoAbortError(sdo_abort.PDO_TOO_LONG, f"{bits} bits mapped")
             return
         if int(self._od.get(self.map_index, 0)) != 0:
-            raise SdoAbortError(ABORT_DEVICE_STATE, "mapping entry while sub 0 is not 0")
+            raise SdoAbortError(sdo_abort.DEVICE_STATE, "mapping entry while sub 0 is not 0")
         if value:
             self._check_mappable(value)
 
-    def _check_mappable(self, value: int) -> None:
-        index, subindex, bits = value >> 16, (value >> 8) & 0xFF, value & 0xFF
+    def _check_mappable(self, value: int) -> int:
+        """Refuse an entry that names no mappable object of its length; its length in bits."""
+        index, subindex, bits = pdo.unpack_mapping(value)
         try:
             entry = self._od.entry(index, subindex)
         except SdoAbortError:
-            raise SdoAbortError(ABORT_NOT_MAPPABLE, f"0x{index:04X}:{subindex} absent") from None
+            raise SdoAbortError(
+                sdo_abort.NOT_MAPPABLE, f"0x{index:04X}:{subindex} absent"
+            ) from None
         if not entry.pdo_mappable or bits != entry.dtype.bits:
-            raise SdoAbortError(ABORT_NOT_MAPPABLE, f"0x{index:04X}:{subindex}/{bits} bits")
+            raise SdoAbortError(sdo_abort.NOT_MAPPABLE, f"0x{index:04X}:{subindex}/{bits} bits")
         if self.receive and entry.access is not Access.RW:
-            raise SdoAbortError(ABORT_NOT_MAPPABLE, f"0x{index:04X}:{subindex} not writable")
+            raise SdoAbortError(sdo_abort.NOT_MAPPABLE, f"0x{index:04X}:{subindex} not writable")
+        return bits
 
 
 class Rpdo(_Channel):
@@ -158,13 +154,13 @@ class Rpdo(_Channel):
         self.last_rx = now
         length, expected = len(frame.data), self.codec.length
         if length < expected:
-            return self._length_problem(EMCY_PDO_TOO_SHORT)
+            return self._length_problem(emcy_codes.PDO_TOO_SHORT)
         if pdo.is_synchronous(self.transmission_type):
             self.pending = frame
         else:
             self.apply(frame)
         if length > expected:
-            return self._length_problem(EMCY_PDO_TOO_LONG)
+            return self._length_problem(emcy_codes.PDO_TOO_LONG)
         self._length_error = None
         return None
 

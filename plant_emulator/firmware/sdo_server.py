@@ -7,13 +7,9 @@ Access, range and state checks are the object dictionary's (`SdoAbortError` carr
 
 from dataclasses import dataclass
 
-from drivers.codec import sdo
+from drivers.codec import sdo, sdo_abort
 from drivers.codec.frame import Frame, FrameError
 from plant_emulator.firmware.object_dictionary import ObjectDictionary, SdoAbortError
-
-ABORT_TOGGLE = 0x05030000
-ABORT_COMMAND = 0x05040001
-ABORT_LENGTH = 0x06070010
 
 
 @dataclass(slots=True)
@@ -56,7 +52,7 @@ class SdoServer:
             if len(frame.data) != 8:
                 return None  # not an SDO frame at all: nothing to answer
             self._transfer = None
-            return sdo.abort(self.node, 0, 0, ABORT_COMMAND)
+            return sdo.abort(self.node, 0, 0, sdo_abort.UNKNOWN_COMMAND)
         if isinstance(request, sdo.InitiateUpload):
             return self._initiate_upload(request.index, request.subindex)
         if isinstance(request, sdo.InitiateDownload):
@@ -69,7 +65,7 @@ class SdoServer:
             self._transfer = None
             return None
         self._transfer = None  # block transfer
-        return sdo.abort(self.node, 0, 0, ABORT_COMMAND)
+        return sdo.abort(self.node, 0, 0, sdo_abort.UNKNOWN_COMMAND)
 
     def _abort(self, index: int, subindex: int, code: int) -> Frame:
         self._transfer = None
@@ -89,9 +85,9 @@ class SdoServer:
     def _upload_segment(self, toggle: int) -> Frame:
         transfer = self._transfer
         if not isinstance(transfer, _Upload):
-            return self._abort(0, 0, ABORT_COMMAND)
+            return self._abort(0, 0, sdo_abort.UNKNOWN_COMMAND)
         if toggle != transfer.toggle:
-            return self._abort(transfer.index, transfer.subindex, ABORT_TOGGLE)
+            return self._abort(transfer.index, transfer.subindex, sdo_abort.TOGGLE_NOT_ALTERNATED)
         chunk = transfer.data[transfer.offset : transfer.offset + sdo.SEGMENT_MAX]
         transfer.offset += len(chunk)
         last = transfer.offset >= len(transfer.data)
@@ -123,16 +119,16 @@ class SdoServer:
     def _download_segment(self, segment: sdo.Segment) -> Frame:
         transfer = self._transfer
         if not isinstance(transfer, _Download):
-            return self._abort(0, 0, ABORT_COMMAND)
+            return self._abort(0, 0, sdo_abort.UNKNOWN_COMMAND)
         if segment.toggle != transfer.toggle:
-            return self._abort(transfer.index, transfer.subindex, ABORT_TOGGLE)
+            return self._abort(transfer.index, transfer.subindex, sdo_abort.TOGGLE_NOT_ALTERNATED)
         transfer.received += segment.data
         transfer.toggle ^= 1
         if not segment.last:
             return sdo.segment_ack(self.node, segment.toggle)
         self._transfer = None
         if transfer.size is not None and transfer.size != len(transfer.received):
-            return self._abort(transfer.index, transfer.subindex, ABORT_LENGTH)
+            return self._abort(transfer.index, transfer.subindex, sdo_abort.LENGTH_MISMATCH)
         refused = self._store(transfer.index, transfer.subindex, bytes(transfer.received))
         return refused or sdo.segment_ack(self.node, segment.toggle)
 

@@ -9,8 +9,6 @@ after τ · ln(4/3) ≈ 0.29 τ. Past the limit the winding is too hot: the driv
 
 import math
 
-EMCY_OVER_TEMPERATURE = 0x4210
-
 
 class ThermalModel:
     """The thermal load of one motor, 1 = what its rated torque gives when held forever."""

@@ -6,12 +6,13 @@ from collections.abc import Mapping
 import numpy as np
 
 from drivers.codec.emcy import EMCY_BASE
+from drivers.codec.frame import NODE_ID_MASK
 from drivers.codec.sync import SYNC_COB_ID
 from drivers.transport.wire import ERROR_FRAME_BITS, MAX_CLASSICAL_DLC, frame_bits
 from rcm_hil.analysis.metric_table import Metric
 from rcm_hil.recording.loader import TopicArrays
 
-_EMCY_IDS = (EMCY_BASE + 1, EMCY_BASE + 0x7F)  # EMCY of nodes 1 … 127
+_EMCY_IDS = (EMCY_BASE + 1, EMCY_BASE + NODE_ID_MASK)  # EMCY of nodes 1 … 127
 
 
 _FIELD_KINDS = {"t": "f", "id": "iu", "dlc": "iu", "extended": "b", "remote": "b", "error": "b"}

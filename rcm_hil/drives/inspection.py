@@ -10,8 +10,7 @@ from dataclasses import dataclass, field
 
 from drivers.cia402 import objects as od
 from drivers.cia402.states import decode_statusword
-from drivers.codec import sdo
-from drivers.codec.emcy import describe_emcy_code
+from drivers.codec import emcy_codes, sdo
 from drivers.codec.frame import FrameError
 from drivers.master.errors import SdoError
 from rcm_hil.drives.objects import Value, decode
@@ -221,7 +220,7 @@ def register_bits(value: Value | None) -> list[str]:
 
 def error_meaning(code: Value | None) -> str | None:
     """An error code's meaning (0x603F, an EMCY's), None for none (0)."""
-    return describe_emcy_code(code) if isinstance(code, int) and code else None
+    return emcy_codes.describe(code) if isinstance(code, int) and code else None
 
 
 def _error_field(bus: DriveBus, node: int) -> Reading:

@@ -11,7 +11,6 @@ from drivers.codec.nmt import NmtCommand
 from drivers.master.profile import DriveProfile
 from rcm_hil.drives.session import DriveBus
 
-FAULT_RESET_BIT = int(Controlword.FAULT_RESET)
 BOOT_TIMEOUT_S = 2.0
 _POLL_S = 0.01
 
@@ -67,9 +66,9 @@ def fault_reset(bus: DriveBus, node: int, profile: DriveProfile, wait: float = 1
         bus.nmt.reset_communication(node)
         bus.await_boot_up(node, since, BOOT_TIMEOUT_S)
     word = client.read_u16(od.CONTROLWORD, 0)
-    low, high = word & ~FAULT_RESET_BIT, word | FAULT_RESET_BIT
+    low, high = word & ~Controlword.FAULT_RESET, word | Controlword.FAULT_RESET
     # Bit 7 already high would give no edge: lowered first (bit 7 alone changes either way).
-    written = (low, high, low) if word & FAULT_RESET_BIT else (high, low)
+    written = (low, high, low) if word & Controlword.FAULT_RESET else (high, low)
     for value in written:
         client.write_u16(od.CONTROLWORD, 0, value)
     deadline = time.monotonic() + wait

@@ -7,13 +7,11 @@ import time
 from types import TracebackType
 
 from drivers.codec.emcy import EMCY_BASE, Emcy, decode_emcy
-from drivers.codec.frame import Frame, FrameError
+from drivers.codec.frame import FUNCTION_CODE_MASK, Frame, FrameError
 from drivers.codec.nmt import HEARTBEAT_BASE, NmtState, decode_heartbeat
 from drivers.master.nmt_master import NmtMaster
 from drivers.master.sdo_client import SdoClient
 from drivers.transport.can_port import BusError, CanPort, CycleMarker, open_port
-
-_NODE_MASK = 0x7F
 
 
 class DriveBus:
@@ -58,7 +56,7 @@ class DriveBus:
         """Keep what a drive sent: heartbeat and boot-up, EMCY (the rest is not ours)."""
         if not isinstance(item, Frame):
             return
-        kind = item.can_id & ~_NODE_MASK
+        kind = item.can_id & FUNCTION_CODE_MASK
         try:
             if kind == HEARTBEAT_BASE and item.can_id != HEARTBEAT_BASE:
                 node, state = decode_heartbeat(item)

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import orjson
 
-from drivers.codec.frame import Frame
+from drivers.codec.frame import FUNCTION_CODE_MASK, NODE_ID_MASK, Frame
 from drivers.codec.nmt import HEARTBEAT_BASE, NMT_COB_ID
 from drivers.codec.pdo import RPDO_BASES
 from drivers.codec.sdo import SDO_REQUEST_BASE
@@ -127,7 +127,9 @@ _MASTER_TO_NODE = frozenset((*RPDO_BASES, SDO_REQUEST_BASE))
 def _sent_by_master(can_id: int) -> bool:
     """Whether a master sends on ``can_id`` (CiA 301's predefined connection set): NMT, SYNC,
     RPDOs, SDO requests and its own heartbeat (the default master node's)."""
-    return can_id in _MASTER_IDS or (can_id & 0x780 in _MASTER_TO_NODE and can_id & 0x7F != 0)
+    return can_id in _MASTER_IDS or (
+        can_id & FUNCTION_CODE_MASK in _MASTER_TO_NODE and can_id & NODE_ID_MASK != 0
+    )
 
 
 def _burst(due: int, frames: list[Frame]) -> MasterBurst:

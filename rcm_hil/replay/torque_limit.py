@@ -7,7 +7,7 @@ motor's rated torque 0x6076) at COB-ID 0x200 + node, as the bench maps it
 """
 
 from drivers.cia402.objects import RPDO1_MAPPING
-from drivers.codec.frame import Frame
+from drivers.codec.frame import NODE_ID_MASK, Frame
 from drivers.codec.pdo import RPDO_BASES, PdoCodec
 
 _RPDO1 = PdoCodec(RPDO1_MAPPING)
@@ -16,7 +16,10 @@ _RPDO1_BASE = RPDO_BASES[0]
 
 def is_rpdo1(frame: Frame) -> bool:
     """Whether ``frame`` is an RPDO1 of a node (COB-ID 0x201 … 0x27F) as the bench maps it."""
-    return _RPDO1_BASE < frame.can_id <= _RPDO1_BASE + 0x7F and len(frame.data) == _RPDO1.length
+    return (
+        _RPDO1_BASE < frame.can_id <= _RPDO1_BASE + NODE_ID_MASK
+        and len(frame.data) == _RPDO1.length
+    )
 
 
 def limit_torque(frame: Frame, limit: int) -> tuple[Frame, bool]:

@@ -9,7 +9,7 @@ shared/reference/cia402.md. Frames are written as candump does: COB-ID#data.
 import pytest
 
 from drivers.cia402 import objects as od
-from drivers.codec import emcy, nmt, pdo, sdo
+from drivers.codec import emcy, emcy_codes, nmt, pdo, sdo, sdo_abort
 from drivers.codec.frame import Frame, FrameError
 from drivers.codec.sync import decode_sync, encode_sync
 
@@ -123,7 +123,7 @@ def test_sdo_abort_write_to_read_only_object():
     decoded = sdo.decode_response(aborted)
     assert decoded == sdo.Abort(0x1000, 0, 0x06010002)
     assert "read only" in decoded.describe()
-    assert sdo.describe_abort(0x06020000) == "object does not exist in the object dictionary"
+    assert sdo_abort.describe(0x06020000) == "object does not exist in the object dictionary"
 
 
 def test_sdo_block_request_is_recognised_not_misread():
@@ -172,8 +172,9 @@ def test_pdo_mapping_entry_value():
     # CiA 301 §7.4.8.2 (object 0x1600): index << 16 | subindex << 8 | length in bits.
     assert od.RPDO1_MAPPING[1].mapping_value() == 0x60710010
     assert od.TPDO1_MAPPING[0].mapping_value() == 0x60640020
-    entry = pdo.PdoEntry.from_mapping_value(0x606C0020, signed=True)
-    assert entry == od.TPDO1_MAPPING[1]
+    assert pdo.unpack_mapping(0x606C0020) == (0x606C, 0, 32)
+    assert pdo.pack_mapping(0x60FE, 1, 32) == 0x60FE0120
+    assert pdo.unpack_mapping(0x60FE0120) == (0x60FE, 1, 32)
 
 
 def test_short_pdo_is_not_interpreted_long_is():
@@ -201,4 +202,4 @@ def test_emcy_heartbeat_and_error_reset():
     # 0x8130 heartbeat (communication register bit 4 + generic), 0x0000 error reset.
     assert emcy.encode_emcy(7, emcy.Emcy(0x8130, 0x11)) == frame("087#3081110000000000")
     assert emcy.decode_emcy(frame("086#0000000000000000"))[1].code == 0
-    assert emcy.describe_emcy_code(0x2399) == "current error 0x2399"
+    assert emcy_codes.describe(0x2399) == "current error 0x2399"

@@ -3,9 +3,8 @@
 import can
 import pytest
 
+from drivers.transport.can_errors import CAN_ERR_BUSERROR, CAN_ERR_PROT
 from drivers.transport.faults import (
-    CAN_ERR_BUSERROR,
-    CAN_ERR_PROT,
     FaultCounts,
     FaultInjector,
     FaultPlan,

@@ -6,11 +6,13 @@ import time
 import can
 import pytest
 
-from drivers.transport.faults import (
+from drivers.transport.can_errors import (
     CAN_ERR_BUSERROR,
     CAN_ERR_BUSOFF,
     CAN_ERR_PROT,
     CAN_ERR_RESTARTED,
+)
+from drivers.transport.faults import (
     FaultCounts,
     FaultPlan,
     FaultRule,

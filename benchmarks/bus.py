@@ -37,6 +37,8 @@ from pathlib import Path
 
 import can
 
+from drivers.codec.pdo import rpdo_cob_id, tpdo_cob_id
+from drivers.codec.sync import SYNC_COB_ID
 from drivers.transport.local_carrier import DEFAULT_SPIN
 
 INTERFACE = "rcm_virtual"
@@ -48,12 +50,11 @@ WARM_UP_CYCLES = 200
 TARGET = 0.5  # (b) / (a)
 
 PAYLOAD = bytes(16)
-SYNC_ID = 0x080
 NODES = (5, 6, 7)
 RPDO_DATA = bytes.fromhex("0F00E803")  # controlword 0x000F (operation enabled), 100.0 % torque
 # RPDOs before SYNC, as the bench sends them: a drive applies the last RPDO on SYNC.
-REQUEST_FRAMES = [*((0x200 + n, RPDO_DATA) for n in NODES), (SYNC_ID, b"")]
-TPDO_FRAMES = [(0x180 + n, bytes(8)) for n in NODES]
+REQUEST_FRAMES = [*((rpdo_cob_id(1, n), RPDO_DATA) for n in NODES), (SYNC_COB_ID, b"")]
+TPDO_FRAMES = [(tpdo_cob_id(1, n), bytes(8)) for n in NODES]
 
 
 def as_messages(frames: list[tuple[int, bytes]]) -> list[can.Message]:
@@ -105,7 +106,7 @@ def respond(phase: str, directory: Path) -> None:
         if phase in RAW_PHASES:
             while True:
                 for can_id, _flags, _data in bus.recv_raw(IDLE_TIMEOUT) or ():
-                    if can_id == SYNC_ID:
+                    if can_id == SYNC_COB_ID:
                         bus.send_frames(TPDO_FRAMES)
 
         def send_each(msgs: list[can.Message]) -> None:
@@ -115,7 +116,7 @@ def respond(phase: str, directory: Path) -> None:
         answer = send_each if phase == "c" else bus.send_burst
         while True:
             msg = bus.recv(IDLE_TIMEOUT)
-            if msg is not None and msg.arbitration_id == SYNC_ID:
+            if msg is not None and msg.arbitration_id == SYNC_COB_ID:
                 answer(TPDO_MESSAGES)
 
 

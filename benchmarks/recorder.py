@@ -39,6 +39,8 @@ from pathlib import Path
 import can
 from mcap.writer import CompressionType, Writer
 
+from drivers.codec.pdo import rpdo_cob_id, tpdo_cob_id
+from drivers.codec.sync import SYNC_COB_ID
 from drivers.transport.burst_codec import encode_burst
 from drivers.transport.bus_tap import BusTap
 from drivers.transport.zenoh_session import open_session
@@ -58,16 +60,17 @@ STATE = ControllerState(
     V, V, V, V, V, V, V, V, V, ((0.1,) * 7,) * 2, 0.001, 0.00021, 0.000047, False
 )
 TRUTH = PlantTruth(V, V, V, V)
-SYNC_RPDOS = [can.Message(arbitration_id=0x080, is_extended_id=False, dlc=0)] + [
-    can.Message(arbitration_id=0x200 + node, is_extended_id=False, data=b"\x0f\x00\x10\x00")
+SYNC_RPDOS = [can.Message(arbitration_id=SYNC_COB_ID, is_extended_id=False, dlc=0)] + [
+    can.Message(arbitration_id=rpdo_cob_id(1, node), is_extended_id=False, data=b"\x0f\x00\x10\x00")
     for node in (5, 6, 7)
 ]
 TPDO1 = [
-    can.Message(arbitration_id=0x180 + node, is_extended_id=False, data=bytes(8))
+    can.Message(arbitration_id=tpdo_cob_id(1, node), is_extended_id=False, data=bytes(8))
     for node in (5, 6, 7)
 ]
 TPDO2 = [
-    can.Message(arbitration_id=0x280 + node, is_extended_id=False, data=bytes(6)) for node in (5, 6)
+    can.Message(arbitration_id=tpdo_cob_id(2, node), is_extended_id=False, data=bytes(6))
+    for node in (5, 6)
 ]
 BURSTS = (SYNC_RPDOS, TPDO1, TPDO2)  # one cycle's, in send order
 MESSAGES_PER_CYCLE = 2 + sum(len(frames) for frames in BURSTS)

@@ -28,14 +28,16 @@ import tempfile
 import time
 from pathlib import Path
 
+from drivers.codec.pdo import rpdo_cob_id, tpdo_cob_id
+from drivers.codec.sync import SYNC_COB_ID
 from rcm_hil.recording.reader import read_run
 
 FAULTS = "drop:probability=0.02;delay:delay=0.002,probability=0.01;seed=11"
 PERIOD = 0.001  # s: configs/bench.yaml's clock.period
 HEARTBEAT_BUDGET = 0.3  # s of bench time: the master's consumer time for a drive
 NODES = (5, 6, 7)
-MASTER_IDS = [0x080, *(0x200 + n for n in NODES)]  # SYNC, RPDO1 per drive
-DRIVE_IDS = [0x180 + n for n in NODES]  # TPDO1 per drive
+MASTER_IDS = [SYNC_COB_ID, *(rpdo_cob_id(1, n) for n in NODES)]  # SYNC, RPDO1 per drive
+DRIVE_IDS = [tpdo_cob_id(1, n) for n in NODES]  # TPDO1 per drive
 
 
 def run(out: Path, minutes: float, *inject: str) -> tuple[str, float, int]:
@@ -95,7 +97,7 @@ def missing_per_id(path: Path, period: float) -> dict[int, int]:
     cycles = round(max(f["t"] for f in frames) / period) + 1
     # A drive answers each cycle in which a SYNC reached it; a SYNC delayed into a later
     # cycle shares that cycle's answer (and its own cycle has none).
-    synced = len({round(f["t"] / period) for f in frames if f["id"] == 0x080})
+    synced = len({round(f["t"] / period) for f in frames if f["id"] == SYNC_COB_ID})
     expected = {can_id: cycles for can_id in MASTER_IDS} | dict.fromkeys(DRIVE_IDS, synced)
     return {can_id: expected[can_id] - seen[can_id] for can_id in MASTER_IDS + DRIVE_IDS}
 

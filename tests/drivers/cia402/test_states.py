@@ -7,6 +7,7 @@ from drivers.cia402.states import (
     Controlword,
     PowerState,
     command_towards_enabled,
+    decode_controlword,
     decode_statusword,
 )
 
@@ -52,3 +53,30 @@ def test_enable_path_is_0x06_0x07_0x0f():
 def test_no_automatic_way_out_of_fault():
     assert command_towards_enabled(PowerState.FAULT) is None
     assert command_towards_enabled(PowerState.FAULT_REACTION_ACTIVE) is None
+
+
+@pytest.mark.parametrize(
+    ("controlword", "command"),
+    [
+        # CiA 402-2 Table 27: bits 7, 3, 2, 1, 0 (x: any).
+        (0x0006, Controlword.SHUTDOWN),  # 0xxx x110
+        (0x000E, Controlword.SHUTDOWN),
+        (0x0007, Controlword.SWITCH_ON),  # 0xxx 0111, also disable operation
+        (0x000F, Controlword.ENABLE_OPERATION),  # 0xxx 1111
+        (0x001F, Controlword.ENABLE_OPERATION),  # homing operation start (bit 4) beside it
+        (0x0000, Controlword.DISABLE_VOLTAGE),  # 0xxx xx0x
+        (0x000D, Controlword.DISABLE_VOLTAGE),
+        (0x0002, Controlword.QUICK_STOP),  # 0xxx x01x
+        (0x000B, Controlword.QUICK_STOP),
+        (0x0080, None),  # fault reset: no other command
+        (0x008F, None),
+    ],
+)
+def test_decode_controlword(controlword, command):
+    assert decode_controlword(controlword) is command
+
+
+def test_every_command_decodes_to_itself():
+    for command in Controlword:
+        expected = None if command is Controlword.FAULT_RESET else command
+        assert decode_controlword(command) is expected

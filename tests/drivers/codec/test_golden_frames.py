@@ -203,3 +203,16 @@ def test_emcy_heartbeat_and_error_reset():
     assert emcy.encode_emcy(7, emcy.Emcy(0x8130, 0x11)) == frame("087#3081110000000000")
     assert emcy.decode_emcy(frame("086#0000000000000000"))[1].code == 0
     assert emcy_codes.describe(0x2399) == "current error 0x2399"
+
+
+def test_consumer_heartbeat_entry():
+    # CiA 301 §7.5.2.19 (0x1016 sub 1..): bits 16..23 producer node, bits 0..15 time in ms.
+    assert nmt.pack_consumer_heartbeat(1, 300) == 0x0001012C
+    assert nmt.unpack_consumer_heartbeat(0x0001012C) == (1, 300)
+    assert nmt.unpack_consumer_heartbeat(0) == (0, 0)  # not used
+
+
+def test_emcy_code_meanings():
+    assert emcy_codes.describe(emcy_codes.HEARTBEAT) == "heartbeat or life guard error"
+    assert emcy_codes.describe(0x8100) == "communication error"
+    assert emcy_codes.describe(0xFF01) == "device specific error 0xFF01"

@@ -6,6 +6,10 @@ from drivers.codec.frame import Frame, FrameError
 
 NMT_COB_ID = 0x000
 HEARTBEAT_BASE = 0x700
+# How late a heartbeat may come and still be in time, for the consumers on both sides of the
+# wire: one due exactly at its timeout is in time, and lockstep times, sums of periods in
+# floating point, land a hair either side of it.
+HEARTBEAT_TOLERANCE = 1e-6  # s: far below a period, far above floating-point error
 
 
 class NmtCommand(IntEnum):

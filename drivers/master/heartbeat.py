@@ -10,11 +10,9 @@ import time
 from enum import Enum
 
 from drivers.codec.frame import Frame
-from drivers.codec.nmt import NmtState, encode_heartbeat
+from drivers.codec.nmt import HEARTBEAT_TOLERANCE, NmtState, encode_heartbeat
 from drivers.master.events import BootTimeout, BootUp, HeartbeatEvent, HeartbeatLost, HeartbeatSeen
 from drivers.transport.can_port import CanPort
-
-TIME_TOLERANCE = 1e-6  # s: far below a period, far above floating-point error
 
 
 class HeartbeatProducer:
@@ -113,8 +111,7 @@ class HeartbeatConsumer:
         # A heartbeat after a loss re-arms watching; the latched loss stays the caller's to clear.
         if self.liveness is not Liveness.LOST:
             self.liveness = Liveness.ALIVE
-        # Exactly at the timeout is in time: bench times are sums of periods in floating point.
-        self._deadline = now + self.loss_timeout + TIME_TOLERANCE
+        self._deadline = now + self.loss_timeout + HEARTBEAT_TOLERANCE
         return HeartbeatSeen(self.node, state, now) if state is not previous else None
 
     def check(self, now: float) -> HeartbeatEvent | None:

@@ -6,10 +6,8 @@ watching starts again with the producer's next heartbeat.
 """
 
 from drivers.cia402 import objects as obj
-from drivers.codec.nmt import HEARTBEAT_BASE, unpack_consumer_heartbeat
+from drivers.codec.nmt import HEARTBEAT_BASE, HEARTBEAT_TOLERANCE, unpack_consumer_heartbeat
 from plant_emulator.firmware.object_dictionary import ObjectDictionary, Value
-
-TIME_TOLERANCE = 1e-6  # s: far below a period, far above floating-point error
 
 
 class HeartbeatConsumer:
@@ -40,9 +38,7 @@ class HeartbeatConsumer:
         """A heartbeat frame (COB-ID 0x700 + node) arrived at `now` (s)."""
         timeout = self._timeouts.get(can_id - HEARTBEAT_BASE)
         if timeout is not None:
-            # A heartbeat due exactly at the timeout is in time: in lockstep times are sums of
-            # periods in floating point, which land a hair either side of it.
-            self._deadlines[can_id - HEARTBEAT_BASE] = now + timeout + TIME_TOLERANCE
+            self._deadlines[can_id - HEARTBEAT_BASE] = now + timeout + HEARTBEAT_TOLERANCE
 
     def expired(self, now: float) -> list[int]:
         """The producers whose heartbeat is overdue at `now` (s), each reported once."""

@@ -9,6 +9,26 @@ from drivers.codec.frame import Frame, FrameError
 EMCY_BASE = 0x080
 _EMCY = struct.Struct("<HB5s")
 
+# Bits of the error register 0x1001 (CiA 301 §7.5.2.2), which every EMCY carries in byte 2.
+REGISTER_GENERIC = 0x01
+REGISTER_CURRENT = 0x02
+REGISTER_VOLTAGE = 0x04
+REGISTER_TEMPERATURE = 0x08
+REGISTER_COMMUNICATION = 0x10
+REGISTER_DEVICE_PROFILE = 0x20
+REGISTER_RESERVED = 0x40
+REGISTER_MANUFACTURER = 0x80
+REGISTER_BIT_NAMES: dict[int, str] = {
+    REGISTER_GENERIC: "generic",
+    REGISTER_CURRENT: "current",
+    REGISTER_VOLTAGE: "voltage",
+    REGISTER_TEMPERATURE: "temperature",
+    REGISTER_COMMUNICATION: "communication",
+    REGISTER_DEVICE_PROFILE: "device profile",
+    REGISTER_RESERVED: "reserved",
+    REGISTER_MANUFACTURER: "manufacturer",
+}
+
 
 @dataclass(frozen=True, slots=True)
 class Emcy:

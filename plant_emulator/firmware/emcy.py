@@ -9,17 +9,19 @@ seen, the state machine says whether the drive still refuses to run.
 
 from drivers.cia402 import objects as obj
 from drivers.codec import emcy_codes
-from drivers.codec.emcy import Emcy, encode_emcy
+from drivers.codec.emcy import (
+    REGISTER_COMMUNICATION,
+    REGISTER_CURRENT,
+    REGISTER_GENERIC,
+    REGISTER_MANUFACTURER,
+    REGISTER_TEMPERATURE,
+    REGISTER_VOLTAGE,
+    Emcy,
+    encode_emcy,
+)
 from drivers.codec.frame import Frame
 from plant_emulator.firmware.drive_objects import ERROR_FIELD_SIZE
 from plant_emulator.firmware.object_dictionary import ObjectDictionary
-
-REGISTER_GENERIC = 0x01
-REGISTER_CURRENT = 0x02
-REGISTER_VOLTAGE = 0x04
-REGISTER_TEMPERATURE = 0x08
-REGISTER_COMMUNICATION = 0x10
-REGISTER_MANUFACTURER = 0x80
 
 _REGISTER_BY_CLASS = {0x2: REGISTER_CURRENT, 0x3: REGISTER_VOLTAGE, 0x4: REGISTER_TEMPERATURE}
 

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from drivers.cia402 import objects as od
 from drivers.cia402.states import decode_statusword
 from drivers.codec import emcy_codes, sdo
+from drivers.codec.emcy import REGISTER_BIT_NAMES
 from drivers.codec.frame import FrameError
 from drivers.master.errors import SdoError
 from rcm_hil.drives.objects import Value, decode
@@ -18,16 +19,6 @@ from rcm_hil.drives.session import DriveBus
 
 ALL_NODES = range(1, 128)
 VENDORS = {0x000000FB: "maxon motor ag", 0x00000000: "none (not assigned by CiA)"}
-_REGISTER_BITS = (
-    "generic",
-    "current",
-    "voltage",
-    "temperature",
-    "communication",
-    "device profile",
-    "reserved",
-    "manufacturer",
-)
 
 
 def _nmt(bus: DriveBus, node: int) -> str | None:
@@ -215,7 +206,7 @@ def register_bits(value: Value | None) -> list[str]:
     """The names of the bits set in an error register 0x1001."""
     if not isinstance(value, int):
         return []
-    return [name for bit, name in enumerate(_REGISTER_BITS) if value >> bit & 1]
+    return [name for bit, name in REGISTER_BIT_NAMES.items() if value & bit]
 
 
 def error_meaning(code: Value | None) -> str | None:

@@ -6,6 +6,10 @@ from drivers.codec.frame import Frame, FrameError
 
 NMT_COB_ID = 0x000
 HEARTBEAT_BASE = 0x700
+# How late a heartbeat may come and still be in time, for the consumers on both sides of the
+# wire: one due exactly at its timeout is in time, and lockstep times, sums of periods in
+# floating point, land a hair either side of it.
+HEARTBEAT_TOLERANCE = 1e-6  # s: far below a period, far above floating-point error
 
 
 class NmtCommand(IntEnum):
@@ -42,6 +46,17 @@ def decode_nmt(frame: Frame) -> tuple[NmtCommand, int]:
         return NmtCommand(frame.data[0]), frame.data[1]
     except ValueError:
         raise FrameError(frame, f"unknown NMT command 0x{frame.data[0]:02X}") from None
+
+
+def pack_consumer_heartbeat(node: int, time_ms: int) -> int:
+    """The u32 of a consumer heartbeat entry (0x1016 sub 1..): producer node << 16 | its
+    timeout in ms (CiA 301 §7.5.2.19; node or time 0: the entry is not used)."""
+    return node << 16 | time_ms
+
+
+def unpack_consumer_heartbeat(value: int) -> tuple[int, int]:
+    """(producer node, timeout in ms) of a consumer heartbeat entry's u32."""
+    return (value >> 16) & 0x7F, value & 0xFFFF
 
 
 def encode_heartbeat(node: int, state: NmtState) -> Frame:

@@ -10,8 +10,8 @@ from dataclasses import dataclass, field
 
 from drivers.cia402 import objects as od
 from drivers.cia402.states import decode_statusword
-from drivers.codec import sdo
-from drivers.codec.emcy import describe_emcy_code
+from drivers.codec import emcy_codes, sdo
+from drivers.codec.emcy import REGISTER_BIT_NAMES
 from drivers.codec.frame import FrameError
 from drivers.master.errors import SdoError
 from rcm_hil.drives.objects import Value, decode
@@ -19,16 +19,6 @@ from rcm_hil.drives.session import DriveBus
 
 ALL_NODES = range(1, 128)
 VENDORS = {0x000000FB: "maxon motor ag", 0x00000000: "none (not assigned by CiA)"}
-_REGISTER_BITS = (
-    "generic",
-    "current",
-    "voltage",
-    "temperature",
-    "communication",
-    "device profile",
-    "reserved",
-    "manufacturer",
-)
 
 
 def _nmt(bus: DriveBus, node: int) -> str | None:
@@ -216,12 +206,12 @@ def register_bits(value: Value | None) -> list[str]:
     """The names of the bits set in an error register 0x1001."""
     if not isinstance(value, int):
         return []
-    return [name for bit, name in enumerate(_REGISTER_BITS) if value >> bit & 1]
+    return [name for bit, name in REGISTER_BIT_NAMES.items() if value & bit]
 
 
 def error_meaning(code: Value | None) -> str | None:
     """An error code's meaning (0x603F, an EMCY's), None for none (0)."""
-    return describe_emcy_code(code) if isinstance(code, int) and code else None
+    return emcy_codes.describe(code) if isinstance(code, int) and code else None
 
 
 def _error_field(bus: DriveBus, node: int) -> Reading:

@@ -409,18 +409,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     kwargs: dict[str, object] = {}
     if args.interface == "rcm_virtual" and args.endpoint:
         kwargs |= {"endpoint": args.endpoint, "mode": args.mode}
-    port = open_port(args.interface, args.channel, **kwargs)
-    stop = StopFlag()
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, lambda *_: stop.set())
-    try:
+    with open_port(args.interface, args.channel, **kwargs) as port:
+        stop = StopFlag()
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(signum, lambda *_: stop.set())
         emulator = Emulator(
             port, default_drive_params(), default_plant_params(), args.clock, args.period
         )
         print(f"emulator ready on {args.interface} {args.channel!r}", flush=True)
         emulator.run(stop)
-    finally:
-        port.close()
     return 0
 
 

@@ -10,6 +10,7 @@ passed on as a one-frame burst in the same encoding, so the recording path stays
 
 import threading
 from collections.abc import Callable
+from typing import Self
 
 import can
 
@@ -98,3 +99,9 @@ class BusTap:
         while self._pump():
             pass
         self.bus.shutdown()
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()

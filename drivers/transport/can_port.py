@@ -11,7 +11,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
-from typing import NamedTuple
+from typing import NamedTuple, Self
 
 import can
 
@@ -217,6 +217,12 @@ class CanPort:
         """Stop the periodic sending and shut the bus down (idempotent)."""
         self.stop_periodic()
         self.bus.shutdown()
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
 
 
 def periodic_sync_supported(interface: str) -> bool:

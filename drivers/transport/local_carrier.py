@@ -38,6 +38,7 @@ import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Self
 
 from drivers.transport.runtime_dir import RuntimeDirError, private_dir, socket_dir
 
@@ -593,3 +594,9 @@ class MasterLock:
         self._file.truncate(0)
         self._file.close()
         _clean_up(self._folder, self._channel)
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()

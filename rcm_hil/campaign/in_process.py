@@ -8,6 +8,7 @@ end-of-run counts; without the processes, Zenoh and the bus, so that its control
 those of a bench run of the same configuration in lockstep, cycle for cycle.
 """
 
+import contextlib
 import os
 import time
 from collections.abc import Callable
@@ -17,11 +18,8 @@ from pathlib import Path
 
 from drivers.master.errors import BootError, SdoError
 from rcm_hil.config.bench import BenchConfig
-from rcm_hil.controllers.registry import build_controller
 from rcm_hil.hardware.in_process import check_in_process, in_process_system
-from rcm_hil.loop.control_loop import ControlLoop, LoopOutcome, StopSignal
-from rcm_hil.loop.pacer import LockstepPacer
-from rcm_hil.model.nominal import NominalModel
+from rcm_hil.loop.control_loop import LoopOutcome, StopSignal
 from rcm_hil.recording.direct_telemetry import DirectCanFrames, DirectTelemetry
 from rcm_hil.recording.output import check_output
 from rcm_hil.recording.recorder import Recorder, RecorderConfig
@@ -65,60 +63,55 @@ def run_in_process(
     check_output(mcap_path, "--out")
     period = config.clock.period
     pids = {"controller": os.getpid(), "emulator": os.getpid()}
-    recorder = Recorder(
-        None,
-        run_id,
-        mcap_path,
-        RecorderConfig(flush_interval=config.recording.flush_interval),
-        time_base=TimeBase(start_ns, period),
-        metadata={"mode": MODE},
-    )
-    frames = DirectCanFrames(recorder, run_id, CHANNEL)
-    system, emulator = in_process_system(config, frames)
-    nodes = [j.drive.node for j in config.joints]
-    telemetry = DirectTelemetry(recorder, run_id, nodes)  # the controller's, as in a run
-    drives_telemetry = DirectTelemetry(recorder, run_id, ())  # the emulator's
-    emulator.on_sampled = TruthPublisher(emulator, drives_telemetry)
-    emulator.on_fault = FaultEvents(drives_telemetry)
-    telemetry.publish_run_metadata(
-        0.0, run_metadata(config, run_id, start_ns, pids) | {"mode": MODE}
-    )
-    start = time.monotonic()
     outcome: LoopOutcome | None = None
     failure: str | None = None
-    try:
-        system.boot()
-        loop = ControlLoop(
-            system,
-            build_controller(config.controller, NominalModel(config.model)),
-            trajectory,
-            config.safety,
-            LockstepPacer(),
-            period,
-            config.duration,
-            telemetry,
-            progress,
-            approach=config.approach,
+    # Released in reverse: the system closes, then the emulator's and the controller's
+    # end-of-run counts go in, then the recorder ends the file.
+    with contextlib.ExitStack() as resources:
+        recorder = resources.enter_context(
+            Recorder(
+                None,
+                run_id,
+                mcap_path,
+                RecorderConfig(flush_interval=config.recording.flush_interval),
+                time_base=TimeBase(start_ns, period),
+                metadata={"mode": MODE},
+            )
         )
-        outcome, failure = drive_loop(
-            system,
-            loop,
-            StopSignal(),
-            lambda level, name, message, t: telemetry.publish_event(t, Event(level, name, message)),
+        frames = DirectCanFrames(recorder, run_id, CHANNEL)
+        system, emulator = in_process_system(config, frames)
+        nodes = [j.drive.node for j in config.joints]
+        telemetry = DirectTelemetry(recorder, run_id, nodes)  # the controller's, as in a run
+        drives_telemetry = DirectTelemetry(recorder, run_id, ())  # the emulator's
+        # Called at the end, when the loop's end and the counts are known.
+        resources.callback(
+            lambda: telemetry.publish_run_end(
+                outcome.loop_time if outcome is not None else 0.0,
+                "controller",
+                frames=frames.sent("controller"),
+            )
         )
-    except (BootError, SdoError) as exc:  # no drive is left enabled (DriveNetwork.boot)
-        failure = str(exc)
-        telemetry.publish_event(0.0, Event("error", "run failed", failure))
-    finally:
-        wall = time.monotonic() - start
-        system.close()
-        drives_telemetry.publish_run_end(
-            emulator.stats.syncs * period, "emulator", frames=frames.sent("drives")
+        resources.callback(
+            lambda: drives_telemetry.publish_run_end(
+                emulator.stats.syncs * period, "emulator", frames=frames.sent("drives")
+            )
         )
-        telemetry.publish_run_end(
-            outcome.loop_time if outcome is not None else 0.0,
-            "controller",
-            frames=frames.sent("controller"),
+        resources.enter_context(contextlib.closing(system))
+        emulator.on_sampled = TruthPublisher(emulator, drives_telemetry)
+        emulator.on_fault = FaultEvents(drives_telemetry)
+        telemetry.publish_run_metadata(
+            0.0, run_metadata(config, run_id, start_ns, pids) | {"mode": MODE}
         )
-        stats = recorder.close()
-    return InProcessReport(run_id, mcap_path, outcome, failure, wall, pids, stats.lost)
+        start = time.monotonic()
+        try:
+            system.boot()
+            outcome, failure = drive_loop(
+                config, system, trajectory, telemetry, StopSignal(), progress
+            )
+        except (BootError, SdoError) as exc:  # no drive is left enabled (DriveNetwork.boot)
+            failure = str(exc)
+            telemetry.publish_event(0.0, Event("error", "run failed", failure))
+        finally:
+            wall = time.monotonic() - start
+    lost = recorder.stats().lost  # exact: the recorder is closed
+    return InProcessReport(run_id, mcap_path, outcome, failure, wall, pids, lost)

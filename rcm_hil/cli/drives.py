@@ -9,7 +9,7 @@ import argparse
 import json
 import sys
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 
 from drivers.master.errors import SdoError
@@ -196,25 +196,25 @@ class _Context:
     def bus(self) -> Iterator[DriveBus]:
         """The session's bus. A command that writes is the channel's master while it runs: on
         the virtual bus a run's master (or another writing command) holding it refuses it."""
-        lock = None
-        if self.writes and self.interface == VIRTUAL_INTERFACE:
-            try:
-                lock = MasterLock(self.channel)
-            except ChannelError as held:
-                raise ConfigError(
-                    "--channel",
-                    "",
-                    f"{str(held).partition(';')[0]}: rcm-hil "
-                    f"drives writes only where no run commands the drives",
-                ) from None
-        try:
-            with DriveBus(
-                self.interface, self.channel, sdo_timeout=self.sdo_timeout, bitrate=self.bitrate
-            ) as bus:
-                yield bus
-        finally:
-            if lock is not None:
-                lock.close()
+        with ExitStack() as held:
+            if self.writes and self.interface == VIRTUAL_INTERFACE:
+                try:
+                    held.enter_context(MasterLock(self.channel))
+                except ChannelError as taken:
+                    raise ConfigError(
+                        "--channel",
+                        "",
+                        f"{str(taken).partition(';')[0]}: rcm-hil "
+                        f"drives writes only where no run commands the drives",
+                    ) from None
+            yield held.enter_context(
+                DriveBus(
+                    self.interface,
+                    self.channel,
+                    sdo_timeout=self.sdo_timeout,
+                    bitrate=self.bitrate,
+                )
+            )
 
 
 def _print(context_json: bool, data: object, plain: Callable[[], list[str]]) -> None:

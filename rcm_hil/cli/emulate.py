@@ -7,9 +7,11 @@ publishes `/plant/truth` (in batches) and declares its liveliness token.
 """
 
 import argparse
+import contextlib
 import signal
 from collections.abc import Callable
 from pathlib import Path
+from typing import Self
 
 from drivers.transport.can_port import channel_problem, interface_problem, open_port
 from drivers.transport.faults import FaultPlan
@@ -81,28 +83,49 @@ class _BusFaults:
 
 
 class _ZenohLink:
-    """The emulator's Zenoh side in a run, cut for good on SIGUSR1 (the process fault
+    """The emulator's Zenoh side in a run: its session, telemetry and liveliness token, held
+    until `close` (released in reverse), or cut for good on SIGUSR1 (the process fault
     ``disconnect``: a peer that vanishes while its process lives): its telemetry and its
-    liveliness token go, its drives go on answering on CAN. A hook, so that the cut happens
-    in the emulator's own thread, between two cycles."""
+    liveliness token go, its drives go on answering on CAN. The cut is a hook, so that it
+    happens in the emulator's own thread, between two cycles."""
 
-    def __init__(
-        self,
-        emulator: Emulator,
-        session,
-        telemetry: TelemetryPublisher,
-        token,
-        hooks: list[Callable[[], None]],
-    ) -> None:
-        self.emulator, self.session, self.telemetry, self.token = (
-            emulator,
-            session,
-            telemetry,
-            token,
+    def __init__(self, endpoint: str, run_id: str, clock: str) -> None:
+        self._resources = contextlib.ExitStack()
+        self.session = self._resources.enter_context(
+            open_session(connect=[endpoint], mode="client", wait_before_drop=telemetry_wait(clock))
         )
-        self.hooks = hooks
+        self.run_id = run_id
+        self.telemetry: TelemetryPublisher | None = None
+        self.emulator: Emulator | None = None
+        self.hooks: list[Callable[[], None]] = []
         self.cut = StopFlag()
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+    def start(self, emulator: Emulator, hooks: list[Callable[[], None]]) -> None:
+        """Publish `emulator`'s telemetry once the recorder has subscribed (or after
+        RECORDER_WAIT_S), then declare the emulator alive: the run's sign that it is ready.
+        Adds its hooks to `hooks` (the emulator's ``on_sampled`` ones)."""
+        telemetry = self.telemetry = self._resources.enter_context(
+            TelemetryPublisher(self.session, self.run_id, [])
+        )
+        missing = telemetry.wait_subscribed(RECORDER_WAIT_S)
+        if missing:
+            print(
+                f"emulator: the recorder did not subscribe to {', '.join(missing)} "
+                f"within {RECORDER_WAIT_S:g} s",
+                flush=True,
+            )
+        hooks.append(TruthPublisher(emulator, telemetry))
+        emulator.on_fault = FaultEvents(telemetry)
+        self._resources.enter_context(declare_alive(self.session, self.run_id, "emulator"))
+        self.emulator, self.hooks = emulator, hooks
         signal.signal(signal.SIGUSR1, lambda *_: self.cut.set())
+        hooks.insert(0, self)
 
     def __call__(self) -> None:
         if not self.cut.is_set() or self.session is None:
@@ -112,15 +135,26 @@ class _ZenohLink:
             if isinstance(hook, _BusFaults):
                 hook.telemetry = None
         self.emulator.on_fault = None
-        self.telemetry.close()
-        self.token.undeclare()
-        self.session.close()
-        self.session = self.telemetry = self.token = None
+        self.close()
         print(
             f"emulator: Zenoh link cut at bench time {self.emulator.sampled_at:.3f} s "
             f"(SIGUSR1): no more telemetry, the drives go on",
             flush=True,
         )
+
+    def end(self, faults: dict[str, int] | None, frames: dict[str, int]) -> None:
+        """The emulator's end-of-run message (what its bus injected and sent), unless the
+        link was cut or its telemetry never started."""
+        if self.telemetry is not None:
+            emulator = self.emulator
+            self.telemetry.publish_run_end(
+                emulator.stats.syncs * emulator.period, "emulator", faults, frames
+            )
+
+    def close(self) -> None:
+        """Undeclare the token and the telemetry, close the session (idempotent)."""
+        self._resources.close()
+        self.session = self.telemetry = None
 
 
 def _call_all(hooks: list[Callable[[], None]]) -> Callable[[], None]:
@@ -148,78 +182,55 @@ def main(args: argparse.Namespace) -> int:
         if not args.endpoint:
             raise ConfigError("--run-id", "", "needs --endpoint, the run's Zenoh endpoint")
     kwargs: dict[str, object] = {"bitrate": config.bus.bitrate}
-    session = telemetry = token = link = None
-    if args.run_id:
-        session = open_session(
-            connect=[args.endpoint],
-            mode="client",
-            wait_before_drop=telemetry_wait(args.clock or config.clock.mode),
-        )
-    if interface == VIRTUAL_INTERFACE and args.endpoint and session is None:
+    if interface == VIRTUAL_INTERFACE and args.endpoint and not args.run_id:
         # Alone with an endpoint: the bus rides on Zenoh (a bus that spans machines); in a
         # run, or alone without one, on the local carrier.
         kwargs |= {"endpoint": args.endpoint, "mode": "auto"}
-    stop = StopFlag()
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, lambda *_: stop.set())
-    port = open_port(interface, channel, **kwargs)
-    try:
-        if session is not None:
-            # The drives' power-on boot-up frames belong in the recording: wait for its ear.
-            wait_alive(session, args.run_id, ["recorder"], timeout=RECORDER_WAIT_S)
-        emulator = Emulator(
-            port,
-            config.emulator.drives,
-            config.emulator.plant,
-            args.clock or config.clock.mode,
-            config.clock.period,
-            config.faults.drive_faults(),
+    with contextlib.ExitStack() as resources:
+        link = (
+            resources.enter_context(
+                _ZenohLink(args.endpoint, args.run_id, args.clock or config.clock.mode)
+            )
+            if args.run_id
+            else None
         )
-        hooks: list[Callable[[], None]] = []
-        if session is not None:
-            telemetry = TelemetryPublisher(session, args.run_id, [])
-            missing = telemetry.wait_subscribed(RECORDER_WAIT_S)
-            if missing:
-                print(
-                    f"emulator: the recorder did not subscribe to {', '.join(missing)} "
-                    f"within {RECORDER_WAIT_S:g} s",
-                    flush=True,
-                )
-            hooks.append(TruthPublisher(emulator, telemetry))
-            emulator.on_fault = FaultEvents(telemetry)
-            token = declare_alive(session, args.run_id, "emulator")
-            link = _ZenohLink(emulator, session, telemetry, token, hooks)
-            hooks.insert(0, link)
-        if config.faults.active:  # the drives' side of the run's faults
-            hooks.append(_BusFaults(emulator, config.faults.plan("drives"), telemetry))
-        emulator.on_sampled = _call_all(hooks) if hooks else None
-        print(
-            f"emulator: nodes {[d.node for d in config.emulator.drives]} on {interface} "
-            f"{channel!r}, {emulator.clock} clock; Ctrl-C stops",
-            flush=True,
-        )
-        emulator.run(stop)
-    finally:
-        # The bus first: it must leave its channel even when the run's Zenoh router is gone
-        # (a killed supervisor), where the telemetry below may fail.
-        faults = injected(port) if config.faults.active else None
-        port.close()
-        if link is not None and link.session is None:  # cut: nothing left to close
-            session = telemetry = token = None
+        stop = StopFlag()
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(signum, lambda *_: stop.set())
+        port = resources.enter_context(open_port(interface, channel, **kwargs))
         try:
-            if telemetry is not None:
-                telemetry.publish_run_end(
-                    emulator.stats.syncs * emulator.period,
-                    "emulator",
-                    faults,
-                    frames_sent(port.bus, channel),
-                )
-                telemetry.close()
-            if token is not None:
-                token.undeclare()
+            if link is not None:
+                # The drives' power-on boot-up frames belong in the recording: wait for its ear.
+                wait_alive(link.session, args.run_id, ["recorder"], timeout=RECORDER_WAIT_S)
+            emulator = Emulator(
+                port,
+                config.emulator.drives,
+                config.emulator.plant,
+                args.clock or config.clock.mode,
+                config.clock.period,
+                config.faults.drive_faults(),
+            )
+            hooks: list[Callable[[], None]] = []
+            if link is not None:
+                link.start(emulator, hooks)
+            if config.faults.active:  # the drives' side of the run's faults
+                telemetry = link.telemetry if link is not None else None
+                hooks.append(_BusFaults(emulator, config.faults.plan("drives"), telemetry))
+            emulator.on_sampled = _call_all(hooks) if hooks else None
+            print(
+                f"emulator: nodes {[d.node for d in config.emulator.drives]} on {interface} "
+                f"{channel!r}, {emulator.clock} clock; Ctrl-C stops",
+                flush=True,
+            )
+            emulator.run(stop)
         finally:
-            if session is not None:
-                session.close()
+            # The bus first (the stack then releases the Zenoh side): it must leave its channel
+            # even when the run's Zenoh router is gone (a killed supervisor), where the
+            # end-of-run message may fail; closed, it has counted every frame it sent.
+            faults = injected(port) if config.faults.active else None
+            port.close()
+            if link is not None:
+                link.end(faults, frames_sent(port.bus, channel))
     print(
         f"emulator: stopped after {emulator.stats.syncs} SYNCs"
         + (f"; faults injected: {describe_faults(faults)}" if faults is not None else ""),

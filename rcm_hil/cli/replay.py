@@ -256,12 +256,11 @@ def _to_zenoh(args: argparse.Namespace, recording: Recording, stop: _Stop) -> in
         end=args.end,
     )
     run_id = args.run_id or recording.run_id
-    session = (
+    with (
         open_session(listen=[args.endpoint], mode="router")
         if args.listen
         else open_session(connect=[args.endpoint], mode="client")
-    )
-    try:
+    ) as session:
         replay = ZenohReplay(session, run_id, recording, schedule)
         print(
             f"replay of {args.log} as run {run_id} on {args.endpoint}: "
@@ -288,8 +287,6 @@ def _to_zenoh(args: argparse.Namespace, recording: Recording, stop: _Stop) -> in
         roles = replay.publish_ends(args.start + schedule.duration / _NS_PER_S)
         wall = time.monotonic() - started
         finished = replay.close()
-    finally:
-        session.close()
     print(
         f"replayed {passes} pass{'es' if passes != 1 else ''} in {wall:.3f} s"
         f"{' (stopped)' if stop() else ''}; end-of-run records: "
@@ -310,8 +307,7 @@ def _to_bus(args: argparse.Namespace, recording: Recording, stop: _Stop) -> int:
     if limit is None and hardware:
         limit = SAFE_TORQUE_PERMILLE
     lockstep = args.to_bus == VIRTUAL_INTERFACE and recording.clock == "lockstep"
-    port = open_port(args.to_bus, args.channel)
-    try:
+    with open_port(args.to_bus, args.channel) as port:
         player = BusPlayer(
             port, lockstep=lockstep, torque_limit=limit, marker_timeout=MARKER_TIMEOUT_S
         )
@@ -324,8 +320,6 @@ def _to_bus(args: argparse.Namespace, recording: Recording, stop: _Stop) -> int:
             print(f"replay: {exc}", flush=True)
             return 1
         wall = time.monotonic() - started
-    finally:
-        port.close()
     held = "" if limit is None else f"; {report.clamped} RPDO1 torques held to ±{limit} ‰"
     skipped = f"; {frames.skipped} non-data frames left out" if frames.skipped else ""
     print(

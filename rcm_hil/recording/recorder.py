@@ -18,6 +18,7 @@ for a sample without one). A ``/events`` message's ``foxglove.Log.timestamp`` is
 """
 
 import collections
+import contextlib
 import os
 import platform
 import signal
@@ -29,6 +30,7 @@ from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from importlib.metadata import version
 from pathlib import Path
+from typing import Self
 
 import orjson
 import zenoh
@@ -526,6 +528,12 @@ class Recorder:
             self._file.close()
         return stats
 
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
 
 def run_recorder(
     endpoint: str,
@@ -566,12 +574,16 @@ def run_recorder(
     if threading.current_thread() is threading.main_thread():
         for signum in (signal.SIGINT, signal.SIGTERM):
             previous[signum] = signal.signal(signum, lambda number, _: signalled.append(number))
-    session = (
-        open_session(connect=[endpoint], mode=mode)
-        if mode == "client"
-        else open_session(listen=[endpoint], mode=mode)
-    )
-    try:
+    # Released in reverse at the end (the handlers last, the session before them); what the
+    # end below closes first, with its cause, the stack closes on an error path.
+    with contextlib.ExitStack() as resources:
+        for signum, handler in previous.items():
+            resources.callback(signal.signal, signum, handler)
+        session = resources.enter_context(
+            open_session(connect=[endpoint], mode=mode)
+            if mode == "client"
+            else open_session(listen=[endpoint], mode=mode)
+        )
         enders = frozenset(stop_at_end_of)
         recorder = Recorder(
             session,
@@ -581,18 +593,20 @@ def run_recorder(
             on_end=lambda role: stop.set() if role in enders else None,
             time_base=time_base,
         )
+        resources.enter_context(recorder)
         lost: list[str] = []
 
         def on_lost(role: str) -> None:
             lost.append(role)
             stop.set()
 
-        watcher = watch_alive(session, run_id, stop_when_lost, on_lost)
+        resources.enter_context(watch_alive(session, run_id, stop_when_lost, on_lost))
         tap = None
         if can_bus is not None:
             interface, channel = can_bus
             key = keys.can_channel(run_id, channel)
             tap = BusTap.open(interface, channel, lambda payload: recorder.ingest(key, payload))
+            resources.enter_context(tap)
         token = declare_alive(session, run_id, RECORDER_ROLE)
         try:
             # A bounded wait keeps the main thread responsive to signals on every platform.
@@ -622,9 +636,4 @@ def run_recorder(
                 # Only now: with the run's router gone (a killed supervisor hosts it),
                 # undeclaring may wait on the link, and the file must not wait with it.
                 token.undeclare()
-            watcher.undeclare()
-    finally:
-        session.close()
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
     return stats

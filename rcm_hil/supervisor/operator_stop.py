@@ -8,11 +8,14 @@ and a live run holds the liveliness token ``rcm/<run-id>/alive/supervisor`` ther
 a running run from the stale socket of one that was killed.
 """
 
+import contextlib
 import getpass
 import os
+import signal
 import socket
+import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
 import zenoh
@@ -44,6 +47,27 @@ def listen_for_stop(
     return session.declare_subscriber(
         key, lambda sample: on_stop(stop_cause(sample.payload.to_bytes(), key))
     )
+
+
+@contextlib.contextmanager
+def stop_on_signals(on_stop: Callable[[StopCause], None]) -> Iterator[None]:
+    """Within the ``with``, SIGINT and SIGTERM (Ctrl-C in the run's terminal, a ``kill``) call
+    ``on_stop(StopCause("operator stop", <signal name>))``; the previous handlers come back at
+    its end. Only the main thread may install handlers: in another thread (a Dask worker's
+    task) the process's own stay."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum: int, _frame: object) -> None:
+        on_stop(StopCause("operator stop", signal.Signals(signum).name))
+
+    previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for signum, old in previous.items():
+            signal.signal(signum, old)
 
 
 def requester() -> str:
@@ -98,7 +122,7 @@ def stop_runs(
         session = _client(endpoint)
         if session is None:
             continue
-        try:
+        with session:
             runs = [r for r in runs_alive(session) if run_id is None or r == run_id]
             found += [FoundRun(r, endpoint) for r in runs]
             for run in runs:
@@ -116,8 +140,6 @@ def stop_runs(
                 if time.monotonic() > deadline:
                     alive += [FoundRun(r, endpoint) for r in runs]
                     break
-        finally:
-            session.close()
     return found, alive
 
 

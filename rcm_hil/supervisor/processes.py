@@ -9,6 +9,7 @@ import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Self
 
 _PR_SET_PDEATHSIG = 1
 _libc = ctypes.CDLL(None, use_errno=True)
@@ -127,6 +128,17 @@ class Child:
                 self.process.kill()
                 self.process.wait()
         return self.process.returncode
+
+    def close(self) -> None:
+        """SIGKILL the child if it still runs, and reap it (idempotent): a run that ends
+        leaves no child behind, whatever stopped it."""
+        self.stop(signal.SIGKILL, timeout=1.0)
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
 
 
 def spawn_rcm_hil(role: str, args: Sequence[str], log_path: Path, nice: int = 0) -> Child:

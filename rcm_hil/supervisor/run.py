@@ -6,6 +6,7 @@ Any child that dies, any protective stop, Ctrl-C: the drives are stopped, the ch
 stopped (the recorder last, so the MCAP gets its summary) and the cause is reported.
 """
 
+import contextlib
 import dataclasses
 import getpass
 import importlib.metadata
@@ -20,9 +21,11 @@ import subprocess
 import threading
 import time
 from collections.abc import Callable
+from contextlib import AbstractContextManager
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import Self, TypeVar
 
 import yaml
 
@@ -55,7 +58,7 @@ from rcm_hil.recording.output import check_output
 from rcm_hil.recording.reader import read_metadata
 from rcm_hil.recording.topics import FAULTS_METADATA, LOSS_METADATA, LOST_METADATA, frames_sent
 from rcm_hil.supervisor.bus_budget import check_bus_budget
-from rcm_hil.supervisor.operator_stop import ROUTER_SOCKET, listen_for_stop
+from rcm_hil.supervisor.operator_stop import ROUTER_SOCKET, listen_for_stop, stop_on_signals
 from rcm_hil.supervisor.process_faults import ProcessFaults
 from rcm_hil.supervisor.processes import Child, spawn_rcm_hil
 from rcm_hil.telemetry.liveliness import SUPERVISOR_ROLE, declare_alive, wait_alive, watch_alive
@@ -74,6 +77,8 @@ RECORDER_FINISH_S = 10.0
 # The recorder yields the CPU to the controller and the emulator whenever they want it: what it
 # has to write waits in the kernel (its bus connections) and in Zenoh, never a cycle.
 RECORDER_NICE = 10  # for the recorder to write what it has after the end-of-run message
+
+T = TypeVar("T")
 
 
 @dataclass(frozen=True, slots=True)
@@ -244,7 +249,10 @@ def run_metadata(
 
 
 class _Run:
-    """The resources of one run, released in reverse order whatever happens."""
+    """The resources of one run, each entered into the run's `ExitStack` as it is acquired:
+    at the end of its ``with`` they are released in reverse order, whatever happens (the
+    drives' system, the ordered stop of the children, every child still alive killed, the
+    Zenoh side, the channel's master lock, the run's directory last)."""
 
     def __init__(self, config: BenchConfig, mcap_path: Path, run_id: str, start_ns: int) -> None:
         self.config = config
@@ -252,7 +260,7 @@ class _Run:
         self.run_id = run_id
         self.start_ns = start_ns  # UTC time of bench time 0, ns: the recording's time base
         self.channel = run_channel(config, run_id)
-        self.master_lock: MasterLock | None = None
+        self._resources = contextlib.ExitStack()
         self.run_dir = socket_dir() / run_id
         self.endpoint = f"unixsock-stream/{self.run_dir / ROUTER_SOCKET}"
         self.children: dict[str, Child] = {}
@@ -266,32 +274,56 @@ class _Run:
         # Set before the emulator is stopped: its token going then is no lost link (a loaded
         # machine can take longer than PROCESS_EXIT_WAIT_S to end the process).
         self.emulator_stopped = False
+        # What the controller's end-of-run message says (`stop_children`), set by the run
+        # once its loop is over: the loop's end, s of bench time, and what its bus injected.
+        self.end_time = 0.0
+        self.faults: dict[str, int] | None = None
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Release what the run holds, in the reverse order of acquisition (idempotent)."""
+        self._resources.close()
+
+    def enter(self, resource: AbstractContextManager[T]) -> T:
+        """Hold ``resource`` (a context manager) until the run's end: what it entered as."""
+        return self._resources.enter_context(resource)
 
     # --- start ----------------------------------------------------------------------------
 
     def start_children(self) -> None:
+        self.run_dir.mkdir(mode=0o700, parents=True, exist_ok=True)
+        # Removed last, once everything in it (the router's socket) is closed.
+        self._resources.callback(shutil.rmtree, self.run_dir, ignore_errors=True)
         if self.config.bus.interface == VIRTUAL_INTERFACE:
             try:  # before anything joins the channel: a second master is refused at once
-                self.master_lock = MasterLock(self.channel)
+                self.enter(MasterLock(self.channel))
             except ChannelError as exc:
                 raise _RunFailed(str(exc)) from None
-        self.run_dir.mkdir(mode=0o700, parents=True, exist_ok=True)
         resolved = self.run_dir / "resolved.yaml"
         resolved.write_text(yaml.safe_dump(to_data(self.config), sort_keys=False))
-        self.session = open_session(
-            listen=[self.endpoint],
-            mode="router",
-            wait_before_drop=telemetry_wait(self.config.clock.mode),
+        self.session = self.enter(
+            open_session(
+                listen=[self.endpoint],
+                mode="router",
+                wait_before_drop=telemetry_wait(self.config.clock.mode),
+            )
         )
-        self.telemetry = TelemetryPublisher(
-            self.session, self.run_id, [j.drive.node for j in self.config.joints]
+        self.telemetry = self.enter(
+            TelemetryPublisher(
+                self.session, self.run_id, [j.drive.node for j in self.config.joints]
+            )
         )
-        self._token = declare_alive(self.session, self.run_id, SUPERVISOR_ROLE)
+        self.enter(declare_alive(self.session, self.run_id, SUPERVISOR_ROLE))
         # `rcm-hil stop` (a put on the run's stop key): the same latch as Ctrl-C
-        self._stop_listener = listen_for_stop(self.session, self.run_id, self.stop.set)
+        self.enter(listen_for_stop(self.session, self.run_id, self.stop.set))
         logs = self.mcap_path.with_suffix("")
         common = ["--endpoint", self.endpoint, "--run-id", self.run_id]
-        self.children["recorder"] = spawn_rcm_hil(
+        recorder = spawn_rcm_hil(
             "recorder",
             [
                 "record",
@@ -309,9 +341,10 @@ class _Run:
             Path(f"{logs}.recorder.log"),
             nice=RECORDER_NICE,
         )
+        self.children["recorder"] = self.enter(recorder)  # each killed if still alive at the end
         roles = ["recorder"]
         if self.config.bus.emulate:
-            self.children["emulator"] = spawn_rcm_hil(
+            emulator = spawn_rcm_hil(
                 "emulator",
                 [
                     "emulate",
@@ -325,9 +358,12 @@ class _Run:
                 ],
                 Path(f"{logs}.emulator.log"),
             )
+            self.children["emulator"] = self.enter(emulator)
             roles.append("emulator")
+        # Before any child is killed, whatever ends the run: the children in order.
+        self._resources.callback(self.stop_children)
         self._wait_ready(roles)
-        self._watcher = watch_alive(self.session, self.run_id, roles, self._lost)
+        self.enter(watch_alive(self.session, self.run_id, roles, self._lost))
 
     def _can_tap_arguments(self) -> list[str]:
         """The recorder joins the run's bus as a member and records every frame on it, the
@@ -415,33 +451,21 @@ class _Run:
 
     # --- stop -----------------------------------------------------------------------------
 
-    def stop_children(self, bench_time: float, faults: dict[str, int] | None) -> None:
-        """Emulator first; then this process's end-of-run message, after which the recorder
-        has everything, closes the MCAP and exits by itself (SIGTERM if it does not)."""
+    def stop_children(self) -> None:
+        """Emulator first; then this process's end-of-run message (`end_time`, `faults`),
+        after which the recorder has everything, closes the MCAP and exits by itself (SIGTERM
+        if it does not)."""
         emulator = self.children.get("emulator")
         if emulator is not None:
             self.emulator_stopped = True
             emulator.stop(signal.SIGTERM)
-        if self.telemetry is not None:
-            frames = frames_sent(self.port.bus, self.channel) if self.port is not None else {}
-            self.telemetry.publish_run_end(bench_time, "controller", faults, frames)
-        recorder = self.children.get("recorder")
-        if recorder is not None:
-            try:
-                recorder.process.wait(RECORDER_FINISH_S)
-            except subprocess.TimeoutExpired:
-                recorder.stop(signal.SIGTERM, timeout=10.0)
-
-    def close(self) -> None:
-        for child in self.children.values():
-            child.stop(signal.SIGKILL, timeout=1.0)
-        if self.telemetry is not None:
-            self.telemetry.close()
-        if self.session is not None:
-            self.session.close()
-        if self.master_lock is not None:
-            self.master_lock.close()
-        shutil.rmtree(self.run_dir, ignore_errors=True)
+        frames = frames_sent(self.port.bus, self.channel) if self.port is not None else {}
+        self.telemetry.publish_run_end(self.end_time, "controller", self.faults, frames)
+        recorder = self.children["recorder"]
+        try:
+            recorder.process.wait(RECORDER_FINISH_S)
+        except subprocess.TimeoutExpired:
+            recorder.stop(signal.SIGTERM, timeout=10.0)
 
 
 class _RunFailed(Exception):
@@ -459,15 +483,40 @@ class RunStart:
 
 
 def drive_loop(
+    config: BenchConfig,
     system: Cia402System,
-    loop: ControlLoop,
+    trajectory: Trajectory,
+    telemetry: TelemetryPublisher,
     stop: StopSignal,
-    event: Callable[[str, str, str, float], None],
+    progress: Callable[[float], None] | None = None,
+    on_cycle: Callable[[float], None] | None = None,
 ) -> tuple[LoopOutcome, str | None]:
-    """Run the booted `system` under `loop` to its end, and stop or shut down the drives: the
-    outcome and the failure (a protective stop's cause, None when the run completed). Every
-    run, over the bench or in process, ends its drives here. `event(level, name, message, t)`
-    records the brake check after a protective stop."""
+    """Run the booted `system` under the configured controller along `trajectory` to the
+    run's end (a `ControlLoop` of `config`, paced by the bus's SYNC, lockstep or the wall
+    clock), and stop or shut down the drives: the outcome and the failure (a protective
+    stop's cause, None when the run completed). Every run, over the bench or in process,
+    runs its loop and ends its drives here. `on_cycle(t)`: the loop's per-cycle hook (bench
+    time, s); the brake check after a protective stop goes to `telemetry`'s ``/events``."""
+    period = config.clock.period
+    if system.periodic_sync:  # the bus's SYNC paces the loop
+        pacer = BusSyncPacer(system)
+    elif config.clock.mode == "lockstep":
+        pacer = LockstepPacer()
+    else:
+        pacer = RealtimePacer(period)
+    loop = ControlLoop(
+        system,
+        build_controller(config.controller, NominalModel(config.model)),
+        trajectory,
+        config.safety,
+        pacer,
+        period,
+        config.duration,
+        telemetry,
+        progress,
+        on_cycle,
+        config.approach,
+    )
     loop.record_network_log(0.0, system.take_log())  # the state changes of boot, enable
     outcome = loop.run(stop)
     failure = None
@@ -475,7 +524,8 @@ def drive_loop(
         failure = f"protective stop: {outcome.stop}"
         system.protective_stop(STOP_WAIT_S)
         if (drift := system.describe_stop_drift()) is not None:
-            event("info", "brake check", drift, (system.cycles - 1) * loop.period)
+            at = (system.cycles - 1) * period
+            telemetry.publish_event(at, Event("info", "brake check", drift))
     else:
         system.shut_down(STOP_WAIT_S)
     # the stop's state changes, after the approach and the tracking
@@ -516,106 +566,82 @@ def run_bench(
     outcome: LoopOutcome | None = None
     failure: str | None = None
     system: Cia402System | None = None
-    process_faults: ProcessFaults | None = None
-    # Only the main thread may install handlers: a run in another thread (a Dask worker's
-    # task) leaves the process's own.
-    previous = (
-        {
-            s: signal.signal(
-                s,
-                lambda signum, _f: run.stop.set(
-                    StopCause("operator stop", signal.Signals(signum).name)
-                ),
-            )
-            for s in (signal.SIGINT, signal.SIGTERM)
-        }
-        if threading.current_thread() is threading.main_thread()
-        else {}
-    )
-    try:
-        run.start_children()
-        run.check_recording()
-        run.publish_metadata()
-        system = run.open_system()
+    # The operator's signals stop the run until all it holds is released.
+    with stop_on_signals(run.stop.set), run:
         try:
-            system.boot()
-        except (BootError, SdoError) as exc:
-            raise _RunFailed(str(exc)) from None
-        if config.faults.active:  # from bench time 0 on: a faulted boot is a fault of its own
-            if config.clock.mode == "lockstep":  # a delay counts cycles, as the run does
-                run.port.bus.cycle_period = config.clock.period
-            run.port.bus.faults = config.faults.plan("controller")
-        process_faults = ProcessFaults(
-            config.faults.process_faults(),
-            run.pids,
-            lambda fault, t: run.telemetry.publish_event(t, fault_injected(fault.describe(), t)),
-        )
-        model = NominalModel(config.model)
-        if system.periodic_sync:  # the bus's SYNC paces the loop
-            pacer = BusSyncPacer(system)
-        elif config.clock.mode == "lockstep":
-            pacer = LockstepPacer()
-        else:
-            pacer = RealtimePacer(config.clock.period)
-        loop = ControlLoop(
-            system,
-            build_controller(config.controller, model),
-            trajectory,
-            config.safety,
-            pacer,
-            config.clock.period,
-            config.duration,
-            run.telemetry,
-            progress,
-            process_faults if config.faults.process_faults() else None,
-            config.approach,
-        )
-        outcome, failure = drive_loop(system, loop, run.stop, run.event)
-        for role, at in run.links_lost.items():
-            run.event(
-                "warning",
-                "link lost",
-                f"the {role}'s Zenoh link was lost at bench time {at:.3f} s, its process "
-                f"alive: motion went on, decided by CAN; its telemetry from then on is "
-                f"not recorded",
-                at,
+            run.start_children()
+            run.check_recording()
+            run.publish_metadata()
+            system = run.enter(contextlib.closing(run.open_system()))  # released first
+            try:
+                system.boot()
+            except (BootError, SdoError) as exc:
+                raise _RunFailed(str(exc)) from None
+            if config.faults.active:  # from bench time 0 on: a faulted boot is a fault of its own
+                if config.clock.mode == "lockstep":  # a delay counts cycles, as the run does
+                    run.port.bus.cycle_period = config.clock.period
+                run.port.bus.faults = config.faults.plan("controller")
+            process_faults = run.enter(
+                contextlib.closing(
+                    ProcessFaults(
+                        config.faults.process_faults(),
+                        run.pids,
+                        lambda fault, t: run.telemetry.publish_event(
+                            t, fault_injected(fault.describe(), t)
+                        ),
+                    )
+                )
             )
-    except _RunFailed as exc:
-        failure = str(exc)
-        run.event("error", "run failed", failure)
-        if system is not None:
-            system.protective_stop(STOP_WAIT_S)
-    finally:
-        if process_faults is not None:
-            process_faults.close()
-        wall = time.monotonic() - start
-        # Children that ended on their own before being asked are part of the cause.
-        crashed = [c.failure("during the run") for c in run.children.values() if not c.alive()]
-        faults = injected(run.port) if config.faults.active and run.port is not None else None
-        if system is not None:
-            system.close()
-        run.stop_children(outcome.loop_time if outcome is not None else 0.0, faults)
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
-        bus_stats = getattr(run.port.bus, "stats", None) if run.port is not None else None
-        network = run.network
-        sync = (
-            SyncSummary.of(network.sync_times)
-            if network is not None and network.periodic_sync
-            else None
-        )
-        run.close()
+            outcome, failure = drive_loop(
+                config,
+                system,
+                trajectory,
+                run.telemetry,
+                run.stop,
+                progress,
+                process_faults if config.faults.process_faults() else None,
+            )
+            for role, at in run.links_lost.items():
+                run.event(
+                    "warning",
+                    "link lost",
+                    f"the {role}'s Zenoh link was lost at bench time {at:.3f} s, its process "
+                    f"alive: motion went on, decided by CAN; its telemetry from then on is "
+                    f"not recorded",
+                    at,
+                )
+        except _RunFailed as exc:
+            failure = str(exc)
+            run.event("error", "run failed", failure)
+            if system is not None:
+                system.protective_stop(STOP_WAIT_S)
+        finally:
+            wall = time.monotonic() - start
+            # Children that ended on their own before being asked are part of the cause.
+            crashed = [c.failure("during the run") for c in run.children.values() if not c.alive()]
+            if outcome is not None:
+                run.end_time = outcome.loop_time
+            if config.faults.active and run.port is not None:  # before the system closes
+                run.faults = injected(run.port)
+    # The run has closed its bus (the statistics are final) and reaped every child (each has
+    # its CPU time).
+    bus_stats = getattr(run.port.bus, "stats", None) if run.port is not None else None
+    network = run.network
+    sync = (
+        SyncSummary.of(network.sync_times)
+        if network is not None and network.periodic_sync
+        else None
+    )
     if crashed:
         failure = "; ".join([failure or "run ended early", *crashed])
     cpu = {"controller": time.process_time() - cpu_start}
-    # run.close() has reaped every child, so each has its CPU time
     cpu |= {role: c.cpu_seconds for role, c in run.children.items() if c.cpu_seconds is not None}
     metadata = read_metadata(mcap_path)
     injections = {}
     if config.faults.active:
         drives = metadata.get(f"{FAULTS_METADATA}.emulator")
         injections = {
-            "controller → drives": faults or {},
+            "controller → drives": run.faults or {},
             "drives → controller": None
             if drives is None
             else {kind: int(n) for kind, n in drives.items()},

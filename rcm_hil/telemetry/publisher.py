@@ -22,6 +22,7 @@ import struct
 import threading
 import time
 from collections.abc import Callable, Iterable, Mapping
+from typing import Self
 
 import zenoh
 
@@ -302,3 +303,9 @@ class TelemetryPublisher:
         self.flush()
         for topic in self._topics:
             topic.undeclare()
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()

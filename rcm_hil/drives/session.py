@@ -4,7 +4,7 @@ report. It is no master: it sends no SYNC, no PDO and no heartbeat of its own.
 """
 
 import time
-from types import TracebackType
+from typing import Self
 
 from drivers.codec.emcy import EMCY_BASE, Emcy, decode_emcy
 from drivers.codec.frame import Frame, FrameError
@@ -29,15 +29,10 @@ class DriveBus:
         self.boot_ups: dict[int, float] = {}  # node → monotonic s of its last boot-up
         self.emcys: list[tuple[int, Emcy]] = []
 
-    def __enter__(self) -> "DriveBus":
+    def __enter__(self) -> Self:
         return self
 
-    def __exit__(
-        self,
-        kind: type[BaseException] | None,
-        exc: BaseException | None,
-        trace: TracebackType | None,
-    ) -> None:
+    def __exit__(self, *exc_info: object) -> None:
         self.close()
 
     def sdo(self, node: int) -> SdoClient:

@@ -22,7 +22,7 @@ import struct
 import threading
 import time
 from collections.abc import Callable, Iterable, Mapping
-from typing import Protocol
+from typing import Protocol, Self
 
 import zenoh
 
@@ -339,3 +339,9 @@ class TelemetryPublisher:
         self.flush()
         for topic in self._topics:
             topic.undeclare()
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()

@@ -1,4 +1,4 @@
-"""The full bench against issue 7's acceptance, every baseline measured in the same run.
+"""The full bench against its realtime targets, every baseline measured in the same run.
 
 The runs are real (`run_bench` in this process as the controller, emulator and recorder
 processes, MCAP files in a temporary folder), all with the shipped configuration

@@ -1,4 +1,4 @@
-"""The CST cycle over the virtual CAN bus against a bare Unix-socket round trip (issue 7).
+"""The CST cycle over the virtual CAN bus against a bare Unix-socket round trip.
 
 Phases, each a ping-pong between this process and a child process:
 

@@ -5,7 +5,7 @@ sends per cycle one ``/controller/state``, one ``/plant/truth`` and 9 CAN frames
 (SYNC + 3 RPDO1; 3 TPDO1; 2 TPDO2) to a recorder process of its own. Two paths, interleaved
 over ``--rounds`` rounds:
 
-- *batched* (the bench since issue 7): telemetry in 10 ms batches (``TelemetryPublisher``'s
+- *batched* (the bench's): telemetry in 10 ms batches (``TelemetryPublisher``'s
   default); the bursts sent on an ``rcm_virtual`` channel (its local carrier), which the
   recorder joins through :class:`~drivers.transport.bus_tap.BusTap` (``recv_payload``);
 - *per-message* (the baseline, the bench before): one Zenoh put per telemetry sample

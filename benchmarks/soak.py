@@ -1,4 +1,4 @@
-"""A soak under faults (issue 9), each figure against a clean run of the same configuration made
+"""A soak under faults, each figure against a clean run of the same configuration made
 in the same invocation.
 
 Runs, all `rcm-hil run --bus virtual --clock lockstep` with the shipped configuration (FSMCC,

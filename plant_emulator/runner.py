@@ -9,9 +9,9 @@ monotonic time elapsed since the previous SYNC, in steps of at most 1.5 periods,
 clock.
 
 In lockstep a cycle is the master's: its cycle burst carries a cycle marker beside the RPDOs and
-the SYNC (DESIGN §7), and the emulator answers at that marker. A SYNC lost on the way (a fault)
-then costs the drives their SYNC, not the bench its time: the plant advances one period, the
-drives see no SYNC (no TPDO; their SYNC timeout counts on), and the emulator's marker closes the
+the SYNC (docs/architecture.md §7), and the emulator answers at that marker. A SYNC lost on the way
+(a fault) then costs the drives their SYNC, not the bench its time: the plant advances one period,
+the drives see no SYNC (no TPDO; their SYNC timeout counts on), and the emulator's marker closes the
 cycle as ever. A master that sends no markers is answered at each SYNC.
 """
 
@@ -150,7 +150,7 @@ class Emulator:
     @property
     def sampled_at(self) -> float:
         """Bench time of the newest cycle's sample, s: (cycle number − 1) · period, the
-        control loop's convention (DESIGN §7)."""
+        control loop's convention (docs/architecture.md §7)."""
         return max(self._syncs - 1, 0) * self.period
 
     def run(self, stop: StopFlag | threading.Event) -> None:
@@ -178,7 +178,7 @@ class Emulator:
                         self.on_poll(self.bench_time if lockstep else now)
                     syncs_at_poll = self._syncs
                     next_poll = now + POLL_INTERVAL_S
-            except Exception:  # reception goes on (faults.md): counted, the first one logged
+            except Exception:  # reception goes on (docs/faults.md): counted, the first one logged
                 self._handler_errors += 1
                 if self._handler_errors == 1:
                     traceback.print_exc(file=sys.stderr)
@@ -235,7 +235,7 @@ class Emulator:
     def bench_time(self) -> float:
         """Lockstep time, s: one period per cycle (SYNC handled or lost). The drives' clock in
         lockstep, so that their heartbeats, event timers and SYNC/RPDO timeouts count bench
-        time (DESIGN §7): a slow machine makes a run slower, never different."""
+        time (docs/architecture.md §7): a slow machine makes a run slower, never different."""
         return self._syncs * self.period
 
     def on_sync(self, now: float, seen: bool = True) -> None:

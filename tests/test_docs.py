@@ -1,5 +1,6 @@
 """The project's docs against the project: every place in the code that docs/architecture.md
-names exists, and every link of the README and of docs/*.md stays inside the repository.
+names exists, every link of the README and of docs/*.md stays inside the repository, and the
+code cites the project's docs, never an issue or a document outside the repository.
 
 Syntax (docs/architecture.md, "References"): a backticked ``path/to/file.py:Name`` or
 ``path/to/file.py:Class.method``, the path from the repository's root; a backticked path alone
@@ -177,3 +178,35 @@ def test_a_missing_method_is_caught():
         "drivers/master/network.py", "DriveNetwork.no_such_method"
     )
     assert "no such file" in _problem("drivers/master/no_such_file.py", "x")
+
+
+# What the code's docstrings and comments may not cite: an issue (its text is not in the
+# repository and does not say how the code is now) or a document outside the repository.
+OUTSIDE_CITATION = re.compile(r"\b[Ii]ssues? #?\d+|\bDESIGN §|(?<![\w/])reference/|\.\./shared/")
+
+
+def test_the_code_cites_the_projects_docs_never_an_issue_or_a_file_outside_it():
+    this = Path(__file__).resolve()
+    found = [
+        f"{path.relative_to(ROOT)}:{number}: {line.strip()}"
+        for folder in (
+            "rcm_hil",
+            "drivers",
+            "plant_emulator",
+            "bench_common",
+            "benchmarks",
+            "tests",
+        )
+        for path in sorted((ROOT / folder).rglob("*.py"))
+        if path != this
+        for number, line in enumerate(path.read_text().splitlines(), 1)
+        if OUTSIDE_CITATION.search(line)
+    ]
+    assert not found, "cites what is not in the repository:\n" + "\n".join(found)
+
+
+def test_an_issue_or_a_design_section_outside_the_repository_is_caught():
+    for line in ("(issue 7)", "Issue 12: x", "(DESIGN §3)", "reference/cia402.md", "../shared/x"):
+        assert OUTSIDE_CITATION.search(line), line
+    for line in ("docs/architecture.md §3", "docs/faults.md", "a tissue 3", "the issue is"):
+        assert not OUTSIDE_CITATION.search(line), line

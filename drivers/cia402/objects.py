@@ -1,4 +1,4 @@
-"""Object indices and values of CiA 301/402 the bench uses (reference/cia402.md)."""
+"""Object indices and values of CiA 301/402 the bench uses (docs/architecture.md §3)."""
 
 from drivers.codec.pdo import PdoEntry
 
@@ -46,7 +46,7 @@ ABORT_NO_ACTION, ABORT_FAULT, ABORT_DISABLE_VOLTAGE, ABORT_QUICK_STOP = 0, 1, 2,
 # A following-error window of 0 or 0xFFFFFFFF switches the drive's check off (cia402.md).
 FOLLOWING_ERROR_OFF = (0, 0xFFFFFFFF)
 
-# The bench's PDO mapping (DESIGN §3).
+# The bench's PDO mapping (docs/architecture.md §3).
 RPDO1_MAPPING = (
     PdoEntry(CONTROLWORD, 0, 16, signed=False),
     PdoEntry(TARGET_TORQUE, 0, 16, signed=True),

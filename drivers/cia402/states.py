@@ -1,4 +1,4 @@
-"""The CiA 402 power state machine as both sides of the wire see it (reference/cia402.md)."""
+"""The CiA 402 power state machine as both sides of the wire see it (CiA 402-2)."""
 
 from enum import Enum, IntEnum
 

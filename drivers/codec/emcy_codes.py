@@ -1,6 +1,6 @@
 """EMCY error codes (CiA 301 §7.2.7.1, Table 21) and their meanings: the one home of every code
-the bench raises or meets (reference/cia402.md "EMCY codes"; the EPOS4-specific ones are marked
-there), which the master, its tools and the emulated drive all import."""
+the bench raises or meets (the EMCY code tables of CiA 301 and CiA 402-2; the EPOS4-specific ones
+are marked there), which the master, its tools and the emulated drive all import."""
 
 NO_ERROR = 0x0000  # error reset or no error
 GENERIC = 0x1000  # also the lowest code of an error class

@@ -42,7 +42,7 @@ from drivers.master.profile import DriveProfile
 from drivers.master.remap import PdoSetup, RemapMismatch, verify_pdo, write_pdo
 from drivers.master.sdo_client import SdoClient
 
-# PDO transmission type 1: RPDO applied at, TPDO sampled at, every SYNC (DESIGN §3).
+# PDO transmission type 1: RPDO applied at, TPDO sampled at, every SYNC (docs/architecture.md §3).
 TRANSMISSION_EVERY_SYNC = 1
 
 
@@ -168,8 +168,8 @@ class Cia402Drive:
     # --- boot ------------------------------------------------------------------------------
 
     def pdo_setups(self) -> tuple[PdoSetup, ...]:
-        """RPDO1, TPDO1 and TPDO2 as DESIGN §3 maps them; RPDO2 (the position demand) with a
-        following-error window."""
+        """RPDO1, TPDO1 and TPDO2 as docs/architecture.md §3 maps them; RPDO2 (the position demand)
+        with a following-error window."""
         cfg = self.config
         demand = (
             ()
@@ -204,8 +204,8 @@ class Cia402Drive:
         )
 
     def configure(self, sdo: SdoClient, master_node: int) -> Identity:
-        """The SDO part of the boot (DESIGN §3), in order: device type (checked), identity
-        (recorded), rated torque 0x6076 (checked when configured), position actual 0x6064
+        """The SDO part of the boot (docs/architecture.md §3), in order: device type (checked),
+        identity (recorded), rated torque 0x6076 (checked when configured), position actual 0x6064
         (within the position window when one is given), PDO mapping (written and read back),
         CST mode (read back from 0x6061), max torque (read back), following-error window,
         producer heartbeat, consumer heartbeat of `master_node`, abort connection option: the

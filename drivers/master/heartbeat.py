@@ -2,7 +2,7 @@
 
 The producer runs in its own thread on purpose: a control loop that stalls must still show a live
 master, so that the drives detect the stall by their SYNC/RPDO timeout (EMCY 0x8250) and a dead
-master process by their heartbeat consumer (EMCY 0x8130) — two different faults (faults.md).
+master process by their heartbeat consumer (EMCY 0x8130) — two different faults (docs/faults.md).
 """
 
 import threading

@@ -110,9 +110,10 @@ class DriveNetwork:
     `period` (s) is the cycle period; `deadline` (s after the burst) bounds the wait for the
     TPDO1s: a fraction of the period in realtime, a generous wall-clock bound in lockstep.
 
-    Drives that close each cycle with a cycle marker (the bench's lockstep emulator, DESIGN §7)
-    are waited for until their marker, whatever the wall clock says (`deadline` is then only a
-    hang check): a TPDO1 not in by the marker is missing, identically in every run.
+    Drives that close each cycle with a cycle marker (the bench's lockstep emulator,
+    docs/architecture.md §7) are waited for until their marker, whatever the wall clock says
+    (`deadline` is then only a hang check): a TPDO1 not in by the marker is missing, identically in
+    every run.
 
     `bench_time` (lockstep): heartbeats count cycles, not seconds of wall time. The drives'
     heartbeats are watched against cycle count × period, and the master's own heartbeat goes
@@ -180,7 +181,8 @@ class DriveNetwork:
     # --- boot ------------------------------------------------------------------------------
 
     def boot(self) -> tuple[Identity, ...]:
-        """Boot every drive (DESIGN §3) and enable them; the identities in configuration order.
+        """Boot every drive (docs/architecture.md §3) and enable them; the identities in
+        configuration order.
 
         NMT reset communication → boot-ups (each within its boot timeout) → SDO set-up of each
         drive → NMT start → homing of the drives referenced in homing mode (homing.py) →
@@ -299,7 +301,7 @@ class DriveNetwork:
         sync_time = time.monotonic()
         refused = self.port.send_failures
         # In bench time the burst carries the cycle's marker: a lockstep emulator answers at
-        # it, and passes the cycle even when a fault lost the SYNC (DESIGN §7).
+        # it, and passes the cycle even when a fault lost the SYNC (docs/architecture.md §7).
         self.port.send_many(frames, self._index if self.bench_time else 0)
         for fault in self.port.take_injected():
             self._events.append(FaultInjected(fault, self._index, sync_time))
@@ -448,7 +450,7 @@ class DriveNetwork:
         except FrameError as bad:
             self.bad_frames += 1
             self._events.append(BadFrame(item, bad.reason, self._now()))
-        except Exception as failed:  # reception goes on (faults.md); counted and recorded
+        except Exception as failed:  # reception goes on (docs/faults.md); counted and recorded
             self.bad_frames += 1
             self._events.append(BadFrame(item, f"handler failed: {failed!r}", self._now()))
 

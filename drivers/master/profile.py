@@ -53,7 +53,7 @@ PDO_ROLES: dict[str, tuple[int, ...]] = {
 
 @dataclass(frozen=True, slots=True)
 class PdoMapping:
-    """The four PDOs the bench maps (DESIGN §3), as the drive takes their entries."""
+    """The four PDOs the bench maps (docs/architecture.md §3), as the drive takes their entries."""
 
     rpdo1: tuple[MappedObject, ...] = field(
         default=_mapped(od.RPDO1_MAPPING),

@@ -1,6 +1,6 @@
 """Writing a PDO's communication and mapping parameters over SDO, and reading them back.
 
-The procedure is CiA 301's (reference/cia402.md "Remapping a PDO over SDO"): invalidate the
+The procedure is CiA 301's for remapping a PDO over SDO: invalidate the
 COB-ID, clear the entry count, write the entries, write the count, validate the COB-ID. Real
 drives ship other mappings, so the bench always writes its own and reads it back: a drive that
 accepts a write but keeps another value (or silently truncates) is caught at boot, not by a

@@ -6,8 +6,8 @@ Layout, little endian (``struct``):
   (u64, random per bus), sequence number of the first frame (u64, per sender, +1 per frame),
   sender time (f64, ``time.time()`` seconds when the burst was sent), cycle marker (u32: 0, or
   the number of SYNCs the sender has handled, sent by a lockstep emulator with its answer to
-  each SYNC so that the master knows the answer is complete: DESIGN §7; no CAN frame, and
-  on no real wire);
+  each SYNC so that the master knows the answer is complete: docs/architecture.md §7; no CAN frame,
+  and on no real wire);
 - then per frame, 14 bytes: arbitration id (u32), flags (u8: bit 0 extended id, bit 1 remote,
   bit 2 error frame), dlc (u8), data (8 bytes, zero padded).
 

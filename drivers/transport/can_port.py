@@ -74,7 +74,7 @@ def classify_error_frame(msg: can.Message) -> BusError:
 
 class CycleMarker(NamedTuple):
     """A lockstep emulator's word that it has answered SYNC number ``syncs`` (counted since it
-    started): everything it sends for that SYNC came before (DESIGN §7)."""
+    started): everything it sends for that SYNC came before (docs/architecture.md §7)."""
 
     syncs: int
 
@@ -232,7 +232,7 @@ class CanPort:
 def periodic_sync_supported(interface: str) -> bool:
     """Whether a SYNC sent by the bus itself (``send_periodic``) suits ``interface``: every
     python-can interface but the bench's virtual bus, whose cycle burst carries the SYNC beside
-    the RPDOs and the lockstep cycle marker (DESIGN §7)."""
+    the RPDOs and the lockstep cycle marker (docs/architecture.md §7)."""
     return interface != VIRTUAL_INTERFACE
 
 

@@ -1,5 +1,5 @@
 """The local carrier of the virtual CAN bus: the kernel moves payloads between the processes of
-one machine (DESIGN §4).
+one machine (docs/architecture.md §4).
 
 A channel is a directory, ``<socket dir>/can/<channel>/`` (mode 0700). Each member listens on
 its own ``AF_UNIX`` ``SOCK_SEQPACKET`` socket there (``<pid>-<id>.sock``); a member that joins

@@ -1,4 +1,5 @@
-"""The cross-process virtual CAN bus: python-can interface ``rcm_virtual`` (DESIGN §4).
+"""The cross-process virtual CAN bus, python-can interface ``rcm_virtual``
+(docs/architecture.md §4).
 
 ``can.Bus(interface="rcm_virtual", channel="bench")`` joins the channel: every bus on it
 receives every frame the others send (never its own unless ``receive_own_messages``), in send
@@ -192,8 +193,8 @@ class VirtualCanBus(can.BusABC):
     :param receive_own_messages: also receive the frames this bus sends (``is_rx`` False).
     :param faults: a :class:`FaultPlan`, its text form or ``None``.
     :param cycle_period: s; given, a burst's cycle marker is this bus's clock (a lockstep
-        bench, DESIGN §7): an injected delay counts cycles of this period instead of the
-        monotonic clock (see :attr:`cycle_period`).
+        bench, docs/architecture.md §7): an injected delay counts cycles of this period instead of
+        the monotonic clock (see :attr:`cycle_period`).
     :param config_file: a Zenoh configuration file (remote benches).
     :param allow_remote: accept Zenoh endpoints beyond loopback (remote benches).
     :param session: an open Zenoh session of this process to carry the bus (not closed by the

@@ -1,5 +1,5 @@
 """The Zenoh carrier of the virtual CAN bus, for a bus that spans machines or that tools
-elsewhere must see (DESIGN §4); the local carrier is the default.
+elsewhere must see (docs/architecture.md §4); the local carrier is the default.
 
 Payloads travel on the key ``<key_prefix>/can/<channel>``. The first bus on an endpoint listens
 as the Zenoh router, the others connect to it as clients (``mode="auto"``); gossip is off, so

@@ -1,8 +1,8 @@
 """The one place the project opens Zenoh sessions, with the bench's network policy built in.
 
-Policy (DESIGN §5, faults.md): multicast scouting and gossip off; listen and connect only on
-Unix sockets or loopback (127.0.0.0/8, ``[::1]``, ``localhost``). Anything else — an endpoint
-on another interface, a configuration file that turns scouting on or listens on all
+Policy (docs/architecture.md §5, docs/faults.md): multicast scouting and gossip off; listen and
+connect only on Unix sockets or loopback (127.0.0.0/8, ``[::1]``, ``localhost``). Anything else — an
+endpoint on another interface, a configuration file that turns scouting on or listens on all
 interfaces (Zenoh's own router default is ``tcp/[::]:7447``) — raises
 :class:`ZenohConfigError`, unless the caller passes ``allow_remote=True``: the explicit opt-in
 for a remote bench (see ``configs/zenoh/remote-example.json5``). Even then this module never

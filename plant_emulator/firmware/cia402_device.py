@@ -1,6 +1,6 @@
 """The device side of the CiA 402 power state machine, in cyclic synchronous torque and homing.
 
-Transitions (reference/cia402.md; CiA 402 numbering in the comments) follow the controlword,
+Transitions (CiA 402-2, its numbering in the comments) follow the controlword,
 whoever writes it (SDO or RPDO): the dictionary tells this class through an observer. Torque is
 produced only in operation enabled with 0x6061 = 10 (CST): target torque 0x6071 plus torque
 offset 0x60B2, clamped to ±0x6072 (statusword bit 11 while clamped). Quick stop active and fault

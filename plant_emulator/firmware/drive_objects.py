@@ -1,4 +1,4 @@
-"""The objects of an emulated CiA 402 servo drive (reference/cia402.md) with EPOS4-like defaults.
+"""The objects of an emulated CiA 402 servo drive with EPOS4-like defaults.
 
 The PDO defaults are the EPOS4's, not the bench's: no default PDO carries torque, so the master
 has to remap (and read back) as it must with a real drive. RPDO1 and TPDO1 are valid at boot,
@@ -155,7 +155,7 @@ def _default_method(params: DriveParams) -> int:
 
 
 def build_drive_dictionary(params: DriveParams) -> ObjectDictionary:
-    """Every object of reference/cia402.md, with the defaults of `params`."""
+    """Every object of the emulated drive, with the defaults of `params`."""
     identity = params.identity
     entries = [
         _var(obj.DEVICE_TYPE, "device type", _U32, _CONST, obj.DEVICE_TYPE_SERVO),

@@ -1,9 +1,9 @@
 """The drive's following-error check: window 0x6065, time out 0x6066, EMCY 0x8611.
 
 In CST the drive has no position set-point of its own: the master sends the position the joint
-should be at by a SYNC (0x607A target position, in RPDO2, DESIGN §3) and the drive compares it
-with the position it samples at that SYNC. Past the window for longer than the time out, the
-drive faults. A window of 0 or 0xFFFFFFFF switches the check off (reference/cia402.md), and so
+should be at by a SYNC (0x607A target position, in RPDO2, docs/architecture.md §3) and the drive
+compares it with the position it samples at that SYNC. Past the window for longer than the time out,
+the drive faults. A window of 0 or 0xFFFFFFFF switches the check off (CiA 402-2), and so
 does a demand that never comes (a master that does not map 0x607A).
 """
 

@@ -2,7 +2,7 @@
 
 Each field carries `metadata["doc"]` (what it is, its unit) and, where it has one, a range in
 `metadata["min"]` / `metadata["max"]`, for the strict YAML loader. The defaults follow the maxon
-EPOS4 column of reference/cia402.md; `default_drive_params()` gives the bench's nodes 5, 6, 7 with
+maxon EPOS4 firmware specification; `default_drive_params()` gives the bench's nodes 5, 6, 7 with
 the rated torques of docs/rcm_model.md.
 """
 

@@ -1,4 +1,4 @@
-"""`rcm-hil`: one thin module per subcommand; errors map to exit codes (DESIGN §10).
+"""`rcm-hil`: one thin module per subcommand; errors map to exit codes (docs/architecture.md §10).
 
 0 ok, 1 run failed or safety stop, 2 bad input (a message naming the file, key or frame and the
 reason, no traceback).

@@ -50,7 +50,7 @@ class BusConfig:
 
 @dataclass(frozen=True, slots=True)
 class ClockConfig:
-    """How cycles are paced (DESIGN §7)."""
+    """How cycles are paced (docs/architecture.md §7)."""
 
     mode: ClockMode = field(
         default="realtime",

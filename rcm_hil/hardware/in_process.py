@@ -7,7 +7,7 @@ handed to the emulator (:class:`plant_emulator.runner.Emulator`, sans-IO: ``on_i
 ``on_poll``) frame by frame at once, with its cycle marker, exactly as the emulator process
 feeds what it receives; what the drives send back is queued for the master's ``recv``. No
 thread, no socket, no python-can: a lockstep run as fast as the code, and the same run as a
-bench run in lockstep (DESIGN §7), since every answer depends on bench time only.
+bench run in lockstep (docs/architecture.md §7), since every answer depends on bench time only.
 """
 
 import collections

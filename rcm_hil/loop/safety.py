@@ -1,4 +1,4 @@
-"""Protective-stop decisions of the control loop (reference/faults.md).
+"""Protective-stop decisions of the control loop (docs/faults.md).
 
 Any fault that makes motion untrustworthy latches a protective stop with its cause; there is no
 automatic re-enable. Commands beyond the torque limits are clamped and counted, a non-finite

@@ -1,4 +1,5 @@
-"""Cycle statistics measured every cycle (DESIGN §7): period, latency, compute time, misses."""
+"""Cycle statistics measured every cycle (docs/architecture.md §7): period, latency, compute time,
+misses."""
 
 import itertools
 import math

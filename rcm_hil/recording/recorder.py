@@ -68,7 +68,7 @@ from rcm_hil.telemetry.publisher import SAMPLE_END, SENT_AT
 
 ORPHAN_GRACE_S = 1.0  # s to tell a dying supervisor from an ordinary stop
 # s the bus is still tapped once the controller is lost: the drives' reaction (their RPDO and
-# heartbeat timeouts, 100 and 300 ms by default, faults.md's first row) belongs in the file.
+# heartbeat timeouts, 100 and 300 ms by default, docs/faults.md's first row) belongs in the file.
 CONTROLLER_LOSS_TAIL_S = 1.0
 _EVENTS = keys.EVENTS.channel
 _CAN = keys.CAN.channel

@@ -1,4 +1,5 @@
-"""Does the configured cycle fit on the bus? (DESIGN §3: computed, and refused when it cannot.)"""
+"""Does the configured cycle fit on the bus? (docs/architecture.md §3: computed, and refused when it
+cannot.)"""
 
 from drivers.cia402.objects import RPDO1_MAPPING, RPDO2_MAPPING, TPDO1_MAPPING
 from drivers.transport.wire import BusLoadError, FrameShape, bus_load

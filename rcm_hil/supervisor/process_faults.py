@@ -1,4 +1,4 @@
-"""Faults of the bench's own processes, fired by the run at a bench time (faults.md: a
+"""Faults of the bench's own processes, fired by the run at a bench time (docs/faults.md: a
 controller loop that stalls while its heartbeat thread lives, a child killed, paused or
 interrupted).
 
@@ -15,7 +15,7 @@ time too, so only the wall clock can end its pause)::
     disconnect:process=emulator,at=0.5             SIGUSR1: the emulator cuts its Zenoh link
                                                  (a peer that vanishes, its process alive)
 
-The run cannot kill its own controller and watch what follows: that row of faults.md is shown
+The run cannot kill its own controller and watch what follows: that row of docs/faults.md is shown
 by a test that kills ``rcm-hil run`` from outside.
 """
 

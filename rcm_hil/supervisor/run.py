@@ -183,7 +183,7 @@ def run_channel(config: BenchConfig, run_id: str) -> str:
 
 
 def default_mcap_path(config: BenchConfig, now: datetime) -> Path:
-    """`<out_dir>/<UTC stamp>_<controller>_<trajectory>.mcap` (DESIGN §6)."""
+    """`<out_dir>/<UTC stamp>_<controller>_<trajectory>.mcap` (docs/architecture.md §6)."""
     name = f"{now:%Y%m%dT%H%M%SZ}_{config.controller.TYPE}_{config.trajectory.TYPE}.mcap"
     return Path(config.recording.out_dir) / name
 

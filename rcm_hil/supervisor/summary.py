@@ -1,4 +1,4 @@
-"""The table printed at the end of a run (DESIGN §10)."""
+"""The table printed at the end of a run (docs/architecture.md §10)."""
 
 from drivers.transport.hardware import is_hardware
 from rcm_hil.config.bench import BenchConfig

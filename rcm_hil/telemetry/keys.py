@@ -1,5 +1,5 @@
-"""The bench's names, once: the Zenoh key space ``rcm/<run-id>/...`` (DESIGN §5), its topics
-and the MCAP channel each is recorded on (mcap's ``well_known`` is the model).
+"""The bench's names, once: the Zenoh key space ``rcm/<run-id>/...`` (docs/architecture.md §5), its
+topics and the MCAP channel each is recorded on (mcap's ``well_known`` is the model).
 
 Every producer and consumer takes its names here — the publisher, the recorder's routing, the
 in-process runs' telemetry, the replay, the analysis, the benchmarks — so that a topic renamed

@@ -38,8 +38,8 @@ from rcm_hil.telemetry.encoding import (
 from rcm_hil.telemetry.messages import ControllerState, DriveStatus, Event, PlantTruth
 
 DEFAULT_NODES: tuple[int, ...] = (5, 6, 7)
-#: Bench time one batch of a per-cycle topic spans by default, s (DESIGN §5: a live subscriber
-#: sees a sample within about 20 ms).
+#: Bench time one batch of a per-cycle topic spans by default, s (docs/architecture.md §5: a live
+#: subscriber sees a sample within about 20 ms).
 BATCH_INTERVAL = 0.010
 SAMPLE_END = b"\n"
 #: The attachment of every payload: ``time.time_ns()`` when it was put (i64, little endian).

@@ -20,7 +20,7 @@ TIMING_FIELDS = ("period", "latency", "compute", "late")
 LATER_FIELDS = ("tau_actual", "approach")
 # /controller/state of `rcm-hil run --bus virtual --clock lockstep --duration 5 --controller
 # fsmcc` without its timing fields, captured from main at ccf8bb1 and again with the drives'
-# holding brakes (issue 12): closed until enable, they hold joint 7, which used to sink one
+# holding brakes: closed until enable, they hold joint 7, which used to sink one
 # encoder count under gravity in the three enable cycles. With `brake: null` on every emulated
 # drive a run still gives the values of ccf8bb1 exactly.
 GOLDEN = Path(__file__).with_name("data") / "lockstep_fsmcc_5s_controller_state.json.gz"

@@ -1,4 +1,4 @@
-"""Issue 10 acceptance on a real bench run (lockstep FSMCC, 2 s, one run for every test here):
+"""The analysis of a real bench run (lockstep FSMCC, 2 s, one run for every test here):
 the loader against the raw messages, `analyze --json` against metrics computed in this file
 from the raw messages with the mcap reader alone, the run's git provenance, the report page in
 headless Chromium, and the Foxglove layout's topics and fields."""

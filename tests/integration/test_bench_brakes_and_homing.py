@@ -1,4 +1,4 @@
-"""Holding brakes and homing on the whole bench (issue 12), lockstep runs of `rcm-hil run` in a
+"""Holding brakes and homing on the whole bench, lockstep runs of `rcm-hil run` in a
 subprocess, asserted from the recording: the plant's truth and the raw `/can/frames`."""
 
 import math

@@ -1,4 +1,4 @@
-"""Faults injected from the command line into lockstep runs (issue 9): the same seed fires the
+"""Faults injected from the command line into lockstep runs: the same seed fires the
 same faults and gives the same controller values, another seed other frames (read from the
 run's raw `/can/frames`). The reactions to each fault: test_fault_campaign.py."""
 

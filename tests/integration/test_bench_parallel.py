@@ -1,5 +1,5 @@
 """Runs two at a time never lose a message at the start and never call a file with a hole
-complete (real processes; issue 8's race: a recorder that missed the first second)."""
+complete (real processes; the race of a recorder that missed the first second)."""
 
 import subprocess
 import sys

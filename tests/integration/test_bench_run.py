@@ -1,5 +1,4 @@
-"""Issue 4 acceptance: `rcm-hil run` end to end, as the user runs it (real processes, real
-Zenoh, real MCAP files)."""
+"""`rcm-hil run` end to end, as the user runs it (real processes, real Zenoh, real MCAP files)."""
 
 import json
 import math
@@ -203,8 +202,9 @@ def pause(pid: int, seconds: float) -> None:
 
 @pytest.mark.parametrize("role", ["controller", "emulator"])
 def test_a_paused_process_costs_a_lockstep_run_nothing(tmp_path, role):
-    # DESIGN §7: in lockstep, time is the bench's. A pause of more than twice the heartbeat
-    # timeout (300 ms) of the controller or the emulator is no fault, and changes no value.
+    # docs/architecture.md §7: in lockstep, time is the bench's. A pause of more than twice the
+    # heartbeat timeout (300 ms) of the controller or the emulator is no fault, and changes no
+    # value.
     out = tmp_path / f"paused-{role}.mcap"
     ended = interfere_with_run(
         out,

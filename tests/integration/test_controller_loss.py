@@ -1,4 +1,4 @@
-"""faults.md, first rows: the controller process killed while the drives are enabled. Each
+"""docs/faults.md, first rows: the controller process killed while the drives are enabled. Each
 drive's RPDO timeout (100 ms, EMCY 0x8250, fault) fires first, then its heartbeat consumer
 (0x1016, 300 ms) times out with EMCY 0x8130; the drive has left operation enabled and stays
 out, and the joints come to rest. Real processes: emulator, `rcm-hil run`, and a listener on
@@ -119,7 +119,7 @@ def test_killed_controller_makes_every_drive_react_to_heartbeat_loss(tmp_path):
         # The drives stop following the last torque: after a second of coasting they answer a
         # tool's SYNCs with no torque (TPDO2), every joint at rest: joints 6 and 7 carry
         # gravity, and their brakes, closed since the drives left operation enabled, hold them
-        # (faults.md's brake row).
+        # (docs/faults.md's brake row).
         time.sleep(1.0)
         samples: dict[int, list[tuple[int, int]]] = {n: [] for n in NODES}
         torques: dict[int, int] = {}

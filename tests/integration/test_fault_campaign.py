@@ -1,5 +1,5 @@
-"""The fault campaign (issue 9): each file of configs/faults/ run in lockstep, its row of
-faults.md's reaction asserted from the run's raw /can/frames (which stop, how fast in SYNCs,
+"""The fault campaign: each file of configs/faults/ run in lockstep, its row of
+docs/faults.md's reaction asserted from the run's raw /can/frames (which stop, how fast in SYNCs,
 every reachable drive stopped, nothing enabled afterwards), not from the bench's own summary."""
 
 import collections

@@ -1,4 +1,4 @@
-"""Issue 12: `rcm-hil stop` from another terminal ends a running run as a protective stop, as
+"""`rcm-hil stop` from another terminal ends a running run as a protective stop, as
 Ctrl-C in its own terminal does (real processes, real Zenoh, a real MCAP).
 
 Each test gives its processes a runtime directory of their own (XDG_RUNTIME_DIR), so that

@@ -1,4 +1,4 @@
-"""Issue 11 acceptance, replay: a recording back onto Zenoh gives a second `rcm-hil record` the
+"""Replay: a recording back onto Zenoh gives a second `rcm-hil record` the
 same messages, and its master frames back onto the virtual bus drive a lockstep emulator
 through the same plant truth (real processes, real Zenoh, real buses, real MCAP files); a
 replay onto an interface that may reach hardware is refused before the bus is opened."""

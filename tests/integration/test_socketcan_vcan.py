@@ -1,4 +1,4 @@
-"""The bench on a Linux vcan (DESIGN §4): controller and emulator over real SocketCAN.
+"""The bench on a Linux vcan (docs/architecture.md §4): controller and emulator over real SocketCAN.
 
 Needs the vcan kernel module and a `vcan0` that is up (`ip link add dev vcan0 type vcan && ip
 link set up vcan0`); elsewhere it skips and says why.

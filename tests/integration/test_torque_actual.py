@@ -1,4 +1,4 @@
-"""Issue 12: the torque the drives report (0x6077, TPDO2) reaches /controller/state in joint
+"""The torque the drives report (0x6077, TPDO2) reaches /controller/state in joint
 units, in a real lockstep run against the emulator."""
 
 import pytest

@@ -1,4 +1,4 @@
-"""Statusword decoding and the enable path against the codes of CiA 402-2 (reference/cia402.md)."""
+"""Statusword decoding and the enable path against the codes of CiA 402-2."""
 
 import pytest
 

@@ -2,8 +2,8 @@
 
 Sources: CiA 301 v4.2.0 (§7.2.2 PDO, §7.2.4.3 SDO protocols, §7.2.5 SYNC, §7.2.7 EMCY, §7.2.8.3
 NMT and error control), CiA 402-2 for 0x6040/0x6071 and the statusword codes, and the maxon EPOS4
-Firmware Specification / Communication Guide (object values, EMCY 0x2310), as collected in
-shared/reference/cia402.md. Frames are written as candump does: COB-ID#data.
+Firmware Specification / Communication Guide (object values, EMCY 0x2310). Frames are written as
+candump does: COB-ID#data.
 """
 
 import pytest
@@ -140,8 +140,8 @@ def test_sdo_frame_must_have_8_bytes():
 
 
 def test_rpdo1_of_the_default_mapping():
-    # DESIGN §3: RPDO1 0x200 + id = controlword u16, target torque i16 (‰), little-endian
-    # (CiA 301 §7.1.2). Enable operation 0x000F with 100 ‰, then -100 ‰.
+    # docs/architecture.md §3: RPDO1 0x200 + id = controlword u16, target torque i16 (‰),
+    # little-endian (CiA 301 §7.1.2). Enable operation 0x000F with 100 ‰, then -100 ‰.
     rpdo1 = pdo.PdoCodec(od.RPDO1_MAPPING)
     assert rpdo1.encode(pdo.rpdo_cob_id(1, 5), 0x000F, 100) == frame("205#0F006400")
     assert rpdo1.encode(pdo.rpdo_cob_id(1, 5), 0x000F, -100) == frame("205#0F009CFF")

@@ -1,4 +1,5 @@
-"""One drive: configuration, the SDO boot set-up in DESIGN §3's order, the controlword walk."""
+"""One drive: configuration, the SDO boot set-up in docs/architecture.md §3's order, the controlword
+walk."""
 
 import dataclasses
 import struct

@@ -196,7 +196,7 @@ def test_disable_stop_and_close(booted):
 
 
 def test_a_handler_that_raises_is_recorded_and_reception_goes_on(booted):
-    # faults.md: "a listener raising on a frame: reception goes on; the error is counted and
+    # docs/faults.md: "a listener raising on a frame: reception goes on; the error is counted and
     # recorded". A broken EMCY decoder stands for any bug in a frame handler.
     net, port, drives = booted
 

@@ -1,5 +1,5 @@
-"""The local carrier of ``rcm_virtual`` (DESIGN §4): members that join, leave, die or stall,
-its channel directory, python-can's tools, the ``canopen`` library, and the master lock.
+"""The local carrier of ``rcm_virtual`` (docs/architecture.md §4): members that join, leave, die or
+stall, its channel directory, python-can's tools, the ``canopen`` library, and the master lock.
 
 python-can semantics on both carriers are in test_transport_virtual_bus.py; here is what is
 about the members of a local channel, most of them separate processes

@@ -59,8 +59,8 @@ def statusword(drive: EmulatedDrive) -> int:
 
 
 def remap_bench_pdos(drive: EmulatedDrive) -> None:
-    """The bench's mapping (DESIGN §3): RPDO1 controlword + target torque, TPDO1 position +
-    velocity, TPDO2 statusword + torque actual; RPDO1 and TPDO1 on every SYNC."""
+    """The bench's mapping (docs/architecture.md §3): RPDO1 controlword + target torque, TPDO1
+    position + velocity, TPDO2 statusword + torque actual; RPDO1 and TPDO1 on every SYNC."""
     node = drive.node
     plan = (
         (0x1400, 0x1600, 0x200 + node, (0x60400010, 0x60710010), 1),

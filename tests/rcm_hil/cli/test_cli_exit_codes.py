@@ -1,5 +1,6 @@
 """`rcm-hil` as the user runs it: exit 0 ok, 2 bad input with a message naming the file, key or
-joint and no traceback (DESIGN §9, §10). Nothing here starts a bus or a child process."""
+joint and no traceback (docs/architecture.md §9, §10). Nothing here starts a bus or a child
+process."""
 
 import subprocess
 import sys

@@ -217,7 +217,7 @@ def test_the_system_is_the_loops_door_to_the_drives_state_and_log():
 
 
 def test_a_drive_that_never_boots_fails_the_run_with_its_node(tmp_path):
-    # the boot keeps its wall-clock timeouts (DESIGN §7): a short one for the test
+    # the boot keeps its wall-clock timeouts (docs/architecture.md §7): a short one for the test
     config = lockstep(
         0.1, "faults={include: faults/drive_never_boots.yaml}", "joints.1.drive.boot_timeout_s=0.2"
     )

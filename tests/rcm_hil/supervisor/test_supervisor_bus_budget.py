@@ -1,4 +1,4 @@
-"""The bus budget of the configured cycle (DESIGN §3, cia402.md timing facts)."""
+"""The bus budget of the configured cycle (docs/architecture.md §3, cia402.md timing facts)."""
 
 import pytest
 

@@ -2,8 +2,8 @@ import pytest
 
 from rcm_hil.telemetry import keys
 
-# One key of each topic (its varying chunk, if any), as DESIGN §5 spells them, and the MCAP
-# channel it is recorded on: the names users, Foxglove and scripts read.
+# One key of each topic (its varying chunk, if any), as docs/architecture.md §5 spells them, and the
+# MCAP channel it is recorded on: the names users, Foxglove and scripts read.
 SPELLED = [
     (keys.CONTROLLER_STATE, None, "rcm/r1/controller/state", "/controller/state"),
     (keys.PLANT_TRUTH, None, "rcm/r1/plant/truth", "/plant/truth"),

@@ -125,114 +125,18 @@ def rigid_body_constants(p: RigidBodyParams) -> RigidBodyConstants:
     )
 
 
-def _inertia_and_partials(q: Vec3, k: RigidBodyConstants) -> tuple[Mat3, Mat3, Mat3]:
-    """H(q) and its partial derivatives ∂H/∂q6, ∂H/∂q7 (∂H/∂q5 = 0)."""
-    m2, m3 = k.m2, k.m3
-    s = math.sin(q[1])
-    c = math.cos(q[1])
-    big_z = k.z3 + q[2]
-    u2 = c * k.x2 + s * k.z2
-    w2 = -s * k.x2 + c * k.z2
-    u3 = c * k.x3 + s * big_z
-    w3 = -s * k.x3 + c * big_z
-
-    h00 = (
-        k.h00_link1
-        + m2 * (k.y2_sq + u2 * u2)
-        + m3 * (k.y3_sq + u3 * u3)
-        + k.ax * s * s
-        + k.az * c * c
-    )
-    h01 = -(k.m2y2 * w2 + k.m3y3 * w3)
-    h02 = k.neg_m3y3 * s
-    h11 = k.h11_link2 + m3 * (k.x3_sq + big_z * big_z) + k.ay3
-    inertia = ((h00, h01, h02), (h01, h11, k.h12), (h02, k.h12, m3))
-
-    # ∂/∂q6: ∂u/∂q6 = w, ∂w/∂q6 = −u.
-    d00 = 2.0 * (m2 * u2 * w2 + m3 * u3 * w3 + k.ax_minus_az * s * c)
-    d01 = k.m2y2 * u2 + k.m3y3 * u3
-    d02 = k.neg_m3y3 * c
-    d_q6 = ((d00, d01, d02), (d01, 0.0, 0.0), (d02, 0.0, 0.0))
-
-    # ∂/∂q7: ∂u3/∂q7 = sin q6, ∂w3/∂q7 = cos q6; ∂H01/∂q7 = −m3·y3·cos q6 = ∂H02/∂q6.
-    e00 = k.two_m3 * u3 * s
-    e11 = k.two_m3 * big_z
-    d_q7 = ((e00, d02, 0.0), (d02, e11, 0.0), (0.0, 0.0, 0.0))
-    return inertia, d_q6, d_q7
-
-
-def inertia_matrix(q: Vec3, p: RigidBodyParams) -> Mat3:
-    """H(q) without motor inertia; kg·m² / kg·m / kg blocks for the rotary/prismatic joints."""
-    return _inertia_and_partials(q, rigid_body_constants(p))[0]
-
-
-def _matvec(a: Mat3, v: Vec3) -> Vec3:
-    return (
-        a[0][0] * v[0] + a[0][1] * v[1] + a[0][2] * v[2],
-        a[1][0] * v[0] + a[1][1] * v[1] + a[1][2] * v[2],
-        a[2][0] * v[0] + a[2][1] * v[1] + a[2][2] * v[2],
-    )
-
-
-def coriolis_matrix(q: Vec3, dq: Vec3, p: RigidBodyParams) -> Mat3:
-    """C(q, q̇) from the Christoffel symbols of H: C_kj = ½(Ḣ_kj + (∂_j H q̇)_k − (∂_k H q̇)_j).
-
-    Units: N·m·s/rad (rotary rows), N·s/m (prismatic row); C(q, q̇)·q̇ is the Coriolis and
-    centrifugal torque.
-    """
-    _, d_q6, d_q7 = _inertia_and_partials(q, rigid_body_constants(p))
-    partials_times_dq = ((0.0, 0.0, 0.0), _matvec(d_q6, dq), _matvec(d_q7, dq))
-    h_dot = tuple(
-        tuple(dq[1] * d_q6[k][j] + dq[2] * d_q7[k][j] for j in range(3)) for k in range(3)
-    )
-    return tuple(  # type: ignore[return-value]
-        tuple(
-            0.5 * (h_dot[k][j] + partials_times_dq[j][k] - partials_times_dq[k][j])
-            for j in range(3)
-        )
-        for k in range(3)
-    )
-
-
-def gravity_vector(q: Vec3, p: RigidBodyParams) -> Vec3:
-    """G(q) = ∂U/∂q with U = −Σ m_k g₀·p_ck; N·m, N·m, N."""
-    k = rigid_body_constants(p)
-    s0, c0 = math.sin(q[0]), math.cos(q[0])
-    s1, c1 = math.sin(q[1]), math.cos(q[1])
-    big_z = k.z3 + q[2]
-    # First mass moment Σ m_k p_ck about the remote centre = (c0·A − s0·B, s0·A + c0·B, const + W).
-    a_distal = k.m2 * (c1 * k.x2 + s1 * k.z2) + k.m3 * (c1 * k.x3 + s1 * big_z)
-    a = k.moment1_x + a_distal
-    b = k.moment_b
-    w = k.m2 * (-s1 * k.x2 + c1 * k.z2) + k.m3 * (-s1 * k.x3 + c1 * big_z)
-    horizontal = k.gx * c0 + k.gy * s0
-    return (
-        k.gx * (s0 * a + c0 * b) - k.gy * (c0 * a - s0 * b),
-        -w * horizontal + k.gz * a_distal,
-        k.neg_m3 * (s1 * horizontal + k.gz * c1),
-    )
-
-
-def dynamics_terms(q: Vec3, dq: Vec3, p: RigidBodyParams) -> tuple[Mat3, Vec3]:
-    """H(q) and the bias C(q, q̇)·q̇ + G(q) in one pass, for the integrator.
-
-    Units as inertia_matrix and gravity_vector.
-    """
-    h00, h01, h02, h11, h12, h22, b5, b6, b7 = dynamics_terms_flat(
-        rigid_body_constants(p), q[0], q[1], q[2], dq[0], dq[1], dq[2]
-    )
-    return ((h00, h01, h02), (h01, h11, h12), (h02, h12, h22)), (b5, b6, b7)
-
-
 def dynamics_terms_flat(
     k: RigidBodyConstants, q5: float, q6: float, q7: float, v5: float, v6: float, v7: float
 ) -> tuple[float, ...]:
-    """dynamics_terms on scalars, for the integrator's sub-step loop.
+    """H(q) and the bias C(q, q̇)·q̇ + G(q) in one pass on scalars, for the integrator's sub-step
+    loop.
 
-    Returns (H00, H01, H02, H11, H12, H22, bias5, bias6, bias7). It repeats the expressions of
-    _inertia_and_partials and gravity_vector written out, because building the matrices, the
-    partials and calling both costs more than the arithmetic at ≥ 10 kHz. C·q̇ is written as
-    Ḣ·q̇ − ½ (q̇ᵀ ∂_k H q̇)_k, which avoids building C.
+    Returns (H00, H01, H02, H11, H12, H22, bias5, bias6, bias7): kg·m² / kg·m / kg blocks of H
+    for the rotary/prismatic joints, bias in N·m, N·m, N. The expressions are written out,
+    because building the matrices and the partials costs more than the arithmetic at ≥ 10 kHz;
+    C·q̇ is written as Ḣ·q̇ − ½ (q̇ᵀ ∂_k H q̇)_k, which avoids building C. Checked against H, C
+    and G as separate closed forms (tests/plant_emulator/physics/rigid_body_reference.py), which
+    are checked against an independent DH chain.
     """
     m2, m3, x2, z2, x3 = k.m2, k.m3, k.x2, k.z2, k.x3
     s1 = math.sin(q6)
@@ -253,7 +157,7 @@ def dynamics_terms_flat(
     h02 = k.neg_m3y3 * s1
     h11 = k.h11_link2 + m3 * (k.x3_sq + big_z * big_z) + k.ay3
 
-    # Non-zero entries of ∂H/∂q6 (d..) and ∂H/∂q7 (e..), as in _inertia_and_partials.
+    # Non-zero entries of ∂H/∂q6 (d..) and ∂H/∂q7 (e..); ∂H/∂q5 = 0.
     d00 = 2.0 * (m2 * u2 * w2 + m3 * u3 * w3 + k.ax_minus_az * s1 * c1)
     d01 = k.m2y2 * u2 + k.m3y3 * u3
     d02 = k.neg_m3y3 * c1

@@ -8,6 +8,7 @@ import math
 
 import dh_reference
 import numpy as np
+import rigid_body_reference
 
 from plant_emulator.params import (
     CoulombViscousFriction,
@@ -17,7 +18,7 @@ from plant_emulator.params import (
     StribeckFriction,
     motor_to_joint_ratio,
 )
-from plant_emulator.physics import friction, rigid_body
+from plant_emulator.physics import friction
 from plant_emulator.physics.plant import PlantState
 
 
@@ -55,7 +56,7 @@ def lugre_force(model: LuGreFriction, velocity: float, bristle: float) -> float:
 def mechanical_energy(state: PlantState, params: PlantParams) -> float:
     """Kinetic energy of links and rotors plus gravitational potential, J."""
     dq = np.array(state.dq)
-    links = 0.5 * dq @ np.array(rigid_body.inertia_matrix(state.q, params)) @ dq
+    links = 0.5 * dq @ np.array(rigid_body_reference.inertia_matrix(state.q, params)) @ dq
     rotors = sum(
         0.5 * motor_to_joint_ratio(j) ** 2 * j.motor.rotor_inertia * v**2
         for j, v in zip(params.joints, state.dq, strict=True)

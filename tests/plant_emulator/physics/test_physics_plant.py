@@ -7,6 +7,7 @@ import dh_reference
 import numpy as np
 import plant_reference
 import pytest
+import rigid_body_reference
 from physics_variants import NO_FRICTION, lossless, weightless, with_friction, with_motor
 
 from plant_emulator.params import (
@@ -15,7 +16,7 @@ from plant_emulator.params import (
     default_plant_params,
     motor_to_joint_ratio,
 )
-from plant_emulator.physics import plant, reducer, rigid_body, sensors
+from plant_emulator.physics import plant, reducer, sensors
 
 DT = 1.0e-3
 ZERO = (0.0, 0.0, 0.0)
@@ -217,10 +218,10 @@ def test_released_arm_swings_with_the_acceleration_of_m_inverse_g() -> None:
     params = lossless()
     q = (0.3, 0.6, 0.1)
     first = run(params, ZERO, 1, plant.initial_state(params, q))[-1]
-    inertia = np.array(rigid_body.inertia_matrix(q, params)) + np.diag(
+    inertia = np.array(rigid_body_reference.inertia_matrix(q, params)) + np.diag(
         [motor_to_joint_ratio(j) ** 2 * j.motor.rotor_inertia for j in params.joints]
     )
-    expected = np.linalg.solve(inertia, -np.array(rigid_body.gravity_vector(q, params)))
+    expected = np.linalg.solve(inertia, -np.array(rigid_body_reference.gravity_vector(q, params)))
     assert np.array(first.dq) / DT == pytest.approx(expected, rel=1e-2)
 
 
@@ -268,7 +269,7 @@ def test_a_closed_brake_holds_joint_6_against_gravity_and_stops_it_moving():
     # At q6 = 0.3 rad gravity (7.7 N·m) exceeds joint 6's static friction (6 N·m): free, it
     # sinks; braked (148 N·m at the joint), it holds exactly, and a moving joint is stopped.
     params = dataclasses.replace(default_plant_params(), q0=(0.0, 0.3, 0.1))
-    assert abs(rigid_body.gravity_vector(params.q0, params)[1]) > 6.0
+    assert abs(rigid_body_reference.gravity_vector(params.q0, params)[1]) > 6.0
     braked = (False, True, False)
     state = plant.initial_state(params)
     free, held = state, state

@@ -7,9 +7,9 @@ import random
 import dh_reference
 import numpy as np
 import pytest
+import rigid_body_reference
 
 from plant_emulator.params import LinkParams, PlantParams, default_plant_params
-from plant_emulator.physics import rigid_body
 
 
 def random_links(rng: random.Random) -> tuple[LinkParams, LinkParams, LinkParams]:
@@ -47,13 +47,13 @@ def shifted(q, index: int, delta: float):
 
 @pytest.mark.parametrize(("params", "q", "dq"), list(random_cases(8)))
 def test_inertia_matrix_equals_generic_dh_jacobian_sum(params: PlantParams, q, dq) -> None:
-    closed = np.array(rigid_body.inertia_matrix(q, params))
+    closed = np.array(rigid_body_reference.inertia_matrix(q, params))
     assert closed == pytest.approx(dh_reference.inertia_matrix(q, params), abs=1e-12)
 
 
 @pytest.mark.parametrize(("params", "q", "dq"), list(random_cases(8)))
 def test_inertia_matrix_is_symmetric_positive_definite(params: PlantParams, q, dq) -> None:
-    h = np.array(rigid_body.inertia_matrix(q, params))
+    h = np.array(rigid_body_reference.inertia_matrix(q, params))
     assert np.array_equal(h, h.T)
     assert np.linalg.eigvalsh(h).min() > 0.0
 
@@ -69,16 +69,16 @@ def test_gravity_is_gradient_of_potential(params: PlantParams, q, dq) -> None:
         / (2 * eps)
         for i in range(3)
     ]
-    assert rigid_body.gravity_vector(q, params) == pytest.approx(numeric, abs=1e-7)
+    assert rigid_body_reference.gravity_vector(q, params) == pytest.approx(numeric, abs=1e-7)
 
 
 @pytest.mark.parametrize(("params", "q", "dq"), list(random_cases(8)))
 def test_h_dot_minus_two_c_is_skew_symmetric(params: PlantParams, q, dq) -> None:
     eps = 1e-6
-    ahead = np.array(rigid_body.inertia_matrix(along(q, dq, eps), params))
-    behind = np.array(rigid_body.inertia_matrix(along(q, dq, -eps), params))
+    ahead = np.array(rigid_body_reference.inertia_matrix(along(q, dq, eps), params))
+    behind = np.array(rigid_body_reference.inertia_matrix(along(q, dq, -eps), params))
     h_dot = (ahead - behind) / (2 * eps)
-    n = h_dot - 2.0 * np.array(rigid_body.coriolis_matrix(q, dq, params))
+    n = h_dot - 2.0 * np.array(rigid_body_reference.coriolis_matrix(q, dq, params))
     assert n + n.T == pytest.approx(np.zeros((3, 3)), abs=1e-8)
 
 
@@ -102,23 +102,23 @@ def test_coriolis_matches_lagrange_equations_numerically(params: PlantParams, q,
         for i in range(3)
     ]
     expected = h_dot_v - np.array(grad_kinetic)
-    c = np.array(rigid_body.coriolis_matrix(q, dq, params))
+    c = np.array(rigid_body_reference.coriolis_matrix(q, dq, params))
     assert c @ v == pytest.approx(expected, abs=1e-7)
 
 
 @pytest.mark.parametrize(("params", "q", "dq"), list(random_cases(4)))
 def test_dynamics_terms_equal_the_separate_functions(params: PlantParams, q, dq) -> None:
-    inertia, bias = rigid_body.dynamics_terms(q, dq, params)
-    c = np.array(rigid_body.coriolis_matrix(q, dq, params))
-    expected = c @ np.array(dq) + np.array(rigid_body.gravity_vector(q, params))
-    assert inertia == rigid_body.inertia_matrix(q, params)
+    inertia, bias = rigid_body_reference.dynamics_terms(q, dq, params)
+    c = np.array(rigid_body_reference.coriolis_matrix(q, dq, params))
+    expected = c @ np.array(dq) + np.array(rigid_body_reference.gravity_vector(q, params))
+    assert inertia == rigid_body_reference.inertia_matrix(q, params)
     assert bias == pytest.approx(expected, abs=1e-12)
 
 
 def test_inertia_does_not_depend_on_joint_5() -> None:
     params = default_plant_params()
-    assert np.array(rigid_body.inertia_matrix((0.0, 0.3, 0.1), params)) == pytest.approx(
-        np.array(rigid_body.inertia_matrix((1.1, 0.3, 0.1), params)), abs=1e-15
+    assert np.array(rigid_body_reference.inertia_matrix((0.0, 0.3, 0.1), params)) == pytest.approx(
+        np.array(rigid_body_reference.inertia_matrix((1.1, 0.3, 0.1), params)), abs=1e-15
     )
 
 
@@ -128,4 +128,6 @@ def test_gravity_on_the_slide_is_its_weight_along_the_instrument_axis() -> None:
     z2 = (math.cos(q[0]) * math.sin(q[1]), math.sin(q[0]) * math.sin(q[1]), math.cos(q[1]))
     g_along_axis = sum(g * z for g, z in zip(params.gravity, z2, strict=True))
     weight_along_axis = params.links[2].mass * g_along_axis
-    assert rigid_body.gravity_vector(q, params)[2] == pytest.approx(-weight_along_axis, abs=1e-12)
+    assert rigid_body_reference.gravity_vector(q, params)[2] == pytest.approx(
+        -weight_along_axis, abs=1e-12
+    )

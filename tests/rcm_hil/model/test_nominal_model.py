@@ -10,8 +10,12 @@ import pytest
 from dh_reference_model import DhReferenceModel
 
 from plant_emulator.params import LinkParams, default_plant_params
-from plant_emulator.physics.rigid_body import coriolis_matrix, gravity_vector, inertia_matrix
 from rcm_hil.model import LinkInertia, ModelParams, NominalModel
+from tests.plant_emulator.physics.rigid_body_reference import (
+    coriolis_matrix,
+    gravity_vector,
+    inertia_matrix,
+)
 
 RNG_SEED = 20240605
 

@@ -161,7 +161,6 @@ class Cia402Drive:
         self.state: PowerState | None = None
         self.controlword = int(Controlword.DISABLE_VOLTAGE)  # the last one sent
         self._operating = False  # reached operation enabled since the last enable request
-        self._fault_reset_due = False
         self.homing_start = False
         """Set controlword bit 4 (homing operation start) while operation is enabled."""
 
@@ -300,11 +299,6 @@ class Cia402Drive:
         """Disable voltage (0x00): straight to switch on disabled, the bench's resting state."""
         self.target = Target.DISABLED
 
-    def request_fault_reset(self) -> None:
-        """One rising edge of controlword bit 7 on the next cycle that can give it, then back.
-        The target is unchanged: a reset drive stays disabled until enable is requested."""
-        self._fault_reset_due = True
-
     # --- each cycle ------------------------------------------------------------------------
 
     @property
@@ -347,11 +341,8 @@ class Cia402Drive:
         return events
 
     def next_controlword(self) -> int:
-        """The controlword for this cycle (call once per cycle, it advances the fault reset)."""
-        if self._fault_reset_due and not self.controlword & Controlword.FAULT_RESET:
-            self._fault_reset_due = False
-            self.controlword = int(Controlword.FAULT_RESET)
-            return self.controlword
+        """The controlword for this cycle, towards the requested target (also kept as the last
+        one sent)."""
         if self.target is Target.ENABLED:
             step = command_towards_enabled(self.state) if self.state else None
             command = step if step is not None else Controlword.DISABLE_VOLTAGE

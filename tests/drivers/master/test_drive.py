@@ -66,9 +66,7 @@ def test_unrequested_exit_from_operation_latches_quick_stop_and_never_reenables(
     assert LeftOperation(5, PowerState.FAULT, 1.0) in events
     assert drive.target is Target.QUICK_STOP
     assert drive.next_controlword() == 0x02
-    drive.request_fault_reset()
-    # One rising edge of bit 7, then back; after the reset the drive stays down.
-    assert [drive.next_controlword() for _ in range(3)] == [0x80, 0x02, 0x02]
+    # Reset from outside (docs/faults.md: no automatic re-enable): the drive stays down.
     drive.on_statusword(SOD, 2.0)
     assert [drive.next_controlword() for _ in range(3)] == [0x02, 0x02, 0x02]
 
@@ -80,15 +78,6 @@ def test_quick_stop_from_the_drive_itself_is_not_answered_by_enable():
     drive.on_statusword(OE, 0.0)
     drive.on_statusword(QSA, 0.5)
     assert drive.next_controlword() == 0x02  # not 0x0F (transition 16)
-
-
-def test_fault_reset_waits_for_bit_7_to_be_low_before_the_edge():
-    drive = Cia402Drive(DriveConfig(node=5))
-    drive.on_statusword(FAULT, 0.0)
-    drive.request_fault_reset()
-    assert drive.next_controlword() == 0x80
-    drive.request_fault_reset()  # asked again at once: bit 7 must drop first
-    assert [drive.next_controlword() for _ in range(2)] == [0x00, 0x80]
 
 
 def test_disable_and_quick_stop_requests():

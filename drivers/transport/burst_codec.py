@@ -209,25 +209,3 @@ def iter_frames(payload: bytes) -> Iterator[tuple[int, int, int, bytes]]:
     frame's data is ``data8[:dlc]`` unless the frame is a remote frame (no data).
     """
     return FRAME.iter_unpack(memoryview(payload)[HEADER.size :])
-
-
-def decode_burst(payload: bytes) -> tuple[BurstHeader, list[can.Message]]:
-    """Decode a whole payload into python-can messages stamped with the sender time.
-
-    The bus's receive path uses :func:`decode_header` and :func:`iter_frames` directly so that
-    it can filter before building messages; this is the reference decoding for everyone else.
-    """
-    header = decode_header(payload)
-    messages = [
-        can.Message(
-            timestamp=header.sender_time,
-            arbitration_id=arbitration_id,
-            is_extended_id=bool(flags & FLAG_EXTENDED),
-            is_remote_frame=bool(flags & FLAG_REMOTE),
-            is_error_frame=bool(flags & FLAG_ERROR),
-            dlc=dlc,
-            data=b"" if flags & FLAG_REMOTE else data8[:dlc],
-        )
-        for arbitration_id, flags, dlc, data8 in iter_frames(payload)
-    ]
-    return header, messages

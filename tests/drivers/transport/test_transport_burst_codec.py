@@ -2,12 +2,12 @@
 
 import can
 import pytest
+from burst_decoding import decode_burst
 
 from drivers.transport.burst_codec import (
     BurstDecodeError,
     BurstHeader,
     check_frame,
-    decode_burst,
     decode_header,
     encode_burst,
     encode_data_frames,

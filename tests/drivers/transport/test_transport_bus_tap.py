@@ -5,8 +5,9 @@ import queue
 import time
 
 import can
+from burst_decoding import decode_burst
 
-from drivers.transport.burst_codec import decode_burst, encode_burst
+from drivers.transport.burst_codec import encode_burst
 from drivers.transport.bus_tap import TAP_SENDER, BusTap
 
 

@@ -46,16 +46,6 @@ class TransmissionParams:
             raise ValueError(f"sign must be +1 or -1, got {self.sign}")
 
 
-def default_transmissions() -> tuple[TransmissionParams, TransmissionParams, TransmissionParams]:
-    """Joints 5, 6, 7 per docs/rcm_model.md: η 350/370/132, lead 0.1 m on 7, 4096 counts,
-    rated torque 0.2/0.2/0.05 N·m, 1 rpm per velocity unit."""
-    return (
-        TransmissionParams(counts_per_rev=4096, ratio=350.0, lead=0.0, rated_torque=0.2),
-        TransmissionParams(counts_per_rev=4096, ratio=370.0, lead=0.0, rated_torque=0.2),
-        TransmissionParams(counts_per_rev=4096, ratio=132.0, lead=0.1, rated_torque=0.05),
-    )
-
-
 def motor_per_joint(p: TransmissionParams) -> float:
     """N: motor rad per joint rad (rotary) or per joint m (prismatic)."""
     if p.lead == 0.0:

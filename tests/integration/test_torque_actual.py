@@ -3,8 +3,8 @@ units, in a real lockstep run against the emulator."""
 
 import pytest
 
+from rcm_hil.config.bench import load_bench_config
 from rcm_hil.hardware.transmission import (
-    default_transmissions,
     joint_torque_to_permille,
     permille_to_joint_torque,
 )
@@ -13,13 +13,14 @@ from tests.integration.bench_runs import rcm_hil
 
 pytestmark = pytest.mark.timeout(120)
 MAX_PERMILLE = 2000  # configs/bench.yaml, every joint
+TRANSMISSIONS = tuple(j.transmission for j in load_bench_config().joints)  # the run's config
 
 
 def quantised(tau):
     """The joint torque the drive is sent for τ: rounded to ‰ of rated, back through N."""
     return [
         permille_to_joint_torque(joint_torque_to_permille(t, p, MAX_PERMILLE), p)
-        for t, p in zip(tau, default_transmissions(), strict=True)
+        for t, p in zip(tau, TRANSMISSIONS, strict=True)
     ]
 
 
@@ -90,7 +91,7 @@ def test_a_drive_limiting_its_torque_is_counted_recorded_and_reported(tmp_path):
             "node 6: the drive limits its torque (statusword bit 11, internal limit active)",
         )
     ]
-    joint6 = default_transmissions()[1]
+    joint6 = TRANSMISSIONS[1]
     # from the SYNC after 0.2 s on, joint 6 reports what it applied: the command, clamped
     for k, m in enumerate(states):
         if m["t"] > 0.2 + 1e-9:

@@ -7,11 +7,14 @@ import pytest
 from drivers.cia402.states import PowerState
 from drivers.master.events import BootUp
 from drivers.master.network import CycleResult, DriveSample
+from rcm_hil.config.bench import load_bench_config
 from rcm_hil.hardware.cia402_system import Cia402System
-from rcm_hil.hardware.transmission import TransmissionParams, default_transmissions
+from rcm_hil.hardware.transmission import TransmissionParams
 
 MAX_PERMILLE = (2000, 2000, 1500)
 NODES = (5, 6, 7)
+# The transmissions of configs/bench.yaml (joints 5, 6, 7).
+TRANSMISSIONS = tuple(j.transmission for j in load_bench_config().joints)
 
 
 class FakeDrive:
@@ -63,7 +66,7 @@ class FakeNetwork:
 
 
 def system(network: FakeNetwork, transmissions=None) -> Cia402System:
-    return Cia402System(network, transmissions or default_transmissions(), MAX_PERMILLE)
+    return Cia402System(network, transmissions or TRANSMISSIONS, MAX_PERMILLE)
 
 
 def test_joint_torques_become_rounded_permille_of_rated_motor_torque():
@@ -146,7 +149,7 @@ def test_position_demands_become_encoder_counts_and_none_stays_none():
 
 
 def test_a_reversed_motor_flips_torque_position_and_velocity():
-    base = default_transmissions()
+    base = TRANSMISSIONS
     flipped = TransmissionParams(
         counts_per_rev=4096, ratio=350.0, lead=0.0, rated_torque=0.2, sign=-1
     )

@@ -4,10 +4,10 @@ import math
 
 import pytest
 
+from rcm_hil.config.bench import load_bench_config
 from rcm_hil.hardware.transmission import (
     TransmissionParams,
     counts_to_position,
-    default_transmissions,
     joint_torque_to_permille,
     motor_per_joint,
     permille_to_joint_torque,
@@ -15,7 +15,8 @@ from rcm_hil.hardware.transmission import (
     wire_velocity_to_joint,
 )
 
-J5, J6, J7 = default_transmissions()
+# The transmissions of configs/bench.yaml (joints 5, 6, 7).
+J5, J6, J7 = (j.transmission for j in load_bench_config().joints)
 
 
 def test_motor_to_joint_ratio():

@@ -21,10 +21,6 @@ class LossReport:
     file_size: int
     damage: tuple[Damage, ...]
 
-    @property
-    def bytes_dropped(self) -> int:
-        return sum(span.length for span in self.damage)
-
     def describe(self) -> str:
         """One line per damaged span, for an operator."""
         return "\n".join(

@@ -1,5 +1,6 @@
 """Counting lost messages by gaps in their sequence numbers."""
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 
@@ -9,6 +10,11 @@ class StreamCount:
 
     received: int
     lost: int
+
+
+def total_lost(counts: Mapping[str, StreamCount]) -> int:
+    """Messages lost over all streams of ``counts`` (:meth:`SeqGapCounter.counts`)."""
+    return sum(count.lost for count in counts.values())
 
 
 class SeqGapCounter:
@@ -57,6 +63,3 @@ class SeqGapCounter:
             )
             for stream, received in list(self._received.items())
         }
-
-    def total_lost(self) -> int:
-        return sum(count.lost for count in self.counts().values())

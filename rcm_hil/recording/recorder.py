@@ -40,7 +40,7 @@ from drivers.transport.zenoh_session import ZenohMode, open_session
 from rcm_hil.provenance import provenance
 from rcm_hil.recording.can_frames import CanChannel
 from rcm_hil.recording.errors import RecordingError
-from rcm_hil.recording.loss import SeqGapCounter, StreamCount
+from rcm_hil.recording.loss import SeqGapCounter, StreamCount, total_lost
 from rcm_hil.recording.mcap_writer import McapWriter
 from rcm_hil.recording.schemas import MESSAGE_ENCODING, SCHEMA_ENCODING, schema_bytes
 from rcm_hil.recording.time_base import TimeBase
@@ -125,7 +125,7 @@ class RecorderStats:
 
     @property
     def lost(self) -> int:
-        return sum(count.lost for count in self.streams.values())
+        return total_lost(self.streams)
 
 
 def _utc_now() -> str:

@@ -1,4 +1,4 @@
-from rcm_hil.recording.loss import SeqGapCounter, StreamCount
+from rcm_hil.recording.loss import SeqGapCounter, StreamCount, total_lost
 
 
 def test_gaps_count_as_lost_and_late_arrivals_fill_them():
@@ -25,7 +25,7 @@ def test_ranges_count_every_frame_and_streams_are_separate():
         "/can/frames/can0/1": StreamCount(5, 2),
         "/can/frames/can0/2": StreamCount(1, 0),
     }
-    assert counter.total_lost() == 2
+    assert total_lost(counter.counts()) == 2
 
 
 def test_a_stream_joined_late_counts_from_its_first_message():

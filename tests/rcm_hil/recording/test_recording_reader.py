@@ -98,7 +98,6 @@ def test_cut_inside_a_chunk_drops_only_that_chunk(recording):
     [damage] = inside.loss.damage
     assert damage.offset == start and damage.length == length // 2
     assert "runs past the end of the file" in damage.reason
-    assert inside.loss.bytes_dropped == length // 2
 
 
 def test_a_damaged_chunk_is_skipped_and_the_rest_is_read(recording):

@@ -25,6 +25,3 @@ class NmtMaster:
 
     def stop(self, node: int) -> None:
         self.command(NmtCommand.STOP, node)
-
-    def enter_pre_operational(self, node: int) -> None:
-        self.command(NmtCommand.ENTER_PRE_OPERATIONAL, node)

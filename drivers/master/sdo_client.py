@@ -261,9 +261,6 @@ class SdoClient:
     def read_u16(self, index: int, subindex: int) -> int:
         return self._read(index, subindex, _U16)
 
-    def read_i16(self, index: int, subindex: int) -> int:
-        return self._read(index, subindex, _I16)
-
     def read_u32(self, index: int, subindex: int) -> int:
         return self._read(index, subindex, _U32)
 

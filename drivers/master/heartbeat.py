@@ -43,7 +43,7 @@ class HeartbeatProducer:
 
     def start(self) -> None:
         """Start beating (idempotent)."""
-        if self._thread is not None:
+        if self.running:
             return
         self._stop.clear()
         self._thread = threading.Thread(

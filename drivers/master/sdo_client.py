@@ -1,7 +1,7 @@
 """SDO client (CiA 301 §7.2.4.3): sans-IO transfer machines and a blocking client over a port.
 
 A transfer machine turns server responses into the next request and ends `done` with its data or
-`failed` with an `SdoError`; when the client itself aborts (toggle error, unexpected answer) it
+with an `SdoError` in `error`; when the client itself aborts (toggle error, unexpected answer) it
 hands back the abort frame the server is owed. `SdoClient` drives one transfer at a time over a
 port and is meant for boot-time configuration, not for the 1 kHz cycle: every frame that is not
 its response goes to a dispatcher, so PDOs, heartbeats and EMCYs arriving meanwhile are not lost.
@@ -29,10 +29,6 @@ class _Transfer:
         self.toggle = 0
         self.done = False
         self.error: SdoError | None = None
-
-    @property
-    def failed(self) -> bool:
-        return self.error is not None
 
     def _fail(self, reason: str, abort_code: int | None) -> None:
         self.error = SdoError(self.node, self.index, self.subindex, reason, abort_code)

@@ -41,11 +41,6 @@ class DelayLine(Generic[T]):
                 self._thread.start()
             self._cond.notify()
 
-    def pending(self) -> int:
-        """Items not yet delivered."""
-        with self._cond:
-            return len(self._heap)
-
     def close(self) -> None:
         """Stop the worker and discard what is pending; idempotent."""
         with self._cond:

@@ -200,19 +200,6 @@ class FaultCounts:
     error_frame: int = 0
     bus_off: int = 0
 
-    @property
-    def total(self) -> int:
-        """All injected faults."""
-        return (
-            self.drop
-            + self.delay
-            + self.duplicate
-            + self.corrupt
-            + self.truncate
-            + self.error_frame
-            + self.bus_off
-        )
-
 
 @dataclass(frozen=True, slots=True)
 class InjectedFault:

@@ -511,11 +511,6 @@ class LocalCarrier:
     # -- state and life cycle ----------------------------------------------------------------
 
     @property
-    def peers(self) -> int:
-        """Members connected to this one now."""
-        return len(self._send_list)
-
-    @property
     def dropped(self) -> int:
         """Frames not delivered to stalled members, since joining."""
         return self._dropped_total

@@ -26,7 +26,7 @@ def test_expedited_upload_of_device_type():
     assert t.start() == frame("605#4000100000000000")
     # scs 2, n = 0, e = 1, s = 1: 0x43, four data bytes 92 01 02 00.
     assert t.on_response(response("585#4300100092010200")) is None
-    assert t.done and not t.failed
+    assert t.done and t.error is None
     assert t.data == bytes.fromhex("92010200")
 
 
@@ -50,7 +50,7 @@ def test_segment_with_the_wrong_toggle_is_aborted_by_the_client():
     t.on_response(response("585#0045504F53342044"))
     # The server repeats toggle 0: the client aborts with 0x05030000 (toggle bit not alternated).
     assert t.on_response(response("585#0745504F53342044")) == frame("605#8008100000000305")
-    assert t.failed and t.error.abort_code == 0x05030000
+    assert t.error is not None and t.error.abort_code == 0x05030000
     assert "0x1008:00" in str(t.error) and "toggle" in str(t.error)
 
 
@@ -59,7 +59,7 @@ def test_expedited_download_of_producer_heartbeat():
     # 0x2B: expedited, size indicated, 2 bytes.
     assert t.start() == frame("605#2B17100064000000")
     assert t.on_response(response("585#6017100000000000")) is None
-    assert t.done and not t.failed
+    assert t.done and t.error is None
 
 
 def test_segmented_download_of_ten_bytes():
@@ -78,14 +78,14 @@ def test_download_ack_with_wrong_toggle_fails():
     t.start()
     t.on_response(response("585#6000200100000000"))
     assert t.on_response(response("585#3000000000000000")) == frame("605#8000200100000305")
-    assert t.failed
+    assert t.error is not None
 
 
 def test_server_abort_names_node_object_and_meaning():
     t = UploadTransfer(5, 0x1000, 0)
     t.start()
     assert t.on_response(response("585#8000100000000206")) is None
-    assert t.failed
+    assert t.error is not None
     message = str(t.error)
     assert "node 5" in message
     assert "0x1000:00" in message
@@ -96,7 +96,7 @@ def test_answer_for_another_object_is_aborted():
     t = UploadTransfer(5, 0x1000, 0)
     t.start()
     assert t.on_response(response("585#4318100001000000")) == frame("605#8000100001000405")
-    assert t.failed and t.error.abort_code == 0x05040001
+    assert t.error is not None and t.error.abort_code == 0x05040001
 
 
 class ScriptedPort:

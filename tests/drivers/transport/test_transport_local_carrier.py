@@ -197,7 +197,8 @@ def socket_files(directory: str | Path) -> set[Path]:
 
 
 def peers(bus: VirtualCanBus) -> int:
-    return bus._carrier.peers
+    """Members connected to ``bus`` now."""
+    return len(bus._carrier._send_list)
 
 
 def std(can_id: int, data: bytes = b"") -> can.Message:

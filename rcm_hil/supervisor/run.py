@@ -46,6 +46,7 @@ from rcm_hil.controllers.registry import build_controller
 from rcm_hil.hardware.bench_system import bench_system
 from rcm_hil.hardware.cia402_system import Cia402System
 from rcm_hil.hardware.commissioning import refuse_hardware
+from rcm_hil.hardware.interface import Hardware
 from rcm_hil.loop.control_loop import ControlLoop, LoopOutcome, StopSignal
 from rcm_hil.loop.pacer import BusSyncPacer, LockstepPacer, RealtimePacer
 from rcm_hil.loop.safety import StopCause
@@ -454,7 +455,7 @@ class RunStart:
 
 def drive_loop(
     config: BenchConfig,
-    system: Cia402System,
+    system: Hardware,
     trajectory: Trajectory,
     telemetry: TelemetryPublisher,
     stop: StopSignal,

@@ -1,5 +1,6 @@
 """Runs two at a time never lose a message at the start and never call a file with a hole
-complete (real processes; the race of a recorder that missed the first second)."""
+complete (real processes; the race of a recorder that missed the first second). Three pairs
+here; benchmarks/parallel_runs.py soaks twenty and more."""
 
 import subprocess
 import sys
@@ -9,10 +10,10 @@ import pytest
 from rcm_hil.recording.reader import read_run
 
 pytestmark = pytest.mark.timeout(600)
-RUNS, AT_ONCE, DURATION = 20, 2, 1  # the race is at the start: 1 s runs show it
+RUNS, AT_ONCE, DURATION = 6, 2, 1  # the race is at the start: 1 s runs show it
 
 
-def test_twenty_lockstep_runs_two_at_a_time_are_each_complete(tmp_path):
+def test_lockstep_runs_two_at_a_time_are_each_complete(tmp_path):
     outs = [tmp_path / f"run{i:02d}.mcap" for i in range(RUNS)]
     for start in range(0, RUNS, AT_ONCE):
         group = [

@@ -1,4 +1,4 @@
-# faults.md: "EMCY from a drive (… over-temperature 0x4210)" from the drive's own I²t model —
+# docs/faults.md: "EMCY from a drive (… over-temperature 0x4210)" from the drive's own I²t model —
 # joint 6 runs into an obstacle at 0.05 s and its motor pushes against it. The bench's clamp
 # (safety.tau_max) and the drive's following-error window would stop that long before the motor
 # overheats; the campaign test widens both, and shortens the motor's thermal time constant to

@@ -136,7 +136,8 @@ def test_a_paused_recorder_costs_the_recorder_data_not_the_publisher(router, rec
         time.sleep(0.05)
         return recorded_seqs(path)[-1:] == [sent - 1]
 
-    assert wait_for(newest_arrived, timeout=30.0)
+    # A hang check: a loaded machine drains the backlog slowly.
+    assert wait_for(newest_arrived, timeout=60.0), (sent, recorded_seqs(path)[-1:])
     process.send_signal(signal.SIGTERM)
     assert process.wait(timeout=8) == 0
 

@@ -26,6 +26,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from lockstep_run import lockstep_run
+
 from rcm_hil.telemetry import keys
 
 TOPIC = keys.CONTROLLER_STATE.channel
@@ -66,20 +68,7 @@ def record(directory: Path, seconds: float) -> Path:
     out = directory / "load.mcap"
     print(f"recording {seconds:g} s of lockstep bench time …", flush=True)
     subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "rcm_hil.cli.main",
-            "run",
-            "--bus",
-            "virtual",
-            "--clock",
-            "lockstep",
-            "--duration",
-            f"{seconds:g}",
-            "--out",
-            str(out),
-        ],
+        lockstep_run(out, seconds),
         check=True,
         capture_output=True,
         cwd=ROOT,

@@ -17,6 +17,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from lockstep_run import lockstep_run
+
 from rcm_hil.recording.reader import read_run
 from rcm_hil.telemetry import keys
 
@@ -25,10 +27,12 @@ PERIOD = 0.001  # s: configs/bench.yaml's clock.period
 
 def start(out: Path, duration: float) -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, "-m", "rcm_hil.cli.main", "run", "--bus", "virtual", "--clock",
-         "lockstep", "--duration", str(duration), "--out", str(out)],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, stdin=subprocess.DEVNULL,
-    )  # fmt: skip
+        lockstep_run(out, duration),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        stdin=subprocess.DEVNULL,
+    )
 
 
 def runs(folder: Path, count: int, at_once: int, duration: float) -> float:

@@ -38,6 +38,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from lockstep_run import lockstep_run
 
 from drivers.transport.zenoh_session import endpoint_is_live, open_session
 from rcm_hil.replay.pacing import Pacer
@@ -87,20 +88,7 @@ def record_run(directory: Path) -> Path:
     out = directory / "replay.mcap"
     print("recording 2 s of lockstep bench time …", flush=True)
     subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "rcm_hil.cli.main",
-            "run",
-            "--bus",
-            "virtual",
-            "--clock",
-            "lockstep",
-            "--duration",
-            "2",
-            "--out",
-            str(out),
-        ],
+        lockstep_run(out, 2),
         check=True,
         capture_output=True,
         cwd=ROOT,

@@ -23,10 +23,11 @@ import argparse
 import collections
 import re
 import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
+
+from lockstep_run import lockstep_run
 
 from drivers.codec.pdo import rpdo_cob_id, tpdo_cob_id
 from drivers.codec.sync import SYNC_COB_ID
@@ -42,22 +43,10 @@ DRIVE_IDS = [tpdo_cob_id(1, n) for n in NODES]  # TPDO1 per drive
 
 
 def run(out: Path, minutes: float, *inject: str) -> tuple[str, float, int]:
-    args = [
-        "run",
-        "--bus",
-        "virtual",
-        "--clock",
-        "lockstep",
-        "--duration",
-        str(minutes * 60),
-        "--out",
-        str(out),
-    ]
-    for spec in inject:
-        args += ["--inject", spec]
+    args = [arg for spec in inject for arg in ("--inject", spec)]
     start = time.monotonic()
     result = subprocess.run(
-        [sys.executable, "-m", "rcm_hil.cli.main", *args],
+        lockstep_run(out, minutes * 60, *args),
         capture_output=True,
         text=True,
         timeout=minutes * 60 * 10 + 120,

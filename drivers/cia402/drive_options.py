@@ -5,6 +5,8 @@ one type for both sides of the wire."""
 from dataclasses import dataclass, field
 from typing import Literal
 
+from bench_common.config_fields import field_doc
+
 
 @dataclass(frozen=True, slots=True)
 class BrakeParams:
@@ -13,22 +15,22 @@ class BrakeParams:
 
     release_delay_ms: int = field(
         default=0,
-        metadata={
-            "doc": "time the brake takes to open after enable: the drive applies torque, "
+        metadata=field_doc(
+            "time the brake takes to open after enable: the drive applies torque, "
             "and tracking starts, only once it has, ms",
-            "min": 0,
-            "max": 10_000,
-        },
+            0,
+            10_000,
+        ),
     )
     engage_delay_ms: int = field(
         default=20,
-        metadata={
-            "doc": "time the brake takes to close on leaving operation enabled: the drive "
+        metadata=field_doc(
+            "time the brake takes to close on leaving operation enabled: the drive "
             "keeps its torque until then and removes power after it, and a protective "
             "stop waits at least this long before it disables the drive, ms",
-            "min": 0,
-            "max": 10_000,
-        },
+            0,
+            10_000,
+        ),
     )
 
 
@@ -38,21 +40,21 @@ class HomingParams:
 
     method: int | Literal["absolute"] = field(
         default="absolute",
-        metadata={
-            "doc": "`absolute`: an absolute encoder, position actual = raw + home offset "
+        metadata=field_doc(
+            "`absolute`: an absolute encoder, position actual = raw + home offset "
             "0x607C at all times; a number: an incremental encoder referenced by CiA 402 "
             "homing mode with this method 0x6098 (37: on the current position)",
-            "min": -128,
-            "max": 127,
-        },
+            -128,
+            127,
+        ),
     )
     offset_counts: int = field(
         default=0,
-        metadata={
-            "doc": "home offset 0x607C: the position the drive reports at home, increments",
-            "min": -0x80000000,
-            "max": 0x7FFFFFFF,
-        },
+        metadata=field_doc(
+            "home offset 0x607C: the position the drive reports at home, increments",
+            -0x80000000,
+            0x7FFFFFFF,
+        ),
     )
 
     @property

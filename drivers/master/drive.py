@@ -12,7 +12,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from enum import Enum
 
-from bench_common.config_fields import field_doc as _doc
+from bench_common.config_fields import field_doc
 from drivers.cia402 import objects as od
 from drivers.cia402.states import (
     HOMING_OPERATION_START,
@@ -50,17 +50,17 @@ TRANSMISSION_EVERY_SYNC = 1
 class DriveConfig:
     """What the master writes to and expects from one drive at boot."""
 
-    node: int = field(metadata=_doc("CANopen node id", 1, 127))
+    node: int = field(metadata=field_doc("CANopen node id", 1, 127))
     profile: DriveProfile = field(
         default=DriveProfile(),
-        metadata=_doc(
+        metadata=field_doc(
             "the drive model's profile: mapping, heartbeats, 0x6007, quirks "
             "(configs/drives/profiles/)"
         ),
     )
     rated_torque_mnm: int = field(
         default=0,
-        metadata=_doc(
+        metadata=field_doc(
             "expected 0x6076 motor rated torque, the unit of every torque on the wire, "
             "mN·m; read and checked at boot; 0 = not checked",
             0,
@@ -68,11 +68,11 @@ class DriveConfig:
         ),
     )
     max_torque_permille: int = field(
-        default=1000, metadata=_doc("0x6072 max torque, ‰ of rated torque 0x6076", 0, 65535)
+        default=1000, metadata=field_doc("0x6072 max torque, ‰ of rated torque 0x6076", 0, 65535)
     )
     following_error_window: int | None = field(
         default=None,
-        metadata=_doc(
+        metadata=field_doc(
             "0x6065 following error window, encoder counts; given, the position "
             "demand goes to the drive in RPDO2 and it faults (EMCY 0x8611) past the "
             "window; None: neither (the bench sets it from joints[].following_error)",
@@ -82,7 +82,7 @@ class DriveConfig:
     )
     position_window: tuple[int, int] | None = field(
         default=None,
-        metadata=_doc(
+        metadata=field_doc(
             "where the position actual 0x6064 must be before the drive is enabled, "
             "(lowest, highest) increments; None: not checked (the bench sets it from "
             "safety.q_min/q_max on hardware)"
@@ -90,24 +90,27 @@ class DriveConfig:
     )
     following_error_timeout_ms: int = field(
         default=50,
-        metadata=_doc(
+        metadata=field_doc(
             "0x6066 following error time out: how long the error may exceed the window, ms",
             0,
             65535,
         ),
     )
     tpdo2_event_timer_ms: int = field(
-        default=50, metadata=_doc("TPDO2 (statusword, torque) event timer, ms", 0, 65535)
+        default=50, metadata=field_doc("TPDO2 (statusword, torque) event timer, ms", 0, 65535)
     )
     tpdo2_inhibit_100us: int = field(
-        default=10, metadata=_doc("TPDO2 inhibit time, 100 µs units", 0, 65535)
+        default=10, metadata=field_doc("TPDO2 inhibit time, 100 µs units", 0, 65535)
     )
     boot_timeout_s: float = field(
-        default=2.0, metadata=_doc("wait for the boot-up after NMT reset communication, s", 0.0)
+        default=2.0,
+        metadata=field_doc("wait for the boot-up after NMT reset communication, s", 0.0),
     )
-    sdo_timeout_s: float = field(default=0.5, metadata=_doc("wait for each SDO response, s", 0.0))
+    sdo_timeout_s: float = field(
+        default=0.5, metadata=field_doc("wait for each SDO response, s", 0.0)
+    )
     enable_timeout_s: float = field(
-        default=1.0, metadata=_doc("wait for operation enabled once requested, s", 0.0)
+        default=1.0, metadata=field_doc("wait for operation enabled once requested, s", 0.0)
     )
 
     def __post_init__(self) -> None:

@@ -11,6 +11,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
+from bench_common.config_fields import field_doc
 from drivers.cia402.states import PowerState
 from drivers.codec.emcy import EMCY_BASE, decode_emcy
 from drivers.codec.frame import Frame, FrameError
@@ -41,11 +42,9 @@ _WAIT_SLICE = 0.1  # s: the longest single receive while a cycle waits
 class MasterConfig:
     """The master's own settings."""
 
-    node: int = field(
-        default=1, metadata={"doc": "master's node id in its heartbeat", "min": 1, "max": 127}
-    )
+    node: int = field(default=1, metadata=field_doc("master's node id in its heartbeat", 1, 127))
     heartbeat_period_ms: int = field(
-        default=100, metadata={"doc": "master's heartbeat period, ms", "min": 1, "max": 65535}
+        default=100, metadata=field_doc("master's heartbeat period, ms", 1, 65535)
     )
 
 

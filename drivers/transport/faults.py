@@ -42,6 +42,7 @@ from typing import Literal, get_args
 
 import can
 
+from bench_common.config_fields import field_doc
 from drivers.transport.can_errors import (
     CAN_ERR_BUSERROR,
     CAN_ERR_DLC,
@@ -61,38 +62,38 @@ class FaultPlanError(ValueError):
 class FaultRule:
     """One kind of fault, the frames it hits and when."""
 
-    kind: FaultKind = field(metadata={"doc": "what happens to a hit frame"})
+    kind: FaultKind = field(metadata=field_doc("what happens to a hit frame"))
     probability: float = field(
         default=1.0,
-        metadata={"min": 0.0, "max": 1.0, "doc": "chance that a frame the schedule selects is hit"},
+        metadata=field_doc("chance that a frame the schedule selects is hit", 0.0, 1.0),
     )
     ids: tuple[int, ...] = field(
-        default=(), metadata={"doc": "arbitration ids the rule applies to; empty: every frame"}
+        default=(), metadata=field_doc("arbitration ids the rule applies to; empty: every frame")
     )
     after: int = field(
-        default=0, metadata={"min": 0, "doc": "frames the rule lets through before it may fire"}
+        default=0, metadata=field_doc("frames the rule lets through before it may fire", 0)
     )
     every: int = field(
-        default=1, metadata={"min": 1, "doc": "then only every n-th frame is a candidate"}
+        default=1, metadata=field_doc("then only every n-th frame is a candidate", 1)
     )
     count: int | None = field(
-        default=None, metadata={"min": 0, "doc": "at most this many hits; None: unlimited"}
+        default=None, metadata=field_doc("at most this many hits; None: unlimited", 0)
     )
     delay: float = field(
-        default=0.0, metadata={"min": 0.0, "doc": "kind delay: how late the frame arrives, s"}
+        default=0.0, metadata=field_doc("kind delay: how late the frame arrives, s", 0.0)
     )
     bit: int | None = field(
         default=None,
-        metadata={
-            "min": 0,
-            "max": 63,
-            "doc": "kind corrupt: data bit to flip (bit 0 = LSB of byte 0); "
+        metadata=field_doc(
+            "kind corrupt: data bit to flip (bit 0 = LSB of byte 0); "
             "None: a random bit of the frame's data",
-        },
+            0,
+            63,
+        ),
     )
     length: int | None = field(
         default=None,
-        metadata={"min": 0, "max": 7, "doc": "kind truncate: data bytes left; None: one fewer"},
+        metadata=field_doc("kind truncate: data bytes left; None: one fewer", 0, 7),
     )
 
     def __post_init__(self) -> None:

@@ -12,6 +12,8 @@ and 135 with worst-case stuffing; a SYNC frame (0 bytes) is 47..55 bits.
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+from bench_common.config_fields import field_doc
+
 #: Bits of an 11-bit data frame outside the data field: SOF 1, id 11, RTR 1, IDE 1, r0 1,
 #: DLC 4, CRC 15, CRC delimiter 1, ACK slot + delimiter 2, EOF 7, interframe space 3.
 _BASE_BITS_STANDARD = 47
@@ -39,9 +41,9 @@ class FrameShape:
     its dlc says.
     """
 
-    dlc: int = field(metadata={"min": 0, "max": 8, "doc": "data length code, bytes"})
-    extended: bool = field(default=False, metadata={"doc": "29-bit identifier"})
-    remote: bool = field(default=False, metadata={"doc": "remote (RTR) frame: no data field"})
+    dlc: int = field(metadata=field_doc("data length code, bytes", 0, 8))
+    extended: bool = field(default=False, metadata=field_doc("29-bit identifier"))
+    remote: bool = field(default=False, metadata=field_doc("remote (RTR) frame: no data field"))
 
     def __post_init__(self) -> None:
         if not 0 <= self.dlc <= MAX_CLASSICAL_DLC:

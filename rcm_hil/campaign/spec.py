@@ -9,6 +9,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from bench_common.config_fields import field_doc
 from plant_emulator.params import JointParams, LinkParams, PlantParams
 from rcm_hil.config.bench import BenchConfig, include_relative, load_bench_config
 from rcm_hil.config.convert import from_data
@@ -26,25 +27,25 @@ _FRICTION_LEVELS = ("coulomb", "static", "viscous")
 class Condition:
     """One plant condition every controller is run under."""
 
-    name: str = field(metadata={"doc": "the condition's name in the report (nominal, …)"})
+    name: str = field(metadata=field_doc("the condition's name in the report (nominal, …)"))
     plant_inertia_scale: float = field(
         default=1.0,
-        metadata={
-            "doc": "factor on every link mass and link inertia tensor of the emulated plant (its "
+        metadata=field_doc(
+            "factor on every link mass and link inertia tensor of the emulated plant (its "
             "truth; the controller's nominal model keeps its own): 1.2 = the plant 20 % "
             "heavier than the controller believes. Motor rotor inertias are not scaled",
-            "min": 0.01,
-            "max": 100.0,
-        },
+            0.01,
+            100.0,
+        ),
     )
     friction_scale: float = field(
         default=1.0,
-        metadata={
-            "doc": "factor on the emulated plant's joint friction on every joint (Coulomb, "
+        metadata=field_doc(
+            "factor on the emulated plant's joint friction on every joint (Coulomb, "
             "breakaway and viscous levels), which the controllers are not told",
-            "min": 0.0,
-            "max": 100.0,
-        },
+            0.0,
+            100.0,
+        ),
     )
 
     def plant(self, plant: PlantParams) -> PlantParams:
@@ -78,31 +79,31 @@ class Condition:
 class CampaignSpec:
     """What a campaign runs: its controllers × its conditions, on one trajectory."""
 
-    duration: float = field(metadata={"doc": "bench time of every run, s", "min": 1e-3})
-    trajectory: TrajectoryParams = field(metadata={"doc": "the reference motion of every run"})
+    duration: float = field(metadata=field_doc("bench time of every run, s", 1e-3))
+    trajectory: TrajectoryParams = field(metadata=field_doc("the reference motion of every run"))
     controllers: tuple[ControllerParams, ...] = field(
-        metadata={
-            "doc": "the controllers compared, each a component {type, params} or {include: "
+        metadata=field_doc(
+            "the controllers compared, each a component {type, params} or {include: "
             "file}; one of each type"
-        }
+        )
     )
     conditions: tuple[Condition, ...] = field(
-        metadata={"doc": "the plant conditions every controller is run under"}
+        metadata=field_doc("the plant conditions every controller is run under")
     )
     bench: str = field(
         default="../bench.yaml",
-        metadata={
-            "doc": "the bench configuration every run starts from, relative to this file; its "
+        metadata=field_doc(
+            "the bench configuration every run starts from, relative to this file; its "
             "clock is set to lockstep"
-        },
+        ),
     )
     seed: int = field(
         default=0,
-        metadata={
-            "doc": "seed of the first run; run i (controllers within conditions, in file order) "
+        metadata=field_doc(
+            "seed of the first run; run i (controllers within conditions, in file order) "
             "gets seed + i, as its faults.seed",
-            "min": 0,
-        },
+            0,
+        ),
     )
 
     def __post_init__(self) -> None:

@@ -5,6 +5,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from bench_common.clock import ClockMode
+from bench_common.config_fields import field_doc
 from drivers.cia402.objects import FOLLOWING_ERROR_OFF
 from drivers.master.drive import DriveConfig
 from drivers.master.profile import DriveProfile
@@ -34,17 +35,17 @@ class BusConfig:
 
     interface: str = field(
         default="rcm_virtual",
-        metadata={
-            "doc": "python-can interface: rcm_virtual (the bench's virtual bus), socketcan, pcan, …"
-        },
+        metadata=field_doc(
+            "python-can interface: rcm_virtual (the bench's virtual bus), socketcan, pcan, …"
+        ),
     )
-    channel: str = field(default="bench", metadata={"doc": "python-can channel (vcan0, can0 …)"})
+    channel: str = field(default="bench", metadata=field_doc("python-can channel (vcan0, can0 …)"))
     bitrate: int = field(
-        default=1_000_000, metadata={"doc": "CAN bitrate, bit/s", "min": 10_000, "max": 1_000_000}
+        default=1_000_000, metadata=field_doc("CAN bitrate, bit/s", 10_000, 1_000_000)
     )
     emulate: bool = field(
         default=True,
-        metadata={"doc": "start the plant emulator (false when real drives are on the bus)"},
+        metadata=field_doc("start the plant emulator (false when real drives are on the bus)"),
     )
 
 
@@ -54,40 +55,36 @@ class ClockConfig:
 
     mode: ClockMode = field(
         default="realtime",
-        metadata={
-            "doc": "realtime: SYNC paced on the monotonic clock; lockstep: the emulator "
+        metadata=field_doc(
+            "realtime: SYNC paced on the monotonic clock; lockstep: the emulator "
             "advances one period per SYNC, as fast as the machine allows"
-        },
+        ),
     )
-    period: float = field(
-        default=1e-3, metadata={"doc": "control and SYNC period, s", "min": 1e-4, "max": 0.1}
-    )
+    period: float = field(default=1e-3, metadata=field_doc("control and SYNC period, s", 1e-4, 0.1))
     realtime_deadline: float = field(
         default=0.8,
-        metadata={
-            "doc": "realtime: TPDOs must be in within this fraction of the period",
-            "min": 0.05,
-            "max": 1.0,
-        },
+        metadata=field_doc(
+            "realtime: TPDOs must be in within this fraction of the period", 0.05, 1.0
+        ),
     )
     sync: SyncSource = field(
         default="auto",
-        metadata={
-            "doc": "who times the SYNC: burst: the loop sends it in each cycle's burst, timed "
+        metadata=field_doc(
+            "who times the SYNC: burst: the loop sends it in each cycle's burst, timed "
             "in Python (the bench's virtual bus, lockstep); periodic: the bus sends it by "
             "itself (python-can send_periodic: the kernel's broadcast manager on socketcan) "
             "and the loop synchronises on the SYNC it sees; auto: periodic in realtime on "
             "every interface but rcm_virtual, else burst"
-        },
+        ),
     )
     lockstep_timeout: float = field(
         default=5.0,
-        metadata={
-            "doc": "lockstep: a hang check, s of wall time: the emulator closes each cycle "
+        metadata=field_doc(
+            "lockstep: a hang check, s of wall time: the emulator closes each cycle "
             "with its cycle marker, so this bounds only the wait for one that answers nothing",
-            "min": 1e-3,
-            "max": 60.0,
-        },
+            1e-3,
+            60.0,
+        ),
     )
 
 
@@ -95,24 +92,24 @@ class ClockConfig:
 class JointConfig:
     """One joint as the controller side sees it: its drive and its transmission."""
 
-    name: str = field(metadata={"doc": "joint name for messages (joint 5 …)"})
-    drive: DriveConfig = field(metadata={"doc": "what the master writes to the drive at boot"})
-    transmission: TransmissionParams = field(metadata={"doc": "SI ↔ wire units"})
+    name: str = field(metadata=field_doc("joint name for messages (joint 5 …)"))
+    drive: DriveConfig = field(metadata=field_doc("what the master writes to the drive at boot"))
+    transmission: TransmissionParams = field(metadata=field_doc("SI ↔ wire units"))
     following_error: float | None = field(
         default=None,
-        metadata={
-            "doc": "the drive's following error window 0x6065, rad or m: past it for "
+        metadata=field_doc(
+            "the drive's following error window 0x6065, rad or m: past it for "
             "drive.following_error_timeout_ms the drive faults (EMCY 0x8611); an outer "
             "bound beyond safety.tracking_error_max; None: the drive does not check",
-            "min": 0.0,
-        },
+            0.0,
+        ),
     )
     commissioned: bool = field(
         default=False,
-        metadata={
-            "doc": "on hardware: drive.max_torque_permille applies; false: at most the profile's "
+        metadata=field_doc(
+            "on hardware: drive.max_torque_permille applies; false: at most the profile's "
             "commissioning_torque_permille (a first run on real drives at low torque)"
-        },
+        ),
     )
 
     def __post_init__(self) -> None:
@@ -158,9 +155,9 @@ def check_profile_fits(profile: DriveProfile, transmission: TransmissionParams) 
 class EmulatorConfig:
     """The emulated drives and plant (the truth the controller does not know)."""
 
-    plant: PlantParams = field(metadata={"doc": "RCM mechanics, motors, reducers, friction"})
+    plant: PlantParams = field(metadata=field_doc("RCM mechanics, motors, reducers, friction"))
     drives: tuple[DriveParams, DriveParams, DriveParams] = field(
-        metadata={"doc": "the emulated drives of joints 5, 6, 7"}
+        metadata=field_doc("the emulated drives of joints 5, 6, 7")
     )
 
 
@@ -168,14 +165,12 @@ class EmulatorConfig:
 class RecordingConfig:
     """Where and how the run is recorded."""
 
-    out_dir: str = field(default="logs", metadata={"doc": "folder of the MCAP files"})
+    out_dir: str = field(default="logs", metadata=field_doc("folder of the MCAP files"))
     flush_interval: float = field(
         default=0.25,
-        metadata={
-            "doc": "a chunk is closed at least this often, s (what a SIGKILL can lose)",
-            "min": 0.01,
-            "max": 60.0,
-        },
+        metadata=field_doc(
+            "a chunk is closed at least this often, s (what a SIGKILL can lose)", 0.01, 60.0
+        ),
     )
 
 
@@ -184,26 +179,28 @@ class BenchConfig:
     """Everything one run needs."""
 
     duration: float = field(
-        metadata={"doc": "length of the run, s (at least a millisecond)", "min": 1e-3}
+        metadata=field_doc("length of the run, s (at least a millisecond)", 1e-3)
     )
-    bus: BusConfig = field(metadata={"doc": "CAN bus"})
-    clock: ClockConfig = field(metadata={"doc": "pacing"})
-    controller: ControllerParams = field(metadata={"doc": "the controller under test"})
-    trajectory: TrajectoryParams = field(metadata={"doc": "the reference motion"})
-    model: ModelParams = field(metadata={"doc": "the controller's nominal dynamics"})
-    joints: tuple[JointConfig, JointConfig, JointConfig] = field(metadata={"doc": "joints 5, 6, 7"})
-    safety: SafetyLimits = field(metadata={"doc": "protective-stop limits"})
-    emulator: EmulatorConfig = field(metadata={"doc": "emulated drives and plant"})
-    recording: RecordingConfig = field(metadata={"doc": "MCAP output"})
+    bus: BusConfig = field(metadata=field_doc("CAN bus"))
+    clock: ClockConfig = field(metadata=field_doc("pacing"))
+    controller: ControllerParams = field(metadata=field_doc("the controller under test"))
+    trajectory: TrajectoryParams = field(metadata=field_doc("the reference motion"))
+    model: ModelParams = field(metadata=field_doc("the controller's nominal dynamics"))
+    joints: tuple[JointConfig, JointConfig, JointConfig] = field(
+        metadata=field_doc("joints 5, 6, 7")
+    )
+    safety: SafetyLimits = field(metadata=field_doc("protective-stop limits"))
+    emulator: EmulatorConfig = field(metadata=field_doc("emulated drives and plant"))
+    recording: RecordingConfig = field(metadata=field_doc("MCAP output"))
     envelope: EnvelopeLimits = field(
-        default=EnvelopeLimits(), metadata={"doc": "the paper's motion envelope, checked first"}
+        default=EnvelopeLimits(), metadata=field_doc("the paper's motion envelope, checked first")
     )
     faults: FaultsConfig = field(
-        default=FaultsConfig(), metadata={"doc": "faults injected into the virtual bus"}
+        default=FaultsConfig(), metadata=field_doc("faults injected into the virtual bus")
     )
     approach: ApproachLimits = field(
         default=ApproachLimits(),
-        metadata={"doc": "the move to the trajectory's first point before tracking starts"},
+        metadata=field_doc("the move to the trajectory's first point before tracking starts"),
     )
 
     def __post_init__(self) -> None:

@@ -18,6 +18,7 @@ import dataclasses
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
+from bench_common.config_fields import field_doc
 from drivers.transport.can_port import CanPort
 from drivers.transport.faults import FaultPlan
 from plant_emulator.faults import DRIVE_FAULT_KINDS, DriveFault
@@ -64,15 +65,15 @@ class FaultsConfig:
 
     inject: tuple[str, ...] = field(
         default=(),
-        metadata={
-            "doc": "fault rules, e.g. 'drop:probability=0.02,from=drives' (kinds drop, delay, "
+        metadata=field_doc(
+            "fault rules, e.g. 'drop:probability=0.02,from=drives' (kinds drop, delay, "
             "duplicate, corrupt, error_frame, bus_off; keys probability, ids, after, every, "
             "count, delay, bit, from)"
-        },
+        ),
     )
     seed: int = field(
         default=0,
-        metadata={"min": 0, "doc": "seed of the random draws: the same seed, the same faults"},
+        metadata=field_doc("seed of the random draws: the same seed, the same faults", 0),
     )
 
     def __post_init__(self) -> None:

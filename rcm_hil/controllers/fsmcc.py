@@ -29,6 +29,7 @@ import math
 from dataclasses import dataclass, field
 from typing import ClassVar
 
+from bench_common.config_fields import field_doc
 from rcm_hil.controllers.base import Internals
 from rcm_hil.controllers.fuzzy import fuzzy_basis
 from rcm_hil.controllers.sliding import GravityAt, Switching, sliding_terms, switch
@@ -50,45 +51,45 @@ class FsmccParams:
 
     lam: tuple[float, ...] = field(
         default=(10.0, 10.0, 10.0),
-        metadata={"doc": "λ, slope of the sliding surface s = ė + λe, 1/s", "min": 0.0},
+        metadata=field_doc("λ, slope of the sliding surface s = ė + λe, 1/s", 0.0),
     )
     a: tuple[float, ...] = field(
         default=(20.0, 20.0, 20.0),
-        metadata={"doc": "A (Table II's Λ), gain on s: N·m·s/rad (5, 6), N·s/m (7)", "min": 0.0},
+        metadata=field_doc("A (Table II's Λ), gain on s: N·m·s/rad (5, 6), N·s/m (7)", 0.0),
     )
     w: tuple[float, ...] = field(
         default=(1.5, 1.5, 1.5),
-        metadata={"doc": "W, robust gain: N·m (5, 6), N (7)", "min": 0.0},
+        metadata=field_doc("W, robust gain: N·m (5, 6), N (7)", 0.0),
     )
     gamma: float = field(
         default=1e-4,
-        metadata={"doc": "Γ of eq. 11, θ̇ = −s·ξ/Γ (Table II): rad/(N·m)", "min": 1e-12},
+        metadata=field_doc("Γ of eq. 11, θ̇ = −s·ξ/Γ (Table II): rad/(N·m)", 1e-12),
     )
     robust: Switching = field(
-        default="sgn", metadata={"doc": "robust term W·sgn(s) (eq. 12) or W·sat(s/Δ_W)"}
+        default="sgn", metadata=field_doc("robust term W·sgn(s) (eq. 12) or W·sat(s/Δ_W)")
     )
     robust_boundary_layer: tuple[float, ...] = field(
         default=(0.1, 0.1, 0.1),
-        metadata={"doc": "Δ_W of the saturated robust term: rad/s (5, 6), m/s (7)", "min": 0.0},
+        metadata=field_doc("Δ_W of the saturated robust term: rad/s (5, 6), m/s (7)", 0.0),
     )
     centres: tuple[float, ...] = field(
         default=_PAPER_CENTRES,
-        metadata={"doc": "membership centres NB, NS, ZO, PS, PB on q̇, rad/s"},
+        metadata=field_doc("membership centres NB, NS, ZO, PS, PB on q̇, rad/s"),
     )
     width: float = field(
         default=math.pi / 2.0,
-        metadata={"doc": "Gaussian membership width σ, rad/s", "min": 1e-9},
+        metadata=field_doc("Gaussian membership width σ, rad/s", 1e-9),
     )
     theta_initial: tuple[float, ...] = field(
         default=(0.0, 0.0, 0.0, 0.0, 0.0),
-        metadata={"doc": "initial consequents θ (one per centre, both joints), N·m"},
+        metadata=field_doc("initial consequents θ (one per centre, both joints), N·m"),
     )
     theta_bound: float = field(
         default=30.0,
-        metadata={"doc": "projection bound |θ_l| ≤ theta_bound, N·m", "min": 0.0},
+        metadata=field_doc("projection bound |θ_l| ≤ theta_bound, N·m", 0.0),
     )
     gravity_at: GravityAt = field(
-        default="desired", metadata={"doc": "evaluate Ĝ at q_d (eq. 12) or at the measured q"}
+        default="desired", metadata=field_doc("evaluate Ĝ at q_d (eq. 12) or at the measured q")
     )
 
     def __post_init__(self) -> None:

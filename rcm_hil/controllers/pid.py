@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import ClassVar
 
+from bench_common.config_fields import field_doc
 from rcm_hil.controllers.base import Internals
 from rcm_hil.joint_values import Measurement, Setpoint, Vec3
 from rcm_hil.model.linalg import ZERO3, as_vec3
@@ -36,33 +37,30 @@ class PidParams:
 
     kp: tuple[float, ...] = field(
         default=(1229.4, 963.02, 110340.0),
-        metadata={"doc": "proportional gain: N·m/rad (5, 6), N/m (7)", "min": 0.0},
+        metadata=field_doc("proportional gain: N·m/rad (5, 6), N/m (7)", 0.0),
     )
     ki: tuple[float, ...] = field(
         default=(8038.0, 6296.4, 721390.0),
-        metadata={"doc": "integral gain: N·m/(rad·s) (5, 6), N/(m·s) (7)", "min": 0.0},
+        metadata=field_doc("integral gain: N·m/(rad·s) (5, 6), N/(m·s) (7)", 0.0),
     )
     kd: tuple[float, ...] = field(
         default=(62.678, 49.097, 5625.2),
-        metadata={"doc": "derivative gain: N·m·s/rad (5, 6), N·s/m (7)", "min": 0.0},
+        metadata=field_doc("derivative gain: N·m·s/rad (5, 6), N·s/m (7)", 0.0),
     )
     derivative_filter: float = field(
         default=0.0050982,
-        metadata={
-            "doc": "time constant T_f of the derivative low-pass, s (0: unfiltered)",
-            "min": 0.0,
-        },
+        metadata=field_doc("time constant T_f of the derivative low-pass, s (0: unfiltered)", 0.0),
     )
     tau_max: tuple[float, ...] = field(
         default=(140.0, 148.0, 829.0),
-        metadata={
-            "doc": "output limit: N·m (5, 6), N (7); default = 2000 ‰ of the rated "
+        metadata=field_doc(
+            "output limit: N·m (5, 6), N (7); default = 2000 ‰ of the rated "
             "motor torque through each transmission (docs/rcm_model.md)",
-            "min": 0.0,
-        },
+            0.0,
+        ),
     )
     gravity_compensation: bool = field(
-        default=False, metadata={"doc": "add the nominal model's Ĝ(q) to the output"}
+        default=False, metadata=field_doc("add the nominal model's Ĝ(q) to the output")
     )
 
     def __post_init__(self) -> None:

@@ -8,6 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import ClassVar
 
+from bench_common.config_fields import field_doc
 from rcm_hil.controllers.base import Internals
 from rcm_hil.controllers.sliding import GravityAt, Switching, sliding_terms, switch
 from rcm_hil.joint_values import Measurement, Setpoint, Vec3
@@ -23,32 +24,29 @@ class SmcParams:
 
     lam: tuple[float, ...] = field(
         default=(10.0, 10.0, 10.0),
-        metadata={"doc": "λ, slope of the sliding surface s = ė + λe, 1/s", "min": 0.0},
+        metadata=field_doc("λ, slope of the sliding surface s = ė + λe, 1/s", 0.0),
     )
     a: tuple[float, ...] = field(
         default=(20.0, 20.0, 20.0),
-        metadata={"doc": "A (Table II's Λ), gain on s: N·m·s/rad (5, 6), N·s/m (7)", "min": 0.0},
+        metadata=field_doc("A (Table II's Λ), gain on s: N·m·s/rad (5, 6), N·s/m (7)", 0.0),
     )
     k: tuple[float, ...] = field(
         default=(1.5, 1.5, 1.5),
-        metadata={
-            "doc": "K, switching gain: N·m (5, 6), N (7); default = Table II's robust gain W "
+        metadata=field_doc(
+            "K, switching gain: N·m (5, 6), N (7); default = Table II's robust gain W "
             "so that SMC and FSMCC differ only by the friction estimate",
-            "min": 0.0,
-        },
+            0.0,
+        ),
     )
     switching: Switching = field(
-        default="sat", metadata={"doc": "'sat' (eq. 9 boundary layer) or 'sgn' (eq. 6)"}
+        default="sat", metadata=field_doc("'sat' (eq. 9 boundary layer) or 'sgn' (eq. 6)")
     )
     boundary_layer: tuple[float, ...] = field(
         default=(0.1, 0.1, 0.1),
-        metadata={
-            "doc": "Δ, boundary-layer thickness of eq. 9 on s: rad/s (5, 6), m/s (7)",
-            "min": 0.0,
-        },
+        metadata=field_doc("Δ, boundary-layer thickness of eq. 9 on s: rad/s (5, 6), m/s (7)", 0.0),
     )
     gravity_at: GravityAt = field(
-        default="measured", metadata={"doc": "evaluate Ĝ at the measured q (eq. 6) or at q_d"}
+        default="measured", metadata=field_doc("evaluate Ĝ at the measured q (eq. 6) or at q_d")
     )
 
     def __post_init__(self) -> None:

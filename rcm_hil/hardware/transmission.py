@@ -12,6 +12,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from bench_common.config_fields import field_doc
+
 _INT16_MAX = 32767
 
 
@@ -20,25 +22,20 @@ class TransmissionParams:
     """Encoder, gear, screw and drive scaling of one joint."""
 
     counts_per_rev: int = field(
-        metadata={"doc": "encoder counts per motor revolution (after quadrature), 1", "min": 1}
+        metadata=field_doc("encoder counts per motor revolution (after quadrature), 1", 1)
     )
-    ratio: float = field(
-        metadata={"doc": "reduction ratio η, motor rev per output rev", "min": 1e-9}
-    )
+    ratio: float = field(metadata=field_doc("reduction ratio η, motor rev per output rev", 1e-9))
     lead: float = field(
-        metadata={"doc": "joint travel per output revolution, m; 0 for a rotary joint", "min": 0.0}
+        metadata=field_doc("joint travel per output revolution, m; 0 for a rotary joint", 0.0)
     )
     rated_torque: float = field(
-        metadata={
-            "doc": "rated motor torque 0x6076 (the 1000 ‰ of torque objects), N·m",
-            "min": 1e-12,
-        }
+        metadata=field_doc("rated motor torque 0x6076 (the 1000 ‰ of torque objects), N·m", 1e-12)
     )
     velocity_unit_rpm: float = field(
-        default=1.0, metadata={"doc": "motor rpm per unit of 0x606C", "min": 1e-12}
+        default=1.0, metadata=field_doc("motor rpm per unit of 0x606C", 1e-12)
     )
     sign: int = field(
-        default=1, metadata={"doc": "+1, or −1 when motor and joint directions are opposite"}
+        default=1, metadata=field_doc("+1, or −1 when motor and joint directions are opposite")
     )
 
     def __post_init__(self) -> None:

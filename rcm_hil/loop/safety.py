@@ -8,6 +8,7 @@ command is never sent.
 import math
 from dataclasses import dataclass, field
 
+from bench_common.config_fields import field_doc
 from drivers.master.events import (
     BootTimeout,
     BootUp,
@@ -26,35 +27,34 @@ class SafetyLimits:
 
     q_min: Vec3 = field(
         default=(-1.2, -1.2, -0.05),
-        metadata={"doc": "lowest allowed joint position, rad, rad, m"},
+        metadata=field_doc("lowest allowed joint position, rad, rad, m"),
     )
     q_max: Vec3 = field(
         default=(1.2, 1.2, 0.25),
-        metadata={"doc": "highest allowed joint position, rad, rad, m"},
+        metadata=field_doc("highest allowed joint position, rad, rad, m"),
     )
     dq_max: Vec3 = field(
         default=(1.5, 1.5, 0.08),
-        metadata={
-            "doc": "largest allowed joint speed, rad/s, rad/s, m/s (paper: < π/3, 30 mm/s)",
-            "min": 0.0,
-        },
+        metadata=field_doc(
+            "largest allowed joint speed, rad/s, rad/s, m/s (paper: < π/3, 30 mm/s)", 0.0
+        ),
     )
     tau_max: Vec3 = field(
         default=(60.0, 60.0, 300.0),
-        metadata={"doc": "joint torque command clamp, N·m, N·m, N", "min": 0.0},
+        metadata=field_doc("joint torque command clamp, N·m, N·m, N", 0.0),
     )
     tracking_error_max: Vec3 = field(
         default=(0.2, 0.2, 0.02),
-        metadata={"doc": "largest allowed |q − q_ref| (following error), rad, rad, m", "min": 0.0},
+        metadata=field_doc("largest allowed |q − q_ref| (following error), rad, rad, m", 0.0),
     )
     max_consecutive_missing: int = field(
         default=20,
-        metadata={
-            "doc": "cycles in a row in which no TPDO1 of a drive arrived at all, before a "
+        metadata=field_doc(
+            "cycles in a row in which no TPDO1 of a drive arrived at all, before a "
             "stop (late samples are used a cycle later and are no losses; isolated "
             "losses are tolerated: control goes on with the latest sample)",
-            "min": 1,
-        },
+            1,
+        ),
     )
 
     def __post_init__(self) -> None:

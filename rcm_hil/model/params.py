@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
+from bench_common.config_fields import field_doc
 from rcm_hil.model.linalg import as_vec3
 
 # Table I: η per joint, J_m per motor (kg·m²); docs/rcm_model.md: lead of joint 7 (m/rev).
@@ -33,12 +34,12 @@ def _reflected_inertia_table_i() -> tuple[float, float, float]:
 class LinkInertia:
     """Inertial parameters of one link, expressed in that link's DH frame."""
 
-    mass: float = field(metadata={"doc": "link mass, kg", "min": 0.0})
+    mass: float = field(metadata=field_doc("link mass, kg", 0.0))
     com: tuple[float, ...] = field(
-        metadata={"doc": "centre of mass in the link frame (x, y, z), m"}
+        metadata=field_doc("centre of mass in the link frame (x, y, z), m")
     )
     inertia: tuple[float, ...] = field(
-        metadata={"doc": "principal inertia about the centre of mass (Ixx, Iyy, Izz), kg·m²"}
+        metadata=field_doc("principal inertia about the centre of mass (Ixx, Iyy, Izz), kg·m²")
     )
 
     def __post_init__(self) -> None:
@@ -52,42 +53,42 @@ class LinkInertia:
 class ModelParams:
     """The controller's nominal model: geometry, inertia, gravity, drive inertia, mismatch."""
 
-    d5: float = field(default=0.9715, metadata={"doc": "DH offset d of joint 5, m", "min": 0.0})
+    d5: float = field(default=0.9715, metadata=field_doc("DH offset d of joint 5, m", 0.0))
     link5: LinkInertia = field(
         default=LinkInertia(3.0339, (0.0, 0.4858, 0.08), (0.24, 0.01, 0.24)),
-        metadata={"doc": "link moved by joint 5 (Table I mass; c and I assumed)"},
+        metadata=field_doc("link moved by joint 5 (Table I mass; c and I assumed)"),
     )
     link6: LinkInertia = field(
         default=LinkInertia(2.9139, (0.15, 0.0, -0.30), (0.04, 0.04, 0.006)),
-        metadata={"doc": "link moved by joint 6 (Table I mass; c and I assumed)"},
+        metadata=field_doc("link moved by joint 6 (Table I mass; c and I assumed)"),
     )
     link7: LinkInertia = field(
         default=LinkInertia(0.6684, (0.0, 0.0, -0.15), (0.009, 0.009, 0.0001)),
-        metadata={"doc": "instrument carriage moved by joint 7 (Table I mass; c and I assumed)"},
+        metadata=field_doc("instrument carriage moved by joint 7 (Table I mass; c and I assumed)"),
     )
     gravity: tuple[float, ...] = field(
         default=(-9.8 * math.cos(math.pi / 6.0), 0.0, 4.9),  # 9.8·sin(π/6), exactly
-        metadata={"doc": "gravity acceleration in the base frame, m/s² (paper §IV.A)"},
+        metadata=field_doc("gravity acceleration in the base frame, m/s² (paper §IV.A)"),
     )
     reflected_inertia: tuple[float, ...] = field(
         default=_reflected_inertia_table_i(),
-        metadata={"doc": "N²·J_m per joint: kg·m² (5, 6), kg (7); paper eq. 1"},
+        metadata=field_doc("N²·J_m per joint: kg·m² (5, 6), kg (7); paper eq. 1"),
     )
     viscous: tuple[float, ...] = field(
         default=(0.0, 0.0, 0.0),
-        metadata={
-            "doc": "viscous friction the model knows, N·m·s/rad (5, 6), N·s/m (7); the paper "
+        metadata=field_doc(
+            "viscous friction the model knows, N·m·s/rad (5, 6), N·s/m (7); the paper "
             "treats friction as unknown, hence 0"
-        },
+        ),
     )
     mass_scale: float = field(
         default=1.0,
-        metadata={
-            "doc": "mismatch factor on every link mass and link inertia (0.8 = model 20 % "
+        metadata=field_doc(
+            "mismatch factor on every link mass and link inertia (0.8 = model 20 % "
             "light); drive inertia is not scaled",
-            "min": 0.01,
-            "max": 100.0,
-        },
+            0.01,
+            100.0,
+        ),
     )
 
     def __post_init__(self) -> None:

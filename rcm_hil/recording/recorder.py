@@ -34,6 +34,7 @@ import orjson
 import zenoh
 from mcap.writer import LIBRARY_IDENTIFIER
 
+from bench_common.config_fields import field_doc
 from drivers.transport.burst_codec import BurstDecodeError
 from drivers.transport.bus_tap import BusTap
 from drivers.transport.zenoh_session import ZenohMode, open_session
@@ -87,23 +88,23 @@ class RecorderConfig:
 
     flush_interval: float = field(
         default=0.25,
-        metadata={
-            "min": 0.01,
-            "max": 10.0,
-            "doc": "time between forced chunk boundaries (and fsyncs), s: the most a kill loses",
-        },
+        metadata=field_doc(
+            "time between forced chunk boundaries (and fsyncs), s: the most a kill loses",
+            0.01,
+            10.0,
+        ),
     )
     queue_size: int = field(
         default=200_000,
-        metadata={
-            "min": 1,
-            "doc": "payloads (telemetry batches, CAN bursts) buffered between their "
+        metadata=field_doc(
+            "payloads (telemetry batches, CAN bursts) buffered between their "
             "receivers and the writer before dropping",
-        },
+            1,
+        ),
     )
     chunk_size: int = field(
         default=1 << 20,
-        metadata={"min": 1024, "doc": "uncompressed bytes after which a chunk is closed early, B"},
+        metadata=field_doc("uncompressed bytes after which a chunk is closed early, B", 1024),
     )
 
 

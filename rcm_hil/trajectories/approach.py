@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from bench_common.config_fields import field_doc
 from rcm_hil.joint_values import Setpoint, Vec3
 from rcm_hil.model.linalg import as_vec3
 from rcm_hil.trajectories.quintic import QuinticSegment
@@ -41,29 +42,29 @@ class ApproachLimits:
 
     max_speed: tuple[float, ...] = field(
         default=(0.8, 0.8, 0.03),
-        metadata={
-            "doc": "approach speed limit per joint: rad/s (5, 6), m/s (7); at least the "
+        metadata=field_doc(
+            "approach speed limit per joint: rad/s (5, 6), m/s (7); at least the "
             "trajectory's initial speed, which the approach ends with"
-        },
+        ),
     )
     max_acceleration: tuple[float, ...] = field(
         default=(5.0, 5.0, 0.5),
-        metadata={"doc": "approach acceleration limit per joint: rad/s² (5, 6), m/s² (7)"},
+        metadata=field_doc("approach acceleration limit per joint: rad/s² (5, 6), m/s² (7)"),
     )
     tolerance: tuple[float, ...] = field(
         default=(1e-3, 1e-3, 1e-4),
-        metadata={
-            "doc": "no approach when every joint is this close to the trajectory's first point: "
+        metadata=field_doc(
+            "no approach when every joint is this close to the trajectory's first point: "
             "rad (5, 6), m (7)"
-        },
+        ),
     )
     gain_ramp: float = field(
         default=0.05,
-        metadata={
-            "doc": "the controller's output is blended in from 0 to 1 over this long at the start "
+        metadata=field_doc(
+            "the controller's output is blended in from 0 to 1 over this long at the start "
             "of the approach, the path holding still meanwhile, s",
-            "min": 0.0,
-        },
+            0.0,
+        ),
     )
 
     def __post_init__(self) -> None:

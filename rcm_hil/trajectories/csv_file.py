@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import ClassVar
 
+from bench_common.config_fields import field_doc
 from rcm_hil.joint_values import Setpoint, Vec3
 
 _POSITION_COLUMNS = ("q5", "q6", "q7")
@@ -29,7 +30,7 @@ class CsvParams:
 
     TYPE: ClassVar[str] = "csv"
 
-    path: str = field(metadata={"doc": "CSV file with columns t, q5, q6, q7[, dq5, dq6, dq7]"})
+    path: str = field(metadata=field_doc("CSV file with columns t, q5, q6, q7[, dq5, dq6, dq7]"))
 
 
 @dataclass(frozen=True, slots=True)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from bench_common.config_fields import field_doc
 from rcm_hil.joint_values import Vec3
 from rcm_hil.model.kinematics import REVOLUTE
 from rcm_hil.trajectories.base import Trajectory
@@ -17,16 +18,16 @@ class EnvelopeLimits:
     """RCM motion limits: below 3 Hz, rotary below π/3 rad/s, translational below 30 mm/s."""
 
     max_frequency_hz: float = field(
-        default=3.0, metadata={"doc": "highest frequency of the motion, Hz", "min": 0.0}
+        default=3.0, metadata=field_doc("highest frequency of the motion, Hz", 0.0)
     )
     max_rotary_speed: float = field(
-        default=math.pi / 3.0, metadata={"doc": "speed limit of joints 5, 6, rad/s", "min": 0.0}
+        default=math.pi / 3.0, metadata=field_doc("speed limit of joints 5, 6, rad/s", 0.0)
     )
     max_translational_speed: float = field(
-        default=0.03, metadata={"doc": "speed limit of joint 7, m/s", "min": 0.0}
+        default=0.03, metadata=field_doc("speed limit of joint 7, m/s", 0.0)
     )
     check_step: float = field(
-        default=1e-3, metadata={"doc": "sampling step of the speed check, s", "min": 1e-6}
+        default=1e-3, metadata=field_doc("sampling step of the speed check, s", 1e-6)
     )
 
 

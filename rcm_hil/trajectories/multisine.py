@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass, field
 from typing import ClassVar
 
+from bench_common.config_fields import field_doc
 from rcm_hil.joint_values import Setpoint
 from rcm_hil.model.linalg import as_vec3
 
@@ -17,19 +18,19 @@ class MultisineParams:
     TYPE: ClassVar[str] = "multisine"
 
     frequencies_hz: tuple[float, ...] = field(
-        default=(0.1, 0.3, 0.7), metadata={"doc": "tone frequencies f_k, Hz", "min": 0.0}
+        default=(0.1, 0.3, 0.7), metadata=field_doc("tone frequencies f_k, Hz", 0.0)
     )
     weights: tuple[float, ...] = field(
-        default=(0.6, 0.3, 0.1), metadata={"doc": "relative tone amplitudes w_k, 1"}
+        default=(0.6, 0.3, 0.1), metadata=field_doc("relative tone amplitudes w_k, 1")
     )
     phases: tuple[float, ...] = field(
-        default=(0.0, 1.0, 2.0), metadata={"doc": "tone phases φ_k, rad"}
+        default=(0.0, 1.0, 2.0), metadata=field_doc("tone phases φ_k, rad")
     )
     scale: tuple[float, ...] = field(
-        default=(0.3, 0.3, 0.015), metadata={"doc": "per-joint amplitude: rad (5, 6), m (7)"}
+        default=(0.3, 0.3, 0.015), metadata=field_doc("per-joint amplitude: rad (5, 6), m (7)")
     )
     offset: tuple[float, ...] = field(
-        default=(0.0, 0.0, 0.1), metadata={"doc": "centre of the motion: rad (5, 6), m (7)"}
+        default=(0.0, 0.0, 0.1), metadata=field_doc("centre of the motion: rad (5, 6), m (7)")
     )
 
     def __post_init__(self) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import ClassVar
 
+from bench_common.config_fields import field_doc
 from rcm_hil.joint_values import Setpoint
 from rcm_hil.model.linalg import as_vec3
 
@@ -16,13 +17,13 @@ class QuinticParams:
     TYPE: ClassVar[str] = "quintic"
 
     start: tuple[float, ...] = field(
-        default=(0.0, 0.0, 0.1), metadata={"doc": "initial position: rad (5, 6), m (7)"}
+        default=(0.0, 0.0, 0.1), metadata=field_doc("initial position: rad (5, 6), m (7)")
     )
     goal: tuple[float, ...] = field(
-        default=(0.3, -0.3, 0.12), metadata={"doc": "final position: rad (5, 6), m (7)"}
+        default=(0.3, -0.3, 0.12), metadata=field_doc("final position: rad (5, 6), m (7)")
     )
-    duration: float = field(default=2.0, metadata={"doc": "duration of the move, s", "min": 1e-6})
-    start_time: float = field(default=0.5, metadata={"doc": "time the move begins, s", "min": 0.0})
+    duration: float = field(default=2.0, metadata=field_doc("duration of the move, s", 1e-6))
+    start_time: float = field(default=0.5, metadata=field_doc("time the move begins, s", 0.0))
 
     def __post_init__(self) -> None:
         as_vec3("start", self.start)

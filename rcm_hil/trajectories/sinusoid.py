@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass, field
 from typing import ClassVar
 
+from bench_common.config_fields import field_doc
 from rcm_hil.joint_values import Setpoint
 from rcm_hil.model.linalg import as_vec3
 
@@ -19,16 +20,16 @@ class SinusoidParams:
     TYPE: ClassVar[str] = "sinusoid"
 
     amplitude: tuple[float, ...] = field(
-        default=(0.3, 0.3, 0.015), metadata={"doc": "amplitude A: rad (5, 6), m (7)"}
+        default=(0.3, 0.3, 0.015), metadata=field_doc("amplitude A: rad (5, 6), m (7)")
     )
     frequency_hz: tuple[float, ...] = field(
-        default=(0.25, 0.25, 0.25), metadata={"doc": "frequency f per joint, Hz", "min": 0.0}
+        default=(0.25, 0.25, 0.25), metadata=field_doc("frequency f per joint, Hz", 0.0)
     )
     phase: tuple[float, ...] = field(
-        default=(0.0, 0.0, 0.0), metadata={"doc": "phase φ per joint, rad"}
+        default=(0.0, 0.0, 0.0), metadata=field_doc("phase φ per joint, rad")
     )
     offset: tuple[float, ...] = field(
-        default=(0.0, 0.0, 0.1), metadata={"doc": "centre of the motion: rad (5, 6), m (7)"}
+        default=(0.0, 0.0, 0.1), metadata=field_doc("centre of the motion: rad (5, 6), m (7)")
     )
 
     def __post_init__(self) -> None:
